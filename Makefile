@@ -1,0 +1,38 @@
+# The two set-up commands: `make demo` and `make test`.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test bench lint format clean install
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
+
+# torch first, pinned: an open range would pull a multi-GB CUDA build.
+$(STAMP): $(BIN)/python pyproject.toml
+	$(BIN)/python -c "import torch" 2>/dev/null || $(BIN)/pip install -q torch==2.13.0
+	$(BIN)/pip install -q -e '.[dev]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/insertctl run recipes/quickstart.yaml --out results
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	$(BIN)/python -m insertctl.bench --out results/bench/core.json
+
+lint: $(STAMP)
+	$(BIN)/ruff check insertctl tests
+	$(BIN)/ruff format --check insertctl tests
+
+format: $(STAMP)
+	$(BIN)/ruff format insertctl tests
+	$(BIN)/ruff check --fix insertctl tests
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache

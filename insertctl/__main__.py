@@ -1,0 +1,3 @@
+from insertctl.cli import main
+
+main()

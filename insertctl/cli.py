@@ -1,0 +1,163 @@
+"""Command line: commands only. Settings come from the validated recipe.
+
+Exit codes: 0 success, 2 invalid input, 1 run failure.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, help="Run contact-rich insertion experiments from YAML recipes.")
+
+RecipeArg = Annotated[Path, typer.Argument(help="Recipe YAML file.", show_default=False)]
+SetOpt = Annotated[list[str], typer.Option("--set", help="Override a recipe value: dotted.key=value (repeatable).")]
+OutOpt = Annotated[Path, typer.Option("--out", help="Results folder.")]
+WorkersOpt = Annotated[int, typer.Option("--workers", min=1, help="Worker processes (default: number of cores).")]
+ResumeOpt = Annotated[bool, typer.Option("--resume", help="Finish an interrupted stage, keeping finished episodes.")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress bars.")]
+
+
+def _fail(exc: Exception) -> None:
+    from insertctl.errors import InvalidInput
+
+    if isinstance(exc, InvalidInput):
+        for line in exc.problems:
+            typer.echo(line, err=True)
+        raise typer.Exit(2)
+    typer.echo(f"error: {exc}", err=True)
+    raise typer.Exit(1)
+
+
+def _load(recipe: Path, overrides: list[str] | None):
+    from insertctl.errors import InvalidInput
+    from insertctl.recipe.loader import load_recipe
+
+    try:
+        return load_recipe(recipe, overrides or [])
+    except InvalidInput as exc:
+        _fail(exc)
+
+
+def _stages(recipe: Path, overrides, out: Path, workers: int | None, resume: bool, quiet: bool, stages: tuple[str, ...]) -> None:
+    from insertctl.errors import InvalidInput, RunFailure
+
+    loaded = _load(recipe, overrides)
+    from insertctl.stages import Context, run_stage
+
+    try:
+        ctx = Context(loaded, out, workers or os.cpu_count() or 1, resume, quiet)
+        for stage in stages:
+            result = run_stage(ctx, stage)
+            if stage == "report":
+                _print_table(result, loaded.recipe.name, ctx.run.tables / "insertion.md")
+    except (InvalidInput, RunFailure) as exc:
+        _fail(exc)
+
+
+def _print_table(table, name: str, path: Path) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=f"{name}: insertion", caption=str(path))
+    for col in table.columns:
+        t.add_column(str(col), justify="left" if col in ("controller", "object") else "right")
+    for _, row in table.iterrows():
+        t.add_row(*[("–" if isinstance(v, float) and v != v else f"{v:g}" if isinstance(v, float) else str(v)) for v in row])
+    Console(width=max(120, Console().width)).print(t)
+
+
+@app.command()
+def validate(recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML files.")], set_: SetOpt = None) -> None:
+    """Check recipes; print one `dotted.path: message` line per problem (exit 2)."""
+    from insertctl.errors import InvalidInput
+    from insertctl.recipe.loader import load_recipe
+
+    problems = []
+    for path in recipes:
+        try:
+            load_recipe(path, set_ or [])
+        except InvalidInput as exc:
+            problems += exc.problems if len(recipes) == 1 else [f"{path}: {p}" for p in exc.problems]
+    if problems:
+        _fail(InvalidInput(problems))
+    for path in recipes:
+        typer.echo(f"{path}: ok")
+
+
+def _stage_command(stages: tuple[str, ...], doc: str):
+    def command(recipe: RecipeArg, set_: SetOpt = None, out: OutOpt = Path("results"), workers: WorkersOpt = None, resume: ResumeOpt = False, quiet: QuietOpt = False) -> None:
+        _stages(recipe, set_, out, workers, resume, quiet, stages)
+
+    command.__doc__ = doc
+    return command
+
+
+app.command("collect")(_stage_command(("collect",), "Record glance episodes for training data."))
+app.command("train")(_stage_command(("train",), "Fit the recipe's models on the collected data."))
+app.command("eval")(_stage_command(("eval",), "Run test episodes for the controller and baselines."))
+app.command("report")(_stage_command(("report",), "Write and print the result tables and figures."))
+app.command("run")(_stage_command(("collect", "train", "eval", "report"), "Run every stage: collect, train, eval, report."))
+
+
+@app.command()
+def objects(objects_dir: Annotated[Path, typer.Option("--objects-dir", help="Extra folder of object YAML files.")] = None) -> None:
+    """List the objects with their dimensions and clearances."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from insertctl.errors import InvalidInput
+    from insertctl.objects.library import PACKAGE_OBJECTS, load_library
+
+    try:
+        lib = load_library(PACKAGE_OBJECTS)
+        if objects_dir is not None:
+            lib.update(load_library(objects_dir))
+    except InvalidInput as exc:
+        _fail(exc)
+    t = Table(title="objects")
+    for col in ("name", "paper", "role", "shape", "height mm", "mass g", "friction", "clearance mm", "simulated mm"):
+        t.add_column(col)
+    for spec in lib.values():
+        dims = ", ".join(f"{k.removesuffix('_mm')} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in spec.shape.model_dump().items() if k not in ("type", "vertices_mm"))
+        if spec.head:
+            dims += f"; head +{spec.head.wider_by_mm:g} × {spec.head.height_mm:g}"
+        clear = ", ".join(f"{c:g}" for c in [spec.clearance_mm, *spec.other_clearances_mm])
+        t.add_row(spec.name, spec.paper, spec.role, f"{spec.shape.type} ({dims})", f"{spec.height_mm:g}", f"{spec.mass_g:g}", f"{spec.friction:g}", clear, f"{spec.sim_clearance_mm:g}")
+    Console(width=200).print(t)
+
+
+@app.command()
+def show(
+    recipe: RecipeArg,
+    set_: SetOpt = None,
+    object_name: Annotated[str, typer.Option("--object", help="Object to show (default: the recipe's first).")] = None,
+    record: Annotated[Path, typer.Option("--record", help="Render the episode to this GIF (CPU renderer).")] = None,
+    gui: Annotated[bool, typer.Option("--gui", help="Open the pybullet window (needs a display).")] = False,
+    out: OutOpt = Path("results"),
+) -> None:
+    """Run one episode of the recipe's controller and describe it glance by glance."""
+    loaded = _load(recipe, set_)
+    if gui and not os.environ.get("DISPLAY"):
+        _fail(RuntimeError("--gui needs a display (DISPLAY is not set); use --record FILE.gif instead"))
+    from insertctl.errors import InvalidInput, RunFailure
+    from insertctl.show import show_episode
+
+    if object_name is not None and object_name not in loaded.objects:
+        _fail(InvalidInput([f"--object: {object_name!r} is not in scene.objects ({', '.join(loaded.objects)})"]))
+    try:
+        show_episode(loaded, object_name or next(iter(loaded.objects)), record, gui, out)
+    except (InvalidInput, RunFailure) as exc:
+        _fail(exc)
+
+
+def main() -> None:
+    try:
+        app()
+    except KeyboardInterrupt:
+        typer.echo("interrupted; finished episodes are kept (use --resume)", err=True)
+        sys.exit(1)

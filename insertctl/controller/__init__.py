@@ -1,0 +1,1 @@
+"""Controllers: map a glance to a planar action (dx, dy, dyaw)."""

@@ -1,0 +1,1 @@
+"""Episodes: glance → action, repeated until inserted, out of glances, or drifted."""

@@ -1,0 +1,1 @@
+"""Haptic glance primitives and their encoding."""

@@ -1,0 +1,1 @@
+"""Objects (pegs) and the geometry of their cross-sections."""

@@ -1,0 +1,118 @@
+"""The object YAML schema: `objects/<name>.yaml`.
+
+Dimensions are in mm and grams at this boundary; `insertctl.units` converts them.
+The object frame has its origin at the centre of the bottom face, z up along the object axis.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+Pos = Annotated[float, Field(gt=0)]
+
+
+class _Shape(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Cylinder(_Shape):
+    type: Literal["cylinder"]
+    diameter_mm: Pos = Field(description="Outer diameter.")
+
+
+class Box(_Shape):
+    type: Literal["box"]
+    width_mm: Pos = Field(description="Size along the object's x axis.")
+    depth_mm: Pos = Field(description="Size along the object's y axis.")
+
+
+class Prism(_Shape):
+    type: Literal["prism"]
+    n_sides: int = Field(ge=3, le=64, description="Number of sides of the regular polygon.")
+    across_flats_mm: Pos = Field(description="Distance between two opposite sides (or a side and the opposite vertex for odd n).")
+
+
+class Ellipse(_Shape):
+    type: Literal["ellipse"]
+    major_mm: Pos = Field(description="Full length of the major axis (object x).")
+    minor_mm: Pos = Field(description="Full length of the minor axis (object y).")
+
+
+class Star(_Shape):
+    type: Literal["star"]
+    n_points: int = Field(ge=3, le=16, description="Number of star points.")
+    outer_diameter_mm: Pos = Field(description="Diameter through the tips.")
+    inner_diameter_mm: Pos = Field(description="Diameter through the inner (reflex) corners.")
+
+    @model_validator(mode="after")
+    def _inner_smaller(self) -> Star:
+        if self.inner_diameter_mm >= self.outer_diameter_mm:
+            raise ValueError("inner_diameter_mm must be smaller than outer_diameter_mm")
+        return self
+
+
+class Flower(_Shape):
+    type: Literal["flower"]
+    n_petals: int = Field(ge=3, le=12, description="Number of round petals.")
+    outer_diameter_mm: Pos = Field(description="Diameter through the petal tips.")
+    petal_depth_mm: Pos = Field(description="Radial depth of the notch between petals.")
+
+    @model_validator(mode="after")
+    def _depth_fits(self) -> Flower:
+        if self.petal_depth_mm >= self.outer_diameter_mm / 2:
+            raise ValueError("petal_depth_mm must be smaller than the outer radius")
+        return self
+
+
+class Polygon(_Shape):
+    type: Literal["polygon"]
+    vertices_mm: list[tuple[float, float]] = Field(min_length=3, description="Outline vertices (x, y) about the object axis, in order.")
+
+
+class Tube(_Shape):
+    type: Literal["tube"]
+    outer_diameter_mm: Pos = Field(description="Outer diameter.")
+    inner_diameter_mm: Pos = Field(description="Bore diameter.")
+
+    @model_validator(mode="after")
+    def _bore_smaller(self) -> Tube:
+        if self.inner_diameter_mm >= self.outer_diameter_mm:
+            raise ValueError("inner_diameter_mm must be smaller than outer_diameter_mm")
+        return self
+
+
+Shape = Annotated[
+    Cylinder | Box | Prism | Ellipse | Star | Flower | Polygon | Tube,
+    Field(discriminator="type"),
+]
+
+
+class Head(BaseModel):
+    """A wider top part (the tactile paper's pegs carry one 8 mm wider than the shaft)."""
+
+    model_config = ConfigDict(extra="forbid")
+    wider_by_mm: Pos = Field(description="Head size minus shaft size (total, both sides).")
+    height_mm: Pos = Field(description="Height of the head, on top of the shaft.")
+
+
+class ObjectSpec(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    name: str = Field(description="Registry name; equals the file stem.")
+    paper: Literal["compliant-hand", "tactile", "collaborative", "user"] = Field(description="Which paper the object comes from.")
+    role: str = Field(default="", description="Role in the paper, e.g. 'train', 'test'.")
+    shape: Shape
+    height_mm: Pos = Field(description="Shaft height (without the head).")
+    mass_g: Pos = Field(description="Total mass.")
+    friction: float = Field(gt=0, le=2.0, description="Friction coefficient of the object-hole pair.")
+    clearance_mm: float = Field(gt=0, le=20, description="Default total clearance: hole size minus object size.")
+    other_clearances_mm: list[Annotated[float, Field(gt=0, le=20)]] = Field(default_factory=list, description="Further clearances the paper tests with this object.")
+    head: Head | None = None
+    simulated_clearance_mm: float | None = Field(default=None, gt=0, description="Set where simulation cannot hold the paper's clearance; `notes` says why.")
+    notes: str = Field(default="", description="Where dimensions come from and which were chosen.")
+
+    @property
+    def sim_clearance_mm(self) -> float:
+        return self.simulated_clearance_mm or self.clearance_mm

@@ -1,0 +1,1 @@
+"""Tables and figures from evaluation episodes, beside the papers' own numbers."""

@@ -1,0 +1,77 @@
+"""Per-worker state: the scene is built once; each task resets it from its own seed."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from insertctl.episodes.episode import EpisodeTask, run_episode
+
+
+@dataclass(frozen=True)
+class WorkerSpec:
+    """Everything a worker needs, as plain data that pickles to any process or machine."""
+
+    recipe_json: str
+    objects_json: dict[str, str]
+    controllers_json: list[str]  # Component per controller index, as JSON
+    models: dict
+
+
+class Worker:
+    def __init__(self, spec: WorkerSpec) -> None:
+        from insertctl import parts
+        from insertctl.objects.spec import ObjectSpec
+        from insertctl.recipe.schema import Component, Recipe
+        from insertctl.scene.scene import InsertionScene
+
+        recipe = Recipe.model_validate_json(spec.recipe_json)
+        objects = {k: ObjectSpec.model_validate_json(v) for k, v in spec.objects_json.items()}
+        resolve_components(recipe)  # JSON carries component params as plain dicts
+        self.recipe = recipe
+        self.scene = InsertionScene(recipe, objects)
+        self.glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
+        self.controllers = []
+        for text in spec.controllers_json:
+            comp = Component.model_validate_json(text)
+            entry = parts.CONTROLLERS.get(comp.name)
+            params = entry.params.model_validate(comp.params)
+            self.controllers.append((comp.name, entry.load()(params, spec.models)))
+
+    def run(self, task: EpisodeTask) -> tuple[dict, list[dict]]:
+        name, controller = self.controllers[task.controller_index]
+        record, glances = run_episode(self.scene, task, self.glance, controller, self.recipe)
+        record["controller"] = name
+        return record, glances
+
+    def close(self) -> None:
+        self.scene.close()
+
+
+def resolve_components(recipe) -> None:
+    from insertctl import parts
+
+    for comp, reg in (
+        (recipe.scene.robot, parts.ROBOTS),
+        (recipe.scene.hand, parts.HANDS),
+        (recipe.glance, parts.GLANCES),
+    ):
+        if isinstance(comp.params, dict):
+            comp.params = reg.get(comp.name).params.model_validate(comp.params)
+
+
+# ---- process-pool entry points (module level so they pickle) ----------------------------
+_WORKER: Worker | None = None
+
+
+def init_process(spec: WorkerSpec) -> None:
+    global _WORKER
+    import torch
+
+    torch.set_num_threads(1)
+    _WORKER = Worker(spec)
+
+
+def run_in_process(task: EpisodeTask) -> tuple[EpisodeTask, dict, list[dict]]:
+    assert _WORKER is not None, "worker not initialised"
+    record, glances = _WORKER.run(task)
+    return task, record, glances

@@ -1,0 +1,1 @@
+"""The pybullet scene: client, robot, hand, object, hole and sensors."""

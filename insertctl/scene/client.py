@@ -1,0 +1,40 @@
+"""One pybullet DIRECT client, bound to its id: every call passes physicsClientId."""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+
+class BulletClient:
+    """`client.stepSimulation()` calls `pybullet.stepSimulation(physicsClientId=client.id)`.
+
+    Bound functions are cached on first use so hot loops pay one attribute lookup.
+    Use as a context manager; nothing is kept in module globals.
+    """
+
+    def __init__(self, gui: bool = False) -> None:
+        import pybullet
+
+        self._pb = pybullet
+        self.id = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
+        if self.id < 0:
+            raise RuntimeError("cannot connect to pybullet")
+
+    def __getattr__(self, name: str) -> Any:
+        attr = getattr(self._pb, name)
+        if callable(attr):
+            attr = functools.partial(attr, physicsClientId=self.id)
+        self.__dict__[name] = attr
+        return attr
+
+    def close(self) -> None:
+        if self.id >= 0:
+            self._pb.disconnect(physicsClientId=self.id)
+            self.id = -1
+
+    def __enter__(self) -> BulletClient:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -1,0 +1,51 @@
+"""Wrist force/torque sensor.
+
+Reading: the wrench the arm applies to the hand at the flange, in the sensor frame (the flange
+frame: z along the wrist axis, pointing up, away from the object). Force in N, torque in N·m.
+At rest in free space it reads +(hand + object weight) along z; a contact pushing the object
+up lowers Fz by the contact force. Each sample is the mean of the physics steps since the
+previous one (the sensor's anti-alias filter, which also removes single-step impulse spikes),
+plus bias and Gaussian noise.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class FTSensorConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    rate_hz: float = Field(100.0, gt=0, le=2000, description="Sample rate (the compliant-hand paper's FT-300 streams at 100 Hz).")
+    force_noise_n: float = Field(0.0, ge=0, description="Std. dev. of Gaussian noise on each force axis.")
+    torque_noise_nm: float = Field(0.0, ge=0, description="Std. dev. of Gaussian noise on each torque axis.")
+    force_bias_n: tuple[float, float, float] = Field((0.0, 0.0, 0.0), description="Constant force offset.")
+    torque_bias_nm: tuple[float, float, float] = Field((0.0, 0.0, 0.0), description="Constant torque offset.")
+
+
+def to_sensor_frame(client, wrench_world_force, orn) -> list[float]:
+    """Constraint forces come in the world frame, torques already in the palm frame."""
+    rot = client.getMatrixFromQuaternion(orn)
+    fx, fy, fz = wrench_world_force[0], wrench_world_force[1], wrench_world_force[2]
+    # R^T f, with R row-major
+    return [
+        rot[0] * fx + rot[3] * fy + rot[6] * fz,
+        rot[1] * fx + rot[4] * fy + rot[7] * fz,
+        rot[2] * fx + rot[5] * fy + rot[8] * fz,
+        wrench_world_force[3],
+        wrench_world_force[4],
+        wrench_world_force[5],
+    ]
+
+
+class FTSensor:
+    def __init__(self, config: FTSensorConfig) -> None:
+        self.config = config
+        self.bias = np.array([*config.force_bias_n, *config.torque_bias_nm])
+        self.noise = np.array([config.force_noise_n] * 3 + [config.torque_noise_nm] * 3)
+
+    def corrupt(self, clean: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        out = clean + self.bias
+        if self.noise.any():
+            out = out + rng.normal(0.0, 1.0, size=clean.shape) * self.noise
+        return out

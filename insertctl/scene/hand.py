@@ -1,0 +1,52 @@
+"""Hands. A hand is built below the wrist flange and holds the object.
+
+Frames: the flange is the wrist point the robot drives; the palm hangs below it; the grasp
+point is the centre of the palm's underside, where the object's top face sits.
+"""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from insertctl.units import g_to_kg, mm_to_m
+
+
+class RigidHolderParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    mass_g: float = Field(300.0, gt=0, description="Palm mass, carried by the F/T sensor.")
+    palm_size_mm: float = Field(60.0, gt=0, description="Palm side length.")
+    palm_height_mm: float = Field(20.0, gt=0, description="Palm thickness, flange to grasp point.")
+
+
+class RigidHolder:
+    """The object fixed to the palm by a stiff constraint: no in-hand motion."""
+
+    def __init__(self, params: RigidHolderParams) -> None:
+        self.mass = g_to_kg(params.mass_g)
+        self.size = mm_to_m(params.palm_size_mm)
+        self.height = mm_to_m(params.palm_height_mm)
+
+    @property
+    def flange_to_grasp(self) -> float:
+        return self.height
+
+    def build(self, client, flange_pos, flange_orn) -> int:
+        shape = client.createCollisionShape(client.GEOM_BOX, halfExtents=[self.size / 2, self.size / 2, self.height / 2])
+        center = client.multiplyTransforms(flange_pos, flange_orn, [0, 0, -self.height / 2], [0, 0, 0, 1])[0]
+        self.palm = client.createMultiBody(baseMass=self.mass, baseCollisionShapeIndex=shape, basePosition=center, baseOrientation=flange_orn)
+        return self.palm
+
+    def grasp(self, client, obj: int, obj_com_local, obj_in_grasp_pos, obj_in_grasp_orn) -> None:
+        """Fix the object so its frame sits at `obj_in_grasp_*` relative to the grasp point.
+
+        Bullet constraint frames are relative to each body's centre of mass: the palm's is its
+        centre, the object's is `obj_com_local` in the object frame.
+        """
+        for link in range(-1, client.getNumJoints(obj)):
+            client.setCollisionFilterPair(self.palm, obj, -1, link, 0)
+        pos, orn = client.multiplyTransforms([0, 0, -self.height / 2], [0, 0, 0, 1], obj_in_grasp_pos, obj_in_grasp_orn)
+        self.constraint = client.createConstraint(
+            self.palm, -1, obj, -1, client.JOINT_FIXED, [0, 0, 0], pos, [-c for c in obj_com_local],
+            parentFrameOrientation=orn,
+        )
+        client.changeConstraint(self.constraint, maxForce=1e4)

@@ -1,0 +1,208 @@
+"""The insertion scene: board with hole, object, hand, robot and wrist F/T sensor.
+
+Task description: insert the held object into the hole of a board whose top face is the
+plane z = 0 of the hole frame (the world frame here).
+Randomizations: the object's planar position and yaw relative to the hole, and its in-grasp
+roll/pitch (recipe `uncertainty`), drawn from the episode's generator.
+Success conditions: `evaluate()` — the object's bottom below the surface by
+`episode.insertion_depth_mm`, its footprint inside the hole outline (ground truth).
+
+Geometry (outlines, convex pieces) is computed once per worker. Each `reset` instantiates a
+fresh Bullet world from it: Bullet keeps contact caches across steps, and a fresh world makes
+an episode's numbers depend only on its seed, not on which episodes ran before in that worker.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import shapely
+from shapely import affinity
+
+from insertctl.objects.spec import ObjectSpec
+from insertctl.recipe.schema import Recipe
+from insertctl.scene.body import ObjectGeometry, create_object_body
+from insertctl.scene.client import BulletClient
+from insertctl.scene.ft_sensor import FTSensor, to_sensor_frame
+from insertctl.scene.hole import HoleGeometry, create_board
+from insertctl.units import deg_to_rad, mm_to_m
+
+GRAVITY = 9.81
+_ORIGIN = (0.0, 0.0, 0.0)
+
+
+class InvalidEpisode(Exception):
+    """NaN or exploding state: the episode is recorded as invalid with this reason."""
+
+
+class InsertionScene:
+    def __init__(self, recipe: Recipe, objects: dict[str, ObjectSpec], gui: bool = False) -> None:
+        from insertctl import parts
+
+        self.recipe = recipe
+        sc = recipe.scene
+        self.geometry = {name: ObjectGeometry.from_spec(spec) for name, spec in objects.items()}
+        self.holes = {
+            name: HoleGeometry.for_shape(
+                g.spec.shape,
+                mm_to_m(sc.hole.clearance_mm if sc.hole.clearance_mm is not None else g.spec.sim_clearance_mm),
+                mm_to_m(sc.hole.board_size_mm),
+                mm_to_m(sc.hole.thickness_mm),
+            )
+            for name, g in self.geometry.items()
+        }
+        self.hand = parts.HANDS.get(sc.hand.name).load()(sc.hand.params)
+        self.robot = parts.ROBOTS.get(sc.robot.name).load()(sc.robot.params)
+        self.sensor = FTSensor(sc.ft_sensor)
+        self.dt = recipe.physics.timestep_s
+        self.sample_dt = 1.0 / sc.ft_sensor.rate_hz
+        self._steps_per_sample = self.sample_dt / self.dt
+        self._wrench = np.zeros((int(math.ceil(self._steps_per_sample)) + 1, 6))
+        self.client = BulletClient(gui=gui)
+        self._mesh_dir = Path(tempfile.mkdtemp(prefix="insertctl-meshes-"))
+        self.object_name: str | None = None
+
+    # ---- episode set-up -------------------------------------------------------------
+    def reset(self, object_name: str, error: np.ndarray, rng: np.random.Generator) -> None:
+        """error = (x_m, y_m, yaw_rad, roll_rad, pitch_rad) of the object relative to the hole."""
+        c = self.client
+        c.resetSimulation()
+        c.setGravity(0, 0, -GRAVITY)
+        c.setTimeStep(self.dt)
+        c.setPhysicsEngineParameter(numSolverIterations=self.recipe.physics.solver_iterations, deterministicOverlappingPairs=1)
+        self.rng = rng
+        self.object_name = object_name
+        geom = self.geometry[object_name]
+        self.geom = geom
+        self.hole = self.holes[object_name]
+        self.board = create_board(c, self.hole, self.recipe.scene.hole.friction)
+        x, y, yaw, roll, pitch = (float(v) for v in error)
+        self.hover_z = mm_to_m(self.recipe.episode.hover_height_mm)
+        flange_pos = [x, y, self.hover_z + geom.height + self.hand.flange_to_grasp]
+        flange_orn = c.getQuaternionFromEuler([0, 0, yaw])
+        palm = self.hand.build(c, flange_pos, flange_orn)
+        tilt = c.getQuaternionFromEuler([roll, pitch, 0])
+        in_grasp = c.rotateVector(tilt, [0, 0, -geom.height])
+        obj_pos, obj_orn = c.multiplyTransforms(flange_pos, flange_orn, [0, 0, -self.hand.flange_to_grasp], [0, 0, 0, 1])
+        obj_pos, obj_orn = c.multiplyTransforms(obj_pos, obj_orn, in_grasp, tilt)
+        self.obj = create_object_body(c, geom, obj_pos, obj_orn, self._mesh_dir)
+        self._obj_com = list(c.getDynamicsInfo(self.obj, -1)[3])
+        self.hand.grasp(c, self.obj, self._obj_com, in_grasp, tilt)
+        self.robot.attach(c, palm, [0, 0, self.hand.height / 2], flange_pos, flange_orn)
+        self.palm = palm
+        self.weight_n = GRAVITY * (self.hand.mass + geom.mass)
+        self._compensation = [0.0, 0.0, self.weight_n]
+        self._link_compensation = c.rotateVector(c.invertTransform([0, 0, 0], flange_orn)[1], self._compensation)
+        self.target_pos, self.target_orn = list(flange_pos), list(flange_orn)
+        self.force_limit = self.robot.params.free_space_force_n
+        self.time_s = 0.0
+        self._tick_index = 0
+        self._step_index = 0
+
+    # ---- stepping ---------------------------------------------------------------------
+    def command(self, pos, yaw: float | None = None, max_force: float | None = None) -> None:
+        self.target_pos = list(pos)
+        if yaw is not None:
+            self.target_orn = list(self.client.getQuaternionFromEuler([0, 0, yaw]))
+        if max_force is not None:
+            self.force_limit = max_force
+        self.robot.command(self.target_pos, self.target_orn, self.force_limit)
+
+    def tick(self) -> np.ndarray:
+        """Advance one F/T sample period; return the sample (6,), sensor frame."""
+        c = self.client
+        self._tick_index += 1
+        end = int(math.floor(self._tick_index * self._steps_per_sample + 1e-9))
+        n = end - self._step_index
+        buf = self._wrench
+        step, state, cid = c.stepSimulation, c.getConstraintState, self.robot.constraint
+        push, palm, frame = c.applyExternalForce, self.palm, c.LINK_FRAME
+        # Payload compensation: the arm carries hand + object weight, so the wrist's force
+        # limit acts on contact forces alone. Bullet clears external forces every step; the
+        # palm's orientation is refreshed once per sample (it only yaws between samples).
+        comp = self._link_compensation
+        for i in range(n):
+            push(palm, -1, comp, _ORIGIN, frame)
+            step()
+            buf[i] = state(cid)
+        self._step_index = end
+        self.time_s = end * self.dt
+        lin = c.getBaseVelocity(self.obj)[0]
+        speed = math.sqrt(lin[0] ** 2 + lin[1] ** 2 + lin[2] ** 2)
+        if not speed <= self.recipe.physics.max_speed_m_s:  # also catches NaN
+            raise InvalidEpisode(f"object speed {speed:.3g} m/s past physics.max_speed_m_s" if speed == speed else "NaN state")
+        mean = buf[:n].mean(axis=0)
+        mean[2] += self.weight_n  # the compensation is part of what the arm exerts
+        orn = c.getBasePositionAndOrientation(self.palm)[1]
+        self._link_compensation = c.rotateVector(c.invertTransform([0, 0, 0], orn)[1], self._compensation)
+        clean = np.asarray(to_sensor_frame(c, mean, orn))
+        return self.sensor.corrupt(clean, self.rng)
+
+    def run_until(self, steps: int) -> None:
+        for _ in range(steps):
+            self.tick()
+
+    # ---- state --------------------------------------------------------------------------
+    def flange(self) -> tuple[np.ndarray, float]:
+        """Commanded flange position and yaw (what the arm controller knows)."""
+        yaw = self.client.getEulerFromQuaternion(self.target_orn)[2]
+        return np.array(self.target_pos), yaw
+
+    def object_pose(self) -> tuple[tuple, tuple]:
+        c = self.client
+        com, orn = c.getBasePositionAndOrientation(self.obj)
+        origin = c.multiplyTransforms(com, orn, [-v for v in self._obj_com], [0, 0, 0, 1])[0]
+        return origin, orn
+
+    def error(self) -> np.ndarray:
+        """Ground-truth object error in the hole frame: (x, y, z, roll, pitch, yaw), m and rad."""
+        pos, orn = self.object_pose()
+        return np.array([*pos, *self.client.getEulerFromQuaternion(orn)])
+
+    def evaluate(self) -> dict:
+        """The one definition of success, used by episodes and tables alike."""
+        pos, orn = self.object_pose()
+        depth = -pos[2]
+        yaw = self.client.getEulerFromQuaternion(orn)[2]
+        foot = affinity.translate(affinity.rotate(self.geom.outline, yaw, origin=(0, 0), use_radians=True), pos[0], pos[1])
+        inside = bool(shapely.buffer(self.hole.outline, 1e-3).contains(foot))
+        planar = math.hypot(pos[0], pos[1])
+        ep = self.recipe.episode
+        return {
+            "success": bool(inside and depth >= mm_to_m(ep.insertion_depth_mm)),
+            "depth_m": depth,
+            "inside_outline": inside,
+            "drifted": bool(planar > mm_to_m(ep.max_drift_mm) or abs(yaw) > deg_to_rad(ep.max_drift_deg)),
+        }
+
+    # ---- motions between glances -----------------------------------------------------------
+    def move_to(self, pos, yaw: float, speed_m_s: float | None = None) -> None:
+        """Straight-line Cartesian move in free space at the robot's move speed."""
+        speed = speed_m_s or mm_to_m(self.robot.params.move_speed_mm_s)
+        start, yaw0 = self.flange()
+        goal = np.asarray(pos, dtype=float)
+        dist = float(np.linalg.norm(goal - start))
+        n = max(1, int(math.ceil(dist / (speed * self.sample_dt))))
+        free = self.robot.params.free_space_force_n
+        for k in range(1, n + 1):
+            a = k / n
+            self.command(start + a * (goal - start), yaw0 + a * (yaw - yaw0), free)
+            self.tick()
+
+    def hover_height(self) -> float:
+        return self.hover_z + self.geom.height + self.hand.flange_to_grasp
+
+    def close(self) -> None:
+        import shutil
+
+        self.client.close()
+        shutil.rmtree(self._mesh_dir, ignore_errors=True)
+
+    def __enter__(self) -> InsertionScene:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
