@@ -43,14 +43,14 @@ def _load(recipe: Path, overrides: list[str] | None):
         _fail(exc)
 
 
-def _stages(recipe: Path, overrides, out: Path, workers: int | None, resume: bool, quiet: bool, stages: tuple[str, ...]) -> None:
+def _stages(command: str, recipe: Path, overrides, out: Path, workers: int | None, resume: bool, quiet: bool, stages: tuple[str, ...]) -> None:
     from insertctl.errors import InvalidInput, RunFailure
 
     loaded = _load(recipe, overrides)
     from insertctl.stages import Context, run_stage
 
     try:
-        ctx = Context(loaded, out, workers or os.cpu_count() or 1, resume, quiet)
+        ctx = Context(loaded, out, workers or os.cpu_count() or 1, resume, quiet, command)
         for stage in stages:
             result = run_stage(ctx, stage)
             if stage == "report":
@@ -89,19 +89,22 @@ def validate(recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML fil
         typer.echo(f"{path}: ok")
 
 
-def _stage_command(stages: tuple[str, ...], doc: str):
+def _stage_command(name: str, stages: tuple[str, ...], doc: str):
     def command(recipe: RecipeArg, set_: SetOpt = None, out: OutOpt = Path("results"), workers: WorkersOpt = None, resume: ResumeOpt = False, quiet: QuietOpt = False) -> None:
-        _stages(recipe, set_, out, workers, resume, quiet, stages)
+        words = ["insertctl", name, str(recipe), *(f"--set {s}" for s in set_ or []), f"--out {out}"]
+        words += [f"--workers {workers}"] if workers else []
+        words += ["--resume"] if resume else []
+        _stages(" ".join(words), recipe, set_, out, workers, resume, quiet, stages)
 
     command.__doc__ = doc
     return command
 
 
-app.command("collect")(_stage_command(("collect",), "Record glance episodes for training data."))
-app.command("train")(_stage_command(("train",), "Fit the recipe's models on the collected data."))
-app.command("eval")(_stage_command(("eval",), "Run test episodes for the controller and baselines."))
-app.command("report")(_stage_command(("report",), "Write and print the result tables and figures."))
-app.command("run")(_stage_command(("collect", "train", "eval", "report"), "Run every stage: collect, train, eval, report."))
+app.command("collect")(_stage_command("collect", ("collect",), "Record glance episodes for training data."))
+app.command("train")(_stage_command("train", ("train",), "Fit the recipe's models on the collected data."))
+app.command("eval")(_stage_command("eval", ("eval",), "Run test episodes for the controller and baselines."))
+app.command("report")(_stage_command("report", ("report",), "Write and print the result tables and figures."))
+app.command("run")(_stage_command("run", ("collect", "train", "eval", "report"), "Run every stage: collect, train, eval, report."))
 
 
 @app.command()

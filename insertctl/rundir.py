@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 import platform
 import subprocess
-import sys
 import time
 from datetime import datetime, timezone
 from importlib import metadata
@@ -42,8 +41,9 @@ def versions() -> dict:
 
 
 class RunDir:
-    def __init__(self, out: Path, name: str) -> None:
+    def __init__(self, out: Path, name: str, command: str = "") -> None:
         self.root = out / name
+        self.command = command
 
     def stage_dir(self, stage: str) -> Path:
         return self.root / "data" / stage
@@ -79,7 +79,7 @@ class RunDir:
     def record_stage(self, stage: str, started: float, **info) -> None:
         m = self.manifest()
         m.setdefault("stages", {})[stage] = {
-            "command": " ".join(["insertctl", *sys.argv[1:]]),
+            "command": self.command,
             "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "wall_s": round(time.time() - started, 3),
             **info,

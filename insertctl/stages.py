@@ -25,10 +25,10 @@ STAGES = ("collect", "train", "eval", "report")
 
 
 class Context:
-    def __init__(self, loaded: Loaded, out: Path, workers: int, resume: bool, quiet: bool) -> None:
+    def __init__(self, loaded: Loaded, out: Path, workers: int, resume: bool, quiet: bool, command: str = "") -> None:
         self.loaded = loaded
         self.recipe = loaded.recipe
-        self.run = RunDir(out, self.recipe.name)
+        self.run = RunDir(out, self.recipe.name, command)
         self.workers = workers
         self.resume = resume
         self.quiet = quiet

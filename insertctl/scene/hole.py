@@ -78,6 +78,8 @@ def create_board(client, hole: HoleGeometry, friction: float = 1.0) -> list[int]
     shape = client.createCollisionShape(
         client.GEOM_MESH, vertices=[list(v) for v in hole.vertices], indices=list(hole.indices), flags=client.GEOM_FORCE_CONCAVE_TRIMESH
     )
-    body = client.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape)
+    # a visual twin, so the CPU renderer (`insertctl show --record`) draws the board
+    visual = client.createVisualShape(client.GEOM_MESH, vertices=[list(v) for v in hole.vertices], indices=list(hole.indices), rgbaColor=[0.72, 0.55, 0.36, 1])
+    body = client.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=visual)
     client.changeDynamics(body, -1, collisionMargin=BOARD_MARGIN_M, lateralFriction=friction, restitution=0.0)
     return [body]

@@ -1,0 +1,76 @@
+"""`insertctl show`: one episode of the recipe's controller, glance by glance, optionally
+rendered to a GIF with the CPU renderer or watched in the pybullet window."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from insertctl.episodes.episode import EpisodeTask, run_episode
+from insertctl.errors import RunFailure
+from insertctl.recipe.loader import Loaded
+from insertctl.rundir import RunDir
+
+FRAME_EVERY_TICKS = 5  # 20 frames per simulated second at 100 Hz
+WIDTH, HEIGHT = 320, 240
+
+
+class _Recorder:
+    """Wraps the scene's tick to grab a TinyRenderer frame every few samples."""
+
+    def __init__(self, scene) -> None:
+        self.scene = scene
+        self.frames = []
+        self._tick = scene.tick
+        self._count = 0
+        scene.tick = self.tick
+
+    def tick(self):
+        sample = self._tick()
+        self._count += 1
+        if self._count % FRAME_EVERY_TICKS == 0:
+            self.frames.append(self.grab())
+        return sample
+
+    def grab(self):
+        from PIL import Image
+
+        c = self.scene.client
+        target = self.scene.object_pose()[0]
+        view = c.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=[target[0], target[1], 0.0], distance=0.25, yaw=35, pitch=-25, roll=0, upAxisIndex=2)
+        proj = c.computeProjectionMatrixFOV(fov=50, aspect=WIDTH / HEIGHT, nearVal=0.01, farVal=2.0)
+        _, _, rgba, _, _ = c.getCameraImage(WIDTH, HEIGHT, view, proj, renderer=c.ER_TINY_RENDERER)
+        import numpy as np
+
+        return Image.fromarray(np.reshape(np.asarray(rgba, dtype=np.uint8), (HEIGHT, WIDTH, 4))[:, :, :3])
+
+
+def show_episode(loaded: Loaded, object_name: str, record: Path | None, gui: bool, out: Path) -> dict:
+    from insertctl import parts
+    from insertctl.scene.scene import InsertionScene
+
+    recipe = loaded.recipe
+    comp = recipe.controller
+    models = {}
+    if getattr(comp.params, "kp_source", None) == "trained":
+        path = RunDir(out, recipe.name).models / "dfc_gain.json"
+        if not path.exists():
+            raise RunFailure(f"{path}: controller needs the trained model; run the train stage first or --set controller.params.kp_source=recipe")
+        import json
+
+        models["dfc_gain"] = json.loads(path.read_text())
+    controller = parts.CONTROLLERS.get(comp.name).load()(comp.params, models)
+    glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
+    task = EpisodeTask("show", 0, object_name, list(loaded.objects).index(object_name), 0, 0)
+    with InsertionScene(recipe, {object_name: loaded.objects[object_name]}, gui=gui) as scene:
+        recorder = _Recorder(scene) if record else None
+        episode, glances = run_episode(scene, task, glance, controller, recipe)
+    for g in glances:
+        print(f"glance {g['glance'] + 1:2d}: error x {g['err_x_mm']:6.2f} mm  y {g['err_y_mm']:6.2f} mm  yaw {g['err_yaw_deg']:6.2f} deg  f_t ({g['f_x_n']:+.2f}, {g['f_y_n']:+.2f}) N  {'inserted' if g['inserted'] else ''}")
+    print(f"{object_name} with {comp.name}: {episode['outcome']} after {episode['n_glances']} glance(s), {episode['sim_time_s']:.1f} s simulated")
+    if recorder is not None:
+        from insertctl.atomic import write_atomic
+
+        frames = recorder.frames or [recorder.grab()]
+        write_atomic(record, lambda p: frames[0].save(p, format="GIF", save_all=True, append_images=frames[1:], duration=int(1000 * FRAME_EVERY_TICKS / recipe.scene.ft_sensor.rate_hz), loop=0))
+        print(f"wrote {record} ({len(frames)} frames)")
+    return episode

@@ -1,0 +1,63 @@
+"""The command line through typer's CliRunner, and the quickstart recipe end to end."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pandas as pd
+from PIL import Image
+from typer.testing import CliRunner
+
+from insertctl.cli import app
+from tests.conftest import ROOT
+
+runner = CliRunner()
+
+
+def test_help_lists_every_command_and_imports_no_heavy_module():
+    result = runner.invoke(app, ["--help"])
+    assert result.exit_code == 0
+    for cmd in ("validate", "collect", "train", "eval", "report", "run", "objects", "show"):
+        assert cmd in result.stdout
+    code = "import sys, insertctl.cli; from insertctl.recipe.loader import load_recipe; print(sorted(m for m in ('torch', 'pybullet', 'pandas') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "[]"
+
+
+def test_quickstart_end_to_end(tmp_path):
+    result = runner.invoke(app, ["run", str(ROOT / "recipes" / "quickstart.yaml"), "--out", str(tmp_path), "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert "quickstart: insertion" in result.stdout
+    table = pd.read_csv(tmp_path / "quickstart" / "tables" / "insertion.csv")
+    assert set(table["controller"]) == {"dfc", "random"}
+    assert set(table["object"]) == {"cylinder", "cuboid"}
+    assert table["success_%"].between(0, 100).all()
+    assert (table["episodes"] == 4).all()
+    assert (tmp_path / "quickstart" / "figures" / "success.png").stat().st_size > 1000
+
+
+def test_show_records_a_gif(tmp_path):
+    gif = tmp_path / "episode.gif"
+    result = runner.invoke(
+        app,
+        ["show", str(ROOT / "recipes" / "quickstart.yaml"), "--object", "cuboid", "--record", str(gif),
+         "--set", "controller.params.kp_source=recipe", "--set", "episode.max_glances=1"],
+    )
+    assert result.exit_code == 0, result.output
+    assert "glance  1" in result.stdout
+    with Image.open(gif) as im:
+        assert im.size == (320, 240) and im.n_frames > 5
+
+
+def test_show_without_trained_model_says_what_to_do(tmp_path):
+    result = runner.invoke(app, ["show", str(ROOT / "recipes" / "quickstart.yaml"), "--out", str(tmp_path)])
+    assert result.exit_code == 1
+    assert "run the train stage first" in result.stderr
+
+
+def test_show_gui_without_display_fails_cleanly(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    result = runner.invoke(app, ["show", str(ROOT / "recipes" / "quickstart.yaml"), "--gui"])
+    assert result.exit_code == 1
+    assert "needs a display" in result.stderr

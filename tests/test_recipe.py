@@ -1,0 +1,127 @@
+"""Validation: every kind of error gives its dotted-path line, exit 2 and no output folder."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+from typer.testing import CliRunner
+
+from insertctl.cli import app
+from insertctl.errors import InvalidInput
+from insertctl.recipe.loader import load_recipe
+from tests.conftest import TINY, write_recipe
+
+runner = CliRunner()
+
+
+def _mutated(**changes) -> dict:
+    data = copy.deepcopy(TINY)
+    for dotted, value in changes.items():
+        node = data
+        keys = dotted.split("__")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+    return data
+
+
+CASES = [
+    ("unknown key", _mutated(scene__board_mm=3), "scene.board_mm: Extra inputs are not permitted"),
+    ("wrong type", _mutated(seed="abc"), "seed: Input should be a valid integer"),
+    ("out of range", _mutated(physics={"timestep_s": -1}), "physics.timestep_s: Input should be greater than 0"),
+    ("unknown object", _mutated(scene__objects=["cuboid", "teapot"]), "scene.objects.1: unknown object 'teapot'; valid: "),
+    ("unknown controller", _mutated(controller={"name": "pid"}), "controller.name: unknown controller 'pid'; valid: dfc, random"),
+    ("bad component param", _mutated(glance={"name": "vertical_press", "params": {"n_bins": 0}}), "glance.params.n_bins: Input should be greater than or equal to 1"),
+    ("undrivable robot", _mutated(scene__robot={"name": "kuka_iiwa"}), "scene.robot.name: robot 'kuka_iiwa' loads but cannot be driven yet"),
+]
+
+
+@pytest.mark.parametrize("label,data,expected", CASES, ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_invalid_recipe_reports_path_and_exits_2(tmp_path, label, data, expected, command):
+    path = write_recipe(tmp_path / "bad.yaml", data)
+    out = tmp_path / "results"
+    args = [command, str(path)] + (["--out", str(out), "--quiet"] if command == "run" else [])
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2
+    assert expected in result.stderr
+    assert "Traceback" not in result.output
+    assert not out.exists()
+
+
+def test_yaml_syntax_error_names_file_line_and_column(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("name: x\nscene:\n  objects: [cuboid\n  hole: {}\n")
+    result = runner.invoke(app, ["collect", str(path), "--out", str(tmp_path / "r")])
+    assert result.exit_code == 2
+    line = result.stderr.strip().splitlines()[0]
+    assert line.startswith(f"{path}:4:")
+    assert not (tmp_path / "r").exists()
+
+
+def test_every_problem_is_listed(tmp_path):
+    data = _mutated(seed="abc", scene__board_mm=3)
+    result = runner.invoke(app, ["validate", str(write_recipe(tmp_path / "bad.yaml", data))])
+    assert result.exit_code == 2
+    assert len(result.stderr.strip().splitlines()) == 2
+
+
+def test_valid_recipe_passes(tiny_recipe):
+    result = runner.invoke(app, ["validate", str(tiny_recipe)])
+    assert result.exit_code == 0, result.output
+    assert "ok" in result.stdout
+
+
+def test_shipped_recipes_validate():
+    from tests.conftest import ROOT
+
+    paths = sorted((ROOT / "recipes").glob("*.yaml"))
+    assert paths
+    result = runner.invoke(app, ["validate", *map(str, paths)])
+    assert result.exit_code == 0, result.output
+
+
+def test_set_overrides_are_applied_and_validated(tiny_recipe):
+    loaded = load_recipe(tiny_recipe, ["seed=11", "scene.objects.0=square_prism", "glance.params.n_bins=6"])
+    assert loaded.recipe.seed == 11
+    assert list(loaded.objects) == ["square_prism", "cylinder"]
+    assert loaded.recipe.glance.params.n_bins == 6
+    with pytest.raises(InvalidInput) as err:
+        load_recipe(tiny_recipe, ["physics.solver_iterations=many"])
+    assert err.value.problems == ["physics.solver_iterations: Input should be a valid integer, unable to parse string as an integer"]
+    result = runner.invoke(app, ["validate", str(tiny_recipe), "--set", "scene.nope=1"])
+    assert result.exit_code == 2 and "scene.nope: Extra inputs are not permitted" in result.stderr
+
+
+def test_component_params_are_typed(tiny_recipe):
+    from insertctl.controller.params import DFCParams
+    from insertctl.glance.params import VerticalPressParams
+
+    r = load_recipe(tiny_recipe).recipe
+    assert isinstance(r.glance.params, VerticalPressParams)
+    assert isinstance(r.controller.params, DFCParams) and r.controller.params.kp_source == "trained"
+
+
+def test_user_objects_dir_relative_to_recipe(tmp_path):
+    objects = tmp_path / "my_objects"
+    objects.mkdir()
+    (objects / "bolt.yaml").write_text(
+        "name: bolt\npaper: user\nshape: {type: prism, n_sides: 6, across_flats_mm: 13}\n"
+        "height_mm: 40\nmass_g: 30\nfriction: 0.4\nclearance_mm: 0.8\n"
+    )
+    data = _mutated(scene__objects=["bolt"])
+    data["scene"]["objects_dir"] = "my_objects"
+    loaded = load_recipe(write_recipe(tmp_path / "r.yaml", data))
+    assert loaded.objects["bolt"].clearance_mm == 0.8
+
+
+def test_bad_object_file_names_file_and_field(tmp_path):
+    objects = tmp_path / "objs"
+    objects.mkdir()
+    (objects / "blob.yaml").write_text("name: blob\npaper: user\nshape: {type: cylinder}\nheight_mm: 1\nmass_g: 1\nfriction: 0.5\nclearance_mm: 1\n")
+    data = _mutated(scene__objects=["blob"])
+    data["scene"]["objects_dir"] = "objs"
+    with pytest.raises(InvalidInput) as err:
+        load_recipe(write_recipe(tmp_path / "r.yaml", data))
+    assert err.value.problems == [f"{objects / 'blob.yaml'}: shape.cylinder.diameter_mm: Field required"]

@@ -1,0 +1,115 @@
+"""Stages end to end on a tiny recipe: determinism across runs and workers, resume after a
+kill, invalid episodes counted, outputs laid out as documented."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pandas.testing as pdt
+from typer.testing import CliRunner
+
+from insertctl.cli import app
+from tests.conftest import ROOT
+
+runner = CliRunner()
+
+
+def run_cli(*args: str) -> None:
+    result = runner.invoke(app, list(args))
+    assert result.exit_code == 0, result.output + str(result.exception)
+
+
+def frames(out: Path, name: str = "tiny") -> tuple[pd.DataFrame, pd.DataFrame, str]:
+    root = out / name
+    episodes = pd.read_parquet(root / "data" / "eval" / "episodes.parquet")
+    glances = pd.read_parquet(root / "data" / "eval" / "glances.parquet")
+    return episodes, glances, (root / "tables" / "insertion.csv").read_text()
+
+
+def test_same_seed_same_numbers_for_one_and_two_workers(tiny_recipe, tmp_path):
+    run_cli("run", str(tiny_recipe), "--out", str(tmp_path / "a"), "--workers", "1", "--quiet")
+    run_cli("run", str(tiny_recipe), "--out", str(tmp_path / "b"), "--workers", "1", "--quiet")
+    run_cli("run", str(tiny_recipe), "--out", str(tmp_path / "c"), "--workers", "2", "--quiet")
+    a, b, c = frames(tmp_path / "a"), frames(tmp_path / "b"), frames(tmp_path / "c")
+    for other in (b, c):
+        pdt.assert_frame_equal(a[0], other[0])
+        pdt.assert_frame_equal(a[1], other[1])
+        assert a[2] == other[2]
+    run_cli("run", str(tiny_recipe), "--out", str(tmp_path / "d"), "--workers", "1", "--quiet", "--set", "seed=8")
+    assert not frames(tmp_path / "d")[0]["init_x_mm"].equals(a[0]["init_x_mm"])
+
+
+def test_run_folder_layout_and_manifest(tiny_recipe, tmp_path):
+    run_cli("run", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1", "--set", "report.figures=true")
+    root = tmp_path / "tiny"
+    for rel in ("recipe.resolved.yaml", "manifest.json", "data/collect/glances.parquet", "data/eval/episodes.parquet", "models/dfc_gain.json", "tables/insertion.csv", "tables/insertion.md", "figures/success.png"):
+        assert (root / rel).is_file(), rel
+    manifest = json.loads((root / "manifest.json").read_text())
+    assert manifest["seed"] == 7
+    assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
+    assert all(s["wall_s"] >= 0 and s["command"].startswith("insertctl run") for s in manifest["stages"].values())
+    assert manifest["versions"]["pybullet"]
+    assert "commit" in manifest["code"]
+    table = pd.read_csv(root / "tables" / "insertion.csv")
+    assert list(table["controller"].unique()) == ["dfc", "random"]
+    assert set(table["object"]) == {"cuboid", "cylinder"}
+    assert (table["episodes"] == 2).all()
+    assert {"paper_success_%", "paper_glances"} <= set(table.columns)
+    assert not list(root.rglob(".tmp-*")), "no temporary files are left"
+
+
+def test_invalid_episodes_are_counted_and_the_run_goes_on(tiny_recipe, tmp_path):
+    run_cli("run", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1", "--set", "physics.max_speed_m_s=0.0001", "--set", "train.models=[]", "--set", "controller.params.kp_source=recipe")
+    episodes = pd.read_parquet(tmp_path / "tiny" / "data" / "eval" / "episodes.parquet")
+    assert episodes["invalid"].all()
+    assert episodes["invalid_reason"].str.contains("max_speed").all()
+    table = pd.read_csv(tmp_path / "tiny" / "tables" / "insertion.csv")
+    assert (table["invalid"] == table["episodes"]).all()
+
+
+def test_stage_order_is_enforced(tiny_recipe, tmp_path):
+    result = runner.invoke(app, ["train", str(tiny_recipe), "--out", str(tmp_path), "--quiet"])
+    assert result.exit_code == 1
+    assert "run the collect stage first" in result.stderr
+
+
+def test_resume_after_kill_gives_the_uninterrupted_table(tiny_recipe, tmp_path):
+    more = ["--set", "collect.episodes_per_object=8", "--quiet", "--workers", "1"]
+    cmd = [sys.executable, "-m", "insertctl", "collect", str(tiny_recipe), "--out", str(tmp_path / "killed"), *more]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    shards = tmp_path / "killed" / "tiny" / "data" / "collect" / "shards"
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(shards.glob("*.episode.json"))) < 3:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = len(list(shards.glob("*.episode.json")))
+    assert 3 <= finished < 16, "the kill must land mid-stage"
+    assert not (shards.parent / "episodes.parquet").exists()
+
+    run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "killed"), "--resume", *more)
+    run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "whole"), *more)
+    for name in ("episodes", "glances"):
+        killed = pd.read_parquet(tmp_path / "killed" / "tiny" / "data" / "collect" / f"{name}.parquet")
+        whole = pd.read_parquet(tmp_path / "whole" / "tiny" / "data" / "collect" / f"{name}.parquet")
+        pdt.assert_frame_equal(killed, whole)
+    manifest = json.loads((tmp_path / "killed" / "tiny" / "manifest.json").read_text())
+    assert manifest["stages"]["collect"]["resumed_from"] == finished
+    for out in ("killed", "whole"):
+        for stage in ("train", "eval", "report"):
+            run_cli(stage, str(tiny_recipe), "--out", str(tmp_path / out), *more)
+    assert frames(tmp_path / "killed")[2] == frames(tmp_path / "whole")[2]
+
+
+def test_resume_refuses_changed_settings(tiny_recipe, tmp_path):
+    run_cli("collect", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1")
+    result = runner.invoke(app, ["collect", str(tiny_recipe), "--out", str(tmp_path), "--resume", "--set", "seed=99"])
+    assert result.exit_code == 2
+    assert "made by different settings" in result.stderr
