@@ -43,9 +43,11 @@ class FTSensor:
         self.config = config
         self.bias = np.array([*config.force_bias_n, *config.torque_bias_nm])
         self.noise = np.array([config.force_noise_n] * 3 + [config.torque_noise_nm] * 3)
+        self._noisy = bool(self.noise.any())
 
-    def corrupt(self, clean: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        out = clean + self.bias
-        if self.noise.any():
-            out = out + rng.normal(0.0, 1.0, size=clean.shape) * self.noise
+    def corrupt(self, clean: list[float], rng: np.random.Generator) -> np.ndarray:
+        """clean: one wrench (6,); returns the sample as the sensor reports it."""
+        out = np.add(clean, self.bias)
+        if self._noisy:
+            out += rng.standard_normal(6) * self.noise
         return out

@@ -60,7 +60,8 @@ class InsertionScene:
         self.dt = recipe.physics.timestep_s
         self.sample_dt = 1.0 / sc.ft_sensor.rate_hz
         self._steps_per_sample = self.sample_dt / self.dt
-        self._wrench = np.zeros((int(math.ceil(self._steps_per_sample)) + 1, 6))
+        # per-step constraint readings of one sample, reused (pybullet returns tuples)
+        self._wrench: list[tuple] = [()] * (int(math.ceil(self._steps_per_sample)) + 1)
         self.client = BulletClient(gui=gui)
         self._mesh_dir = Path(tempfile.mkdtemp(prefix="insertctl-meshes-"))
         self.object_name: str | None = None
@@ -134,16 +135,12 @@ class InsertionScene:
         speed = math.sqrt(lin[0] ** 2 + lin[1] ** 2 + lin[2] ** 2)
         if not speed <= self.recipe.physics.max_speed_m_s:  # also catches NaN
             raise InvalidEpisode(f"object speed {speed:.3g} m/s past physics.max_speed_m_s" if speed == speed else "NaN state")
-        mean = buf[:n].mean(axis=0)
+        # 2-3 rows: plain Python sums beat numpy's per-call overhead here
+        mean = [sum(col) / n for col in zip(*buf[:n], strict=True)]
         mean[2] += self.weight_n  # the compensation is part of what the arm exerts
         orn = c.getBasePositionAndOrientation(self.palm)[1]
-        self._link_compensation = c.rotateVector(c.invertTransform([0, 0, 0], orn)[1], self._compensation)
-        clean = np.asarray(to_sensor_frame(c, mean, orn))
-        return self.sensor.corrupt(clean, self.rng)
-
-    def run_until(self, steps: int) -> None:
-        for _ in range(steps):
-            self.tick()
+        self._link_compensation = c.rotateVector(c.invertTransform(_ORIGIN, orn)[1], self._compensation)
+        return self.sensor.corrupt(to_sensor_frame(c, mean, orn), self.rng)
 
     # ---- state --------------------------------------------------------------------------
     def flange(self) -> tuple[np.ndarray, float]:

@@ -1,0 +1,437 @@
+"""Speed of insertctl's glance loop against a bare pybullet script doing the same physics.
+
+What is measured, per object of the recipe (one core, pybullet DIRECT):
+
+* ``insertctl``: `InsertionScene.reset` with a fixed error and seed, then `glances` times
+  `VerticalPress.run` followed by a lift to hover height (`scene.move_to`). Only the glance
+  and lift stepping is timed, not the reset.
+* ``raw``: the same scene built with plain pybullet calls (geometry, masses and poses prepared
+  by insertctl beforehand), then a replay of the constraint commands insertctl issued, tick by
+  tick, with the per-step calls `InsertionScene.tick` makes (payload compensation force,
+  `stepSimulation`, `getConstraintState`) and its per-tick reads (object velocity, palm
+  orientation for the next compensation). The commands are recorded from one insertctl run, so
+  both sides integrate bit-for-bit the same trajectory (checked: `replay_max_abs_diff_m`).
+* ``floor`` (optional key): only the calls that change the physics — `changeConstraint`,
+  `applyExternalForce` with the recorded compensation and `stepSimulation`.
+
+Everything insertctl does beyond ``raw`` (F/T averaging and frame change, sensor noise, the
+glance's bookkeeping, `move_to` interpolation) is its overhead: `ratio_vs_raw` is insertctl's
+steps/s over raw's, on the same steps.
+
+Why one run: on a small shared machine (2 noisy vCPUs) the speed of the CPU drifts by tens of
+percent between minutes, so a ratio of two figures taken in separate runs measures the machine
+as much as the code. Here the sides are interleaved repetition by repetition (order rotated
+each round) and each side's best round is kept, so noise hits both sides alike.
+
+    python -m insertctl.bench --out results/bench/core.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import importlib.metadata
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pybullet as pb
+
+from insertctl.atomic import write_json
+from insertctl.glance.vertical_press import VerticalPress
+from insertctl.recipe.loader import load_recipe
+from insertctl.scene.hole import BOARD_MARGIN_M
+from insertctl.scene.scene import GRAVITY, InsertionScene
+from insertctl.scene.shapes import MESH_MARGIN_M
+
+# x, y (m), yaw, roll, pitch (rad): off the hole by more than the clearance, so every glance
+# ends on the board surface and the lift brings the object back to the same hover pose.
+ERROR = np.array([0.008, 0.004, 0.05, 0.0, 0.0])
+SEED = 0
+SIDES = ("raw", "insertctl", "floor")
+
+Vec = tuple[float, ...]
+Command = tuple[Vec, Vec, float]  # changeConstraint: child pivot, child frame orientation, max force
+
+
+@dataclass(frozen=True)
+class Tick:
+    """One F/T sample period as insertctl ran it."""
+
+    commands: tuple[Command, ...]  # issued since the previous tick, in order
+    steps: int
+    compensation: Vec  # palm-frame payload force used during these steps (for the floor)
+
+
+@dataclass(frozen=True)
+class RawSpec:
+    """Plain data for the bare-pybullet build: no insertctl object is needed to use it."""
+
+    timestep: float
+    solver_iterations: int
+    board_vertices: list[list[float]]
+    board_indices: list[int]
+    board_friction: float
+    palm_half_extents: list[float]
+    palm_mass: float
+    palm_pos: Vec
+    flange_pos: Vec
+    flange_orn: Vec
+    obj_shape: dict[str, Any]  # createCollisionShapeArray keyword arguments
+    obj_mass: float
+    obj_pos: Vec
+    obj_orn: Vec
+    obj_com: list[float]  # inertial frame in the object frame
+    obj_margin: float | None
+    obj_friction: float
+    grasp_pos: Vec  # object frame in the palm frame (both at their centres of mass)
+    grasp_orn: Vec
+    wrist_in_palm: list[float]
+    free_force: float
+    payload: list[float]  # world-frame compensation force
+    script: tuple[Tick, ...]
+    final_obj_pos: Vec  # where insertctl left the object
+
+
+@dataclass
+class RawWorld:
+    client: int
+    palm: int
+    obj: int
+    wrist: int
+
+
+# ---- the insertctl side --------------------------------------------------------------------
+def run_glances(scene: InsertionScene, glance: VerticalPress, glances: int) -> None:
+    for _ in range(glances):
+        glance.run(scene)
+        pos, yaw = scene.flange()
+        scene.move_to([pos[0], pos[1], scene.hover_height()], yaw)
+
+
+def time_insertctl(scene: InsertionScene, name: str, glance: VerticalPress, glances: int) -> tuple[float, int, Vec]:
+    scene.reset(name, ERROR, np.random.default_rng(SEED))
+    gc.collect()  # start each timed segment, on either side, from the same heap state
+    k0 = scene._step_index
+    t0 = time.perf_counter()
+    run_glances(scene, glance, glances)
+    wall = time.perf_counter() - t0
+    return wall, scene._step_index - k0, scene.client.getBasePositionAndOrientation(scene.obj)[0]
+
+
+def record_script(scene: InsertionScene, name: str, glance: VerticalPress, glances: int) -> tuple[Tick, ...]:
+    """Run the glances once with the wrist command and tick wrapped, to log what reached Bullet.
+
+    Instance attributes shadow the methods, so VerticalPress and move_to go through the
+    wrappers unchanged; they are removed afterwards and never timed.
+    """
+    scene.reset(name, ERROR, np.random.default_rng(SEED))
+    robot = scene.robot
+    real_command, real_tick = robot.command, scene.tick
+    pending: list[Command] = []
+    ticks: list[Tick] = []
+
+    def command(pos, orn, max_force: float) -> None:
+        pending.append((tuple(map(float, pos)), tuple(map(float, orn)), float(max_force)))
+        real_command(pos, orn, max_force)
+
+    def tick() -> np.ndarray:
+        comp, k0 = tuple(scene._link_compensation), scene._step_index
+        sample = real_tick()
+        ticks.append(Tick(tuple(pending), scene._step_index - k0, comp))
+        pending.clear()
+        return sample
+
+    robot.command, scene.tick = command, tick  # type: ignore[method-assign]
+    try:
+        run_glances(scene, glance, glances)
+    finally:
+        del robot.command, scene.tick
+    return tuple(ticks)
+
+
+def raw_spec(scene: InsertionScene, name: str, glance: VerticalPress, glances: int) -> RawSpec:
+    """Everything the bare build needs, read from insertctl right after a reset (same math as
+    `InsertionScene.reset`, so the bare world starts bit-identical)."""
+    script = record_script(scene, name, glance, glances)
+    final = scene.client.getBasePositionAndOrientation(scene.obj)[0]
+    scene.reset(name, ERROR, np.random.default_rng(SEED))
+    c, geom, hand = scene.client, scene.geom, scene.hand
+    flange_pos, flange_orn = tuple(scene.target_pos), tuple(scene.target_orn)
+    _, _, _, roll, pitch = (float(v) for v in ERROR)
+    tilt = c.getQuaternionFromEuler([roll, pitch, 0])
+    in_grasp = c.rotateVector(tilt, [0, 0, -geom.height])
+    obj_pos, obj_orn = c.multiplyTransforms(flange_pos, flange_orn, [0, 0, -hand.flange_to_grasp], [0, 0, 0, 1])
+    obj_pos, obj_orn = c.multiplyTransforms(obj_pos, obj_orn, in_grasp, tilt)
+    grasp_pos, grasp_orn = c.multiplyTransforms([0, 0, -hand.height / 2], [0, 0, 0, 1], in_grasp, tilt)
+    parts = geom.parts
+    kinds = {"box": pb.GEOM_BOX, "cylinder": pb.GEOM_CYLINDER, "mesh": pb.GEOM_MESH}
+    shape = {
+        "shapeTypes": [kinds[p.kind] for p in parts],
+        "halfExtents": [[p.half_xy[0], p.half_xy[1], (p.z1 - p.z0) / 2] for p in parts],
+        "radii": [p.radius for p in parts],
+        "lengths": [p.z1 - p.z0 for p in parts],
+        # the OBJ hulls reset wrote into the scene's mesh folder
+        "fileNames": [str(scene._mesh_dir / f"{geom.spec.name}-{k}.obj") if p.kind == "mesh" else "" for k, p in enumerate(parts)],
+        "meshScales": [[1, 1, 1]] * len(parts),
+        "collisionFramePositions": [list(p.frame) for p in parts],
+    }
+    return RawSpec(
+        timestep=scene.dt,
+        solver_iterations=scene.recipe.physics.solver_iterations,
+        board_vertices=[list(v) for v in scene.hole.vertices],
+        board_indices=list(scene.hole.indices),
+        board_friction=scene.recipe.scene.hole.friction,
+        palm_half_extents=[hand.size / 2, hand.size / 2, hand.height / 2],
+        palm_mass=hand.mass,
+        palm_pos=tuple(c.multiplyTransforms(flange_pos, flange_orn, [0, 0, -hand.height / 2], [0, 0, 0, 1])[0]),
+        flange_pos=flange_pos,
+        flange_orn=flange_orn,
+        obj_shape=shape,
+        obj_mass=geom.mass,
+        obj_pos=tuple(obj_pos),
+        obj_orn=tuple(obj_orn),
+        obj_com=_volume_centroid(geom.parts),
+        obj_margin=MESH_MARGIN_M if any(p.kind == "mesh" for p in parts) else None,
+        obj_friction=geom.spec.friction,
+        grasp_pos=tuple(grasp_pos),
+        grasp_orn=tuple(grasp_orn),
+        wrist_in_palm=[0, 0, hand.height / 2],
+        free_force=scene.robot.params.free_space_force_n,
+        payload=[0.0, 0.0, GRAVITY * (hand.mass + geom.mass)],
+        script=script,
+        final_obj_pos=tuple(final),
+    )
+
+
+def _volume_centroid(parts) -> list[float]:
+    """The object's centre of mass as create_object_body computes it."""
+    vol = sum(p.volume for p in parts)
+    coms = []
+    for p in parts:
+        if p.kind == "mesh":
+            cen = p.polygon.centroid
+            coms.append([cen.x, cen.y, (p.z0 + p.z1) / 2])
+        else:
+            coms.append(list(p.frame))
+    return [sum(c[i] * p.volume for c, p in zip(coms, parts, strict=True)) / vol for i in range(3)]
+
+
+# ---- the bare pybullet side ----------------------------------------------------------------
+def raw_build(cid: int, s: RawSpec) -> RawWorld:
+    """The scene of `InsertionScene.reset`, same calls in the same order, plain pybullet."""
+    k = {"physicsClientId": cid}
+    pb.resetSimulation(**k)
+    pb.setGravity(0, 0, -GRAVITY, **k)
+    pb.setTimeStep(s.timestep, **k)
+    pb.setPhysicsEngineParameter(numSolverIterations=s.solver_iterations, deterministicOverlappingPairs=1, **k)
+    board_shape = pb.createCollisionShape(
+        pb.GEOM_MESH, vertices=s.board_vertices, indices=s.board_indices, flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, **k
+    )
+    board = pb.createMultiBody(baseMass=0, baseCollisionShapeIndex=board_shape, **k)
+    pb.changeDynamics(board, -1, collisionMargin=BOARD_MARGIN_M, lateralFriction=s.board_friction, restitution=0.0, **k)
+    palm_shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=s.palm_half_extents, **k)
+    palm = pb.createMultiBody(baseMass=s.palm_mass, baseCollisionShapeIndex=palm_shape, basePosition=s.palm_pos, baseOrientation=s.flange_orn, **k)
+    obj_shape = pb.createCollisionShapeArray(**s.obj_shape, **k)
+    obj = pb.createMultiBody(
+        baseMass=s.obj_mass, baseCollisionShapeIndex=obj_shape, basePosition=s.obj_pos, baseOrientation=s.obj_orn,
+        baseInertialFramePosition=s.obj_com, **k,
+    )
+    if s.obj_margin is not None:
+        pb.changeDynamics(obj, -1, collisionMargin=s.obj_margin, **k)
+    pb.changeDynamics(obj, -1, lateralFriction=s.obj_friction, restitution=0.0, **k)
+    pb.setCollisionFilterPair(palm, obj, -1, -1, 0, **k)
+    grasp = pb.createConstraint(
+        palm, -1, obj, -1, pb.JOINT_FIXED, [0, 0, 0], s.grasp_pos, [-v for v in s.obj_com], parentFrameOrientation=s.grasp_orn, **k
+    )
+    pb.changeConstraint(grasp, maxForce=1e4, **k)
+    wrist = pb.createConstraint(palm, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], s.wrist_in_palm, s.flange_pos, **k)
+    pb.changeConstraint(wrist, jointChildPivot=s.flange_pos, jointChildFrameOrientation=s.flange_orn, maxForce=s.free_force, **k)
+    return RawWorld(cid, palm, obj, wrist)
+
+
+def raw_replay(w: RawWorld, s: RawSpec) -> None:
+    """What InsertionScene.tick asks of Bullet per step and per tick, with minimal Python."""
+    cid, palm, obj, wrist = w.client, w.palm, w.obj, w.wrist
+    change, push, step, state = pb.changeConstraint, pb.applyExternalForce, pb.stepSimulation, pb.getConstraintState
+    velocity, pose, rotate, invert = pb.getBaseVelocity, pb.getBasePositionAndOrientation, pb.rotateVector, pb.invertTransform
+    frame, origin, payload = pb.LINK_FRAME, (0.0, 0.0, 0.0), s.payload
+    comp = rotate(invert(origin, s.flange_orn, physicsClientId=cid)[1], payload, physicsClientId=cid)
+    for tick in s.script:
+        for pos, orn, force in tick.commands:
+            change(wrist, jointChildPivot=pos, jointChildFrameOrientation=orn, maxForce=force, physicsClientId=cid)
+        for _ in range(tick.steps):
+            push(palm, -1, comp, origin, frame, physicsClientId=cid)
+            step(physicsClientId=cid)
+            state(wrist, physicsClientId=cid)
+        velocity(obj, physicsClientId=cid)
+        orn = pose(palm, physicsClientId=cid)[1]
+        comp = rotate(invert(origin, orn, physicsClientId=cid)[1], payload, physicsClientId=cid)
+
+
+def floor_replay(w: RawWorld, s: RawSpec) -> None:
+    """Only the calls that move the physics: the floor no Python driver can go under."""
+    cid, palm, wrist = w.client, w.palm, w.wrist
+    change, push, step = pb.changeConstraint, pb.applyExternalForce, pb.stepSimulation
+    frame, origin = pb.LINK_FRAME, (0.0, 0.0, 0.0)
+    for tick in s.script:
+        for pos, orn, force in tick.commands:
+            change(wrist, jointChildPivot=pos, jointChildFrameOrientation=orn, maxForce=force, physicsClientId=cid)
+        comp = tick.compensation
+        for _ in range(tick.steps):
+            push(palm, -1, comp, origin, frame, physicsClientId=cid)
+            step(physicsClientId=cid)
+
+
+def time_bare(cid: int, spec: RawSpec, replay: Callable[[RawWorld, RawSpec], None]) -> tuple[float, int, Vec]:
+    world = raw_build(cid, spec)
+    gc.collect()
+    t0 = time.perf_counter()
+    replay(world, spec)
+    wall = time.perf_counter() - t0
+    steps = sum(t.steps for t in spec.script)
+    return wall, steps, pb.getBasePositionAndOrientation(world.obj, physicsClientId=cid)[0]
+
+
+# ---- the benchmark ---------------------------------------------------------------------------
+@dataclass
+class Tally:
+    wall: float = 0.0
+    steps: int = 0
+    max_diff: float = 0.0
+
+
+def measure(recipe_path: Path, rounds: int, glances: int, repetitions: int) -> dict[str, Any]:
+    loaded = load_recipe(recipe_path)
+    scene = InsertionScene(loaded.recipe, loaded.objects)
+    glance = VerticalPress(loaded.recipe.glance.params)
+    cid = pb.connect(pb.DIRECT)
+    try:
+        specs = {name: raw_spec(scene, name, glance, glances) for name in loaded.objects}
+        for name, spec in specs.items():  # warm-up, untimed
+            time_bare(cid, spec, raw_replay)
+            time_insertctl(scene, name, glance, glances)
+        # per round, per side, per object
+        tallies = [{side: {name: Tally() for name in specs} for side in SIDES} for _ in range(rounds)]
+        for r in range(rounds):
+            order = SIDES[r % 3 :] + SIDES[: r % 3]  # rotate who goes first: no side always runs warm
+            for name, spec in specs.items():
+                for _ in range(repetitions):
+                    for side in order:
+                        if side == "insertctl":
+                            wall, steps, pos = time_insertctl(scene, name, glance, glances)
+                        else:
+                            wall, steps, pos = time_bare(cid, spec, raw_replay if side == "raw" else floor_replay)
+                        t = tallies[r][side][name]
+                        t.wall += wall
+                        t.steps += steps
+                        t.max_diff = max(t.max_diff, *(abs(a - b) for a, b in zip(pos, spec.final_obj_pos, strict=True)))
+        return summarize(tallies, specs, scene.dt, rounds, glances, repetitions)
+    finally:
+        pb.disconnect(physicsClientId=cid)
+        scene.close()
+
+
+def summarize(tallies, specs: dict[str, RawSpec], dt: float, rounds: int, glances: int, repetitions: int) -> dict[str, Any]:
+    def total(r: int, side: str) -> tuple[float, int]:
+        return sum(t.wall for t in tallies[r][side].values()), sum(t.steps for t in tallies[r][side].values())
+
+    def best(side: str, name: str | None = None) -> tuple[float, int]:
+        rows = [total(r, side) if name is None else (tallies[r][side][name].wall, tallies[r][side][name].steps) for r in range(rounds)]
+        return min(rows)
+
+    rate = {side: best(side)[1] / best(side)[0] for side in SIDES}
+    paired = [total(r, "raw")[0] / total(r, "insertctl")[0] for r in range(rounds)]  # same steps on both
+    per_object = {}
+    for name in specs:
+        o = {side: best(side, name) for side in SIDES}
+        per_object[name] = {
+            "steps_per_repetition": o["insertctl"][1] // (repetitions),
+            "simulated_s_per_repetition": o["insertctl"][1] // repetitions * dt,
+            **{f"{side}_steps_per_s": o[side][1] / o[side][0] for side in SIDES},
+            "ratio_vs_raw": o["raw"][0] / o["insertctl"][0],
+            "realtime_factor": o["insertctl"][1] * dt / o["insertctl"][0],
+        }
+    diff = {side: max(t.max_diff for r in range(rounds) for t in tallies[r][side].values()) for side in SIDES}
+    return {
+        "ratio_vs_raw": rate["insertctl"] / rate["raw"],
+        "ratio_vs_raw_median_paired": statistics.median(paired),
+        "ratio_vs_floor": rate["insertctl"] / rate["floor"],
+        "realtime_factor": rate["insertctl"] * dt,
+        "realtime_factor_median": statistics.median(total(r, "insertctl")[1] * dt / total(r, "insertctl")[0] for r in range(rounds)),
+        "insertctl_steps_per_s": rate["insertctl"],
+        "raw_steps_per_s": rate["raw"],
+        "floor_steps_per_s": rate["floor"],
+        "insertctl_us_per_step": 1e6 / rate["insertctl"],
+        "raw_us_per_step": 1e6 / rate["raw"],
+        "floor_us_per_step": 1e6 / rate["floor"],
+        "replay_max_abs_diff_m": diff["raw"],
+        "floor_max_abs_diff_m": diff["floor"],
+        "insertctl_repeat_max_abs_diff_m": diff["insertctl"],
+        "per_object": per_object,
+        "timestep_s": dt,
+        "glances": glances,
+        "repetitions": repetitions,
+        "rounds": rounds,
+        "error": ERROR.tolist(),
+        "python": sys.version.split()[0],
+        "pybullet": importlib.metadata.version("pybullet"),
+        "numpy": np.__version__,
+        "platform": platform.platform(),
+        "cpu_count": os.cpu_count(),
+        "method": (
+            "per object: reset (untimed), then glances x (VerticalPress.run + lift to hover); raw = the same "
+            "scene built with plain pybullet, replaying insertctl's recorded per-tick constraint commands with "
+            "the per-step/per-tick calls of InsertionScene.tick; floor = changeConstraint + applyExternalForce + "
+            "stepSimulation only; sides interleaved per repetition, order rotated per round; figures from each "
+            "side's best round (ratio_vs_raw_median_paired: median of per-round ratios); one core, DIRECT"
+        ),
+    }
+
+
+def print_summary(res: dict[str, Any]) -> None:
+    print(
+        f"insertctl {res['insertctl_steps_per_s']:,.0f} steps/s ({res['insertctl_us_per_step']:.1f} us/step), "
+        f"raw {res['raw_steps_per_s']:,.0f} ({res['raw_us_per_step']:.1f} us), floor {res['floor_steps_per_s']:,.0f} "
+        f"({res['floor_us_per_step']:.1f} us)"
+    )
+    print(
+        f"ratio_vs_raw {res['ratio_vs_raw']:.3f} (median paired {res['ratio_vs_raw_median_paired']:.3f}, target >= 0.8); "
+        f"realtime_factor {res['realtime_factor']:.1f}x (target >= 30); replay diff {res['replay_max_abs_diff_m']:.3g} m"
+    )
+    for name, o in res["per_object"].items():
+        print(
+            f"  {name:>12}: {o['steps_per_repetition']} steps/rep, ratio {o['ratio_vs_raw']:.3f}, "
+            f"realtime {o['realtime_factor']:.1f}x"
+        )
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m insertctl.bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("results/bench/core.json"))
+    ap.add_argument("--recipe", type=Path, default=Path("recipes/quickstart.yaml"))
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--glances", type=int, default=3)
+    ap.add_argument("--repetitions", type=int, default=5, help="resets per object and round")
+    args = ap.parse_args(argv)
+    if min(args.rounds, args.glances, args.repetitions) < 1:
+        ap.error("--rounds, --glances and --repetitions must be >= 1")
+    t0 = time.perf_counter()
+    res = measure(args.recipe, args.rounds, args.glances, args.repetitions)
+    res["bench_wall_s"] = time.perf_counter() - t0
+    write_json(args.out, res)
+    print_summary(res)
+    print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
+    return 0 if math.isfinite(res["ratio_vs_raw"]) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
