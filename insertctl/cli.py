@@ -108,7 +108,10 @@ app.command("run")(_stage_command("run", ("collect", "train", "eval", "report"),
 
 
 @app.command()
-def objects(objects_dir: Annotated[Path, typer.Option("--objects-dir", help="Extra folder of object YAML files.")] = None) -> None:
+def objects(
+    objects_dir: Annotated[Path, typer.Option("--objects-dir", help="Extra folder of object YAML files.")] = None,
+    probe: Annotated[bool, typer.Option("--probe", help="Also measure the clearance felt in simulation (a few seconds).")] = False,
+) -> None:
     """List the objects with their dimensions and clearances."""
     from rich.console import Console
     from rich.table import Table
@@ -123,15 +126,27 @@ def objects(objects_dir: Annotated[Path, typer.Option("--objects-dir", help="Ext
     except InvalidInput as exc:
         _fail(exc)
     t = Table(title="objects")
-    for col in ("name", "paper", "role", "shape", "height mm", "mass g", "friction", "clearance mm", "simulated mm"):
+    for col in ("name", "paper", "role", "shape", "height mm", "mass g", "friction", "clearance mm", "simulated mm", *(["felt mm"] if probe else [])):
         t.add_column(col)
     for spec in lib.values():
         dims = ", ".join(f"{k.removesuffix('_mm')} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in spec.shape.model_dump().items() if k not in ("type", "vertices_mm"))
         if spec.head:
             dims += f"; head +{spec.head.wider_by_mm:g} × {spec.head.height_mm:g}"
         clear = ", ".join(f"{c:g}" for c in [spec.clearance_mm, *spec.other_clearances_mm])
-        t.add_row(spec.name, spec.paper, spec.role, f"{spec.shape.type} ({dims})", f"{spec.height_mm:g}", f"{spec.mass_g:g}", f"{spec.friction:g}", clear, f"{spec.sim_clearance_mm:g}")
+        felt = [_felt_clearance(spec)] if probe else []
+        t.add_row(spec.name, spec.paper, spec.role, f"{spec.shape.type} ({dims})", f"{spec.height_mm:g}", f"{spec.mass_g:g}", f"{spec.friction:g}", clear, f"{spec.sim_clearance_mm:g}", *felt)
     Console(width=200).print(t)
+
+
+def _felt_clearance(spec) -> str:
+    """Free sideways travel of the centred, inserted object at its simulated clearance."""
+    from insertctl.recipe.schema import Recipe
+    from insertctl.scene import probe
+    from insertctl.scene.scene import InsertionScene
+
+    recipe = Recipe.model_validate({"name": "probe", "scene": {"objects": [spec.name]}, "controller": {"name": "random"}})
+    with InsertionScene(recipe, {spec.name: spec}) as scene:
+        return f"{probe.sideways_travel(scene, spec.name) * 1e3:.3f}"
 
 
 @app.command()

@@ -125,3 +125,36 @@ def test_bad_object_file_names_file_and_field(tmp_path):
     with pytest.raises(InvalidInput) as err:
         load_recipe(write_recipe(tmp_path / "r.yaml", data))
     assert err.value.problems == [f"{objects / 'blob.yaml'}: shape.cylinder.diameter_mm: Field required"]
+
+
+def _models_under(model, seen):
+    import typing
+
+    from pydantic import BaseModel
+
+    if model in seen:
+        return
+    seen.add(model)
+    for field in model.model_fields.values():
+        for t in (field.annotation, *typing.get_args(field.annotation)):
+            for u in (t, *typing.get_args(t)):
+                if isinstance(u, type) and issubclass(u, BaseModel):
+                    _models_under(u, seen)
+
+
+def test_every_setting_is_described_and_strict():
+    from insertctl import parts
+    from insertctl.objects.spec import ObjectSpec
+    from insertctl.recipe.schema import Recipe
+
+    seen: set = set()
+    for root in (Recipe, ObjectSpec):
+        _models_under(root, seen)
+    for reg in (parts.ROBOTS, parts.HANDS, parts.GLANCES, parts.CONTROLLERS, parts.MODELS):
+        for name in reg.names():
+            _models_under(reg.get(name).params, seen)
+    assert len(seen) > 20
+    for model in seen:
+        assert model.model_config.get("extra") == "forbid", model.__name__
+        for name, field in model.model_fields.items():
+            assert field.description, f"{model.__name__}.{name} has no description"

@@ -18,30 +18,30 @@ class _Shape(BaseModel):
 
 
 class Cylinder(_Shape):
-    type: Literal["cylinder"]
+    type: Literal["cylinder"] = Field(description="Shape kind.")
     diameter_mm: Pos = Field(description="Outer diameter.")
 
 
 class Box(_Shape):
-    type: Literal["box"]
+    type: Literal["box"] = Field(description="Shape kind.")
     width_mm: Pos = Field(description="Size along the object's x axis.")
     depth_mm: Pos = Field(description="Size along the object's y axis.")
 
 
 class Prism(_Shape):
-    type: Literal["prism"]
+    type: Literal["prism"] = Field(description="Shape kind.")
     n_sides: int = Field(ge=3, le=64, description="Number of sides of the regular polygon.")
     across_flats_mm: Pos = Field(description="Distance between two opposite sides (or a side and the opposite vertex for odd n).")
 
 
 class Ellipse(_Shape):
-    type: Literal["ellipse"]
+    type: Literal["ellipse"] = Field(description="Shape kind.")
     major_mm: Pos = Field(description="Full length of the major axis (object x).")
     minor_mm: Pos = Field(description="Full length of the minor axis (object y).")
 
 
 class Star(_Shape):
-    type: Literal["star"]
+    type: Literal["star"] = Field(description="Shape kind.")
     n_points: int = Field(ge=3, le=16, description="Number of star points.")
     outer_diameter_mm: Pos = Field(description="Diameter through the tips.")
     inner_diameter_mm: Pos = Field(description="Diameter through the inner (reflex) corners.")
@@ -54,7 +54,7 @@ class Star(_Shape):
 
 
 class Flower(_Shape):
-    type: Literal["flower"]
+    type: Literal["flower"] = Field(description="Shape kind.")
     n_petals: int = Field(ge=3, le=12, description="Number of round petals.")
     outer_diameter_mm: Pos = Field(description="Diameter through the petal tips.")
     petal_depth_mm: Pos = Field(description="Radial depth of the notch between petals.")
@@ -67,12 +67,12 @@ class Flower(_Shape):
 
 
 class Polygon(_Shape):
-    type: Literal["polygon"]
+    type: Literal["polygon"] = Field(description="Shape kind.")
     vertices_mm: list[tuple[float, float]] = Field(min_length=3, description="Outline vertices (x, y) about the object axis, in order.")
 
 
 class Tube(_Shape):
-    type: Literal["tube"]
+    type: Literal["tube"] = Field(description="Shape kind.")
     outer_diameter_mm: Pos = Field(description="Outer diameter.")
     inner_diameter_mm: Pos = Field(description="Bore diameter.")
 
@@ -103,13 +103,13 @@ class ObjectSpec(BaseModel):
     name: str = Field(description="Registry name; equals the file stem.")
     paper: Literal["compliant-hand", "tactile", "collaborative", "user"] = Field(description="Which paper the object comes from.")
     role: str = Field(default="", description="Role in the paper, e.g. 'train', 'test'.")
-    shape: Shape
+    shape: Shape = Field(description="Cross-section; `type` picks the kind and its dimensions.")
     height_mm: Pos = Field(description="Shaft height (without the head).")
     mass_g: Pos = Field(description="Total mass.")
     friction: float = Field(gt=0, le=2.0, description="Friction coefficient of the object-hole pair.")
     clearance_mm: float = Field(gt=0, le=20, description="Default total clearance: hole size minus object size.")
     other_clearances_mm: list[Annotated[float, Field(gt=0, le=20)]] = Field(default_factory=list, description="Further clearances the paper tests with this object.")
-    head: Head | None = None
+    head: Head | None = Field(default=None, description="Optional wider top part.")
     simulated_clearance_mm: float | None = Field(default=None, gt=0, description="Set where simulation cannot hold the paper's clearance; `notes` says why.")
     notes: str = Field(default="", description="Where dimensions come from and which were chosen.")
 

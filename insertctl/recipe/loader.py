@@ -70,17 +70,43 @@ def _assign(node: Any, key: str, value: Any, path: list[str]) -> None:
         raise InvalidInput([f"{'.'.join(path)}: no such list index or key"])
 
 
+def type_component(comp: Component, registry) -> None:
+    """Replace `comp.params` (a mapping) by the registered parameter model; idempotent."""
+    entry = registry.get(comp.name)
+    if not isinstance(comp.params, entry.params):
+        comp.params = entry.params.model_validate(comp.params if comp.params is not None else {})
+
+
+def components(recipe: Recipe):
+    """Every named component of a recipe with its registry and dotted path."""
+    from insertctl import parts
+
+    yield recipe.scene.robot, parts.ROBOTS, "scene.robot"
+    yield recipe.scene.hand, parts.HANDS, "scene.hand"
+    yield recipe.glance, parts.GLANCES, "glance"
+    yield recipe.controller, parts.CONTROLLERS, "controller"
+    yield recipe.collect.policy, parts.CONTROLLERS, "collect.policy"
+    for i, comp in enumerate(recipe.eval.baselines):
+        yield comp, parts.CONTROLLERS, f"eval.baselines.{i}"
+    for i, comp in enumerate(recipe.train.models):
+        yield comp, parts.MODELS, f"train.models.{i}"
+
+
+def typed(recipe: Recipe) -> Recipe:
+    """Type every component's params (for recipes built in code or read back from JSON)."""
+    for comp, registry, _ in components(recipe):
+        type_component(comp, registry)
+    return recipe
+
+
 def _component_problems(comp: Component, registry, where: str) -> list[str]:
     if comp.name not in registry:
         return [f"{where}.name: {registry.unknown_message(comp.name)}"]
     entry = registry.get(comp.name)
-    params = comp.params if comp.params is not None else {}
-    if isinstance(params, entry.params):
-        return []
-    if not isinstance(params, dict):
+    if comp.params is not None and not isinstance(comp.params, (dict, entry.params)):
         return [f"{where}.params: expected a mapping of parameters"]
     try:
-        comp.params = entry.params.model_validate(params)
+        type_component(comp, registry)
     except ValidationError as err:
         return format_validation_error(err, prefix=f"{where}.params.")
     if entry.meta.get("drivable") is False:
@@ -89,18 +115,9 @@ def _component_problems(comp: Component, registry, where: str) -> list[str]:
 
 
 def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
-    from insertctl import parts
-
     problems: list[str] = []
-    problems += _component_problems(recipe.scene.robot, parts.ROBOTS, "scene.robot")
-    problems += _component_problems(recipe.scene.hand, parts.HANDS, "scene.hand")
-    problems += _component_problems(recipe.glance, parts.GLANCES, "glance")
-    problems += _component_problems(recipe.controller, parts.CONTROLLERS, "controller")
-    problems += _component_problems(recipe.collect.policy, parts.CONTROLLERS, "collect.policy")
-    for i, comp in enumerate(recipe.eval.baselines):
-        problems += _component_problems(comp, parts.CONTROLLERS, f"eval.baselines.{i}")
-    for i, comp in enumerate(recipe.train.models):
-        problems += _component_problems(comp, parts.MODELS, f"train.models.{i}")
+    for comp, registry, where in components(recipe):
+        problems += _component_problems(comp, registry, where)
 
     library = load_library(PACKAGE_OBJECTS)
     if recipe.scene.objects_dir is not None:

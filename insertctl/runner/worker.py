@@ -21,21 +21,21 @@ class Worker:
     def __init__(self, spec: WorkerSpec) -> None:
         from insertctl import parts
         from insertctl.objects.spec import ObjectSpec
+        from insertctl.recipe.loader import type_component, typed
         from insertctl.recipe.schema import Component, Recipe
         from insertctl.scene.scene import InsertionScene
 
         recipe = Recipe.model_validate_json(spec.recipe_json)
         objects = {k: ObjectSpec.model_validate_json(v) for k, v in spec.objects_json.items()}
-        resolve_components(recipe)  # JSON carries component params as plain dicts
+        typed(recipe)  # JSON carries component params as plain dicts
         self.recipe = recipe
         self.scene = InsertionScene(recipe, objects)
         self.glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
         self.controllers = []
         for text in spec.controllers_json:
             comp = Component.model_validate_json(text)
-            entry = parts.CONTROLLERS.get(comp.name)
-            params = entry.params.model_validate(comp.params)
-            self.controllers.append((comp.name, entry.load()(params, spec.models)))
+            type_component(comp, parts.CONTROLLERS)
+            self.controllers.append((comp.name, parts.CONTROLLERS.get(comp.name).load()(comp.params, spec.models)))
 
     def run(self, task: EpisodeTask) -> tuple[dict, list[dict]]:
         name, controller = self.controllers[task.controller_index]
@@ -45,18 +45,6 @@ class Worker:
 
     def close(self) -> None:
         self.scene.close()
-
-
-def resolve_components(recipe) -> None:
-    from insertctl import parts
-
-    for comp, reg in (
-        (recipe.scene.robot, parts.ROBOTS),
-        (recipe.scene.hand, parts.HANDS),
-        (recipe.glance, parts.GLANCES),
-    ):
-        if isinstance(comp.params, dict):
-            comp.params = reg.get(comp.name).params.model_validate(comp.params)
 
 
 # ---- process-pool entry points (module level so they pickle) ----------------------------

@@ -41,8 +41,9 @@ class InvalidEpisode(Exception):
 class InsertionScene:
     def __init__(self, recipe: Recipe, objects: dict[str, ObjectSpec], gui: bool = False) -> None:
         from insertctl import parts
+        from insertctl.recipe.loader import typed
 
-        self.recipe = recipe
+        self.recipe = typed(recipe)
         sc = recipe.scene
         self.geometry = {name: ObjectGeometry.from_spec(spec) for name, spec in objects.items()}
         self.holes = {
