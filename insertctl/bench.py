@@ -48,6 +48,7 @@ import pybullet as pb
 from insertctl.atomic import write_json
 from insertctl.glance.vertical_press import VerticalPress
 from insertctl.recipe.loader import load_recipe
+from insertctl.scene.body import center_of_mass
 from insertctl.scene.hole import BOARD_MARGIN_M
 from insertctl.scene.scene import GRAVITY, InsertionScene
 from insertctl.scene.shapes import MESH_MARGIN_M
@@ -199,30 +200,17 @@ def raw_spec(scene: InsertionScene, name: str, glance: VerticalPress, glances: i
         obj_mass=geom.mass,
         obj_pos=tuple(obj_pos),
         obj_orn=tuple(obj_orn),
-        obj_com=_volume_centroid(geom.parts),
+        obj_com=center_of_mass(geom.parts),
         obj_margin=MESH_MARGIN_M if any(p.kind == "mesh" for p in parts) else None,
         obj_friction=geom.spec.friction,
         grasp_pos=tuple(grasp_pos),
         grasp_orn=tuple(grasp_orn),
-        wrist_in_palm=[0, 0, hand.height / 2],
+        wrist_in_palm=hand.flange_in_palm,
         free_force=scene.robot.params.free_space_force_n,
         payload=[0.0, 0.0, GRAVITY * (hand.mass + geom.mass)],
         script=script,
         final_obj_pos=tuple(final),
     )
-
-
-def _volume_centroid(parts) -> list[float]:
-    """The object's centre of mass as create_object_body computes it."""
-    vol = sum(p.volume for p in parts)
-    coms = []
-    for p in parts:
-        if p.kind == "mesh":
-            cen = p.polygon.centroid
-            coms.append([cen.x, cen.y, (p.z0 + p.z1) / 2])
-        else:
-            coms.append(list(p.frame))
-    return [sum(c[i] * p.volume for c, p in zip(coms, parts, strict=True)) / vol for i in range(3)]
 
 
 # ---- the bare pybullet side ----------------------------------------------------------------
@@ -414,6 +402,18 @@ def print_summary(res: dict[str, Any]) -> None:
         )
 
 
+def cli_help_seconds(tries: int = 3) -> float:
+    """Best wall time of `insertctl --help` in a fresh interpreter (target < 1 s)."""
+    import subprocess
+
+    best = math.inf
+    for _ in range(tries):
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "insertctl", "--help"], check=True, capture_output=True)
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m insertctl.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("results/bench/core.json"))
@@ -426,9 +426,11 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--rounds, --glances and --repetitions must be >= 1")
     t0 = time.perf_counter()
     res = measure(args.recipe, args.rounds, args.glances, args.repetitions)
+    res["cli_help_s"] = cli_help_seconds()
     res["bench_wall_s"] = time.perf_counter() - t0
     write_json(args.out, res)
     print_summary(res)
+    print(f"insertctl --help: {res['cli_help_s']:.2f} s (target < 1 s)")
     print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
     return 0 if math.isfinite(res["ratio_vs_raw"]) else 1
 

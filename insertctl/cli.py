@@ -43,31 +43,45 @@ def _load(recipe: Path, overrides: list[str] | None):
         _fail(exc)
 
 
+def _default_workers() -> int:
+    """Cores this process may run on (a container's limit, not the host's count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
 def _stages(command: str, recipe: Path, overrides, out: Path, workers: int | None, resume: bool, quiet: bool, stages: tuple[str, ...]) -> None:
     from insertctl.errors import InvalidInput, RunFailure
 
     loaded = _load(recipe, overrides)
+    if out.exists() and not out.is_dir():
+        _fail(InvalidInput([f"--out: {out} is not a folder"]))
     from insertctl.stages import Context, run_stage
 
     try:
-        ctx = Context(loaded, out, workers or os.cpu_count() or 1, resume, quiet, command)
+        ctx = Context(loaded, out, workers or _default_workers(), resume, quiet, command)
         for stage in stages:
             result = run_stage(ctx, stage)
             if stage == "report":
                 _print_table(result, loaded.recipe.name, ctx.run.tables / "insertion.md")
     except (InvalidInput, RunFailure) as exc:
         _fail(exc)
+    except OSError as exc:
+        _fail(RunFailure(f"{exc.filename or ''}: {exc.strerror or exc}"))
 
 
 def _print_table(table, name: str, path: Path) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from insertctl.report.tables import fmt
+
     t = Table(title=f"{name}: insertion", caption=str(path))
     for col in table.columns:
         t.add_column(str(col), justify="left" if col in ("controller", "object") else "right")
     for _, row in table.iterrows():
-        t.add_row(*[("–" if isinstance(v, float) and v != v else f"{v:g}" if isinstance(v, float) else str(v)) for v in row])
+        t.add_row(*[fmt(v) for v in row])
     Console(width=max(120, Console().width)).print(t)
 
 
@@ -82,7 +96,8 @@ def validate(recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML fil
         try:
             load_recipe(path, set_ or [])
         except InvalidInput as exc:
-            problems += exc.problems if len(recipes) == 1 else [f"{path}: {p}" for p in exc.problems]
+            # name the file on lines that do not already start with it
+            problems += [p if len(recipes) == 1 or p.startswith(str(path)) else f"{path}: {p}" for p in exc.problems]
     if problems:
         _fail(InvalidInput(problems))
     for path in recipes:
@@ -120,6 +135,8 @@ def objects(
     from insertctl.objects.library import PACKAGE_OBJECTS, load_library
 
     try:
+        if objects_dir is not None and not objects_dir.is_dir():
+            raise InvalidInput([f"--objects-dir: {objects_dir} is not a folder"])
         lib = load_library(PACKAGE_OBJECTS)
         if objects_dir is not None:
             lib.update(load_library(objects_dir))
@@ -159,23 +176,39 @@ def show(
     out: OutOpt = Path("results"),
 ) -> None:
     """Run one episode of the recipe's controller and describe it glance by glance."""
-    loaded = _load(recipe, set_)
-    if gui and not os.environ.get("DISPLAY"):
-        _fail(RuntimeError("--gui needs a display (DISPLAY is not set); use --record FILE.gif instead"))
     from insertctl.errors import InvalidInput, RunFailure
+
+    loaded = _load(recipe, set_)
+    problems = []
+    if gui and not os.environ.get("DISPLAY"):
+        problems.append("--gui: needs a display (DISPLAY is not set); use --record FILE.gif instead")
+    if record is not None and (record.is_dir() or record.suffix.lower() != ".gif"):
+        problems.append(f"--record: {record} must be a .gif file path")
+    if object_name is not None and object_name not in loaded.objects:
+        problems.append(f"--object: {object_name!r} is not in scene.objects ({', '.join(loaded.objects)})")
+    if problems:
+        _fail(InvalidInput(problems))
     from insertctl.show import show_episode
 
-    if object_name is not None and object_name not in loaded.objects:
-        _fail(InvalidInput([f"--object: {object_name!r} is not in scene.objects ({', '.join(loaded.objects)})"]))
     try:
         show_episode(loaded, object_name or next(iter(loaded.objects)), record, gui, out)
     except (InvalidInput, RunFailure) as exc:
         _fail(exc)
+    except OSError as exc:
+        _fail(RunFailure(f"{exc.filename or ''}: {exc.strerror or exc}"))
 
 
 def main() -> None:
+    import signal
+
+    def terminate(signum, frame):  # SIGTERM stops like Ctrl-C: the worker pool shuts down
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, terminate)
     try:
         app()
-    except KeyboardInterrupt:
-        typer.echo("interrupted; finished episodes are kept (use --resume)", err=True)
-        sys.exit(1)
+    except SystemExit as exc:
+        if exc.code == 130:  # typer's exit for KeyboardInterrupt
+            typer.echo("interrupted; finished episodes are kept (use --resume)", err=True)
+            sys.exit(1)
+        raise

@@ -86,3 +86,16 @@ class RunDir:
         }
         m["code"] = git_commit()
         write_json(self.manifest_path, m)
+
+
+def read_models(models_dir: Path, names: list[str]) -> dict:
+    """The fitted models by name; a missing one is a run failure naming the stage to run."""
+    from insertctl.errors import RunFailure
+
+    models = {}
+    for name in names:
+        path = models_dir / f"{name}.json"
+        if not path.exists():
+            raise RunFailure(f"{path}: model missing; run the train stage first")
+        models[name] = json.loads(path.read_text())
+    return models

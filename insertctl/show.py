@@ -6,9 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from insertctl.episodes.episode import EpisodeTask, run_episode
-from insertctl.errors import RunFailure
 from insertctl.recipe.loader import Loaded
-from insertctl.rundir import RunDir
+from insertctl.rundir import RunDir, read_models
 
 FRAME_EVERY_TICKS = 5  # 20 frames per simulated second at 100 Hz
 WIDTH, HEIGHT = 320, 240
@@ -44,25 +43,37 @@ class _Recorder:
         return Image.fromarray(np.reshape(np.asarray(rgba, dtype=np.uint8), (HEIGHT, WIDTH, 4))[:, :, :3])
 
 
+def _pace_to_real_time(scene) -> None:
+    """In the pybullet window, run no faster than simulated time so the motion can be followed."""
+    import time
+
+    tick = scene.tick
+    start = time.perf_counter()
+
+    def paced():
+        sample = tick()
+        ahead = scene.time_s - (time.perf_counter() - start)
+        if ahead > 0:
+            time.sleep(ahead)
+        return sample
+
+    scene.tick = paced
+
+
 def show_episode(loaded: Loaded, object_name: str, record: Path | None, gui: bool, out: Path) -> dict:
     from insertctl import parts
     from insertctl.scene.scene import InsertionScene
 
     recipe = loaded.recipe
     comp = recipe.controller
-    models = {}
-    if getattr(comp.params, "kp_source", None) == "trained":
-        path = RunDir(out, recipe.name).models / "dfc_gain.json"
-        if not path.exists():
-            raise RunFailure(f"{path}: controller needs the trained model; run the train stage first or --set controller.params.kp_source=recipe")
-        import json
-
-        models["dfc_gain"] = json.loads(path.read_text())
+    models = read_models(RunDir(out, recipe.name).models, getattr(comp.params, "required_models", lambda: [])())
     controller = parts.CONTROLLERS.get(comp.name).load()(comp.params, models)
     glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
     task = EpisodeTask("show", 0, object_name, list(loaded.objects).index(object_name), 0, 0)
     with InsertionScene(recipe, {object_name: loaded.objects[object_name]}, gui=gui) as scene:
         recorder = _Recorder(scene) if record else None
+        if gui:
+            _pace_to_real_time(scene)
         episode, glances = run_episode(scene, task, glance, controller, recipe)
     for g in glances:
         print(f"glance {g['glance'] + 1:2d}: error x {g['err_x_mm']:6.2f} mm  y {g['err_y_mm']:6.2f} mm  yaw {g['err_yaw_deg']:6.2f} deg  f_t ({g['f_x_n']:+.2f}, {g['f_y_n']:+.2f}) N  {'inserted' if g['inserted'] else ''}")

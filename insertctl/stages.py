@@ -2,10 +2,15 @@
 
 Each episode is written as soon as it finishes (`data/<stage>/shards/`, atomically); a stage's
 merged parquet files are written last. `resume=True` keeps finished shards and runs the rest.
+
+Every stage output carries a fingerprint of the settings it was made with (the recipe sections
+it depends on, the objects' specs, and the fingerprints of its inputs). A stage refuses inputs
+made with other settings, and `--resume` refuses to mix settings in one dataset.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import shutil
 import time
@@ -17,11 +22,15 @@ from insertctl.atomic import write_json, write_parquet, write_text
 from insertctl.episodes.episode import EpisodeTask
 from insertctl.errors import InvalidInput, RunFailure
 from insertctl.recipe.loader import Loaded, resolved_yaml
-from insertctl.rundir import RunDir
+from insertctl.rundir import RunDir, read_models
 from insertctl.runner.backend import make_backend
 from insertctl.runner.worker import WorkerSpec
 
 STAGES = ("collect", "train", "eval", "report")
+WORLD = ("seed", "scene", "physics", "uncertainty", "episode", "glance")
+SECTIONS = {"collect": (*WORLD, "collect"), "train": ("train",), "eval": (*WORLD, "controller", "eval")}
+
+GLANCE_COLUMNS = ["episode_id", "object_name", "glance", "err_x_mm", "err_y_mm", "err_yaw_deg", "contact", "inserted", "flange_yaw_rad", "f_x_n", "f_y_n", "obs", "obs_bins", "samples", "phases"]
 
 
 class Context:
@@ -32,11 +41,20 @@ class Context:
         self.workers = workers
         self.resume = resume
         self.quiet = quiet
-        resolved = resolved_yaml(self.recipe)
-        previous = self.run.root / "recipe.resolved.yaml"
-        if resume and previous.exists() and previous.read_text() != resolved:
-            raise InvalidInput([f"--resume: {previous} was made by different settings; run without --resume to start over"])
-        self.run.begin(resolved, self.recipe.seed)
+        self.run.begin(resolved_yaml(self.recipe), self.recipe.seed)
+
+    def fingerprint(self, stage: str, *inputs: str) -> str:
+        dump = self.recipe.model_dump(mode="json")
+        payload = {
+            "sections": {k: dump[k] for k in SECTIONS[stage]},
+            "objects": {k: v.model_dump(mode="json") for k, v in self.loaded.objects.items()} if stage != "train" else {},
+            "inputs": list(inputs),
+        }
+        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _stored_fingerprint(path: Path) -> str | None:
+    return json.loads(path.read_text())["fingerprint"] if path.exists() else None
 
 
 # ---- episodes ------------------------------------------------------------------------------
@@ -55,14 +73,20 @@ def stage_tasks(ctx: Context, stage: str) -> tuple[list[EpisodeTask], list]:
     return tasks, controllers
 
 
-def run_episodes(ctx: Context, stage: str, models: dict) -> None:
+def run_episodes(ctx: Context, stage: str, models: dict, fingerprint: str) -> None:
     started = time.time()
     tasks, controllers = stage_tasks(ctx, stage)
     data = ctx.run.stage_dir(stage)
     shards = data / "shards"
+    settings = data / "settings.json"
+    if ctx.resume and shards.exists() and _stored_fingerprint(settings) not in (None, fingerprint):
+        raise InvalidInput([f"--resume: {data} was made with other settings; run without --resume to start over"])
     if not ctx.resume and data.exists():
         shutil.rmtree(data)
     shards.mkdir(parents=True, exist_ok=True)
+    for stale in shards.glob(".tmp-*"):  # left by a write that a kill interrupted
+        stale.unlink()
+    write_json(settings, {"fingerprint": fingerprint})
     done = {p.name.split(".")[0] for p in shards.glob("*.episode.json")}
     todo = [t for t in tasks if t.key not in done]
     spec = WorkerSpec(
@@ -73,49 +97,46 @@ def run_episodes(ctx: Context, stage: str, models: dict) -> None:
     )
     from insertctl.progress import progress_bar
 
-    workers = max(1, min(ctx.workers, len(todo))) if todo else 1
-    with progress_bar(f"{stage} ({workers} worker{'s' if workers > 1 else ''})", len(tasks), len(tasks) - len(todo), ctx.quiet) as advance:
-        if todo:
-            for task, record, glances in make_backend(workers).run(spec, todo):
-                write_parquet(shards / f"{task.key}.glances.parquet", pd.DataFrame(glances, columns=_GLANCE_COLUMNS if not glances else None))
-                write_json(shards / f"{task.key}.episode.json", record)
-                advance()
+    workers = max(1, min(ctx.workers, len(todo)))
+    label = f"{stage} ({workers} worker{'s' if workers > 1 else ''})"
+    with progress_bar(label, len(tasks), len(tasks) - len(todo), ctx.quiet) as advance:
+        for task, record, glances in make_backend(workers).run(spec, todo) if todo else ():
+            write_parquet(shards / f"{task.key}.glances.parquet", pd.DataFrame(glances, columns=GLANCE_COLUMNS))
+            write_json(shards / f"{task.key}.episode.json", record)
+            advance()
     episodes = pd.DataFrame([json.loads((shards / f"{t.key}.episode.json").read_text()) for t in tasks])
-    parts = [pd.read_parquet(shards / f"{t.key}.glances.parquet") for t in tasks]
-    glances = pd.concat([p for p in parts if len(p)], ignore_index=True) if any(len(p) for p in parts) else pd.DataFrame(columns=_GLANCE_COLUMNS)
+    parts = [p for p in (pd.read_parquet(shards / f"{t.key}.glances.parquet") for t in tasks) if len(p)]
+    glances = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=GLANCE_COLUMNS)
     write_parquet(data / "episodes.parquet", episodes.sort_values("episode_id", kind="stable"))
     write_parquet(data / "glances.parquet", glances.sort_values(["episode_id", "glance"], kind="stable"))
     ctx.run.record_stage(
         stage, started, workers=workers, episodes=len(tasks), resumed_from=len(tasks) - len(todo),
-        invalid=int(episodes["invalid"].sum()) if len(episodes) else 0,
-        sim_time_s=round(float(episodes["sim_time_s"].sum()), 3) if len(episodes) else 0.0,
+        invalid=int(episodes["invalid"].sum()), sim_time_s=round(float(episodes["sim_time_s"].sum()), 3),
+        fingerprint=fingerprint,
     )
 
 
-_GLANCE_COLUMNS = ["episode_id", "object_name", "glance", "err_x_mm", "err_y_mm", "err_yaw_deg", "contact", "inserted", "flange_yaw_rad", "f_x_n", "f_y_n", "obs", "obs_bins", "samples", "phases"]
+def _require(path: Path, fingerprint: str, stage: str) -> None:
+    """Inputs must exist and come from the current settings."""
+    settings = path.parent / "settings.json"
+    if not path.exists():
+        raise RunFailure(f"{path}: missing; run the {stage} stage first")
+    if _stored_fingerprint(settings) != fingerprint:
+        raise RunFailure(f"{path.parent}: made with other settings; run the {stage} stage again")
 
 
 def collect(ctx: Context) -> None:
-    run_episodes(ctx, "collect", models={})
-
-
-def load_models(ctx: Context) -> dict:
-    models = {}
-    for comp in ctx.recipe.train.models:
-        path = ctx.run.models / f"{comp.name}.json"
-        if not path.exists():
-            raise RunFailure(f"{path}: model missing; run the train stage first")
-        models[comp.name] = json.loads(path.read_text())
-    return models
+    run_episodes(ctx, "collect", models={}, fingerprint=ctx.fingerprint("collect"))
 
 
 def train(ctx: Context) -> None:
     from insertctl import parts
 
     started = time.time()
+    collected = ctx.fingerprint("collect")
     data = ctx.run.stage_dir("collect") / "glances.parquet"
-    if ctx.recipe.train.models and not data.exists():
-        raise RunFailure(f"{data}: no collected data; run the collect stage first")
+    if ctx.recipe.train.models:
+        _require(data, collected, "collect")
     summary = {}
     for comp in ctx.recipe.train.models:
         fit = parts.MODELS.get(comp.name).load()
@@ -123,13 +144,28 @@ def train(ctx: Context) -> None:
             model = fit(pd.read_parquet(data), comp.params)
         except ValueError as exc:
             raise RunFailure(str(exc)) from None
+        model["fingerprint"] = ctx.fingerprint("train", collected)
         write_json(ctx.run.models / f"{comp.name}.json", model)
         summary[comp.name] = model
     ctx.run.record_stage("train", started, models=summary)
 
 
+def load_models(ctx: Context) -> dict:
+    expected = ctx.fingerprint("train", ctx.fingerprint("collect"))
+    models = read_models(ctx.run.models, [m.name for m in ctx.recipe.train.models])
+    for name, model in models.items():
+        if model.get("fingerprint") != expected:
+            raise RunFailure(f"{ctx.run.models / name}.json: trained with other settings; run the train stage again")
+    return models
+
+
+def _eval_fingerprint(ctx: Context, models: dict) -> str:
+    return ctx.fingerprint("eval", *(m["fingerprint"] for _, m in sorted(models.items())))
+
+
 def evaluate(ctx: Context) -> None:
-    run_episodes(ctx, "eval", models=load_models(ctx))
+    models = load_models(ctx)
+    run_episodes(ctx, "eval", models=models, fingerprint=_eval_fingerprint(ctx, models))
 
 
 def report(ctx: Context) -> pd.DataFrame:
@@ -137,12 +173,10 @@ def report(ctx: Context) -> pd.DataFrame:
 
     started = time.time()
     data = ctx.run.stage_dir("eval") / "episodes.parquet"
-    if not data.exists():
-        raise RunFailure(f"{data}: no evaluation episodes; run the eval stage first")
-    episodes = pd.read_parquet(data)
-    table = insertion_table(episodes, ctx.recipe.report.reference)
+    _require(data, _eval_fingerprint(ctx, load_models(ctx)), "eval")
+    table = insertion_table(pd.read_parquet(data), ctx.recipe.report.reference)
     tables = ctx.run.tables
-    write_atomic_csv(tables / "insertion.csv", table)
+    write_text(tables / "insertion.csv", table.to_csv(index=False))
     header = f"# {ctx.recipe.name}: insertion\n\n{ctx.recipe.description.strip()}\n\n" if ctx.recipe.description else ""
     write_text(tables / "insertion.md", header + to_markdown(table) + _legend(ctx))
     if ctx.recipe.report.figures:
@@ -151,10 +185,6 @@ def report(ctx: Context) -> pd.DataFrame:
         success_figure(table, ctx.run.figures / "success.png")
     ctx.run.record_stage("report", started)
     return table
-
-
-def write_atomic_csv(path: Path, table: pd.DataFrame) -> None:
-    write_text(path, table.to_csv(index=False))
 
 
 def _legend(ctx: Context) -> str:

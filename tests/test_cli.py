@@ -59,5 +59,5 @@ def test_show_without_trained_model_says_what_to_do(tmp_path):
 def test_show_gui_without_display_fails_cleanly(monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     result = runner.invoke(app, ["show", str(ROOT / "recipes" / "quickstart.yaml"), "--gui"])
-    assert result.exit_code == 1
-    assert "needs a display" in result.stderr
+    assert result.exit_code == 2
+    assert "--gui: needs a display" in result.stderr

@@ -34,6 +34,10 @@ CASES = [
     ("unknown controller", _mutated(controller={"name": "pid"}), "controller.name: unknown controller 'pid'; valid: dfc, random"),
     ("bad component param", _mutated(glance={"name": "vertical_press", "params": {"n_bins": 0}}), "glance.params.n_bins: Input should be greater than or equal to 1"),
     ("undrivable robot", _mutated(scene__robot={"name": "kuka_iiwa"}), "scene.robot.name: robot 'kuka_iiwa' loads but cannot be driven yet"),
+    ("model not trained", _mutated(train={"models": []}), "controller.params: needs model 'dfc_gain'; add {name: dfc_gain} to train.models"),
+    ("board too small", _mutated(scene__hole={"board_size_mm": 40}), "scene.hole.board_size_mm: 40 is too small for the hole of 'cuboid'"),
+    ("name leaves the results folder", _mutated(name=".."), "name: String should match pattern"),
+    ("sensor faster than physics", _mutated(scene__ft_sensor={"rate_hz": 1000}), "scene.ft_sensor.rate_hz: exceeds the physics rate"),
 ]
 
 
@@ -94,6 +98,18 @@ def test_set_overrides_are_applied_and_validated(tiny_recipe):
     assert result.exit_code == 2 and "scene.nope: Extra inputs are not permitted" in result.stderr
 
 
+def test_set_gives_string_fields_the_text_as_typed(tiny_recipe):
+    loaded = load_recipe(tiny_recipe, ["description=yes", "name=2024-01-01"])
+    assert (loaded.recipe.description, loaded.recipe.name) == ("yes", "2024-01-01")
+
+
+def test_non_text_file_is_invalid_input(tmp_path):
+    path = tmp_path / "bin.yaml"
+    path.write_bytes(b"\xff\xfe\x00name")
+    result = runner.invoke(app, ["validate", str(path)])
+    assert result.exit_code == 2 and "not a UTF-8 text file" in result.stderr
+
+
 def test_component_params_are_typed(tiny_recipe):
     from insertctl.controller.params import DFCParams
     from insertctl.glance.params import VerticalPressParams
@@ -124,7 +140,7 @@ def test_bad_object_file_names_file_and_field(tmp_path):
     data["scene"]["objects_dir"] = "objs"
     with pytest.raises(InvalidInput) as err:
         load_recipe(write_recipe(tmp_path / "r.yaml", data))
-    assert err.value.problems == [f"{objects / 'blob.yaml'}: shape.cylinder.diameter_mm: Field required"]
+    assert err.value.problems == [f"{objects / 'blob.yaml'}: shape.diameter_mm: Field required"]
 
 
 def _models_under(model, seen):

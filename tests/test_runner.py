@@ -112,4 +112,29 @@ def test_resume_refuses_changed_settings(tiny_recipe, tmp_path):
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1")
     result = runner.invoke(app, ["collect", str(tiny_recipe), "--out", str(tmp_path), "--resume", "--set", "seed=99"])
     assert result.exit_code == 2
-    assert "made by different settings" in result.stderr
+    assert "made with other settings" in result.stderr
+
+
+def test_stages_refuse_inputs_made_with_other_settings(tiny_recipe, tmp_path):
+    run_cli("run", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1")
+    # a changed world invalidates the collected data, hence the model trained on it
+    result = runner.invoke(app, ["eval", str(tiny_recipe), "--out", str(tmp_path), "--set", "physics.solver_iterations=40"])
+    assert result.exit_code == 1 and "trained with other settings; run the train stage again" in result.stderr
+    # more eval episodes: the model still holds, but the old eval data does not feed a report
+    result = runner.invoke(app, ["report", str(tiny_recipe), "--out", str(tmp_path), "--set", "eval.episodes_per_object=3"])
+    assert result.exit_code == 1 and "made with other settings; run the eval stage again" in result.stderr
+    run_cli("eval", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1", "--set", "eval.episodes_per_object=3")
+    run_cli("report", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--set", "eval.episodes_per_object=3")
+    assert (pd.read_csv(tmp_path / "tiny" / "tables" / "insertion.csv")["episodes"] == 3).all()
+
+
+def test_worker_failure_is_a_run_failure_naming_the_episode(tiny_recipe, tmp_path, monkeypatch):
+    from insertctl.glance.vertical_press import VerticalPress
+
+    def broken(self, scene):
+        raise RuntimeError("sensor cable cut")
+
+    monkeypatch.setattr(VerticalPress, "run", broken)
+    result = runner.invoke(app, ["collect", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1"])
+    assert result.exit_code == 1
+    assert "collect episode 0 (cuboid): RuntimeError: sensor cable cut" in result.stderr

@@ -29,10 +29,8 @@ def direct_force_control(f_t: np.ndarray, kp: np.ndarray, dtheta: float) -> np.n
 
 class DirectForceController:
     def __init__(self, params: DFCParams, models: dict | None = None) -> None:
-        if params.kp_source == "trained":
-            if not models or "dfc_gain" not in models:
-                raise ValueError("controller dfc: kp_source 'trained' needs a dfc_gain model from the train stage")
-            kp_mm = models["dfc_gain"]["kp_mm_per_n"]
+        if params.kp_source == "trained":  # the loader has checked dfc_gain is in train.models
+            kp_mm = (models or {})["dfc_gain"]["kp_mm_per_n"]
         else:
             kp_mm = params.kp_mm_per_n
         self.kp = np.array([mm_to_m(k) for k in kp_mm])

@@ -13,10 +13,25 @@ from insertctl.objects.spec import ObjectSpec
 PACKAGE_OBJECTS = Path(__file__).resolve().parents[2] / "objects"
 
 
+SHAPE_TAGS = {"cylinder", "box", "prism", "ellipse", "star", "flower", "polygon", "tube"}
+
+
+def _loc_parts(loc: tuple) -> list[str]:
+    """Dotted path as the user writes it: without validator names and the shape union's tag."""
+    out: list[str] = []
+    for part in loc:
+        if isinstance(part, str) and part.startswith("function-"):
+            continue
+        if out and out[-1] == "shape" and part in SHAPE_TAGS:
+            continue
+        out.append(str(part))
+    return out
+
+
 def format_validation_error(err: ValidationError, prefix: str = "") -> list[str]:
     lines = []
     for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+        loc = ".".join(_loc_parts(e["loc"]))
         msg = e["msg"].removeprefix("Value error, ")
         lines.append(f"{prefix}{loc}: {msg}" if loc else f"{prefix}{msg}")
     return lines
@@ -37,6 +52,8 @@ def load_yaml(path: Path) -> object:
         raise InvalidInput([yaml_error_line(path, err)]) from None
     except OSError as err:
         raise InvalidInput([f"{path}: cannot read ({err.strerror})"]) from None
+    except UnicodeDecodeError:
+        raise InvalidInput([f"{path}: not a UTF-8 text file"]) from None
 
 
 def load_object(path: Path) -> ObjectSpec:

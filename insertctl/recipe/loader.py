@@ -119,6 +119,7 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
     for comp, registry, where in components(recipe):
         problems += _component_problems(comp, registry, where)
 
+    problems += _model_problems(recipe)
     library = load_library(PACKAGE_OBJECTS)
     if recipe.scene.objects_dir is not None:
         user_dir = recipe.scene.objects_dir if recipe.scene.objects_dir.is_absolute() else base_dir / recipe.scene.objects_dir
@@ -134,9 +135,43 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
             problems.append(f"scene.objects.{i}: {name!r} is listed twice")
         else:
             chosen[name] = library[name]
+    problems += _board_problems(recipe, chosen)
     if problems:
         raise InvalidInput(problems)
     return chosen
+
+
+def _model_problems(recipe: Recipe) -> list[str]:
+    """Controllers that need a trained model need it among train.models (and not while collecting)."""
+    trained = {m.name for m in recipe.train.models}
+    problems = []
+    for comp, _, where in components(recipe):
+        needs = getattr(comp.params, "required_models", lambda: [])()
+        if not needs:
+            continue
+        if where == "collect.policy":
+            problems.append(f"{where}.params: needs model(s) {', '.join(needs)}, which are trained after collect")
+        for name in needs:
+            if name not in trained:
+                problems.append(f"{where}.params: needs model {name!r}; add {{name: {name}}} to train.models")
+    return problems
+
+
+RIM_MM = 5.0
+
+
+def _board_problems(recipe: Recipe, objects: dict[str, ObjectSpec]) -> list[str]:
+    from insertctl.objects import geometry
+
+    hole = recipe.scene.hole
+    problems = []
+    for name, spec in objects.items():
+        clearance = hole.clearance_mm if hole.clearance_mm is not None else spec.sim_clearance_mm
+        b = geometry.grow(geometry.outline(spec.shape), clearance * 5e-4).bounds
+        need = 2 * (max(abs(v) for v in b) * 1e3 + RIM_MM)
+        if hole.board_size_mm < need:
+            problems.append(f"scene.hole.board_size_mm: {hole.board_size_mm:g} is too small for the hole of {name!r} (needs >= {need:.0f} with a {RIM_MM:g} mm rim)")
+    return problems
 
 
 def load_recipe(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Loaded:
@@ -146,13 +181,26 @@ def load_recipe(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
         data = {}
     if not isinstance(data, dict):
         raise InvalidInput([f"{path}: expected a mapping of recipe sections"])
-    for text in overrides:
-        keys, value = parse_override(text)
+    parsed = [(text, *parse_override(text)) for text in overrides]
+    for _, keys, value in parsed:
         apply_override(data, keys, value)
     try:
         recipe = Recipe.model_validate(data)
     except ValidationError as err:
-        raise InvalidInput(format_validation_error(err)) from None
+        # `--set name=2024-01-01` or `description=yes`: YAML reads a date or a bool, the field
+        # wants text, so give string fields the text as typed and validate again
+        wants_text = {tuple(str(p) for p in e["loc"]) for e in err.errors() if e["type"] == "string_type"}
+        retried = False
+        for text, keys, value in parsed:
+            if tuple(keys) in wants_text and not isinstance(value, str):
+                apply_override(data, keys, text.partition("=")[2])
+                retried = True
+        try:
+            if not retried:
+                raise err
+            recipe = Recipe.model_validate(data)
+        except ValidationError as err2:
+            raise InvalidInput(format_validation_error(err2)) from None
     objects = resolve(recipe, path.parent)
     return Loaded(recipe, objects, path)
 

@@ -63,7 +63,7 @@ class EpisodeConfig(Strict):
 
 
 class CollectConfig(Strict):
-    episodes_per_object: int = Field(10, ge=0, le=100000, description="Episodes recorded per object for training data.")
+    episodes_per_object: int = Field(10, ge=1, le=100000, description="Episodes recorded per object for training data.")
     policy: Component = Field(default_factory=lambda: Component(name="random"), description="Controller that drives data collection.")
 
 
@@ -82,7 +82,7 @@ class ReportConfig(Strict):
 
 
 class Recipe(Strict):
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$", description="Run name; results go to <out>/<name>/.")
+    name: str = Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$", description="Run name; results go to <out>/<name>/.")
     description: str = Field("", description="What the recipe reproduces.")
     seed: int = Field(0, ge=0, description="Root seed of every random draw.")
     scene: SceneConfig = Field(description="Robot, hand, F/T sensor, objects and hole board.")
@@ -99,7 +99,7 @@ class Recipe(Strict):
     @model_validator(mode="after")
     def _sensor_slower_than_physics(self) -> Recipe:
         if self.scene.ft_sensor.rate_hz * self.physics.timestep_s > 1.0:
-            raise ValueError("scene.ft_sensor.rate_hz exceeds the physics rate (1 / physics.timestep_s)")
+            raise ValueError("scene.ft_sensor.rate_hz: exceeds the physics rate (1 / physics.timestep_s)")
         return self
 
     def controllers(self) -> list[Component]:

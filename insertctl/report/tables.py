@@ -37,11 +37,12 @@ def to_markdown(table: pd.DataFrame) -> str:
     cols = list(table.columns)
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, r in table.iterrows():
-        lines.append("| " + " | ".join(_fmt(r[c]) for c in cols) + " |")
+        lines.append("| " + " | ".join(fmt(r[c]) for c in cols) + " |")
     return "\n".join(lines) + "\n"
 
 
-def _fmt(v) -> str:
+def fmt(v) -> str:
+    """Table cell text: NaN as a dash, floats without trailing zeros."""
     if isinstance(v, float):
         return "–" if v != v else f"{v:g}"
     return str(v)

@@ -7,7 +7,12 @@ from collections.abc import Iterator
 from typing import Protocol
 
 from insertctl.episodes.episode import EpisodeTask
+from insertctl.errors import RunFailure
 from insertctl.runner.worker import Worker, WorkerSpec, init_process, run_in_process
+
+
+def _failure(task: EpisodeTask, exc: BaseException) -> RunFailure:
+    return RunFailure(f"{task.stage} episode {task.episode_id} ({task.object_name}): {type(exc).__name__}: {exc}")
 
 
 class Backend(Protocol):
@@ -21,7 +26,10 @@ class InlineBackend:
         worker = Worker(spec)
         try:
             for task in tasks:
-                record, glances = worker.run(task)
+                try:
+                    record, glances = worker.run(task)
+                except Exception as exc:
+                    raise _failure(task, exc) from exc
                 yield task, record, glances
         finally:
             worker.close()
@@ -36,14 +44,22 @@ class ProcessBackend:
     def run(self, spec: WorkerSpec, tasks: list[EpisodeTask]):
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures.process import BrokenProcessPool
 
         ctx = mp.get_context("spawn")
         with ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=init_process, initargs=(spec,)) as pool:
-            futures = [pool.submit(run_in_process, t) for t in tasks]
+            futures = {pool.submit(run_in_process, t): t for t in tasks}
             try:
                 for fut in as_completed(futures):
-                    yield fut.result()
+                    try:
+                        result = fut.result()
+                    except BrokenProcessPool as exc:
+                        raise RunFailure(f"a worker process died ({exc}); finished episodes are kept, use --resume") from exc
+                    except Exception as exc:
+                        raise _failure(futures[fut], exc) from exc
+                    yield result
             except BaseException:
+                # stop what has not started; the pool waits for the running episodes
                 for f in futures:
                     f.cancel()
                 raise

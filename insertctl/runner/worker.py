@@ -30,12 +30,16 @@ class Worker:
         typed(recipe)  # JSON carries component params as plain dicts
         self.recipe = recipe
         self.scene = InsertionScene(recipe, objects)
-        self.glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
-        self.controllers = []
-        for text in spec.controllers_json:
-            comp = Component.model_validate_json(text)
-            type_component(comp, parts.CONTROLLERS)
-            self.controllers.append((comp.name, parts.CONTROLLERS.get(comp.name).load()(comp.params, spec.models)))
+        try:
+            self.glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
+            self.controllers = []
+            for text in spec.controllers_json:
+                comp = Component.model_validate_json(text)
+                type_component(comp, parts.CONTROLLERS)
+                self.controllers.append((comp.name, parts.CONTROLLERS.get(comp.name).load()(comp.params, spec.models)))
+        except BaseException:
+            self.scene.close()
+            raise
 
     def run(self, task: EpisodeTask) -> tuple[dict, list[dict]]:
         name, controller = self.controllers[task.controller_index]
@@ -53,10 +57,30 @@ _WORKER: Worker | None = None
 
 def init_process(spec: WorkerSpec) -> None:
     global _WORKER
-    import torch
-
-    torch.set_num_threads(1)
+    _exit_with_parent()
     _WORKER = Worker(spec)
+    # pool workers leave through multiprocessing's exit path, which runs Finalize, not atexit
+    from multiprocessing.util import Finalize
+
+    Finalize(_WORKER, _WORKER.close, exitpriority=10)
+
+
+def _exit_with_parent() -> None:
+    """A worker whose parent was killed (SIGKILL leaves no chance to stop the pool) exits."""
+    import os
+    import threading
+    import time
+
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        if _WORKER is not None:
+            _WORKER.scene._cleanup()  # the mesh folder; os._exit skips finalizers
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="insertctl-parent-watch").start()
 
 
 def run_in_process(task: EpisodeTask) -> tuple[EpisodeTask, dict, list[dict]]:

@@ -54,8 +54,7 @@ def create_object_body(client, geom: ObjectGeometry, position, orientation, mesh
     shape and its compound children, not on the links of a multibody.
     """
     parts = geom.parts
-    vol = sum(p.volume for p in parts)
-    com = [sum(c[i] * p.volume for c, p in zip(map(_com, parts), parts, strict=True)) / vol for i in range(3)]
+    com = center_of_mass(parts)
     types, half, radii, lengths, files, frames = [], [], [], [], [], []
     for k, part in enumerate(parts):
         types.append({"box": client.GEOM_BOX, "cylinder": client.GEOM_CYLINDER, "mesh": client.GEOM_MESH}[part.kind])
@@ -93,6 +92,12 @@ def write_piece_obj(part: Part, path: Path) -> Path:
         lines.append("f " + " ".join(str(2 * k + 2) for k in range(n)))
         path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def center_of_mass(parts) -> list[float]:
+    """Volume-weighted centroid of the parts (uniform density), object frame."""
+    vol = sum(p.volume for p in parts)
+    return [sum(c[i] * p.volume for c, p in zip(map(_com, parts), parts, strict=True)) / vol for i in range(3)]
 
 
 def _com(part: Part) -> list[float]:

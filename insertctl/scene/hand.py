@@ -6,9 +6,36 @@ point is the centre of the palm's underside, where the object's top face sits.
 
 from __future__ import annotations
 
+from typing import Protocol
+
 from pydantic import BaseModel, ConfigDict, Field
 
 from insertctl.units import g_to_kg, mm_to_m
+
+
+class Hand(Protocol):
+    """What the scene needs of a hand; later hands (compliant, tactile) implement the same."""
+
+    mass: float  # kg carried by the wrist sensor besides the object
+    palm: int  # body the robot drives
+
+    @property
+    def flange_to_grasp(self) -> float:
+        """Distance from the wrist flange down to the grasp point (m)."""
+        ...
+
+    @property
+    def flange_in_palm(self) -> list[float]:
+        """The flange point in the driven body's centre-of-mass frame."""
+        ...
+
+    def build(self, client, flange_pos, flange_orn) -> int:
+        """Create the hand's bodies below the flange; return the body the robot drives."""
+        ...
+
+    def grasp(self, client, obj: int, obj_com_local, obj_in_grasp_pos, obj_in_grasp_orn) -> None:
+        """Take hold of the object, placed at `obj_in_grasp_*` relative to the grasp point."""
+        ...
 
 
 class RigidHolderParams(BaseModel):
@@ -29,6 +56,10 @@ class RigidHolder:
     @property
     def flange_to_grasp(self) -> float:
         return self.height
+
+    @property
+    def flange_in_palm(self) -> list[float]:
+        return [0.0, 0.0, self.height / 2]
 
     def build(self, client, flange_pos, flange_orn) -> int:
         shape = client.createCollisionShape(client.GEOM_BOX, halfExtents=[self.size / 2, self.size / 2, self.height / 2])

@@ -15,7 +15,9 @@ an episode's numbers depend only on its seed, not on which episodes ran before i
 from __future__ import annotations
 
 import math
+import shutil
 import tempfile
+from multiprocessing.util import Finalize
 from pathlib import Path
 
 import numpy as np
@@ -65,6 +67,8 @@ class InsertionScene:
         self._wrench: list[tuple] = [()] * (int(math.ceil(self._steps_per_sample)) + 1)
         self.client = BulletClient(gui=gui)
         self._mesh_dir = Path(tempfile.mkdtemp(prefix="insertctl-meshes-"))
+        # removed on close, on garbage collection, or at exit of this (worker) process
+        self._cleanup = Finalize(self, shutil.rmtree, args=(self._mesh_dir,), kwargs={"ignore_errors": True}, exitpriority=0)
         self.object_name: str | None = None
 
     # ---- episode set-up -------------------------------------------------------------
@@ -93,7 +97,7 @@ class InsertionScene:
         self.obj = create_object_body(c, geom, obj_pos, obj_orn, self._mesh_dir)
         self._obj_com = list(c.getDynamicsInfo(self.obj, -1)[3])
         self.hand.grasp(c, self.obj, self._obj_com, in_grasp, tilt)
-        self.robot.attach(c, palm, [0, 0, self.hand.height / 2], flange_pos, flange_orn)
+        self.robot.attach(c, palm, self.hand.flange_in_palm, flange_pos, flange_orn)
         self.palm = palm
         self.weight_n = GRAVITY * (self.hand.mass + geom.mass)
         self._compensation = [0.0, 0.0, self.weight_n]
@@ -194,10 +198,8 @@ class InsertionScene:
         return self.hover_z + self.geom.height + self.hand.flange_to_grasp
 
     def close(self) -> None:
-        import shutil
-
         self.client.close()
-        shutil.rmtree(self._mesh_dir, ignore_errors=True)
+        self._cleanup()
 
     def __enter__(self) -> InsertionScene:
         return self
