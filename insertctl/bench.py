@@ -48,7 +48,7 @@ import pybullet as pb
 from insertctl.atomic import write_json
 from insertctl.glance.vertical_press import VerticalPress
 from insertctl.recipe.loader import load_recipe
-from insertctl.scene.body import center_of_mass
+from insertctl.scene.body import center_of_mass, piece_obj
 from insertctl.scene.hole import BOARD_MARGIN_M
 from insertctl.scene.scene import GRAVITY, InsertionScene
 from insertctl.scene.shapes import MESH_MARGIN_M
@@ -181,7 +181,7 @@ def raw_spec(scene: InsertionScene, name: str, glance: VerticalPress, glances: i
         "radii": [p.radius for p in parts],
         "lengths": [p.z1 - p.z0 for p in parts],
         # the OBJ hulls reset wrote into the scene's mesh folder
-        "fileNames": [str(scene._mesh_dir / f"{geom.spec.name}-{k}.obj") if p.kind == "mesh" else "" for k, p in enumerate(parts)],
+        "fileNames": [str(piece_obj(p)) if p.kind == "mesh" else "" for p in parts],
         "meshScales": [[1, 1, 1]] * len(parts),
         "collisionFramePositions": [list(p.frame) for p in parts],
     }

@@ -76,8 +76,6 @@ def _exit_with_parent() -> None:
     def watch() -> None:
         while os.getppid() == parent:
             time.sleep(0.5)
-        if _WORKER is not None:
-            _WORKER.scene._cleanup()  # the mesh folder; os._exit skips finalizers
         os._exit(1)
 
     threading.Thread(target=watch, daemon=True, name="insertctl-parent-watch").start()

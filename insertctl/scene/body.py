@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import hashlib
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from insertctl.atomic import write_text
 from insertctl.objects import geometry
 from insertctl.objects import spec as S
 from insertctl.scene.shapes import MESH_MARGIN_M, Part, mesh_vertices
@@ -46,9 +49,9 @@ class ObjectGeometry:
         return cls(spec, poly, tuple(parts), total, g_to_kg(spec.mass_g))
 
 
-def create_object_body(client, geom: ObjectGeometry, position, orientation, mesh_dir: Path) -> int:
+def create_object_body(client, geom: ObjectGeometry, position, orientation) -> int:
     """One rigid body whose frame is the object frame (bottom centre) and whose collision
-    shape holds every part: primitives directly, convex pieces as OBJ hulls in `mesh_dir`.
+    shape holds every part: primitives directly, convex pieces as OBJ hulls (mesh cache).
 
     A single base body (not fixed links) because collision margins can be set on a base
     shape and its compound children, not on the links of a multibody.
@@ -56,12 +59,12 @@ def create_object_body(client, geom: ObjectGeometry, position, orientation, mesh
     parts = geom.parts
     com = center_of_mass(parts)
     types, half, radii, lengths, files, frames = [], [], [], [], [], []
-    for k, part in enumerate(parts):
+    for part in parts:
         types.append({"box": client.GEOM_BOX, "cylinder": client.GEOM_CYLINDER, "mesh": client.GEOM_MESH}[part.kind])
         half.append([part.half_xy[0], part.half_xy[1], (part.z1 - part.z0) / 2])
         radii.append(part.radius)
         lengths.append(part.z1 - part.z0)
-        files.append(str(write_piece_obj(part, mesh_dir / f"{geom.spec.name}-{k}.obj")) if part.kind == "mesh" else "")
+        files.append(str(piece_obj(part)) if part.kind == "mesh" else "")
         frames.append(list(part.frame))
     shape = client.createCollisionShapeArray(
         shapeTypes=types, halfExtents=half, radii=radii, lengths=lengths, fileNames=files,
@@ -78,19 +81,28 @@ def create_object_body(client, geom: ObjectGeometry, position, orientation, mesh
     return body
 
 
-def write_piece_obj(part: Part, path: Path) -> Path:
+def mesh_cache_dir() -> Path:
+    """pybullet builds compound shapes from mesh files only: pieces are cached by content, so
+    every process and run shares them and nothing is left to clean up."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "insertctl" / "meshes"
+
+
+def piece_obj(part: Part) -> Path:
     """The margin-shrunk extruded piece as a closed OBJ prism (Bullet takes its convex hull,
     from the vertices that faces use)."""
+    verts = mesh_vertices(part)  # (bottom, top) per outline corner
+    n = len(verts) // 2
+    lines = [f"v {x:.9f} {y:.9f} {z:.9f}" for x, y, z in verts]
+    for k in range(n):
+        a, b = 2 * k + 1, 2 * ((k + 1) % n) + 1  # OBJ counts from 1
+        lines.append(f"f {a} {b} {b + 1} {a + 1}")
+    lines.append("f " + " ".join(str(2 * k + 1) for k in reversed(range(n))))
+    lines.append("f " + " ".join(str(2 * k + 2) for k in range(n)))
+    text = "\n".join(lines) + "\n"
+    path = mesh_cache_dir() / f"{hashlib.sha256(text.encode()).hexdigest()[:20]}.obj"
     if not path.exists():
-        verts = mesh_vertices(part)  # (bottom, top) per outline corner
-        n = len(verts) // 2
-        lines = [f"v {x:.9f} {y:.9f} {z:.9f}" for x, y, z in verts]
-        for k in range(n):
-            a, b = 2 * k + 1, 2 * ((k + 1) % n) + 1  # OBJ counts from 1
-            lines.append(f"f {a} {b} {b + 1} {a + 1}")
-        lines.append("f " + " ".join(str(2 * k + 1) for k in reversed(range(n))))
-        lines.append("f " + " ".join(str(2 * k + 2) for k in range(n)))
-        path.write_text("\n".join(lines) + "\n")
+        write_text(path, text)
     return path
 
 

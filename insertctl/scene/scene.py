@@ -15,10 +15,6 @@ an episode's numbers depend only on its seed, not on which episodes ran before i
 from __future__ import annotations
 
 import math
-import shutil
-import tempfile
-from multiprocessing.util import Finalize
-from pathlib import Path
 
 import numpy as np
 import shapely
@@ -66,9 +62,7 @@ class InsertionScene:
         # per-step constraint readings of one sample, reused (pybullet returns tuples)
         self._wrench: list[tuple] = [()] * (int(math.ceil(self._steps_per_sample)) + 1)
         self.client = BulletClient(gui=gui)
-        self._mesh_dir = Path(tempfile.mkdtemp(prefix="insertctl-meshes-"))
-        # removed on close, on garbage collection, or at exit of this (worker) process
-        self._cleanup = Finalize(self, shutil.rmtree, args=(self._mesh_dir,), kwargs={"ignore_errors": True}, exitpriority=0)
+
         self.object_name: str | None = None
 
     # ---- episode set-up -------------------------------------------------------------
@@ -94,7 +88,7 @@ class InsertionScene:
         in_grasp = c.rotateVector(tilt, [0, 0, -geom.height])
         obj_pos, obj_orn = c.multiplyTransforms(flange_pos, flange_orn, [0, 0, -self.hand.flange_to_grasp], [0, 0, 0, 1])
         obj_pos, obj_orn = c.multiplyTransforms(obj_pos, obj_orn, in_grasp, tilt)
-        self.obj = create_object_body(c, geom, obj_pos, obj_orn, self._mesh_dir)
+        self.obj = create_object_body(c, geom, obj_pos, obj_orn)
         self._obj_com = list(c.getDynamicsInfo(self.obj, -1)[3])
         self.hand.grasp(c, self.obj, self._obj_com, in_grasp, tilt)
         self.robot.attach(c, palm, self.hand.flange_in_palm, flange_pos, flange_orn)
@@ -199,7 +193,6 @@ class InsertionScene:
 
     def close(self) -> None:
         self.client.close()
-        self._cleanup()
 
     def __enter__(self) -> InsertionScene:
         return self
