@@ -328,6 +328,35 @@ def measure(recipe_path: Path, rounds: int, glances: int, repetitions: int) -> d
         scene.close()
 
 
+def board_constructions(recipe_path: Path, rounds: int, glances: int, repetitions: int) -> dict[str, Any]:
+    """insertctl's glance loop on each hole-board construction, interleaved in one run, for
+    every object of the recipe (`scene.hole.construction`)."""
+    kinds = ("trimesh", "convex_pieces")
+    scenes = {k: InsertionScene(*_loaded(recipe_path, k)) for k in kinds}
+    glance = VerticalPress(scenes["trimesh"].recipe.glance.params)
+    best = {k: {} for k in kinds}
+    try:
+        for r in range(rounds):
+            for name in scenes["trimesh"].geometry:
+                for k in kinds[r % 2 :] + kinds[: r % 2]:
+                    runs = [time_insertctl(scenes[k], name, glance, glances)[:2] for _ in range(repetitions)]
+                    wall, steps = sum(w for w, _ in runs), sum(n for _, n in runs)
+                    best[k][name] = min(best[k].get(name, (math.inf, 0)), (wall, steps))
+    finally:
+        for sc in scenes.values():
+            sc.close()
+    out: dict[str, Any] = {}
+    for name in best["trimesh"]:
+        rates = {k: best[k][name][1] / best[k][name][0] for k in kinds}
+        out[name] = {f"{k}_steps_per_s": round(v) for k, v in rates.items()} | {"trimesh_speedup": round(rates["trimesh"] / rates["convex_pieces"], 2)}
+    return out
+
+
+def _loaded(recipe_path: Path, construction: str):
+    loaded = load_recipe(recipe_path, [f"scene.hole.construction={construction}"])
+    return loaded.recipe, loaded.objects
+
+
 def summarize(tallies, specs: dict[str, RawSpec], dt: float, rounds: int, glances: int, repetitions: int) -> dict[str, Any]:
     def total(r: int, side: str) -> tuple[float, int]:
         return sum(t.wall for t in tallies[r][side].values()), sum(t.steps for t in tallies[r][side].values())
@@ -426,10 +455,13 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--rounds, --glances and --repetitions must be >= 1")
     t0 = time.perf_counter()
     res = measure(args.recipe, args.rounds, args.glances, args.repetitions)
+    res["board_construction"] = board_constructions(args.recipe, max(2, args.rounds // 2), args.glances, max(1, args.repetitions // 2))
     res["cli_help_s"] = cli_help_seconds()
     res["bench_wall_s"] = time.perf_counter() - t0
     write_json(args.out, res)
     print_summary(res)
+    for name, b in res["board_construction"].items():
+        print(f"{name:>14}: trimesh board {b['trimesh_steps_per_s']:,} steps/s, convex pieces {b['convex_pieces_steps_per_s']:,} ({b['trimesh_speedup']}x)")
     print(f"insertctl --help: {res['cli_help_s']:.2f} s (target < 1 s)")
     print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
     return 0 if math.isfinite(res["ratio_vs_raw"]) else 1

@@ -17,11 +17,15 @@ from insertctl.scene.scene import InsertionScene
 
 LIBRARY = load_library()
 CASES = [(name, c) for name, spec in LIBRARY.items() for c in [spec.sim_clearance_mm, *spec.other_clearances_mm]]
+# The convex-piece board cannot hold these (README, "How the simulation is built"): the flower
+# jams at 0.5 mm between mesh pieces, the wire roll feels 0.285 mm for 0.25 mm.
+CONVEX_PIECES_LIMITS = {"flower_prism", "wire_roll"}
+BOARD_CASES = [("trimesh", n, c) for n, c in CASES] + [("convex_pieces", n, c) for n, c in CASES if n not in CONVEX_PIECES_LIMITS]
 
 
-def scene_for(name: str, clearance_mm: float) -> InsertionScene:
+def scene_for(name: str, clearance_mm: float, construction: str = "trimesh") -> InsertionScene:
     recipe = Recipe.model_validate(
-        {"name": "probe", "scene": {"objects": [name], "hole": {"clearance_mm": clearance_mm}}, "controller": {"name": "random"}}
+        {"name": "probe", "scene": {"objects": [name], "hole": {"clearance_mm": clearance_mm, "construction": construction}}, "controller": {"name": "random"}}
     )
     return InsertionScene(recipe, resolve(recipe, Path(".")))
 
@@ -44,9 +48,9 @@ def test_papers_objects_are_shipped():
     assert LIBRARY["wooden_peg"].friction > LIBRARY["steel_peg"].friction
 
 
-@pytest.mark.parametrize("name,clearance_mm", CASES, ids=[f"{n}-{c}" for n, c in CASES])
-def test_hole_admits_stops_and_clearance_is_felt(name, clearance_mm):
-    with scene_for(name, clearance_mm) as scene:
+@pytest.mark.parametrize("construction,name,clearance_mm", BOARD_CASES, ids=[f"{b}-{n}-{c}" for b, n, c in BOARD_CASES])
+def test_hole_admits_stops_and_clearance_is_felt(construction, name, clearance_mm):
+    with scene_for(name, clearance_mm, construction) as scene:
         assert probe.press_at(scene, name, 0.0) < -0.010, "centred object must go in"
         off = (clearance_mm + 2.0) * 1e-3
         assert probe.press_at(scene, name, off) > -0.001, "object off by clearance + 2 mm must stay on the surface"

@@ -28,6 +28,7 @@ class HoleConfig(Strict):
     board_size_mm: float = Field(120.0, gt=0, le=1000, description="Side of the square board the hole is cut through.")
     thickness_mm: float = Field(30.0, gt=0, le=200, description="Board thickness (the hole goes through).")
     friction: float = Field(1.0, gt=0, le=2, description="Board friction; Bullet multiplies it with the object's, so 1.0 leaves the object's pair value.")
+    construction: Literal["trimesh", "convex_pieces"] = Field("trimesh", description="Board collision: one static triangle mesh (fast) or static convex pieces.")
 
 
 class SceneConfig(Strict):

@@ -1,13 +1,18 @@
 """The hole board: the object's outline grown by half the clearance per side, cut through a
 square board (top face at z = 0 in the hole frame).
 
-The board is one static concave triangle mesh. Measured against a board of convex pieces:
-a peg resting across the rim touches one mesh body (one contact manifold of at most 4
-points) instead of a dozen pieces with 4 points each, which made stepping 3-4x slower; and
-a triangle mesh needs no convex decomposition for star or flower holes. Its collision margin
-is BOARD_MARGIN_M (0.01 mm), about the depth at which Bullet contacts come to rest under the
-probe's push, so margin and resting penetration cancel and the mesh is built at nominal size
-(tests/test_objects.py measures the clearance felt).
+Two constructions (recipe `scene.hole.construction`):
+
+- `trimesh` (default): one static concave triangle mesh. A peg resting across the rim touches
+  one body (one contact manifold of at most 4 points). Its collision margin is BOARD_MARGIN_M
+  (0.01 mm), about the depth at which Bullet contacts come to rest, so margin and resting
+  penetration cancel and the mesh is built at nominal size.
+- `convex_pieces`: static convex pieces, a thin ring around the hole (so each piece near the
+  peg is small) and the rest of the board, from a constrained Delaunay triangulation merged
+  into convex parts; each piece shrunk by its margin. A peg across the rim touches a dozen
+  pieces with up to 4 points each: `make bench` measures the cost (`board_construction`).
+
+tests/test_objects.py measures the clearance felt with both.
 """
 
 from __future__ import annotations
@@ -18,8 +23,10 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from insertctl.objects import geometry
+from insertctl.scene.shapes import MESH_MARGIN_M, Part, create_shape
 
 BOARD_MARGIN_M = 1e-5
+RING_WIDTH_M = 0.004
 
 
 @dataclass(frozen=True)
@@ -28,25 +35,37 @@ class HoleGeometry:
     clearance: float
     board_size: float
     thickness: float
-    vertices: tuple[tuple[float, float, float], ...]
+    vertices: tuple[tuple[float, float, float], ...]  # trimesh (also the visual shape)
     indices: tuple[int, ...]
+    pieces: tuple[Part, ...] = ()  # convex_pieces construction
 
     @classmethod
-    def for_shape(cls, shape, clearance: float, board_size: float, thickness: float) -> HoleGeometry:
+    def for_shape(cls, shape, clearance: float, board_size: float, thickness: float, construction: str = "trimesh") -> HoleGeometry:
         segments = geometry.CURVE_SEGMENTS
         if geometry.is_curved(shape):
             segments = geometry.hole_segments(geometry.max_radius(shape) + clearance / 2, clearance)
-        return cls.around(geometry.outline(shape, segments), clearance, board_size, thickness)
+        return cls.around(geometry.outline(shape, segments), clearance, board_size, thickness, construction)
 
     @classmethod
-    def around(cls, object_outline: Polygon, clearance: float, board_size: float, thickness: float) -> HoleGeometry:
+    def around(cls, object_outline: Polygon, clearance: float, board_size: float, thickness: float, construction: str = "trimesh") -> HoleGeometry:
         hole = geometry.grow(object_outline, clearance / 2)
         half = board_size / 2
         minx, miny, maxx, maxy = hole.bounds
         if max(abs(minx), abs(miny), maxx, maxy) >= half - 0.005:
             raise ValueError("board is too small for the hole (needs 5 mm of rim)")
         verts, idx = _board_mesh(hole, half, thickness)
-        return cls(hole, clearance, board_size, thickness, verts, idx)
+        pieces = _convex_pieces(hole, half, thickness) if construction == "convex_pieces" else ()
+        return cls(hole, clearance, board_size, thickness, verts, idx, pieces)
+
+
+def _convex_pieces(hole: Polygon, half: float, thickness: float) -> tuple[Part, ...]:
+    # The ring keeps pieces near the hole small: one decomposition of the whole board gives
+    # fans whose bounding boxes all cover the hole, and the broadphase then pairs them all.
+    ring = geometry.grow(hole, RING_WIDTH_M)
+    regions = [ring.difference(hole), box(-half, -half, half, half).difference(ring)]
+    pieces = [p for r in regions for p in geometry.convex_pieces_cached(r)]
+    # slivers thinner than twice the margin vanish when shrunk; the margin covers them
+    return tuple(Part("mesh", -thickness, 0.0, polygon=p) for p in pieces if not geometry.grow(p, -MESH_MARGIN_M).is_empty)
 
 
 def _board_mesh(hole: Polygon, half: float, thickness: float):
@@ -75,11 +94,17 @@ def _board_mesh(hole: Polygon, half: float, thickness: float):
 
 
 def create_board(client, hole: HoleGeometry, friction: float = 1.0) -> list[int]:
-    shape = client.createCollisionShape(
-        client.GEOM_MESH, vertices=[list(v) for v in hole.vertices], indices=list(hole.indices), flags=client.GEOM_FORCE_CONCAVE_TRIMESH
-    )
-    # a visual twin, so the CPU renderer (`insertctl show --record`) draws the board
-    visual = client.createVisualShape(client.GEOM_MESH, vertices=[list(v) for v in hole.vertices], indices=list(hole.indices), rgbaColor=[0.72, 0.55, 0.36, 1])
-    body = client.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=visual)
-    client.changeDynamics(body, -1, collisionMargin=BOARD_MARGIN_M, lateralFriction=friction, restitution=0.0)
-    return [body]
+    # the triangle mesh is also the visual shape, so `insertctl show --record` draws the board
+    verts, idx = [list(v) for v in hole.vertices], list(hole.indices)
+    visual = client.createVisualShape(client.GEOM_MESH, vertices=verts, indices=idx, rgbaColor=[0.72, 0.55, 0.36, 1])
+    if hole.pieces:
+        bodies = [client.createMultiBody(baseMass=0, baseCollisionShapeIndex=create_shape(client, p)) for p in hole.pieces]
+        margin = MESH_MARGIN_M
+        bodies.append(client.createMultiBody(baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=visual))
+    else:
+        shape = client.createCollisionShape(client.GEOM_MESH, vertices=verts, indices=idx, flags=client.GEOM_FORCE_CONCAVE_TRIMESH)
+        bodies = [client.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=visual)]
+        margin = BOARD_MARGIN_M
+    for body in bodies:
+        client.changeDynamics(body, -1, collisionMargin=margin, lateralFriction=friction, restitution=0.0)
+    return bodies

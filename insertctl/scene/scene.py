@@ -50,6 +50,7 @@ class InsertionScene:
                 mm_to_m(sc.hole.clearance_mm if sc.hole.clearance_mm is not None else g.spec.sim_clearance_mm),
                 mm_to_m(sc.hole.board_size_mm),
                 mm_to_m(sc.hole.thickness_mm),
+                sc.hole.construction,
             )
             for name, g in self.geometry.items()
         }

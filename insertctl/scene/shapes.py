@@ -50,3 +50,8 @@ def mesh_vertices(part: Part) -> list[tuple[float, float, float]]:
     core = grow(part.polygon, -MESH_MARGIN_M)
     z0, z1 = part.z0 + MESH_MARGIN_M, part.z1 - MESH_MARGIN_M
     return [(x, y, z) for x, y in list(core.exterior.coords)[:-1] for z in (z0, z1)]
+
+
+def create_shape(client, part: Part) -> int:
+    """A convex mesh collision shape for a static piece (set its body's margin to MESH_MARGIN_M)."""
+    return client.createCollisionShape(client.GEOM_MESH, vertices=[list(v) for v in mesh_vertices(part)])
