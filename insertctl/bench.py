@@ -33,7 +33,6 @@ import gc
 import importlib.metadata
 import math
 import os
-import platform
 import statistics
 import sys
 import time
@@ -402,7 +401,6 @@ def summarize(tallies, specs: dict[str, RawSpec], dt: float, rounds: int, glance
         "python": sys.version.split()[0],
         "pybullet": importlib.metadata.version("pybullet"),
         "numpy": np.__version__,
-        "platform": platform.platform(),
         "cpu_count": os.cpu_count(),
         "method": (
             "per object: reset (untimed), then glances x (VerticalPress.run + lift to hover); raw = the same "
@@ -457,6 +455,10 @@ def main(argv: list[str] | None = None) -> int:
     res = measure(args.recipe, args.rounds, args.glances, args.repetitions)
     res["board_construction"] = board_constructions(args.recipe, max(2, args.rounds // 2), args.glances, max(1, args.repetitions // 2))
     res["cli_help_s"] = cli_help_seconds()
+    from insertctl.rundir import git_commit
+
+    res["command"] = "make bench"
+    res["code"] = git_commit()
     res["bench_wall_s"] = time.perf_counter() - t0
     write_json(args.out, res)
     print_summary(res)

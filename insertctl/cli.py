@@ -82,7 +82,7 @@ def _print_table(table, name: str, path: Path) -> None:
         t.add_column(str(col), justify="left" if col in ("controller", "object") else "right", overflow="fold")
     for _, row in table.iterrows():
         t.add_row(*[fmt(v) for v in row])
-    Console(width=max(120, Console().width)).print(t)
+    Console(width=max(160, Console().width)).print(t)
 
 
 @app.command()
