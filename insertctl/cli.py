@@ -126,13 +126,12 @@ app.command("run")(_stage_command("run", ("collect", "train", "eval", "report"),
 def objects(
     objects_dir: Annotated[Path, typer.Option("--objects-dir", help="Extra folder of object YAML files.")] = None,
     probe: Annotated[bool, typer.Option("--probe", help="Also measure the clearance felt in simulation (a few seconds).")] = False,
+    markdown: Annotated[bool, typer.Option("--markdown", help="Print a Markdown table.")] = False,
 ) -> None:
     """List the objects with their dimensions and clearances."""
-    from rich.console import Console
-    from rich.table import Table
-
     from insertctl.errors import InvalidInput
     from insertctl.objects.library import PACKAGE_OBJECTS, load_library
+    from insertctl.objects.listing import COLUMNS, object_rows, to_markdown
 
     try:
         if objects_dir is not None and not objects_dir.is_dir():
@@ -142,28 +141,20 @@ def objects(
             lib.update(load_library(objects_dir))
     except InvalidInput as exc:
         _fail(exc)
+    rows = object_rows(lib, probe)
+    columns = COLUMNS + (["felt mm"] if probe else [])
+    if markdown:
+        typer.echo(to_markdown(columns, rows), nl=False)
+        return
+    from rich.console import Console
+    from rich.table import Table
+
     t = Table(title="objects")
-    for col in ("name", "paper", "role", "shape", "height mm", "mass g", "friction", "clearance mm", "simulated mm", *(["felt mm"] if probe else [])):
+    for col in columns:
         t.add_column(col)
-    for spec in lib.values():
-        dims = ", ".join(f"{k.removesuffix('_mm')} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in spec.shape.model_dump().items() if k not in ("type", "vertices_mm"))
-        if spec.head:
-            dims += f"; head +{spec.head.wider_by_mm:g} × {spec.head.height_mm:g}"
-        clear = ", ".join(f"{c:g}" for c in [spec.clearance_mm, *spec.other_clearances_mm])
-        felt = [_felt_clearance(spec)] if probe else []
-        t.add_row(spec.name, spec.paper, spec.role, f"{spec.shape.type} ({dims})", f"{spec.height_mm:g}", f"{spec.mass_g:g}", f"{spec.friction:g}", clear, f"{spec.sim_clearance_mm:g}", *felt)
+    for row in rows:
+        t.add_row(*row)
     Console(width=200).print(t)
-
-
-def _felt_clearance(spec) -> str:
-    """Free sideways travel of the centred, inserted object at its simulated clearance."""
-    from insertctl.recipe.schema import Recipe
-    from insertctl.scene import probe
-    from insertctl.scene.scene import InsertionScene
-
-    recipe = Recipe.model_validate({"name": "probe", "scene": {"objects": [spec.name]}, "controller": {"name": "random"}})
-    with InsertionScene(recipe, {spec.name: spec}) as scene:
-        return f"{probe.sideways_travel(scene, spec.name) * 1e3:.3f}"
 
 
 @app.command()

@@ -1,0 +1,39 @@
+"""The README quotes what the code and the committed results say now."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tests.conftest import ROOT
+
+README = (ROOT / "README.md").read_text()
+
+
+@pytest.mark.parametrize("name", ["quickstart", "compliant_hand_table_iii"])
+def test_readme_tables_are_the_committed_results(name):
+    table = ROOT / "results" / name / "tables" / "insertion.md"
+    rows = [line for line in table.read_text().splitlines() if line.startswith("|")]
+    assert rows and "\n".join(rows) in README
+    manifest = json.loads((ROOT / "results" / name / "manifest.json").read_text())
+    assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
+    assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False
+    assert all(stage["command"].startswith(f"insertctl run recipes/{name}.yaml") for stage in manifest["stages"].values())
+    assert (ROOT / "recipes" / f"{name}.yaml").exists()
+
+
+def test_readme_quotes_the_bench_figures():
+    bench = json.loads((ROOT / "results" / "bench" / "core.json").read_text())
+    assert f"| {bench['ratio_vs_raw']:.2f} | ≥ 0.8 |" in README
+    assert f"| {bench['realtime_factor']:.1f} | ≥ 30 |" in README
+    assert bench["ratio_vs_raw"] >= 0.8 and bench["realtime_factor"] >= 30
+
+
+def test_readme_objects_table_is_the_objects_command():
+    from insertctl.objects.library import load_library
+    from insertctl.objects.listing import COLUMNS, object_rows, to_markdown
+
+    nominal = to_markdown(COLUMNS, object_rows(load_library())).splitlines()[2:]
+    for row in nominal:  # every row, minus the felt column the probe adds
+        assert row.removesuffix(" |") + " | " in README
