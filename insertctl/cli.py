@@ -98,10 +98,10 @@ def validate(recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML fil
         except InvalidInput as exc:
             # name the file on lines that do not already start with it
             problems += [p if len(recipes) == 1 or p.startswith(str(path)) else f"{path}: {p}" for p in exc.problems]
+        else:
+            typer.echo(f"{path}: ok")
     if problems:
         _fail(InvalidInput(problems))
-    for path in recipes:
-        typer.echo(f"{path}: ok")
 
 
 def _stage_command(name: str, stages: tuple[str, ...], doc: str):
@@ -158,15 +158,35 @@ def objects(
 
 
 @app.command()
+def fields(prefix: Annotated[str, typer.Argument(help="Only settings whose path starts with this, e.g. glance.")] = "") -> None:
+    """List every recipe setting: dotted path, type, default, description."""
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    from insertctl.recipe.fields import all_fields
+
+    t = Table(title="recipe settings (params[NAME]: parameters of the part named NAME)")
+    for col in ("setting", "type", "default", "description"):
+        t.add_column(col, overflow="fold")
+    for row in all_fields():
+        if row[0].startswith(prefix):
+            t.add_row(*map(escape, row))
+    Console(width=max(160, Console().width)).print(t)
+
+
+@app.command()
 def show(
     recipe: RecipeArg,
     set_: SetOpt = None,
     object_name: Annotated[str, typer.Option("--object", help="Object to show (default: the recipe's first).")] = None,
     record: Annotated[Path, typer.Option("--record", help="Render the episode to this GIF (CPU renderer).")] = None,
+    controller: Annotated[str, typer.Option("--controller", help="The recipe's controller or one of its baselines (default: the controller).")] = None,
+    trial: Annotated[int, typer.Option("--trial", min=0, help="Which eval trial of the object (same seeds as the eval stage).")] = 0,
     gui: Annotated[bool, typer.Option("--gui", help="Open the pybullet window (needs a display).")] = False,
     out: OutOpt = Path("results"),
 ) -> None:
-    """Run one episode of the recipe's controller and describe it glance by glance."""
+    """Replay one eval episode (object, controller, trial) and describe it glance by glance."""
     from insertctl.errors import InvalidInput, RunFailure
 
     loaded = _load(recipe, set_)
@@ -177,12 +197,16 @@ def show(
         problems.append(f"--record: {record} must be a .gif file path")
     if object_name is not None and object_name not in loaded.objects:
         problems.append(f"--object: {object_name!r} is not in scene.objects ({', '.join(loaded.objects)})")
+    names = [c.name for c in loaded.recipe.controllers()]
+    if controller is not None and controller not in names:
+        problems.append(f"--controller: {controller!r} is not among the recipe's controllers ({', '.join(names)})")
     if problems:
         _fail(InvalidInput(problems))
     from insertctl.show import show_episode
 
     try:
-        show_episode(loaded, object_name or next(iter(loaded.objects)), record, gui, out)
+        ci = names.index(controller) if controller else 0
+        show_episode(loaded, object_name or next(iter(loaded.objects)), ci, trial, record, gui, out)
     except (InvalidInput, RunFailure) as exc:
         _fail(exc)
     except OSError as exc:

@@ -1,5 +1,6 @@
-"""`insertctl show`: one episode of the recipe's controller, glance by glance, optionally
-rendered to a GIF with the CPU renderer or watched in the pybullet window."""
+"""`insertctl show`: one eval episode, glance by glance, optionally rendered to a GIF with
+the CPU renderer or watched in the pybullet window. Trial k of an object and controller is the
+eval stage's episode with the same seeds, so a row of the table can be watched."""
 
 from __future__ import annotations
 
@@ -34,6 +35,8 @@ class _Recorder:
         from PIL import Image
 
         c = self.scene.client
+        # colours tell the object (blue) from the hand (grey) and the board (wood)
+        c.changeVisualShape(self.scene.obj, -1, rgbaColor=[0.25, 0.45, 0.85, 1])
         target = self.scene.object_pose()[0]
         view = c.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=[target[0], target[1], 0.0], distance=0.25, yaw=35, pitch=-25, roll=0, upAxisIndex=2)
         proj = c.computeProjectionMatrixFOV(fov=50, aspect=WIDTH / HEIGHT, nearVal=0.01, farVal=2.0)
@@ -60,16 +63,26 @@ def _pace_to_real_time(scene) -> None:
     scene.tick = paced
 
 
-def show_episode(loaded: Loaded, object_name: str, record: Path | None, gui: bool, out: Path) -> dict:
+def eval_task(loaded: Loaded, object_name: str, controller_index: int, trial: int) -> EpisodeTask:
+    """The eval stage's task for this object, controller and trial (same seeds, same episode)."""
+    names = list(loaded.objects)
+    per_object = loaded.recipe.eval.episodes_per_object
+    oi = names.index(object_name)
+    episode_id = (controller_index * len(names) + oi) * per_object + trial
+    return EpisodeTask("eval", episode_id, object_name, oi, trial, controller_index)
+
+
+def show_episode(loaded: Loaded, object_name: str, controller_index: int, trial: int, record: Path | None, gui: bool, out: Path) -> dict:
     from insertctl import parts
     from insertctl.scene.scene import InsertionScene
 
     recipe = loaded.recipe
-    comp = recipe.controller
+    comp = recipe.controllers()[controller_index]
     models = read_models(RunDir(out, recipe.name).models, getattr(comp.params, "required_models", lambda: [])())
     controller = parts.CONTROLLERS.get(comp.name).load()(comp.params, models)
     glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
-    task = EpisodeTask("show", 0, object_name, list(loaded.objects).index(object_name), 0, 0)
+    task = eval_task(loaded, object_name, controller_index, trial)
+    print(f"eval episode {task.episode_id}: {object_name}, trial {trial}, controller {comp.name}" + (f" ({controller.describe()})" if hasattr(controller, "describe") else ""))
     with InsertionScene(recipe, {object_name: loaded.objects[object_name]}, gui=gui) as scene:
         recorder = _Recorder(scene) if record else None
         if gui:
@@ -83,5 +96,5 @@ def show_episode(loaded: Loaded, object_name: str, record: Path | None, gui: boo
 
         frames = recorder.frames or [recorder.grab()]
         write_atomic(record, lambda p: frames[0].save(p, format="GIF", save_all=True, append_images=frames[1:], duration=int(1000 * FRAME_EVERY_TICKS / recipe.scene.ft_sensor.rate_hz), loop=0))
-        print(f"wrote {record} ({len(frames)} frames)")
+        print(f"wrote {record} ({len(frames)} frames rendered; the GIF merges identical ones)")
     return episode

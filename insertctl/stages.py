@@ -30,7 +30,10 @@ STAGES = ("collect", "train", "eval", "report")
 WORLD = ("seed", "scene", "physics", "uncertainty", "episode", "glance")
 SECTIONS = {"collect": (*WORLD, "collect"), "train": ("train",), "eval": (*WORLD, "controller", "eval")}
 
-GLANCE_COLUMNS = ["episode_id", "object_name", "glance", "err_x_mm", "err_y_mm", "err_yaw_deg", "contact", "inserted", "flange_yaw_rad", "f_x_n", "f_y_n", "obs", "obs_bins", "samples", "phases"]
+GLANCE_COLUMNS = [
+    "episode_id", "object_name", "controller", "glance", "err_x_mm", "err_y_mm", "err_yaw_deg", "contact", "inserted",
+    "action_dx_mm", "action_dy_mm", "action_dyaw_deg", "flange_yaw_rad", "f_x_n", "f_y_n", "obs", "obs_bins", "samples", "phases",
+]
 
 
 class Context:
@@ -41,20 +44,37 @@ class Context:
         self.workers = workers
         self.resume = resume
         self.quiet = quiet
+
+    def start(self) -> None:
+        """Called by a stage once its inputs are checked: nothing is written before."""
         self.run.begin(resolved_yaml(self.recipe), self.recipe.seed)
 
-    def fingerprint(self, stage: str, *inputs: str) -> str:
+    def settings(self, stage: str, *inputs: str) -> dict:
+        """Hash per recipe section the stage depends on, per object spec, and of its inputs."""
         dump = self.recipe.model_dump(mode="json")
-        payload = {
-            "sections": {k: dump[k] for k in SECTIONS[stage]},
-            "objects": {k: v.model_dump(mode="json") for k, v in self.loaded.objects.items()} if stage != "train" else {},
-            "inputs": list(inputs),
-        }
-        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+        parts = {k: dump[k] for k in SECTIONS[stage]}
+        if stage != "train":
+            parts |= {f"objects/{k}": v.model_dump(mode="json") for k, v in self.loaded.objects.items()}
+        parts["inputs"] = list(inputs)
+        return {k: _hash(v) for k, v in parts.items()}
+
+    def fingerprint(self, stage: str, *inputs: str) -> str:
+        return _hash(self.settings(stage, *inputs))
+
+
+def _hash(value) -> str:
+    return hashlib.sha256(json.dumps(value, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def _stored_fingerprint(path: Path) -> str | None:
     return json.loads(path.read_text())["fingerprint"] if path.exists() else None
+
+
+def _differing(path: Path, settings: dict) -> str:
+    """Which settings differ from those stored at `path` (recipe sections, objects, inputs)."""
+    stored = json.loads(path.read_text()).get("parts", {}) if path.exists() else {}
+    keys = sorted(k for k in set(stored) | set(settings) if stored.get(k) != settings.get(k))
+    return ", ".join(k.replace("inputs", "the stage's inputs") for k in keys) or "unknown"
 
 
 # ---- episodes ------------------------------------------------------------------------------
@@ -73,20 +93,22 @@ def stage_tasks(ctx: Context, stage: str) -> tuple[list[EpisodeTask], list]:
     return tasks, controllers
 
 
-def run_episodes(ctx: Context, stage: str, models: dict, fingerprint: str) -> None:
+def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None:
     started = time.time()
+    fingerprint = _hash(settings)
     tasks, controllers = stage_tasks(ctx, stage)
     data = ctx.run.stage_dir(stage)
     shards = data / "shards"
-    settings = data / "settings.json"
-    if ctx.resume and shards.exists() and _stored_fingerprint(settings) not in (None, fingerprint):
-        raise InvalidInput([f"--resume: {data} was made with other settings; run without --resume to start over"])
+    stored = data / "settings.json"
+    if ctx.resume and shards.exists() and _stored_fingerprint(stored) not in (None, fingerprint):
+        raise InvalidInput([f"--resume: {data} was made with other settings ({_differing(stored, settings)} differ); repeat the interrupted command's settings, or run without --resume to start over"])
+    ctx.start()
     if not ctx.resume and data.exists():
         shutil.rmtree(data)
     shards.mkdir(parents=True, exist_ok=True)
     for stale in shards.glob(".tmp-*"):  # left by a write that a kill interrupted
         stale.unlink()
-    write_json(settings, {"fingerprint": fingerprint})
+    write_json(stored, {"fingerprint": fingerprint, "parts": settings})
     done = {p.name.split(".")[0] for p in shards.glob("*.episode.json")}
     todo = [t for t in tasks if t.key not in done]
     spec = WorkerSpec(
@@ -116,27 +138,28 @@ def run_episodes(ctx: Context, stage: str, models: dict, fingerprint: str) -> No
     )
 
 
-def _require(path: Path, fingerprint: str, stage: str) -> None:
+def _require(path: Path, settings: dict, stage: str) -> None:
     """Inputs must exist and come from the current settings."""
-    settings = path.parent / "settings.json"
+    stored = path.parent / "settings.json"
     if not path.exists():
         raise RunFailure(f"{path}: missing; run the {stage} stage first")
-    if _stored_fingerprint(settings) != fingerprint:
-        raise RunFailure(f"{path.parent}: made with other settings; run the {stage} stage again")
+    if _stored_fingerprint(stored) != _hash(settings):
+        raise RunFailure(f"{path.parent}: made with other settings ({_differing(stored, settings)} differ); run the {stage} stage again")
 
 
 def collect(ctx: Context) -> None:
-    run_episodes(ctx, "collect", models={}, fingerprint=ctx.fingerprint("collect"))
+    run_episodes(ctx, "collect", models={}, settings=ctx.settings("collect"))
 
 
 def train(ctx: Context) -> None:
     from insertctl import parts
 
     started = time.time()
-    collected = ctx.fingerprint("collect")
+    collected = ctx.settings("collect")
     data = ctx.run.stage_dir("collect") / "glances.parquet"
     if ctx.recipe.train.models:
         _require(data, collected, "collect")
+    ctx.start()
     summary = {}
     for comp in ctx.recipe.train.models:
         fit = parts.MODELS.get(comp.name).load()
@@ -144,7 +167,7 @@ def train(ctx: Context) -> None:
             model = fit(pd.read_parquet(data), comp.params)
         except ValueError as exc:
             raise RunFailure(str(exc)) from None
-        model["fingerprint"] = ctx.fingerprint("train", collected)
+        model["fingerprint"] = ctx.fingerprint("train", _hash(collected))
         write_json(ctx.run.models / f"{comp.name}.json", model)
         summary[comp.name] = model
     ctx.run.record_stage("train", started, models=summary)
@@ -159,13 +182,13 @@ def load_models(ctx: Context) -> dict:
     return models
 
 
-def _eval_fingerprint(ctx: Context, models: dict) -> str:
-    return ctx.fingerprint("eval", *(m["fingerprint"] for _, m in sorted(models.items())))
+def _eval_settings(ctx: Context, models: dict) -> dict:
+    return ctx.settings("eval", *(m["fingerprint"] for _, m in sorted(models.items())))
 
 
 def evaluate(ctx: Context) -> None:
     models = load_models(ctx)
-    run_episodes(ctx, "eval", models=models, fingerprint=_eval_fingerprint(ctx, models))
+    run_episodes(ctx, "eval", models=models, settings=_eval_settings(ctx, models))
 
 
 def report(ctx: Context) -> pd.DataFrame:
@@ -173,7 +196,10 @@ def report(ctx: Context) -> pd.DataFrame:
 
     started = time.time()
     data = ctx.run.stage_dir("eval") / "episodes.parquet"
-    _require(data, _eval_fingerprint(ctx, load_models(ctx)), "eval")
+    if not data.exists():
+        raise RunFailure(f"{data}: missing; run the eval stage first")
+    _require(data, _eval_settings(ctx, load_models(ctx)), "eval")
+    ctx.start()
     table = insertion_table(pd.read_parquet(data), ctx.recipe.report.reference)
     tables = ctx.run.tables
     write_text(tables / "insertion.csv", table.to_csv(index=False))

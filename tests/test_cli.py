@@ -61,3 +61,25 @@ def test_show_gui_without_display_fails_cleanly(monkeypatch):
     result = runner.invoke(app, ["show", str(ROOT / "recipes" / "quickstart.yaml"), "--gui"])
     assert result.exit_code == 2
     assert "--gui: needs a display" in result.stderr
+
+
+def test_fields_lists_settings_and_part_parameters():
+    result = runner.invoke(app, ["fields"])
+    assert result.exit_code == 0
+    for path in ("physics.timestep_s", "scene.hole.clearance_mm", "glance.params[vertical_press].n_bins", "controller.params[dfc].kp_source"):
+        assert path in result.stdout
+
+
+def test_show_replays_the_eval_episode_of_the_table(tmp_path):
+    import json
+
+    recipe = str(ROOT / "recipes" / "quickstart.yaml")
+    sets = ["--set", "eval.episodes_per_object=2", "--set", "episode.max_glances=3"]
+    assert runner.invoke(app, ["run", recipe, "--out", str(tmp_path), "--quiet", "--workers", "1", *sets]).exit_code == 0
+    episodes = pd.read_parquet(tmp_path / "quickstart" / "data" / "eval" / "episodes.parquet")
+    row = episodes[(episodes["object_name"] == "cuboid") & (episodes["trial"] == 1) & (episodes["controller"] == "random")].iloc[0]
+    result = runner.invoke(app, ["show", recipe, "--out", str(tmp_path), "--object", "cuboid", "--trial", "1", "--controller", "random", *sets])
+    assert result.exit_code == 0, result.output
+    assert f"eval episode {row['episode_id']}: cuboid, trial 1, controller random" in result.stdout
+    assert f"{row['outcome']} after {row['n_glances']} glance(s)" in result.stdout
+    assert json.loads((tmp_path / "quickstart" / "models" / "dfc_gain.json").read_text())["kp_mm_per_n"]

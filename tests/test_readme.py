@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import subprocess
 
 import pytest
 
@@ -11,12 +12,19 @@ from tests.conftest import ROOT
 README = (ROOT / "README.md").read_text()
 
 
+def committed(rel: str) -> str:
+    """The file as committed: runs on the default --out rewrite results/ locally, and the
+    README quotes what is in git."""
+    shown = subprocess.run(["git", "show", f"HEAD:{rel}"], cwd=ROOT, capture_output=True, text=True)
+    return shown.stdout if shown.returncode == 0 else (ROOT / rel).read_text()
+
+
 @pytest.mark.parametrize("name", ["quickstart", "compliant_hand_table_iii"])
 def test_readme_tables_are_the_committed_results(name):
-    table = ROOT / "results" / name / "tables" / "insertion.md"
-    rows = [line for line in table.read_text().splitlines() if line.startswith("|")]
+    table = committed(f"results/{name}/tables/insertion.md")
+    rows = [line for line in table.splitlines() if line.startswith("|")]
     assert rows and "\n".join(rows) in README
-    manifest = json.loads((ROOT / "results" / name / "manifest.json").read_text())
+    manifest = json.loads(committed(f"results/{name}/manifest.json"))
     assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
     assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False
     assert all(stage["command"].startswith(f"insertctl run recipes/{name}.yaml") for stage in manifest["stages"].values())
@@ -24,7 +32,7 @@ def test_readme_tables_are_the_committed_results(name):
 
 
 def test_readme_quotes_the_bench_figures():
-    bench = json.loads((ROOT / "results" / "bench" / "core.json").read_text())
+    bench = json.loads(committed("results/bench/core.json"))
     assert f"| {bench['ratio_vs_raw']:.2f} | ≥ 0.8 |" in README
     assert f"| {bench['realtime_factor']:.1f} | ≥ 30 |" in README
     assert bench["ratio_vs_raw"] >= 0.8 and bench["realtime_factor"] >= 30

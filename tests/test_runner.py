@@ -65,6 +65,14 @@ def test_run_folder_layout_and_manifest(tiny_recipe, tmp_path):
     assert not list(root.rglob(".tmp-*")), "no temporary files are left"
 
 
+def test_a_failed_stage_writes_nothing(tiny_recipe, tmp_path):
+    result = runner.invoke(app, ["eval", str(tiny_recipe), "--out", str(tmp_path)])
+    assert result.exit_code == 1 and "model missing; run the train stage first" in result.stderr
+    result = runner.invoke(app, ["report", str(tiny_recipe), "--out", str(tmp_path)])
+    assert result.exit_code == 1 and "episodes.parquet: missing; run the eval stage first" in result.stderr
+    assert not (tmp_path / "tiny").exists()
+
+
 def test_invalid_episodes_are_counted_and_the_run_goes_on(tiny_recipe, tmp_path):
     run_cli("run", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1", "--set", "physics.max_speed_m_s=0.0001", "--set", "train.models=[]", "--set", "controller.params.kp_source=recipe")
     episodes = pd.read_parquet(tmp_path / "tiny" / "data" / "eval" / "episodes.parquet")
@@ -110,9 +118,10 @@ def test_resume_after_kill_gives_the_uninterrupted_table(tiny_recipe, tmp_path):
 
 def test_resume_refuses_changed_settings(tiny_recipe, tmp_path):
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1")
-    result = runner.invoke(app, ["collect", str(tiny_recipe), "--out", str(tmp_path), "--resume", "--set", "seed=99"])
+    (tmp_path / "tiny" / "data" / "collect" / "shards" / "000000.episode.json").unlink()
+    result = runner.invoke(app, ["collect", str(tiny_recipe), "--out", str(tmp_path), "--resume", "--set", "seed=99", "--set", "glance.params.n_bins=5"])
     assert result.exit_code == 2
-    assert "made with other settings" in result.stderr
+    assert "made with other settings (glance, seed differ); repeat the interrupted command's settings" in result.stderr
 
 
 def test_stages_refuse_inputs_made_with_other_settings(tiny_recipe, tmp_path):
@@ -122,7 +131,7 @@ def test_stages_refuse_inputs_made_with_other_settings(tiny_recipe, tmp_path):
     assert result.exit_code == 1 and "trained with other settings; run the train stage again" in result.stderr
     # more eval episodes: the model still holds, but the old eval data does not feed a report
     result = runner.invoke(app, ["report", str(tiny_recipe), "--out", str(tmp_path), "--set", "eval.episodes_per_object=3"])
-    assert result.exit_code == 1 and "made with other settings; run the eval stage again" in result.stderr
+    assert result.exit_code == 1 and "made with other settings (eval differ); run the eval stage again" in result.stderr
     run_cli("eval", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1", "--set", "eval.episodes_per_object=3")
     run_cli("report", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--set", "eval.episodes_per_object=3")
     assert (pd.read_csv(tmp_path / "tiny" / "tables" / "insertion.csv")["episodes"] == 3).all()

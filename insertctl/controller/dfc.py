@@ -35,6 +35,10 @@ class DirectForceController:
             kp_mm = params.kp_mm_per_n
         self.kp = np.array([mm_to_m(k) for k in kp_mm])
         self.max_step = mm_to_m(params.max_step_mm)
+        self._source = params.kp_source
+
+    def describe(self) -> str:
+        return f"K_p = diag({self.kp[0] * 1e3:.3g}, {self.kp[1] * 1e3:.3g}) mm/N, {self._source}"
 
     def act(self, glance: Glance, rng: np.random.Generator) -> np.ndarray:
         # The sensor frame is yawed with the wrist: R_z brings f_t into the hole frame.

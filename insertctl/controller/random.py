@@ -14,6 +14,9 @@ class RandomController:
         self.step = mm_to_m(params.max_step_mm)
         self.yaw = deg_to_rad(params.max_yaw_step_deg)
 
+    def describe(self) -> str:
+        return f"dx, dy ~ U[-{self.step * 1e3:g}, {self.step * 1e3:g}] mm, dyaw ~ U[-{np.degrees(self.yaw):g}, {np.degrees(self.yaw):g}] deg"
+
     def act(self, glance: Glance, rng: np.random.Generator) -> np.ndarray:
         u = rng.uniform(-1.0, 1.0, size=3)
         return np.array([u[0] * self.step, u[1] * self.step, u[2] * self.yaw])

@@ -66,6 +66,7 @@ def run_episode(scene, task: EpisodeTask, glance_primitive, controller, recipe) 
                 break
             pos, yaw = scene.flange()
             action = controller.act(glance, run_rng)
+            glances[-1].update(action_dx_mm=m_to_mm(action[0]), action_dy_mm=m_to_mm(action[1]), action_dyaw_deg=rad_to_deg(action[2]))
             hover = scene.hover_height()
             scene.move_to([pos[0], pos[1], hover], yaw)
             scene.move_to([pos[0] + action[0], pos[1] + action[1], hover], yaw + action[2])
@@ -97,6 +98,7 @@ def run_episode(scene, task: EpisodeTask, glance_primitive, controller, recipe) 
 
 
 def _glance_row(task: EpisodeTask, index: int, before, glance, inserted: bool) -> dict:
+    """Errors are the object's pose in the hole frame (object minus hole), before the glance."""
     return {
         "episode_id": task.episode_id,
         "object_name": task.object_name,
@@ -106,6 +108,10 @@ def _glance_row(task: EpisodeTask, index: int, before, glance, inserted: bool) -
         "err_yaw_deg": before[2],
         "contact": glance.contact,
         "inserted": inserted,
+        # the action taken after this glance (none after the glance that inserted)
+        "action_dx_mm": float("nan"),
+        "action_dy_mm": float("nan"),
+        "action_dyaw_deg": float("nan"),
         "flange_yaw_rad": glance.flange_yaw,
         "f_x_n": float(glance.pushdown_force_xy[0]),
         "f_y_n": float(glance.pushdown_force_xy[1]),

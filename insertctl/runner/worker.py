@@ -45,6 +45,8 @@ class Worker:
         name, controller = self.controllers[task.controller_index]
         record, glances = run_episode(self.scene, task, self.glance, controller, self.recipe)
         record["controller"] = name
+        for row in glances:
+            row["controller"] = name
         return record, glances
 
     def close(self) -> None:

@@ -6,6 +6,26 @@ import functools
 from typing import Any
 
 
+def import_pybullet():
+    """Import pybullet without its build-date banner, which its C code writes to stderr at
+    import and which would land in the middle of tables, progress bars and error lines."""
+    import os
+    import sys
+
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stderr.flush()
+    saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 2)
+    try:
+        import pybullet
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+    return pybullet
+
+
 class BulletClient:
     """`client.stepSimulation()` calls `pybullet.stepSimulation(physicsClientId=client.id)`.
 
@@ -14,8 +34,7 @@ class BulletClient:
     """
 
     def __init__(self, gui: bool = False) -> None:
-        import pybullet
-
+        pybullet = import_pybullet()
         self._pb = pybullet
         self.id = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         if self.id < 0:

@@ -1,0 +1,52 @@
+"""Every recipe setting with its type, default and description (`insertctl fields`)."""
+
+from __future__ import annotations
+
+import typing
+
+from pydantic import BaseModel
+from pydantic_core import PydanticUndefined
+
+
+def _model_in(annotation) -> type[BaseModel] | None:
+    for t in (annotation, *typing.get_args(annotation)):
+        if isinstance(t, type) and issubclass(t, BaseModel):
+            return t
+    return None
+
+
+def _type_name(annotation) -> str:
+    text = getattr(annotation, "__name__", None) if not typing.get_args(annotation) else None
+    return text or str(annotation).replace("typing.", "").replace("pathlib.", "")
+
+
+def _default(field) -> str:
+    if field.default_factory is not None:
+        return "(section)" if _model_in(field.annotation) else repr(field.default_factory())
+    return "required" if field.default is PydanticUndefined else repr(field.default)
+
+
+def walk(model: type[BaseModel], prefix: str = "") -> list[tuple[str, str, str, str]]:
+    """(dotted path, type, default, description) for every field, sections expanded."""
+    rows = []
+    for name, field in model.model_fields.items():
+        path = f"{prefix}{name}"
+        sub = _model_in(field.annotation)
+        if sub is not None and name != "params":
+            rows.append((path, sub.__name__, _default(field), field.description or ""))
+            rows += walk(sub, path + ".")
+        else:
+            rows.append((path, _type_name(field.annotation), _default(field), field.description or ""))
+    return rows
+
+
+def all_fields() -> list[tuple[str, str, str, str]]:
+    """The recipe's settings, then each registered part's parameters."""
+    from insertctl import parts
+    from insertctl.recipe.schema import Recipe
+
+    rows = walk(Recipe)
+    for where, reg in (("scene.robot", parts.ROBOTS), ("scene.hand", parts.HANDS), ("glance", parts.GLANCES), ("controller", parts.CONTROLLERS), ("train.models", parts.MODELS)):
+        for name in reg.names():
+            rows += walk(reg.get(name).params, f"{where}.params[{name}].")
+    return rows
