@@ -485,7 +485,7 @@ def _steady_throughput(spec, tasks, workers: int) -> tuple[float, list[dict]]:
     return wall, [rec for _, rec, _ in out]
 
 
-def parallel_speedup(recipe_path: Path, episodes_per_object: int) -> dict[str, Any]:
+def parallel_speedup(recipe_path: Path, episodes_per_object: int, rounds: int = 2) -> dict[str, Any]:
     """Episodes/s with 2 worker processes over 1, against the machine's pure-Python calibration,
     measured in the same run; also checks both give the same records."""
     from insertctl.episodes.episode import EpisodeTask
@@ -501,9 +501,11 @@ def parallel_speedup(recipe_path: Path, episodes_per_object: int) -> dict[str, A
         )
     ]
     spec = WorkerSpec(r.model_dump_json(), {k: v.model_dump_json() for k, v in loaded.objects.items()}, [c.model_dump_json() for c in controllers], {})
-    timings, records = {}, {}
-    for workers in (1, 2):
-        timings[workers], records[workers] = _steady_throughput(spec, tasks, workers)
+    timings, records = {1: math.inf, 2: math.inf}, {}
+    for _ in range(rounds):  # interleaved, best of each: noise hits both alike
+        for workers in (1, 2):
+            wall, records[workers] = _steady_throughput(spec, tasks, workers)
+            timings[workers] = min(timings[workers], wall)
     speedup = timings[1] / timings[2]
     calib = _calibration_speedup()
     return {
@@ -524,7 +526,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--glances", type=int, default=3)
     ap.add_argument("--repetitions", type=int, default=5, help="resets per object and round")
-    ap.add_argument("--parallel-episodes", type=int, default=6, help="episodes per object and controller for the 1 vs 2 worker run")
+    ap.add_argument("--parallel-episodes", type=int, default=10, help="episodes per object and controller for the 1 vs 2 worker run")
     args = ap.parse_args(argv)
     if min(args.rounds, args.glances, args.repetitions) < 1:
         ap.error("--rounds, --glances and --repetitions must be >= 1")
