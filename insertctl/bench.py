@@ -59,7 +59,9 @@ SEED = 0
 SIDES = ("raw", "insertctl", "floor")
 
 Vec = tuple[float, ...]
-Command = tuple[Vec, Vec, float]  # changeConstraint: child pivot, child frame orientation, max force
+Command = tuple[
+    Vec, Vec, float
+]  # changeConstraint: child pivot, child frame orientation, max force
 
 
 @dataclass(frozen=True)
@@ -117,7 +119,9 @@ def run_glances(scene: InsertionScene, glance: VerticalPress, glances: int) -> N
         scene.move_to([pos[0], pos[1], scene.hover_height()], yaw)
 
 
-def time_insertctl(scene: InsertionScene, name: str, glance: VerticalPress, glances: int) -> tuple[float, int, Vec]:
+def time_insertctl(
+    scene: InsertionScene, name: str, glance: VerticalPress, glances: int
+) -> tuple[float, int, Vec]:
     scene.reset(name, ERROR, np.random.default_rng(SEED))
     gc.collect()  # start each timed segment, on either side, from the same heap state
     k0 = scene._step_index
@@ -127,7 +131,9 @@ def time_insertctl(scene: InsertionScene, name: str, glance: VerticalPress, glan
     return wall, scene._step_index - k0, scene.client.getBasePositionAndOrientation(scene.obj)[0]
 
 
-def record_script(scene: InsertionScene, name: str, glance: VerticalPress, glances: int) -> tuple[Tick, ...]:
+def record_script(
+    scene: InsertionScene, name: str, glance: VerticalPress, glances: int
+) -> tuple[Tick, ...]:
     """Run the glances once with the wrist command and tick wrapped, to log what reached Bullet.
 
     Instance attributes shadow the methods, so VerticalPress and move_to go through the
@@ -169,9 +175,13 @@ def raw_spec(scene: InsertionScene, name: str, glance: VerticalPress, glances: i
     _, _, _, roll, pitch = (float(v) for v in ERROR)
     tilt = c.getQuaternionFromEuler([roll, pitch, 0])
     in_grasp = c.rotateVector(tilt, [0, 0, -geom.height])
-    obj_pos, obj_orn = c.multiplyTransforms(flange_pos, flange_orn, [0, 0, -hand.flange_to_grasp], [0, 0, 0, 1])
+    obj_pos, obj_orn = c.multiplyTransforms(
+        flange_pos, flange_orn, [0, 0, -hand.flange_to_grasp], [0, 0, 0, 1]
+    )
     obj_pos, obj_orn = c.multiplyTransforms(obj_pos, obj_orn, in_grasp, tilt)
-    grasp_pos, grasp_orn = c.multiplyTransforms([0, 0, -hand.height / 2], [0, 0, 0, 1], in_grasp, tilt)
+    grasp_pos, grasp_orn = c.multiplyTransforms(
+        [0, 0, -hand.height / 2], [0, 0, 0, 1], in_grasp, tilt
+    )
     parts = geom.parts
     kinds = {"box": pb.GEOM_BOX, "cylinder": pb.GEOM_CYLINDER, "mesh": pb.GEOM_MESH}
     shape = {
@@ -192,7 +202,9 @@ def raw_spec(scene: InsertionScene, name: str, glance: VerticalPress, glances: i
         board_friction=scene.recipe.scene.hole.friction,
         palm_half_extents=[hand.size / 2, hand.size / 2, hand.height / 2],
         palm_mass=hand.mass,
-        palm_pos=tuple(c.multiplyTransforms(flange_pos, flange_orn, [0, 0, -hand.height / 2], [0, 0, 0, 1])[0]),
+        palm_pos=tuple(
+            c.multiplyTransforms(flange_pos, flange_orn, [0, 0, -hand.height / 2], [0, 0, 0, 1])[0]
+        ),
         flange_pos=flange_pos,
         flange_orn=flange_orn,
         obj_shape=shape,
@@ -219,42 +231,100 @@ def raw_build(cid: int, s: RawSpec) -> RawWorld:
     pb.resetSimulation(**k)
     pb.setGravity(0, 0, -GRAVITY, **k)
     pb.setTimeStep(s.timestep, **k)
-    pb.setPhysicsEngineParameter(numSolverIterations=s.solver_iterations, deterministicOverlappingPairs=1, **k)
+    pb.setPhysicsEngineParameter(
+        numSolverIterations=s.solver_iterations, deterministicOverlappingPairs=1, **k
+    )
     board_shape = pb.createCollisionShape(
-        pb.GEOM_MESH, vertices=s.board_vertices, indices=s.board_indices, flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, **k
+        pb.GEOM_MESH,
+        vertices=s.board_vertices,
+        indices=s.board_indices,
+        flags=pb.GEOM_FORCE_CONCAVE_TRIMESH,
+        **k,
     )
     board = pb.createMultiBody(baseMass=0, baseCollisionShapeIndex=board_shape, **k)
-    pb.changeDynamics(board, -1, collisionMargin=BOARD_MARGIN_M, lateralFriction=s.board_friction, restitution=0.0, **k)
+    pb.changeDynamics(
+        board,
+        -1,
+        collisionMargin=BOARD_MARGIN_M,
+        lateralFriction=s.board_friction,
+        restitution=0.0,
+        **k,
+    )
     palm_shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=s.palm_half_extents, **k)
-    palm = pb.createMultiBody(baseMass=s.palm_mass, baseCollisionShapeIndex=palm_shape, basePosition=s.palm_pos, baseOrientation=s.flange_orn, **k)
+    palm = pb.createMultiBody(
+        baseMass=s.palm_mass,
+        baseCollisionShapeIndex=palm_shape,
+        basePosition=s.palm_pos,
+        baseOrientation=s.flange_orn,
+        **k,
+    )
     obj_shape = pb.createCollisionShapeArray(**s.obj_shape, **k)
     obj = pb.createMultiBody(
-        baseMass=s.obj_mass, baseCollisionShapeIndex=obj_shape, basePosition=s.obj_pos, baseOrientation=s.obj_orn,
-        baseInertialFramePosition=s.obj_com, **k,
+        baseMass=s.obj_mass,
+        baseCollisionShapeIndex=obj_shape,
+        basePosition=s.obj_pos,
+        baseOrientation=s.obj_orn,
+        baseInertialFramePosition=s.obj_com,
+        **k,
     )
     if s.obj_margin is not None:
         pb.changeDynamics(obj, -1, collisionMargin=s.obj_margin, **k)
     pb.changeDynamics(obj, -1, lateralFriction=s.obj_friction, restitution=0.0, **k)
     pb.setCollisionFilterPair(palm, obj, -1, -1, 0, **k)
     grasp = pb.createConstraint(
-        palm, -1, obj, -1, pb.JOINT_FIXED, [0, 0, 0], s.grasp_pos, [-v for v in s.obj_com], parentFrameOrientation=s.grasp_orn, **k
+        palm,
+        -1,
+        obj,
+        -1,
+        pb.JOINT_FIXED,
+        [0, 0, 0],
+        s.grasp_pos,
+        [-v for v in s.obj_com],
+        parentFrameOrientation=s.grasp_orn,
+        **k,
     )
     pb.changeConstraint(grasp, maxForce=1e4, **k)
-    wrist = pb.createConstraint(palm, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], s.wrist_in_palm, s.flange_pos, **k)
-    pb.changeConstraint(wrist, jointChildPivot=s.flange_pos, jointChildFrameOrientation=s.flange_orn, maxForce=s.free_force, **k)
+    wrist = pb.createConstraint(
+        palm, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], s.wrist_in_palm, s.flange_pos, **k
+    )
+    pb.changeConstraint(
+        wrist,
+        jointChildPivot=s.flange_pos,
+        jointChildFrameOrientation=s.flange_orn,
+        maxForce=s.free_force,
+        **k,
+    )
     return RawWorld(cid, palm, obj, wrist)
 
 
 def raw_replay(w: RawWorld, s: RawSpec) -> None:
     """What InsertionScene.tick asks of Bullet per step and per tick, with minimal Python."""
     cid, palm, obj, wrist = w.client, w.palm, w.obj, w.wrist
-    change, push, step, state = pb.changeConstraint, pb.applyExternalForce, pb.stepSimulation, pb.getConstraintState
-    velocity, pose, rotate, invert = pb.getBaseVelocity, pb.getBasePositionAndOrientation, pb.rotateVector, pb.invertTransform
+    change, push, step, state = (
+        pb.changeConstraint,
+        pb.applyExternalForce,
+        pb.stepSimulation,
+        pb.getConstraintState,
+    )
+    velocity, pose, rotate, invert = (
+        pb.getBaseVelocity,
+        pb.getBasePositionAndOrientation,
+        pb.rotateVector,
+        pb.invertTransform,
+    )
     frame, origin, payload = pb.LINK_FRAME, (0.0, 0.0, 0.0), s.payload
-    comp = rotate(invert(origin, s.flange_orn, physicsClientId=cid)[1], payload, physicsClientId=cid)
+    comp = rotate(
+        invert(origin, s.flange_orn, physicsClientId=cid)[1], payload, physicsClientId=cid
+    )
     for tick in s.script:
         for pos, orn, force in tick.commands:
-            change(wrist, jointChildPivot=pos, jointChildFrameOrientation=orn, maxForce=force, physicsClientId=cid)
+            change(
+                wrist,
+                jointChildPivot=pos,
+                jointChildFrameOrientation=orn,
+                maxForce=force,
+                physicsClientId=cid,
+            )
         for _ in range(tick.steps):
             push(palm, -1, comp, origin, frame, physicsClientId=cid)
             step(physicsClientId=cid)
@@ -271,14 +341,22 @@ def floor_replay(w: RawWorld, s: RawSpec) -> None:
     frame, origin = pb.LINK_FRAME, (0.0, 0.0, 0.0)
     for tick in s.script:
         for pos, orn, force in tick.commands:
-            change(wrist, jointChildPivot=pos, jointChildFrameOrientation=orn, maxForce=force, physicsClientId=cid)
+            change(
+                wrist,
+                jointChildPivot=pos,
+                jointChildFrameOrientation=orn,
+                maxForce=force,
+                physicsClientId=cid,
+            )
         comp = tick.compensation
         for _ in range(tick.steps):
             push(palm, -1, comp, origin, frame, physicsClientId=cid)
             step(physicsClientId=cid)
 
 
-def time_bare(cid: int, spec: RawSpec, replay: Callable[[RawWorld, RawSpec], None]) -> tuple[float, int, Vec]:
+def time_bare(
+    cid: int, spec: RawSpec, replay: Callable[[RawWorld, RawSpec], None]
+) -> tuple[float, int, Vec]:
     world = raw_build(cid, spec)
     gc.collect()
     t0 = time.perf_counter()
@@ -307,27 +385,38 @@ def measure(recipe_path: Path, rounds: int, glances: int, repetitions: int) -> d
             time_bare(cid, spec, raw_replay)
             time_insertctl(scene, name, glance, glances)
         # per round, per side, per object
-        tallies = [{side: {name: Tally() for name in specs} for side in SIDES} for _ in range(rounds)]
+        tallies = [
+            {side: {name: Tally() for name in specs} for side in SIDES} for _ in range(rounds)
+        ]
         for r in range(rounds):
-            order = SIDES[r % 3 :] + SIDES[: r % 3]  # rotate who goes first: no side always runs warm
+            order = (
+                SIDES[r % 3 :] + SIDES[: r % 3]
+            )  # rotate who goes first: no side always runs warm
             for name, spec in specs.items():
                 for _ in range(repetitions):
                     for side in order:
                         if side == "insertctl":
                             wall, steps, pos = time_insertctl(scene, name, glance, glances)
                         else:
-                            wall, steps, pos = time_bare(cid, spec, raw_replay if side == "raw" else floor_replay)
+                            wall, steps, pos = time_bare(
+                                cid, spec, raw_replay if side == "raw" else floor_replay
+                            )
                         t = tallies[r][side][name]
                         t.wall += wall
                         t.steps += steps
-                        t.max_diff = max(t.max_diff, *(abs(a - b) for a, b in zip(pos, spec.final_obj_pos, strict=True)))
+                        t.max_diff = max(
+                            t.max_diff,
+                            *(abs(a - b) for a, b in zip(pos, spec.final_obj_pos, strict=True)),
+                        )
         return summarize(tallies, specs, scene.dt, rounds, glances, repetitions)
     finally:
         pb.disconnect(physicsClientId=cid)
         scene.close()
 
 
-def board_constructions(recipe_path: Path, rounds: int, glances: int, repetitions: int) -> dict[str, Any]:
+def board_constructions(
+    recipe_path: Path, rounds: int, glances: int, repetitions: int
+) -> dict[str, Any]:
     """insertctl's glance loop on each hole-board construction, interleaved in one run, for
     every object of the recipe (`scene.hole.construction`)."""
     kinds = ("trimesh", "convex_pieces")
@@ -338,7 +427,10 @@ def board_constructions(recipe_path: Path, rounds: int, glances: int, repetition
         for r in range(rounds):
             for name in scenes["trimesh"].geometry:
                 for k in kinds[r % 2 :] + kinds[: r % 2]:
-                    runs = [time_insertctl(scenes[k], name, glance, glances)[:2] for _ in range(repetitions)]
+                    runs = [
+                        time_insertctl(scenes[k], name, glance, glances)[:2]
+                        for _ in range(repetitions)
+                    ]
                     wall, steps = sum(w for w, _ in runs), sum(n for _, n in runs)
                     best[k][name] = min(best[k].get(name, (math.inf, 0)), (wall, steps))
     finally:
@@ -347,7 +439,9 @@ def board_constructions(recipe_path: Path, rounds: int, glances: int, repetition
     out: dict[str, Any] = {}
     for name in best["trimesh"]:
         rates = {k: best[k][name][1] / best[k][name][0] for k in kinds}
-        out[name] = {f"{k}_steps_per_s": round(v) for k, v in rates.items()} | {"trimesh_speedup": round(rates["trimesh"] / rates["convex_pieces"], 2)}
+        out[name] = {f"{k}_steps_per_s": round(v) for k, v in rates.items()} | {
+            "trimesh_speedup": round(rates["trimesh"] / rates["convex_pieces"], 2)
+        }
     return out
 
 
@@ -356,16 +450,27 @@ def _loaded(recipe_path: Path, construction: str):
     return loaded.recipe, loaded.objects
 
 
-def summarize(tallies, specs: dict[str, RawSpec], dt: float, rounds: int, glances: int, repetitions: int) -> dict[str, Any]:
+def summarize(
+    tallies, specs: dict[str, RawSpec], dt: float, rounds: int, glances: int, repetitions: int
+) -> dict[str, Any]:
     def total(r: int, side: str) -> tuple[float, int]:
-        return sum(t.wall for t in tallies[r][side].values()), sum(t.steps for t in tallies[r][side].values())
+        return sum(t.wall for t in tallies[r][side].values()), sum(
+            t.steps for t in tallies[r][side].values()
+        )
 
     def best(side: str, name: str | None = None) -> tuple[float, int]:
-        rows = [total(r, side) if name is None else (tallies[r][side][name].wall, tallies[r][side][name].steps) for r in range(rounds)]
+        rows = [
+            total(r, side)
+            if name is None
+            else (tallies[r][side][name].wall, tallies[r][side][name].steps)
+            for r in range(rounds)
+        ]
         return min(rows)
 
     rate = {side: best(side)[1] / best(side)[0] for side in SIDES}
-    paired = [total(r, "raw")[0] / total(r, "insertctl")[0] for r in range(rounds)]  # same steps on both
+    paired = [
+        total(r, "raw")[0] / total(r, "insertctl")[0] for r in range(rounds)
+    ]  # same steps on both
     per_object = {}
     for name in specs:
         o = {side: best(side, name) for side in SIDES}
@@ -376,13 +481,18 @@ def summarize(tallies, specs: dict[str, RawSpec], dt: float, rounds: int, glance
             "ratio_vs_raw": o["raw"][0] / o["insertctl"][0],
             "realtime_factor": o["insertctl"][1] * dt / o["insertctl"][0],
         }
-    diff = {side: max(t.max_diff for r in range(rounds) for t in tallies[r][side].values()) for side in SIDES}
+    diff = {
+        side: max(t.max_diff for r in range(rounds) for t in tallies[r][side].values())
+        for side in SIDES
+    }
     return {
         "ratio_vs_raw": rate["insertctl"] / rate["raw"],
         "ratio_vs_raw_median_paired": statistics.median(paired),
         "ratio_vs_floor": rate["insertctl"] / rate["floor"],
         "realtime_factor": rate["insertctl"] * dt,
-        "realtime_factor_median": statistics.median(total(r, "insertctl")[1] * dt / total(r, "insertctl")[0] for r in range(rounds)),
+        "realtime_factor_median": statistics.median(
+            total(r, "insertctl")[1] * dt / total(r, "insertctl")[0] for r in range(rounds)
+        ),
         "insertctl_steps_per_s": rate["insertctl"],
         "raw_steps_per_s": rate["raw"],
         "floor_steps_per_s": rate["floor"],
@@ -436,7 +546,9 @@ def cli_help_seconds(tries: int = 3) -> float:
     best = math.inf
     for _ in range(tries):
         t = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "insertctl", "--help"], check=True, capture_output=True)
+        subprocess.run(
+            [sys.executable, "-m", "insertctl", "--help"], check=True, capture_output=True
+        )
         best = min(best, time.perf_counter() - t)
     return best
 
@@ -477,7 +589,9 @@ def _steady_throughput(spec, tasks, workers: int) -> tuple[float, list[dict]]:
 
     from insertctl.runner.worker import init_process, run_in_process
 
-    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=init_process, initargs=(spec,)) as pool:
+    with ProcessPoolExecutor(
+        workers, mp_context=mp.get_context("spawn"), initializer=init_process, initargs=(spec,)
+    ) as pool:
         list(pool.map(run_in_process, tasks[:workers]))
         t = time.perf_counter()
         out = list(pool.map(run_in_process, tasks))
@@ -485,22 +599,34 @@ def _steady_throughput(spec, tasks, workers: int) -> tuple[float, list[dict]]:
     return wall, [rec for _, rec, _ in out]
 
 
-def parallel_speedup(recipe_path: Path, episodes_per_object: int, rounds: int = 2) -> dict[str, Any]:
+def parallel_speedup(
+    recipe_path: Path, episodes_per_object: int, rounds: int = 2
+) -> dict[str, Any]:
     """Episodes/s with 2 worker processes over 1, against the machine's pure-Python calibration,
     measured in the same run; also checks both give the same records."""
     from insertctl.episodes.episode import EpisodeTask
     from insertctl.runner.worker import WorkerSpec
 
-    loaded = load_recipe(recipe_path, ["controller.params.kp_source=recipe", "episode.max_glances=4"])
+    loaded = load_recipe(
+        recipe_path, ["controller.params.kp_source=recipe", "episode.max_glances=4"]
+    )
     r = loaded.recipe
     controllers = r.controllers()
     tasks = [
         EpisodeTask("eval", k, name, oi, trial, ci)
         for k, (ci, oi, name, trial) in enumerate(
-            (ci, oi, name, trial) for ci in range(len(controllers)) for oi, name in enumerate(loaded.objects) for trial in range(episodes_per_object)
+            (ci, oi, name, trial)
+            for ci in range(len(controllers))
+            for oi, name in enumerate(loaded.objects)
+            for trial in range(episodes_per_object)
         )
     ]
-    spec = WorkerSpec(r.model_dump_json(), {k: v.model_dump_json() for k, v in loaded.objects.items()}, [c.model_dump_json() for c in controllers], {})
+    spec = WorkerSpec(
+        r.model_dump_json(),
+        {k: v.model_dump_json() for k, v in loaded.objects.items()},
+        [c.model_dump_json() for c in controllers],
+        {},
+    )
     timings, records = {1: math.inf, 2: math.inf}, {}
     for _ in range(rounds):  # interleaved, best of each: noise hits both alike
         for workers in (1, 2):
@@ -520,19 +646,28 @@ def parallel_speedup(recipe_path: Path, episodes_per_object: int, rounds: int = 
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m insertctl.bench", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        prog="python -m insertctl.bench", description=__doc__.splitlines()[0]
+    )
     ap.add_argument("--out", type=Path, default=Path("results/bench/core.json"))
     ap.add_argument("--recipe", type=Path, default=Path("recipes/quickstart.yaml"))
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--glances", type=int, default=3)
     ap.add_argument("--repetitions", type=int, default=5, help="resets per object and round")
-    ap.add_argument("--parallel-episodes", type=int, default=10, help="episodes per object and controller for the 1 vs 2 worker run")
+    ap.add_argument(
+        "--parallel-episodes",
+        type=int,
+        default=10,
+        help="episodes per object and controller for the 1 vs 2 worker run",
+    )
     args = ap.parse_args(argv)
     if min(args.rounds, args.glances, args.repetitions) < 1:
         ap.error("--rounds, --glances and --repetitions must be >= 1")
     t0 = time.perf_counter()
     res = measure(args.recipe, args.rounds, args.glances, args.repetitions)
-    res["board_construction"] = board_constructions(args.recipe, max(2, args.rounds // 2), args.glances, max(1, args.repetitions // 2))
+    res["board_construction"] = board_constructions(
+        args.recipe, max(2, args.rounds // 2), args.glances, max(1, args.repetitions // 2)
+    )
     res["parallel"] = parallel_speedup(args.recipe, args.parallel_episodes)
     res["cli_help_s"] = cli_help_seconds()
     from insertctl.rundir import git_commit
@@ -543,7 +678,9 @@ def main(argv: list[str] | None = None) -> int:
     write_json(args.out, res)
     print_summary(res)
     for name, b in res["board_construction"].items():
-        print(f"{name:>14}: trimesh board {b['trimesh_steps_per_s']:,} steps/s, convex pieces {b['convex_pieces_steps_per_s']:,} ({b['trimesh_speedup']}x)")
+        print(
+            f"{name:>14}: trimesh board {b['trimesh_steps_per_s']:,} steps/s, convex pieces {b['convex_pieces_steps_per_s']:,} ({b['trimesh_speedup']}x)"
+        )
     par = res["parallel"]
     print(
         f"2 workers: {par['speedup_2_workers']}x over 1 on {par['episodes']} episodes; pure-Python calibration "

@@ -12,13 +12,23 @@ from typing import Annotated
 
 import typer
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, help="Run contact-rich insertion experiments from YAML recipes.")
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Run contact-rich insertion experiments from YAML recipes.",
+)
 
 RecipeArg = Annotated[Path, typer.Argument(help="Recipe YAML file.", show_default=False)]
-SetOpt = Annotated[list[str], typer.Option("--set", help="Override a recipe value: dotted.key=value (repeatable).")]
+SetOpt = Annotated[
+    list[str], typer.Option("--set", help="Override a recipe value: dotted.key=value (repeatable).")
+]
 OutOpt = Annotated[Path, typer.Option("--out", help="Results folder.")]
-WorkersOpt = Annotated[int, typer.Option("--workers", min=1, help="Worker processes (default: number of cores).")]
-ResumeOpt = Annotated[bool, typer.Option("--resume", help="Finish an interrupted stage, keeping finished episodes.")]
+WorkersOpt = Annotated[
+    int, typer.Option("--workers", min=1, help="Worker processes (default: number of cores).")
+]
+ResumeOpt = Annotated[
+    bool, typer.Option("--resume", help="Finish an interrupted stage, keeping finished episodes.")
+]
 QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress bars.")]
 
 
@@ -51,7 +61,16 @@ def _default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def _stages(command: str, recipe: Path, overrides, out: Path, workers: int | None, resume: bool, quiet: bool, stages: tuple[str, ...]) -> None:
+def _stages(
+    command: str,
+    recipe: Path,
+    overrides,
+    out: Path,
+    workers: int | None,
+    resume: bool,
+    quiet: bool,
+    stages: tuple[str, ...],
+) -> None:
     from insertctl.errors import InvalidInput, RunFailure
 
     loaded = _load(recipe, overrides)
@@ -79,14 +98,20 @@ def _print_table(table, name: str, path: Path) -> None:
 
     t = Table(title=f"{name}: insertion", caption=str(path))
     for col in table.columns:
-        t.add_column(str(col), justify="left" if col in ("controller", "object") else "right", overflow="fold")
+        t.add_column(
+            str(col),
+            justify="left" if col in ("controller", "object") else "right",
+            overflow="fold",
+        )
     for _, row in table.iterrows():
         t.add_row(*[fmt(v) for v in row])
     Console(width=max(160, Console().width)).print(t)
 
 
 @app.command()
-def validate(recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML files.")], set_: SetOpt = None) -> None:
+def validate(
+    recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML files.")], set_: SetOpt = None
+) -> None:
     """Check recipes; print one `dotted.path: message` line per problem (exit 2)."""
     from insertctl.errors import InvalidInput
     from insertctl.recipe.loader import load_recipe
@@ -97,7 +122,10 @@ def validate(recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML fil
             load_recipe(path, set_ or [])
         except InvalidInput as exc:
             # name the file on lines that do not already start with it
-            problems += [p if len(recipes) == 1 or p.startswith(str(path)) else f"{path}: {p}" for p in exc.problems]
+            problems += [
+                p if len(recipes) == 1 or p.startswith(str(path)) else f"{path}: {p}"
+                for p in exc.problems
+            ]
         else:
             typer.echo(f"{path}: ok")
     if problems:
@@ -105,8 +133,21 @@ def validate(recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML fil
 
 
 def _stage_command(name: str, stages: tuple[str, ...], doc: str):
-    def command(recipe: RecipeArg, set_: SetOpt = None, out: OutOpt = Path("results"), workers: WorkersOpt = None, resume: ResumeOpt = False, quiet: QuietOpt = False) -> None:
-        words = ["insertctl", name, str(recipe), *(f"--set {s}" for s in set_ or []), f"--out {out}"]
+    def command(
+        recipe: RecipeArg,
+        set_: SetOpt = None,
+        out: OutOpt = Path("results"),
+        workers: WorkersOpt = None,
+        resume: ResumeOpt = False,
+        quiet: QuietOpt = False,
+    ) -> None:
+        words = [
+            "insertctl",
+            name,
+            str(recipe),
+            *(f"--set {s}" for s in set_ or []),
+            f"--out {out}",
+        ]
         words += [f"--workers {workers}"] if workers else []
         words += ["--resume"] if resume else []
         _stages(" ".join(words), recipe, set_, out, workers, resume, quiet, stages)
@@ -115,17 +156,38 @@ def _stage_command(name: str, stages: tuple[str, ...], doc: str):
     return command
 
 
-app.command("collect")(_stage_command("collect", ("collect",), "Record glance episodes for training data."))
-app.command("train")(_stage_command("train", ("train",), "Fit the recipe's models on the collected data."))
-app.command("eval")(_stage_command("eval", ("eval",), "Run test episodes for the controller and baselines."))
-app.command("report")(_stage_command("report", ("report",), "Write and print the result tables and figures."))
-app.command("run")(_stage_command("run", ("collect", "train", "eval", "report"), "Run every stage: collect, train, eval, report."))
+app.command("collect")(
+    _stage_command("collect", ("collect",), "Record glance episodes for training data.")
+)
+app.command("train")(
+    _stage_command("train", ("train",), "Fit the recipe's models on the collected data.")
+)
+app.command("eval")(
+    _stage_command("eval", ("eval",), "Run test episodes for the controller and baselines.")
+)
+app.command("report")(
+    _stage_command("report", ("report",), "Write and print the result tables and figures.")
+)
+app.command("run")(
+    _stage_command(
+        "run",
+        ("collect", "train", "eval", "report"),
+        "Run every stage: collect, train, eval, report.",
+    )
+)
 
 
 @app.command()
 def objects(
-    objects_dir: Annotated[Path, typer.Option("--objects-dir", help="Extra folder of object YAML files.")] = None,
-    probe: Annotated[bool, typer.Option("--probe", help="Also measure the clearance felt in simulation (a few seconds).")] = False,
+    objects_dir: Annotated[
+        Path, typer.Option("--objects-dir", help="Extra folder of object YAML files.")
+    ] = None,
+    probe: Annotated[
+        bool,
+        typer.Option(
+            "--probe", help="Also measure the clearance felt in simulation (a few seconds)."
+        ),
+    ] = False,
     markdown: Annotated[bool, typer.Option("--markdown", help="Print a Markdown table.")] = False,
 ) -> None:
     """List the objects with their dimensions and clearances."""
@@ -158,7 +220,11 @@ def objects(
 
 
 @app.command()
-def fields(prefix: Annotated[str, typer.Argument(help="Only settings whose path starts with this, e.g. glance.")] = "") -> None:
+def fields(
+    prefix: Annotated[
+        str, typer.Argument(help="Only settings whose path starts with this, e.g. glance.")
+    ] = "",
+) -> None:
     """List every recipe setting: dotted path, type, default, description."""
     from rich.console import Console
     from rich.markup import escape
@@ -179,11 +245,28 @@ def fields(prefix: Annotated[str, typer.Argument(help="Only settings whose path 
 def show(
     recipe: RecipeArg,
     set_: SetOpt = None,
-    object_name: Annotated[str, typer.Option("--object", help="Object to show (default: the recipe's first).")] = None,
-    record: Annotated[Path, typer.Option("--record", help="Render the episode to this GIF (CPU renderer).")] = None,
-    controller: Annotated[str, typer.Option("--controller", help="The recipe's controller or one of its baselines (default: the controller).")] = None,
-    trial: Annotated[int, typer.Option("--trial", min=0, help="Which eval trial of the object (same seeds as the eval stage).")] = 0,
-    gui: Annotated[bool, typer.Option("--gui", help="Open the pybullet window (needs a display).")] = False,
+    object_name: Annotated[
+        str, typer.Option("--object", help="Object to show (default: the recipe's first).")
+    ] = None,
+    record: Annotated[
+        Path, typer.Option("--record", help="Render the episode to this GIF (CPU renderer).")
+    ] = None,
+    controller: Annotated[
+        str,
+        typer.Option(
+            "--controller",
+            help="The recipe's controller or one of its baselines (default: the controller).",
+        ),
+    ] = None,
+    trial: Annotated[
+        int,
+        typer.Option(
+            "--trial", min=0, help="Which eval trial of the object (same seeds as the eval stage)."
+        ),
+    ] = 0,
+    gui: Annotated[
+        bool, typer.Option("--gui", help="Open the pybullet window (needs a display).")
+    ] = False,
     out: OutOpt = Path("results"),
 ) -> None:
     """Replay one eval episode (object, controller, trial) and describe it glance by glance."""
@@ -192,14 +275,20 @@ def show(
     loaded = _load(recipe, set_)
     problems = []
     if gui and not os.environ.get("DISPLAY"):
-        problems.append("--gui: needs a display (DISPLAY is not set); use --record FILE.gif instead")
+        problems.append(
+            "--gui: needs a display (DISPLAY is not set); use --record FILE.gif instead"
+        )
     if record is not None and (record.is_dir() or record.suffix.lower() != ".gif"):
         problems.append(f"--record: {record} must be a .gif file path")
     if object_name is not None and object_name not in loaded.objects:
-        problems.append(f"--object: {object_name!r} is not in scene.objects ({', '.join(loaded.objects)})")
+        problems.append(
+            f"--object: {object_name!r} is not in scene.objects ({', '.join(loaded.objects)})"
+        )
     names = [c.name for c in loaded.recipe.controllers()]
     if controller is not None and controller not in names:
-        problems.append(f"--controller: {controller!r} is not among the recipe's controllers ({', '.join(names)})")
+        problems.append(
+            f"--controller: {controller!r} is not among the recipe's controllers ({', '.join(names)})"
+        )
     if problems:
         _fail(InvalidInput(problems))
     from insertctl.show import show_episode

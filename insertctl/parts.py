@@ -13,19 +13,62 @@ from insertctl.scene.hand import RigidHolderParams
 from insertctl.scene.robot import FloatingParams
 
 ROBOTS = Registry("robot")
-ROBOTS.add("floating", "insertctl.scene.robot:FloatingWrist", FloatingParams, "Cartesian wrist on a force-limited constraint", drivable=True)
-ROBOTS.add("kuka_iiwa", "insertctl.scene.robot:load_arm", NoParams, "KUKA iiwa URDF bundled with pybullet (loads; driving comes later)", drivable=False)
-ROBOTS.add("franka_panda", "insertctl.scene.robot:load_arm", NoParams, "Franka Panda URDF bundled with pybullet (loads; driving comes later)", drivable=False)
+ROBOTS.add(
+    "floating",
+    "insertctl.scene.robot:FloatingWrist",
+    FloatingParams,
+    "Cartesian wrist on a force-limited constraint",
+    drivable=True,
+)
+ROBOTS.add(
+    "kuka_iiwa",
+    "insertctl.scene.robot:load_arm",
+    NoParams,
+    "KUKA iiwa URDF bundled with pybullet (loads; driving comes later)",
+    drivable=False,
+)
+ROBOTS.add(
+    "franka_panda",
+    "insertctl.scene.robot:load_arm",
+    NoParams,
+    "Franka Panda URDF bundled with pybullet (loads; driving comes later)",
+    drivable=False,
+)
 
 HANDS = Registry("hand")
-HANDS.add("rigid_holder", "insertctl.scene.hand:RigidHolder", RigidHolderParams, "object fixed to the palm")
+HANDS.add(
+    "rigid_holder",
+    "insertctl.scene.hand:RigidHolder",
+    RigidHolderParams,
+    "object fixed to the palm",
+)
 
 GLANCES = Registry("glance primitive")
-GLANCES.add("vertical_press", "insertctl.glance.vertical_press:VerticalPress", VerticalPressParams, "compliant-hand paper III-B: push down, then press harder and softer")
+GLANCES.add(
+    "vertical_press",
+    "insertctl.glance.vertical_press:VerticalPress",
+    VerticalPressParams,
+    "compliant-hand paper III-B: push down, then press harder and softer",
+)
 
 CONTROLLERS = Registry("controller")
-CONTROLLERS.add("random", "insertctl.controller.random:RandomController", RandomParams, "uniform random planar actions (baseline)")
-CONTROLLERS.add("dfc", "insertctl.controller.dfc:DirectForceController", DFCParams, "Direct Force Control, compliant-hand paper eq. (1)")
+CONTROLLERS.add(
+    "random",
+    "insertctl.controller.random:RandomController",
+    RandomParams,
+    "uniform random planar actions (baseline)",
+)
+CONTROLLERS.add(
+    "dfc",
+    "insertctl.controller.dfc:DirectForceController",
+    DFCParams,
+    "Direct Force Control, compliant-hand paper eq. (1)",
+)
 
 MODELS = Registry("model")
-MODELS.add("dfc_gain", "insertctl.model.dfc_gain:fit_dfc_gain", DFCGainParams, "least-squares K_p of eq. (1) from collected glances")
+MODELS.add(
+    "dfc_gain",
+    "insertctl.model.dfc_gain:fit_dfc_gain",
+    DFCGainParams,
+    "least-squares K_p of eq. (1) from collected glances",
+)

@@ -37,7 +37,14 @@ class Registry:
         self.kind = kind
         self._entries: dict[str, Entry] = {}
 
-    def add(self, name: str, target: str, params: type[BaseModel] = NoParams, summary: str = "", **meta: Any) -> None:
+    def add(
+        self,
+        name: str,
+        target: str,
+        params: type[BaseModel] = NoParams,
+        summary: str = "",
+        **meta: Any,
+    ) -> None:
         if name in self._entries:
             raise ValueError(f"{self.kind} {name!r} registered twice")
         self._entries[name] = Entry(name, target, params, summary, meta)

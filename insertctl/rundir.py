@@ -16,16 +16,35 @@ from pathlib import Path
 from insertctl.atomic import write_json, write_text
 
 CODE_PATHS = ["insertctl", "recipes", "objects", "pyproject.toml"]
-PACKAGES = ["insertctl", "pybullet", "numpy", "pandas", "pyarrow", "pydantic", "shapely", "scikit-learn", "torch", "typer"]
+PACKAGES = [
+    "insertctl",
+    "pybullet",
+    "numpy",
+    "pandas",
+    "pyarrow",
+    "pydantic",
+    "shapely",
+    "scikit-learn",
+    "torch",
+    "typer",
+]
 
 
 def git_commit() -> dict:
     root = Path(__file__).resolve().parents[1]
     try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=5)
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=5
+        )
         # only what makes the numbers counts: a run rewriting results/ or an edited README
         # leaves the code clean
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *CODE_PATHS], cwd=root, capture_output=True, text=True, timeout=5)
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", *CODE_PATHS],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
     except (OSError, subprocess.SubprocessError):
         return {"commit": None, "dirty": None}
     if head.returncode != 0:

@@ -38,12 +38,21 @@ class _Recorder:
         # colours tell the object (blue) from the hand (grey) and the board (wood)
         c.changeVisualShape(self.scene.obj, -1, rgbaColor=[0.25, 0.45, 0.85, 1])
         target = self.scene.object_pose()[0]
-        view = c.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=[target[0], target[1], 0.0], distance=0.25, yaw=35, pitch=-25, roll=0, upAxisIndex=2)
+        view = c.computeViewMatrixFromYawPitchRoll(
+            cameraTargetPosition=[target[0], target[1], 0.0],
+            distance=0.25,
+            yaw=35,
+            pitch=-25,
+            roll=0,
+            upAxisIndex=2,
+        )
         proj = c.computeProjectionMatrixFOV(fov=50, aspect=WIDTH / HEIGHT, nearVal=0.01, farVal=2.0)
         _, _, rgba, _, _ = c.getCameraImage(WIDTH, HEIGHT, view, proj, renderer=c.ER_TINY_RENDERER)
         import numpy as np
 
-        return Image.fromarray(np.reshape(np.asarray(rgba, dtype=np.uint8), (HEIGHT, WIDTH, 4))[:, :, :3])
+        return Image.fromarray(
+            np.reshape(np.asarray(rgba, dtype=np.uint8), (HEIGHT, WIDTH, 4))[:, :, :3]
+        )
 
 
 def _pace_to_real_time(scene) -> None:
@@ -72,29 +81,56 @@ def eval_task(loaded: Loaded, object_name: str, controller_index: int, trial: in
     return EpisodeTask("eval", episode_id, object_name, oi, trial, controller_index)
 
 
-def show_episode(loaded: Loaded, object_name: str, controller_index: int, trial: int, record: Path | None, gui: bool, out: Path) -> dict:
+def show_episode(
+    loaded: Loaded,
+    object_name: str,
+    controller_index: int,
+    trial: int,
+    record: Path | None,
+    gui: bool,
+    out: Path,
+) -> dict:
     from insertctl import parts
     from insertctl.scene.scene import InsertionScene
 
     recipe = loaded.recipe
     comp = recipe.controllers()[controller_index]
-    models = read_models(RunDir(out, recipe.name).models, getattr(comp.params, "required_models", lambda: [])())
+    models = read_models(
+        RunDir(out, recipe.name).models, getattr(comp.params, "required_models", lambda: [])()
+    )
     controller = parts.CONTROLLERS.get(comp.name).load()(comp.params, models)
     glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
     task = eval_task(loaded, object_name, controller_index, trial)
-    print(f"eval episode {task.episode_id}: {object_name}, trial {trial}, controller {comp.name}" + (f" ({controller.describe()})" if hasattr(controller, "describe") else ""))
+    print(
+        f"eval episode {task.episode_id}: {object_name}, trial {trial}, controller {comp.name}"
+        + (f" ({controller.describe()})" if hasattr(controller, "describe") else "")
+    )
     with InsertionScene(recipe, {object_name: loaded.objects[object_name]}, gui=gui) as scene:
         recorder = _Recorder(scene) if record else None
         if gui:
             _pace_to_real_time(scene)
         episode, glances = run_episode(scene, task, glance, controller, recipe)
     for g in glances:
-        print(f"glance {g['glance'] + 1:2d}: error x {g['err_x_mm']:6.2f} mm  y {g['err_y_mm']:6.2f} mm  yaw {g['err_yaw_deg']:6.2f} deg  f_t ({g['f_x_n']:+.2f}, {g['f_y_n']:+.2f}) N  {'inserted' if g['inserted'] else ''}")
-    print(f"{object_name} with {comp.name}: {episode['outcome']} after {episode['n_glances']} glance(s), {episode['sim_time_s']:.1f} s simulated")
+        print(
+            f"glance {g['glance'] + 1:2d}: error x {g['err_x_mm']:6.2f} mm  y {g['err_y_mm']:6.2f} mm  yaw {g['err_yaw_deg']:6.2f} deg  f_t ({g['f_x_n']:+.2f}, {g['f_y_n']:+.2f}) N  {'inserted' if g['inserted'] else ''}"
+        )
+    print(
+        f"{object_name} with {comp.name}: {episode['outcome']} after {episode['n_glances']} glance(s), {episode['sim_time_s']:.1f} s simulated"
+    )
     if recorder is not None:
         from insertctl.atomic import write_atomic
 
         frames = recorder.frames or [recorder.grab()]
-        write_atomic(record, lambda p: frames[0].save(p, format="GIF", save_all=True, append_images=frames[1:], duration=int(1000 * FRAME_EVERY_TICKS / recipe.scene.ft_sensor.rate_hz), loop=0))
+        write_atomic(
+            record,
+            lambda p: frames[0].save(
+                p,
+                format="GIF",
+                save_all=True,
+                append_images=frames[1:],
+                duration=int(1000 * FRAME_EVERY_TICKS / recipe.scene.ft_sensor.rate_hz),
+                loop=0,
+            ),
+        )
         print(f"wrote {record} ({len(frames)} frames rendered; the GIF merges identical ones)")
     return episode

@@ -28,16 +28,39 @@ from insertctl.runner.worker import WorkerSpec
 
 STAGES = ("collect", "train", "eval", "report")
 WORLD = ("seed", "scene", "physics", "uncertainty", "episode", "glance")
-SECTIONS = {"collect": (*WORLD, "collect"), "train": ("train",), "eval": (*WORLD, "controller", "eval")}
+SECTIONS = {
+    "collect": (*WORLD, "collect"),
+    "train": ("train",),
+    "eval": (*WORLD, "controller", "eval"),
+}
 
 GLANCE_COLUMNS = [
-    "episode_id", "object_name", "controller", "glance", "err_x_mm", "err_y_mm", "err_yaw_deg", "contact", "inserted",
-    "action_dx_mm", "action_dy_mm", "action_dyaw_deg", "flange_yaw_rad", "f_x_n", "f_y_n", "obs", "obs_bins", "samples", "phases",
+    "episode_id",
+    "object_name",
+    "controller",
+    "glance",
+    "err_x_mm",
+    "err_y_mm",
+    "err_yaw_deg",
+    "contact",
+    "inserted",
+    "action_dx_mm",
+    "action_dy_mm",
+    "action_dyaw_deg",
+    "flange_yaw_rad",
+    "f_x_n",
+    "f_y_n",
+    "obs",
+    "obs_bins",
+    "samples",
+    "phases",
 ]
 
 
 class Context:
-    def __init__(self, loaded: Loaded, out: Path, workers: int, resume: bool, quiet: bool, command: str = "") -> None:
+    def __init__(
+        self, loaded: Loaded, out: Path, workers: int, resume: bool, quiet: bool, command: str = ""
+    ) -> None:
         self.loaded = loaded
         self.recipe = loaded.recipe
         self.run = RunDir(out, self.recipe.name, command)
@@ -54,7 +77,9 @@ class Context:
         dump = self.recipe.model_dump(mode="json")
         parts = {k: dump[k] for k in SECTIONS[stage]}
         if stage != "train":
-            parts |= {f"objects/{k}": v.model_dump(mode="json") for k, v in self.loaded.objects.items()}
+            parts |= {
+                f"objects/{k}": v.model_dump(mode="json") for k, v in self.loaded.objects.items()
+            }
         parts["inputs"] = list(inputs)
         return {k: _hash(v) for k, v in parts.items()}
 
@@ -101,7 +126,11 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     shards = data / "shards"
     stored = data / "settings.json"
     if ctx.resume and shards.exists() and _stored_fingerprint(stored) not in (None, fingerprint):
-        raise InvalidInput([f"--resume: {data} was made with other settings ({_differing(stored, settings)} differ); repeat the interrupted command's settings, or run without --resume to start over"])
+        raise InvalidInput(
+            [
+                f"--resume: {data} was made with other settings ({_differing(stored, settings)} differ); repeat the interrupted command's settings, or run without --resume to start over"
+            ]
+        )
     ctx.start()
     if not ctx.resume and data.exists():
         shutil.rmtree(data)
@@ -123,17 +152,31 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     label = f"{stage} ({workers} worker{'s' if workers > 1 else ''})"
     with progress_bar(label, len(tasks), len(tasks) - len(todo), ctx.quiet) as advance:
         for task, record, glances in make_backend(workers).run(spec, todo) if todo else ():
-            write_parquet(shards / f"{task.key}.glances.parquet", pd.DataFrame(glances, columns=GLANCE_COLUMNS))
+            write_parquet(
+                shards / f"{task.key}.glances.parquet",
+                pd.DataFrame(glances, columns=GLANCE_COLUMNS),
+            )
             write_json(shards / f"{task.key}.episode.json", record)
             advance()
-    episodes = pd.DataFrame([json.loads((shards / f"{t.key}.episode.json").read_text()) for t in tasks])
-    parts = [p for p in (pd.read_parquet(shards / f"{t.key}.glances.parquet") for t in tasks) if len(p)]
+    episodes = pd.DataFrame(
+        [json.loads((shards / f"{t.key}.episode.json").read_text()) for t in tasks]
+    )
+    parts = [
+        p for p in (pd.read_parquet(shards / f"{t.key}.glances.parquet") for t in tasks) if len(p)
+    ]
     glances = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=GLANCE_COLUMNS)
     write_parquet(data / "episodes.parquet", episodes.sort_values("episode_id", kind="stable"))
-    write_parquet(data / "glances.parquet", glances.sort_values(["episode_id", "glance"], kind="stable"))
+    write_parquet(
+        data / "glances.parquet", glances.sort_values(["episode_id", "glance"], kind="stable")
+    )
     ctx.run.record_stage(
-        stage, started, workers=workers, episodes=len(tasks), resumed_from=len(tasks) - len(todo),
-        invalid=int(episodes["invalid"].sum()), sim_time_s=round(float(episodes["sim_time_s"].sum()), 3),
+        stage,
+        started,
+        workers=workers,
+        episodes=len(tasks),
+        resumed_from=len(tasks) - len(todo),
+        invalid=int(episodes["invalid"].sum()),
+        sim_time_s=round(float(episodes["sim_time_s"].sum()), 3),
         fingerprint=fingerprint,
     )
 
@@ -144,7 +187,9 @@ def _require(path: Path, settings: dict, stage: str) -> None:
     if not path.exists():
         raise RunFailure(f"{path}: missing; run the {stage} stage first")
     if _stored_fingerprint(stored) != _hash(settings):
-        raise RunFailure(f"{path.parent}: made with other settings ({_differing(stored, settings)} differ); run the {stage} stage again")
+        raise RunFailure(
+            f"{path.parent}: made with other settings ({_differing(stored, settings)} differ); run the {stage} stage again"
+        )
 
 
 def collect(ctx: Context) -> None:
@@ -178,7 +223,9 @@ def load_models(ctx: Context) -> dict:
     models = read_models(ctx.run.models, [m.name for m in ctx.recipe.train.models])
     for name, model in models.items():
         if model.get("fingerprint") != expected:
-            raise RunFailure(f"{ctx.run.models / name}.json: trained with other settings; run the train stage again")
+            raise RunFailure(
+                f"{ctx.run.models / name}.json: trained with other settings; run the train stage again"
+            )
     return models
 
 
@@ -203,7 +250,11 @@ def report(ctx: Context) -> pd.DataFrame:
     table = insertion_table(pd.read_parquet(data), ctx.recipe.report.reference)
     tables = ctx.run.tables
     write_text(tables / "insertion.csv", table.to_csv(index=False))
-    header = f"# {ctx.recipe.name}: insertion\n\n{ctx.recipe.description.strip()}\n\n" if ctx.recipe.description else ""
+    header = (
+        f"# {ctx.recipe.name}: insertion\n\n{ctx.recipe.description.strip()}\n\n"
+        if ctx.recipe.description
+        else ""
+    )
     write_text(tables / "insertion.md", header + to_markdown(table) + _legend(ctx))
     if ctx.recipe.report.figures:
         from insertctl.report.figures import success_figure
@@ -222,7 +273,9 @@ def _legend(ctx: Context) -> str:
     if ctx.recipe.report.reference != "none":
         from insertctl.report.references import REFERENCES
 
-        lines.append(f"paper_*: {REFERENCES[ctx.recipe.report.reference][0]} (real robot, compliant hand), for comparison only.")
+        lines.append(
+            f"paper_*: {REFERENCES[ctx.recipe.report.reference][0]} (real robot, compliant hand), for comparison only."
+        )
     return "\n".join(lines) + "\n"
 
 

@@ -12,7 +12,10 @@ TINY = {
     "seed": 7,
     "scene": {"objects": ["cuboid", "cylinder"]},
     "episode": {"max_glances": 3},
-    "glance": {"name": "vertical_press", "params": {"pushdown_hold_s": 0.1, "press_duration_s": 0.3, "n_bins": 4}},
+    "glance": {
+        "name": "vertical_press",
+        "params": {"pushdown_hold_s": 0.1, "press_duration_s": 0.3, "n_bins": 4},
+    },
     "controller": {"name": "dfc", "params": {"kp_source": "trained"}},
     "collect": {"episodes_per_object": 2, "policy": {"name": "random"}},
     "train": {"models": [{"name": "dfc_gain"}]},

@@ -21,12 +21,16 @@ def test_help_lists_every_command_and_imports_no_heavy_module():
     for cmd in ("validate", "collect", "train", "eval", "report", "run", "objects", "show"):
         assert cmd in result.stdout
     code = "import sys, insertctl.cli; from insertctl.recipe.loader import load_recipe; print(sorted(m for m in ('torch', 'pybullet', 'pandas') if m in sys.modules))"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.strip()
     assert out == "[]"
 
 
 def test_quickstart_end_to_end(tmp_path):
-    result = runner.invoke(app, ["run", str(ROOT / "recipes" / "quickstart.yaml"), "--out", str(tmp_path), "--quiet"])
+    result = runner.invoke(
+        app, ["run", str(ROOT / "recipes" / "quickstart.yaml"), "--out", str(tmp_path), "--quiet"]
+    )
     assert result.exit_code == 0, result.output
     assert "quickstart: insertion" in result.stdout
     table = pd.read_csv(tmp_path / "quickstart" / "tables" / "insertion.csv")
@@ -41,8 +45,18 @@ def test_show_records_a_gif(tmp_path):
     gif = tmp_path / "episode.gif"
     result = runner.invoke(
         app,
-        ["show", str(ROOT / "recipes" / "quickstart.yaml"), "--object", "cuboid", "--record", str(gif),
-         "--set", "controller.params.kp_source=recipe", "--set", "episode.max_glances=1"],
+        [
+            "show",
+            str(ROOT / "recipes" / "quickstart.yaml"),
+            "--object",
+            "cuboid",
+            "--record",
+            str(gif),
+            "--set",
+            "controller.params.kp_source=recipe",
+            "--set",
+            "episode.max_glances=1",
+        ],
     )
     assert result.exit_code == 0, result.output
     assert "glance  1" in result.stdout
@@ -51,7 +65,9 @@ def test_show_records_a_gif(tmp_path):
 
 
 def test_show_without_trained_model_says_what_to_do(tmp_path):
-    result = runner.invoke(app, ["show", str(ROOT / "recipes" / "quickstart.yaml"), "--out", str(tmp_path)])
+    result = runner.invoke(
+        app, ["show", str(ROOT / "recipes" / "quickstart.yaml"), "--out", str(tmp_path)]
+    )
     assert result.exit_code == 1
     assert "run the train stage first" in result.stderr
 
@@ -66,7 +82,12 @@ def test_show_gui_without_display_fails_cleanly(monkeypatch):
 def test_fields_lists_settings_and_part_parameters():
     result = runner.invoke(app, ["fields"])
     assert result.exit_code == 0
-    for path in ("physics.timestep_s", "scene.hole.clearance_mm", "glance.params[vertical_press].n_bins", "controller.params[dfc].kp_source"):
+    for path in (
+        "physics.timestep_s",
+        "scene.hole.clearance_mm",
+        "glance.params[vertical_press].n_bins",
+        "controller.params[dfc].kp_source",
+    ):
         assert path in result.stdout
 
 
@@ -75,11 +96,37 @@ def test_show_replays_the_eval_episode_of_the_table(tmp_path):
 
     recipe = str(ROOT / "recipes" / "quickstart.yaml")
     sets = ["--set", "eval.episodes_per_object=2", "--set", "episode.max_glances=3"]
-    assert runner.invoke(app, ["run", recipe, "--out", str(tmp_path), "--quiet", "--workers", "1", *sets]).exit_code == 0
+    assert (
+        runner.invoke(
+            app, ["run", recipe, "--out", str(tmp_path), "--quiet", "--workers", "1", *sets]
+        ).exit_code
+        == 0
+    )
     episodes = pd.read_parquet(tmp_path / "quickstart" / "data" / "eval" / "episodes.parquet")
-    row = episodes[(episodes["object_name"] == "cuboid") & (episodes["trial"] == 1) & (episodes["controller"] == "random")].iloc[0]
-    result = runner.invoke(app, ["show", recipe, "--out", str(tmp_path), "--object", "cuboid", "--trial", "1", "--controller", "random", *sets])
+    row = episodes[
+        (episodes["object_name"] == "cuboid")
+        & (episodes["trial"] == 1)
+        & (episodes["controller"] == "random")
+    ].iloc[0]
+    result = runner.invoke(
+        app,
+        [
+            "show",
+            recipe,
+            "--out",
+            str(tmp_path),
+            "--object",
+            "cuboid",
+            "--trial",
+            "1",
+            "--controller",
+            "random",
+            *sets,
+        ],
+    )
     assert result.exit_code == 0, result.output
     assert f"eval episode {row['episode_id']}: cuboid, trial 1, controller random" in result.stdout
     assert f"{row['outcome']} after {row['n_glances']} glance(s)" in result.stdout
-    assert json.loads((tmp_path / "quickstart" / "models" / "dfc_gain.json").read_text())["kp_mm_per_n"]
+    assert json.loads((tmp_path / "quickstart" / "models" / "dfc_gain.json").read_text())[
+        "kp_mm_per_n"
+    ]

@@ -19,7 +19,9 @@ def test_direct_force_control_eq1():
     # pi_f = -K_p R_z f: f = (2, 0) N rotated by 90 deg -> (0, 2); K_p = diag(0.001, 0.003) m/N
     a = direct_force_control(np.array([2.0, 0.0]), np.array([0.001, 0.003]), math.pi / 2)
     assert a == pytest.approx([0.0, -0.006], abs=1e-12)
-    assert direct_force_control(np.array([1.0, -2.0]), np.array([0.002, 0.002]), 0.0) == pytest.approx([-0.002, 0.004])
+    assert direct_force_control(
+        np.array([1.0, -2.0]), np.array([0.002, 0.002]), 0.0
+    ) == pytest.approx([-0.002, 0.004])
 
 
 def test_clip_planar_keeps_direction():
@@ -43,7 +45,17 @@ def test_dfc_gain_recovers_a_known_gain():
     c, s = np.cos(yaw), np.sin(yaw)
     rf = np.stack([c * f[:, 0] - s * f[:, 1], s * f[:, 0] + c * f[:, 1]], axis=1)
     e = rf * np.array([2.0, 3.0]) + rng.normal(scale=0.01, size=(n, 2))
-    frame = pd.DataFrame({"contact": True, "inserted": False, "flange_yaw_rad": yaw, "f_x_n": f[:, 0], "f_y_n": f[:, 1], "err_x_mm": e[:, 0], "err_y_mm": e[:, 1]})
+    frame = pd.DataFrame(
+        {
+            "contact": True,
+            "inserted": False,
+            "flange_yaw_rad": yaw,
+            "f_x_n": f[:, 0],
+            "f_y_n": f[:, 1],
+            "err_x_mm": e[:, 0],
+            "err_y_mm": e[:, 1],
+        }
+    )
     model = fit_dfc_gain(frame, DFCGainParams())
     assert model["kp_mm_per_n"] == pytest.approx([2.0, 3.0], rel=0.01)
     assert model["clipped"] == [False, False]

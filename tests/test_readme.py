@@ -27,7 +27,10 @@ def test_readme_tables_are_the_committed_results(name):
     manifest = json.loads(committed(f"results/{name}/manifest.json"))
     assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
     assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False
-    assert all(stage["command"].startswith(f"insertctl run recipes/{name}.yaml") for stage in manifest["stages"].values())
+    assert all(
+        stage["command"].startswith(f"insertctl run recipes/{name}.yaml")
+        for stage in manifest["stages"].values()
+    )
     assert (ROOT / "recipes" / f"{name}.yaml").exists()
 
 
@@ -36,6 +39,13 @@ def test_readme_quotes_the_bench_figures():
     assert f"| {bench['ratio_vs_raw']:.2f} | ≥ 0.8 |" in README
     assert f"| {bench['realtime_factor']:.1f} | ≥ 30 |" in README
     assert bench["ratio_vs_raw"] >= 0.8 and bench["realtime_factor"] >= 30
+    par = bench["parallel"]
+    assert f"2 workers ran {par['speedup_2_workers']:.2f}× the" in README
+    assert (
+        f"the calibration {par['calibration_speedup_2_processes']:.2f}× (efficiency {par['efficiency_vs_calibration']:.2f})"
+        in README
+    )
+    assert par["same_records"] is True
 
 
 def test_readme_objects_table_is_the_objects_command():

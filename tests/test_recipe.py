@@ -29,15 +29,47 @@ def _mutated(**changes) -> dict:
 CASES = [
     ("unknown key", _mutated(scene__board_mm=3), "scene.board_mm: Extra inputs are not permitted"),
     ("wrong type", _mutated(seed="abc"), "seed: Input should be a valid integer"),
-    ("out of range", _mutated(physics={"timestep_s": -1}), "physics.timestep_s: Input should be greater than 0"),
-    ("unknown object", _mutated(scene__objects=["cuboid", "teapot"]), "scene.objects.1: unknown object 'teapot'; valid: "),
-    ("unknown controller", _mutated(controller={"name": "pid"}), "controller.name: unknown controller 'pid'; valid: dfc, random"),
-    ("bad component param", _mutated(glance={"name": "vertical_press", "params": {"n_bins": 0}}), "glance.params.n_bins: Input should be greater than or equal to 1"),
-    ("undrivable robot", _mutated(scene__robot={"name": "kuka_iiwa"}), "scene.robot.name: robot 'kuka_iiwa' loads but cannot be driven yet"),
-    ("model not trained", _mutated(train={"models": []}), "controller.params: needs model 'dfc_gain'; add {name: dfc_gain} to train.models"),
-    ("board too small", _mutated(scene__hole={"board_size_mm": 40}), "scene.hole.board_size_mm: 40 is too small for the hole of 'cuboid'"),
+    (
+        "out of range",
+        _mutated(physics={"timestep_s": -1}),
+        "physics.timestep_s: Input should be greater than 0",
+    ),
+    (
+        "unknown object",
+        _mutated(scene__objects=["cuboid", "teapot"]),
+        "scene.objects.1: unknown object 'teapot'; valid: ",
+    ),
+    (
+        "unknown controller",
+        _mutated(controller={"name": "pid"}),
+        "controller.name: unknown controller 'pid'; valid: dfc, random",
+    ),
+    (
+        "bad component param",
+        _mutated(glance={"name": "vertical_press", "params": {"n_bins": 0}}),
+        "glance.params.n_bins: Input should be greater than or equal to 1",
+    ),
+    (
+        "undrivable robot",
+        _mutated(scene__robot={"name": "kuka_iiwa"}),
+        "scene.robot.name: robot 'kuka_iiwa' loads but cannot be driven yet",
+    ),
+    (
+        "model not trained",
+        _mutated(train={"models": []}),
+        "controller.params: needs model 'dfc_gain'; add {name: dfc_gain} to train.models",
+    ),
+    (
+        "board too small",
+        _mutated(scene__hole={"board_size_mm": 40}),
+        "scene.hole.board_size_mm: 40 is too small for the hole of 'cuboid'",
+    ),
     ("name leaves the results folder", _mutated(name=".."), "name: String should match pattern"),
-    ("sensor faster than physics", _mutated(scene__ft_sensor={"rate_hz": 1000}), "scene.ft_sensor.rate_hz: exceeds the physics rate"),
+    (
+        "sensor faster than physics",
+        _mutated(scene__ft_sensor={"rate_hz": 1000}),
+        "scene.ft_sensor.rate_hz: exceeds the physics rate",
+    ),
 ]
 
 
@@ -87,13 +119,17 @@ def test_shipped_recipes_validate():
 
 
 def test_set_overrides_are_applied_and_validated(tiny_recipe):
-    loaded = load_recipe(tiny_recipe, ["seed=11", "scene.objects.0=square_prism", "glance.params.n_bins=6"])
+    loaded = load_recipe(
+        tiny_recipe, ["seed=11", "scene.objects.0=square_prism", "glance.params.n_bins=6"]
+    )
     assert loaded.recipe.seed == 11
     assert list(loaded.objects) == ["square_prism", "cylinder"]
     assert loaded.recipe.glance.params.n_bins == 6
     with pytest.raises(InvalidInput) as err:
         load_recipe(tiny_recipe, ["physics.solver_iterations=many"])
-    assert err.value.problems == ["physics.solver_iterations: Input should be a valid integer, unable to parse string as an integer"]
+    assert err.value.problems == [
+        "physics.solver_iterations: Input should be a valid integer, unable to parse string as an integer"
+    ]
     result = runner.invoke(app, ["validate", str(tiny_recipe), "--set", "scene.nope=1"])
     assert result.exit_code == 2 and "scene.nope: Extra inputs are not permitted" in result.stderr
 
@@ -135,7 +171,9 @@ def test_user_objects_dir_relative_to_recipe(tmp_path):
 def test_bad_object_file_names_file_and_field(tmp_path):
     objects = tmp_path / "objs"
     objects.mkdir()
-    (objects / "blob.yaml").write_text("name: blob\npaper: user\nshape: {type: cylinder}\nheight_mm: 1\nmass_g: 1\nfriction: 0.5\nclearance_mm: 1\n")
+    (objects / "blob.yaml").write_text(
+        "name: blob\npaper: user\nshape: {type: cylinder}\nheight_mm: 1\nmass_g: 1\nfriction: 0.5\nclearance_mm: 1\n"
+    )
     data = _mutated(scene__objects=["blob"])
     data["scene"]["objects_dir"] = "objs"
     with pytest.raises(InvalidInput) as err:

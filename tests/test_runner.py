@@ -42,19 +42,51 @@ def test_same_seed_same_numbers_for_one_and_two_workers(tiny_recipe, tmp_path):
         pdt.assert_frame_equal(a[0], other[0])
         pdt.assert_frame_equal(a[1], other[1])
         assert a[2] == other[2]
-    run_cli("run", str(tiny_recipe), "--out", str(tmp_path / "d"), "--workers", "1", "--quiet", "--set", "seed=8")
+    run_cli(
+        "run",
+        str(tiny_recipe),
+        "--out",
+        str(tmp_path / "d"),
+        "--workers",
+        "1",
+        "--quiet",
+        "--set",
+        "seed=8",
+    )
     assert not frames(tmp_path / "d")[0]["init_x_mm"].equals(a[0]["init_x_mm"])
 
 
 def test_run_folder_layout_and_manifest(tiny_recipe, tmp_path):
-    run_cli("run", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1", "--set", "report.figures=true")
+    run_cli(
+        "run",
+        str(tiny_recipe),
+        "--out",
+        str(tmp_path),
+        "--quiet",
+        "--workers",
+        "1",
+        "--set",
+        "report.figures=true",
+    )
     root = tmp_path / "tiny"
-    for rel in ("recipe.resolved.yaml", "manifest.json", "data/collect/glances.parquet", "data/eval/episodes.parquet", "models/dfc_gain.json", "tables/insertion.csv", "tables/insertion.md", "figures/success.png"):
+    for rel in (
+        "recipe.resolved.yaml",
+        "manifest.json",
+        "data/collect/glances.parquet",
+        "data/eval/episodes.parquet",
+        "models/dfc_gain.json",
+        "tables/insertion.csv",
+        "tables/insertion.md",
+        "figures/success.png",
+    ):
         assert (root / rel).is_file(), rel
     manifest = json.loads((root / "manifest.json").read_text())
     assert manifest["seed"] == 7
     assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
-    assert all(s["wall_s"] >= 0 and s["command"].startswith("insertctl run") for s in manifest["stages"].values())
+    assert all(
+        s["wall_s"] >= 0 and s["command"].startswith("insertctl run")
+        for s in manifest["stages"].values()
+    )
     assert manifest["versions"]["pybullet"]
     assert "commit" in manifest["code"]
     table = pd.read_csv(root / "tables" / "insertion.csv")
@@ -69,12 +101,29 @@ def test_a_failed_stage_writes_nothing(tiny_recipe, tmp_path):
     result = runner.invoke(app, ["eval", str(tiny_recipe), "--out", str(tmp_path)])
     assert result.exit_code == 1 and "model missing; run the train stage first" in result.stderr
     result = runner.invoke(app, ["report", str(tiny_recipe), "--out", str(tmp_path)])
-    assert result.exit_code == 1 and "episodes.parquet: missing; run the eval stage first" in result.stderr
+    assert (
+        result.exit_code == 1
+        and "episodes.parquet: missing; run the eval stage first" in result.stderr
+    )
     assert not (tmp_path / "tiny").exists()
 
 
 def test_invalid_episodes_are_counted_and_the_run_goes_on(tiny_recipe, tmp_path):
-    run_cli("run", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1", "--set", "physics.max_speed_m_s=0.0001", "--set", "train.models=[]", "--set", "controller.params.kp_source=recipe")
+    run_cli(
+        "run",
+        str(tiny_recipe),
+        "--out",
+        str(tmp_path),
+        "--quiet",
+        "--workers",
+        "1",
+        "--set",
+        "physics.max_speed_m_s=0.0001",
+        "--set",
+        "train.models=[]",
+        "--set",
+        "controller.params.kp_source=recipe",
+    )
     episodes = pd.read_parquet(tmp_path / "tiny" / "data" / "eval" / "episodes.parquet")
     assert episodes["invalid"].all()
     assert episodes["invalid_reason"].str.contains("max_speed").all()
@@ -90,8 +139,19 @@ def test_stage_order_is_enforced(tiny_recipe, tmp_path):
 
 def test_resume_after_kill_gives_the_uninterrupted_table(tiny_recipe, tmp_path):
     more = ["--set", "collect.episodes_per_object=8", "--quiet", "--workers", "1"]
-    cmd = [sys.executable, "-m", "insertctl", "collect", str(tiny_recipe), "--out", str(tmp_path / "killed"), *more]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    cmd = [
+        sys.executable,
+        "-m",
+        "insertctl",
+        "collect",
+        str(tiny_recipe),
+        "--out",
+        str(tmp_path / "killed"),
+        *more,
+    ]
+    proc = subprocess.Popen(
+        cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
     shards = tmp_path / "killed" / "tiny" / "data" / "collect" / "shards"
     deadline = time.time() + 120
     while time.time() < deadline and len(list(shards.glob("*.episode.json"))) < 3:
@@ -105,8 +165,12 @@ def test_resume_after_kill_gives_the_uninterrupted_table(tiny_recipe, tmp_path):
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "killed"), "--resume", *more)
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "whole"), *more)
     for name in ("episodes", "glances"):
-        killed = pd.read_parquet(tmp_path / "killed" / "tiny" / "data" / "collect" / f"{name}.parquet")
-        whole = pd.read_parquet(tmp_path / "whole" / "tiny" / "data" / "collect" / f"{name}.parquet")
+        killed = pd.read_parquet(
+            tmp_path / "killed" / "tiny" / "data" / "collect" / f"{name}.parquet"
+        )
+        whole = pd.read_parquet(
+            tmp_path / "whole" / "tiny" / "data" / "collect" / f"{name}.parquet"
+        )
         pdt.assert_frame_equal(killed, whole)
     manifest = json.loads((tmp_path / "killed" / "tiny" / "manifest.json").read_text())
     assert manifest["stages"]["collect"]["resumed_from"] == finished
@@ -119,21 +183,67 @@ def test_resume_after_kill_gives_the_uninterrupted_table(tiny_recipe, tmp_path):
 def test_resume_refuses_changed_settings(tiny_recipe, tmp_path):
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1")
     (tmp_path / "tiny" / "data" / "collect" / "shards" / "000000.episode.json").unlink()
-    result = runner.invoke(app, ["collect", str(tiny_recipe), "--out", str(tmp_path), "--resume", "--set", "seed=99", "--set", "glance.params.n_bins=5"])
+    result = runner.invoke(
+        app,
+        [
+            "collect",
+            str(tiny_recipe),
+            "--out",
+            str(tmp_path),
+            "--resume",
+            "--set",
+            "seed=99",
+            "--set",
+            "glance.params.n_bins=5",
+        ],
+    )
     assert result.exit_code == 2
-    assert "made with other settings (glance, seed differ); repeat the interrupted command's settings" in result.stderr
+    assert (
+        "made with other settings (glance, seed differ); repeat the interrupted command's settings"
+        in result.stderr
+    )
 
 
 def test_stages_refuse_inputs_made_with_other_settings(tiny_recipe, tmp_path):
     run_cli("run", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1")
     # a changed world invalidates the collected data, hence the model trained on it
-    result = runner.invoke(app, ["eval", str(tiny_recipe), "--out", str(tmp_path), "--set", "physics.solver_iterations=40"])
-    assert result.exit_code == 1 and "trained with other settings; run the train stage again" in result.stderr
+    result = runner.invoke(
+        app,
+        ["eval", str(tiny_recipe), "--out", str(tmp_path), "--set", "physics.solver_iterations=40"],
+    )
+    assert (
+        result.exit_code == 1
+        and "trained with other settings; run the train stage again" in result.stderr
+    )
     # more eval episodes: the model still holds, but the old eval data does not feed a report
-    result = runner.invoke(app, ["report", str(tiny_recipe), "--out", str(tmp_path), "--set", "eval.episodes_per_object=3"])
-    assert result.exit_code == 1 and "made with other settings (eval differ); run the eval stage again" in result.stderr
-    run_cli("eval", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1", "--set", "eval.episodes_per_object=3")
-    run_cli("report", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--set", "eval.episodes_per_object=3")
+    result = runner.invoke(
+        app,
+        ["report", str(tiny_recipe), "--out", str(tmp_path), "--set", "eval.episodes_per_object=3"],
+    )
+    assert (
+        result.exit_code == 1
+        and "made with other settings (eval differ); run the eval stage again" in result.stderr
+    )
+    run_cli(
+        "eval",
+        str(tiny_recipe),
+        "--out",
+        str(tmp_path),
+        "--quiet",
+        "--workers",
+        "1",
+        "--set",
+        "eval.episodes_per_object=3",
+    )
+    run_cli(
+        "report",
+        str(tiny_recipe),
+        "--out",
+        str(tmp_path),
+        "--quiet",
+        "--set",
+        "eval.episodes_per_object=3",
+    )
     assert (pd.read_csv(tmp_path / "tiny" / "tables" / "insertion.csv")["episodes"] == 3).all()
 
 
@@ -144,6 +254,8 @@ def test_worker_failure_is_a_run_failure_naming_the_episode(tiny_recipe, tmp_pat
         raise RuntimeError("sensor cable cut")
 
     monkeypatch.setattr(VerticalPress, "run", broken)
-    result = runner.invoke(app, ["collect", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1"])
+    result = runner.invoke(
+        app, ["collect", str(tiny_recipe), "--out", str(tmp_path), "--quiet", "--workers", "1"]
+    )
     assert result.exit_code == 1
     assert "collect episode 0 (cuboid): RuntimeError: sensor cable cut" in result.stderr

@@ -13,7 +13,13 @@ from insertctl.scene.scene import GRAVITY, InsertionScene, InvalidEpisode
 
 
 def make_scene(obj: str = "cylinder", **sensor) -> InsertionScene:
-    recipe = Recipe.model_validate({"name": "s", "scene": {"objects": [obj], "ft_sensor": sensor}, "controller": {"name": "random"}})
+    recipe = Recipe.model_validate(
+        {
+            "name": "s",
+            "scene": {"objects": [obj], "ft_sensor": sensor},
+            "controller": {"name": "random"},
+        }
+    )
     return InsertionScene(recipe, resolve(recipe, Path(".")))
 
 
@@ -32,7 +38,9 @@ def test_static_reading_equals_hand_plus_object_weight(obj, yaw):
 
 def test_contact_lowers_fz_by_the_pressing_force():
     with make_scene("cuboid") as scene:
-        scene.reset("cuboid", np.array([0.02, 0.0, 0.0, 0.0, 0.0]), np.random.default_rng(0))  # on the rim
+        scene.reset(
+            "cuboid", np.array([0.02, 0.0, 0.0, 0.0, 0.0]), np.random.default_rng(0)
+        )  # on the rim
         pos, yaw = scene.flange()
         free = np.mean([scene.tick() for _ in range(20)], axis=0)
         scene.command([pos[0], pos[1], pos[2] - 0.02], yaw, 9.0)
@@ -63,7 +71,14 @@ def test_noise_and_bias_are_applied_from_the_episode_generator():
 
 
 def test_exploding_state_raises_invalid_episode():
-    recipe = Recipe.model_validate({"name": "s", "scene": {"objects": ["cuboid"]}, "physics": {"max_speed_m_s": 1e-4}, "controller": {"name": "random"}})
+    recipe = Recipe.model_validate(
+        {
+            "name": "s",
+            "scene": {"objects": ["cuboid"]},
+            "physics": {"max_speed_m_s": 1e-4},
+            "controller": {"name": "random"},
+        }
+    )
     with InsertionScene(recipe, resolve(recipe, Path("."))) as scene:
         scene.reset("cuboid", np.zeros(5), np.random.default_rng(0))
         pos, yaw = scene.flange()

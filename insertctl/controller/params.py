@@ -13,8 +13,12 @@ class RandomParams(BaseModel):
 
 class DFCParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    kp_mm_per_n: tuple[float, float] = Field((1.0, 1.0), description="Diagonal of K_p in eq. (1), used when kp_source is 'recipe'.")
-    kp_source: Literal["recipe", "trained"] = Field("recipe", description="'trained' takes K_p from the train stage's dfc_gain model.")
+    kp_mm_per_n: tuple[float, float] = Field(
+        (1.0, 1.0), description="Diagonal of K_p in eq. (1), used when kp_source is 'recipe'."
+    )
+    kp_source: Literal["recipe", "trained"] = Field(
+        "recipe", description="'trained' takes K_p from the train stage's dfc_gain model."
+    )
     max_step_mm: float = Field(10.0, gt=0, description="Actions are clipped to this planar length.")
 
     def required_models(self) -> list[str]:

@@ -39,7 +39,10 @@ class EpisodeTask:
 
 def sample_error(rng: np.random.Generator, u: UncertaintyConfig) -> np.ndarray:
     """(x, y, yaw, roll, pitch) in m and rad, each uniform in its recipe range."""
-    half = np.array([mm_to_m(u.x_range_mm), mm_to_m(u.y_range_mm), deg_to_rad(u.yaw_deg)] + [deg_to_rad(u.roll_pitch_deg)] * 2)
+    half = np.array(
+        [mm_to_m(u.x_range_mm), mm_to_m(u.y_range_mm), deg_to_rad(u.yaw_deg)]
+        + [deg_to_rad(u.roll_pitch_deg)] * 2
+    )
     return rng.uniform(-1.0, 1.0, size=5) * half
 
 
@@ -48,7 +51,9 @@ def planar_error(err6: np.ndarray) -> tuple[float, float, float]:
     return m_to_mm(err6[0]), m_to_mm(err6[1]), rad_to_deg(err6[5])
 
 
-def run_episode(scene, task: EpisodeTask, glance_primitive, controller, recipe) -> tuple[dict, list[dict]]:
+def run_episode(
+    scene, task: EpisodeTask, glance_primitive, controller, recipe
+) -> tuple[dict, list[dict]]:
     init_rng, run_rng = task.rngs(recipe.seed)
     error0 = sample_error(init_rng, recipe.uncertainty)
     scene.reset(task.object_name, error0, run_rng)
@@ -66,7 +71,11 @@ def run_episode(scene, task: EpisodeTask, glance_primitive, controller, recipe) 
                 break
             pos, yaw = scene.flange()
             action = controller.act(glance, run_rng)
-            glances[-1].update(action_dx_mm=m_to_mm(action[0]), action_dy_mm=m_to_mm(action[1]), action_dyaw_deg=rad_to_deg(action[2]))
+            glances[-1].update(
+                action_dx_mm=m_to_mm(action[0]),
+                action_dy_mm=m_to_mm(action[1]),
+                action_dyaw_deg=rad_to_deg(action[2]),
+            )
             hover = scene.hover_height()
             scene.move_to([pos[0], pos[1], hover], yaw)
             scene.move_to([pos[0] + action[0], pos[1] + action[1], hover], yaw + action[2])

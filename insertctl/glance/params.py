@@ -8,15 +8,35 @@ class VerticalPressParams(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     descent_speed_mm_s: float = Field(20.0, gt=0, description="Push-down speed until contact.")
-    pushdown_force_n: float = Field(8.0, gt=0, description="Contact force of the push-down phase (threshold of the paper's normal force).")
-    pushdown_hold_s: float = Field(0.3, ge=0, description="Time held at the push-down force once it is reached.")
-    press_force_low_n: float = Field(6.0, gt=0, description="Softest contact force of the press phase.")
-    press_force_high_n: float = Field(14.0, gt=0, description="Hardest contact force of the press phase.")
+    pushdown_force_n: float = Field(
+        8.0,
+        gt=0,
+        description="Contact force of the push-down phase (threshold of the paper's normal force).",
+    )
+    pushdown_hold_s: float = Field(
+        0.3, ge=0, description="Time held at the push-down force once it is reached."
+    )
+    press_force_low_n: float = Field(
+        6.0, gt=0, description="Softest contact force of the press phase."
+    )
+    press_force_high_n: float = Field(
+        14.0, gt=0, description="Hardest contact force of the press phase."
+    )
     press_period_s: float = Field(0.5, gt=0, description="Period of the harder/softer cycle.")
     press_duration_s: float = Field(1.0, gt=0, description="Length of the press phase.")
-    press_depth_mm: float = Field(15.0, gt=0, description="How far below the contact height the target is held while pressing (room to slide in).")
-    max_descent_mm: float = Field(20.0, gt=0, description="Travel below the surface after which the push-down stops (the object went in).")
-    n_bins: int = Field(10, ge=1, le=200, description="K: the glance is encoded by averaging K consecutive bins.")
+    press_depth_mm: float = Field(
+        15.0,
+        gt=0,
+        description="How far below the contact height the target is held while pressing (room to slide in).",
+    )
+    max_descent_mm: float = Field(
+        20.0,
+        gt=0,
+        description="Travel below the surface after which the push-down stops (the object went in).",
+    )
+    n_bins: int = Field(
+        10, ge=1, le=200, description="K: the glance is encoded by averaging K consecutive bins."
+    )
 
     @model_validator(mode="after")
     def _ordered(self) -> VerticalPressParams:

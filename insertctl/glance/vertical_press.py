@@ -70,7 +70,10 @@ class VerticalPress:
             for _ in range(max(1, round(p.pushdown_hold_s / scene.sample_dt))):
                 record(PHASE_PUSHDOWN)
             n_press = max(1, round(p.press_duration_s / scene.sample_dt))
-            mid, amp = (p.press_force_high_n + p.press_force_low_n) / 2, (p.press_force_high_n - p.press_force_low_n) / 2
+            mid, amp = (
+                (p.press_force_high_n + p.press_force_low_n) / 2,
+                (p.press_force_high_n - p.press_force_low_n) / 2,
+            )
             for k in range(n_press):
                 # from the middle level: harder first, then softer
                 force = mid + amp * math.sin(2 * math.pi * (k * scene.sample_dt) / p.press_period_s)

@@ -18,7 +18,9 @@ from insertctl.model.params import DFCGainParams
 def fit_dfc_gain(glances: pd.DataFrame, params: DFCGainParams) -> dict:
     g = glances[glances["contact"] & ~glances["inserted"]]
     if len(g) < 2:
-        raise ValueError("dfc_gain: fewer than 2 contact glances collected; raise collect.episodes_per_object")
+        raise ValueError(
+            "dfc_gain: fewer than 2 contact glances collected; raise collect.episodes_per_object"
+        )
     c, s = np.cos(g["flange_yaw_rad"].to_numpy()), np.sin(g["flange_yaw_rad"].to_numpy())
     fx, fy = g["f_x_n"].to_numpy(), g["f_y_n"].to_numpy()
     rf = np.stack([c * fx - s * fy, s * fx + c * fy], axis=1)

@@ -28,14 +28,20 @@ def hole_segments(radius: float, clearance: float) -> int:
     """Fewest sides n (a multiple of 4) whose extra travel towards a corner,
     2 r (sec(pi/n) - 1), stays within HOLE_CORNER_TOL * clearance."""
     n = MIN_SEGMENTS
-    while n < MAX_SEGMENTS and 2 * radius * (1 / math.cos(math.pi / n) - 1) > HOLE_CORNER_TOL * clearance:
+    while (
+        n < MAX_SEGMENTS
+        and 2 * radius * (1 / math.cos(math.pi / n) - 1) > HOLE_CORNER_TOL * clearance
+    ):
         n += 4
     return n
 
 
 def regular_polygon(n: int, circumradius: float, phase: float = 0.0) -> list[tuple[float, float]]:
     return [
-        (circumradius * math.cos(phase + 2 * math.pi * k / n), circumradius * math.sin(phase + 2 * math.pi * k / n))
+        (
+            circumradius * math.cos(phase + 2 * math.pi * k / n),
+            circumradius * math.sin(phase + 2 * math.pi * k / n),
+        )
         for k in range(n)
     ]
 
@@ -68,7 +74,10 @@ def outline(shape: S.Shape, segments: int = CURVE_SEGMENTS) -> ShapelyPolygon:
         ro, ri = mm_to_m(shape.outer_diameter_mm) / 2, mm_to_m(shape.inner_diameter_mm) / 2
         n = shape.n_points
         pts = [
-            ((ro if k % 2 == 0 else ri) * math.cos(math.pi * k / n), (ro if k % 2 == 0 else ri) * math.sin(math.pi * k / n))
+            (
+                (ro if k % 2 == 0 else ri) * math.cos(math.pi * k / n),
+                (ro if k % 2 == 0 else ri) * math.sin(math.pi * k / n),
+            )
             for k in range(2 * n)
         ]
     elif isinstance(shape, S.Flower):

@@ -4,7 +4,17 @@ from __future__ import annotations
 
 from insertctl.objects.spec import ObjectSpec
 
-COLUMNS = ["name", "paper", "role", "shape", "height mm", "mass g", "friction", "clearance mm", "simulated mm"]
+COLUMNS = [
+    "name",
+    "paper",
+    "role",
+    "shape",
+    "height mm",
+    "mass g",
+    "friction",
+    "clearance mm",
+    "simulated mm",
+]
 
 
 def describe_shape(spec: ObjectSpec) -> str:
@@ -24,7 +34,9 @@ def felt_clearance_mm(spec: ObjectSpec) -> float:
     from insertctl.scene import probe
     from insertctl.scene.scene import InsertionScene
 
-    recipe = Recipe.model_validate({"name": "probe", "scene": {"objects": [spec.name]}, "controller": {"name": "random"}})
+    recipe = Recipe.model_validate(
+        {"name": "probe", "scene": {"objects": [spec.name]}, "controller": {"name": "random"}}
+    )
     with InsertionScene(recipe, {spec.name: spec}) as scene:
         return probe.sideways_travel(scene, spec.name) * 1e3
 
@@ -33,7 +45,17 @@ def object_rows(library: dict[str, ObjectSpec], probe: bool = False) -> list[lis
     rows = []
     for spec in library.values():
         clear = ", ".join(f"{c:g}" for c in [spec.clearance_mm, *spec.other_clearances_mm])
-        row = [spec.name, spec.paper, spec.role, describe_shape(spec), f"{spec.height_mm:g}", f"{spec.mass_g:g}", f"{spec.friction:g}", clear, f"{spec.sim_clearance_mm:g}"]
+        row = [
+            spec.name,
+            spec.paper,
+            spec.role,
+            describe_shape(spec),
+            f"{spec.height_mm:g}",
+            f"{spec.mass_g:g}",
+            f"{spec.friction:g}",
+            clear,
+            f"{spec.sim_clearance_mm:g}",
+        ]
         rows.append(row + ([f"{felt_clearance_mm(spec):.3f}"] if probe else []))
     return rows
 

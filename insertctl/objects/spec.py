@@ -31,7 +31,9 @@ class Box(_Shape):
 class Prism(_Shape):
     type: Literal["prism"] = Field(description="Shape kind.")
     n_sides: int = Field(ge=3, le=64, description="Number of sides of the regular polygon.")
-    across_flats_mm: Pos = Field(description="Distance between two opposite sides (or a side and the opposite vertex for odd n).")
+    across_flats_mm: Pos = Field(
+        description="Distance between two opposite sides (or a side and the opposite vertex for odd n)."
+    )
 
 
 class Ellipse(_Shape):
@@ -68,7 +70,9 @@ class Flower(_Shape):
 
 class Polygon(_Shape):
     type: Literal["polygon"] = Field(description="Shape kind.")
-    vertices_mm: list[tuple[float, float]] = Field(min_length=3, description="Outline vertices (x, y) about the object axis, in order.")
+    vertices_mm: list[tuple[float, float]] = Field(
+        min_length=3, description="Outline vertices (x, y) about the object axis, in order."
+    )
 
 
 class Tube(_Shape):
@@ -101,16 +105,28 @@ class ObjectSpec(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     name: str = Field(description="Registry name; equals the file stem.")
-    paper: Literal["compliant-hand", "tactile", "collaborative", "user"] = Field(description="Which paper the object comes from.")
+    paper: Literal["compliant-hand", "tactile", "collaborative", "user"] = Field(
+        description="Which paper the object comes from."
+    )
     role: str = Field(default="", description="Role in the paper, e.g. 'train', 'test'.")
     shape: Shape = Field(description="Cross-section; `type` picks the kind and its dimensions.")
     height_mm: Pos = Field(description="Shaft height (without the head).")
     mass_g: Pos = Field(description="Total mass.")
-    friction: float = Field(gt=0, le=2.0, description="Friction coefficient of the object-hole pair.")
-    clearance_mm: float = Field(gt=0, le=20, description="Default total clearance: hole size minus object size.")
-    other_clearances_mm: list[Annotated[float, Field(gt=0, le=20)]] = Field(default_factory=list, description="Further clearances the paper tests with this object.")
+    friction: float = Field(
+        gt=0, le=2.0, description="Friction coefficient of the object-hole pair."
+    )
+    clearance_mm: float = Field(
+        gt=0, le=20, description="Default total clearance: hole size minus object size."
+    )
+    other_clearances_mm: list[Annotated[float, Field(gt=0, le=20)]] = Field(
+        default_factory=list, description="Further clearances the paper tests with this object."
+    )
     head: Head | None = Field(default=None, description="Optional wider top part.")
-    simulated_clearance_mm: float | None = Field(default=None, gt=0, description="Set where simulation cannot hold the paper's clearance; `notes` says why.")
+    simulated_clearance_mm: float | None = Field(
+        default=None,
+        gt=0,
+        description="Set where simulation cannot hold the paper's clearance; `notes` says why.",
+    )
     notes: str = Field(default="", description="Where dimensions come from and which were chosen.")
 
     @property

@@ -36,7 +36,9 @@ def walk(model: type[BaseModel], prefix: str = "") -> list[tuple[str, str, str, 
             rows.append((path, sub.__name__, _default(field), field.description or ""))
             rows += walk(sub, path + ".")
         else:
-            rows.append((path, _type_name(field.annotation), _default(field), field.description or ""))
+            rows.append(
+                (path, _type_name(field.annotation), _default(field), field.description or "")
+            )
     return rows
 
 
@@ -46,7 +48,13 @@ def all_fields() -> list[tuple[str, str, str, str]]:
     from insertctl.recipe.schema import Recipe
 
     rows = walk(Recipe)
-    for where, reg in (("scene.robot", parts.ROBOTS), ("scene.hand", parts.HANDS), ("glance", parts.GLANCES), ("controller", parts.CONTROLLERS), ("train.models", parts.MODELS)):
+    for where, reg in (
+        ("scene.robot", parts.ROBOTS),
+        ("scene.hand", parts.HANDS),
+        ("glance", parts.GLANCES),
+        ("controller", parts.CONTROLLERS),
+        ("train.models", parts.MODELS),
+    ):
         for name in reg.names():
             rows += walk(reg.get(name).params, f"{where}.params[{name}].")
     return rows

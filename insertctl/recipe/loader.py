@@ -122,7 +122,11 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
     problems += _model_problems(recipe)
     library = load_library(PACKAGE_OBJECTS)
     if recipe.scene.objects_dir is not None:
-        user_dir = recipe.scene.objects_dir if recipe.scene.objects_dir.is_absolute() else base_dir / recipe.scene.objects_dir
+        user_dir = (
+            recipe.scene.objects_dir
+            if recipe.scene.objects_dir.is_absolute()
+            else base_dir / recipe.scene.objects_dir
+        )
         if not user_dir.is_dir():
             problems.append(f"scene.objects_dir: {recipe.scene.objects_dir} is not a folder")
         else:
@@ -130,7 +134,9 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
     chosen: dict[str, ObjectSpec] = {}
     for i, name in enumerate(recipe.scene.objects):
         if name not in library:
-            problems.append(f"scene.objects.{i}: unknown object {name!r}; valid: {', '.join(sorted(library))}")
+            problems.append(
+                f"scene.objects.{i}: unknown object {name!r}; valid: {', '.join(sorted(library))}"
+            )
         elif name in chosen:
             problems.append(f"scene.objects.{i}: {name!r} is listed twice")
         else:
@@ -150,10 +156,14 @@ def _model_problems(recipe: Recipe) -> list[str]:
         if not needs:
             continue
         if where == "collect.policy":
-            problems.append(f"{where}.params: needs model(s) {', '.join(needs)}, which are trained after collect")
+            problems.append(
+                f"{where}.params: needs model(s) {', '.join(needs)}, which are trained after collect"
+            )
         for name in needs:
             if name not in trained:
-                problems.append(f"{where}.params: needs model {name!r}; add {{name: {name}}} to train.models")
+                problems.append(
+                    f"{where}.params: needs model {name!r}; add {{name: {name}}} to train.models"
+                )
     return problems
 
 
@@ -170,7 +180,9 @@ def _board_problems(recipe: Recipe, objects: dict[str, ObjectSpec]) -> list[str]
         b = geometry.grow(geometry.outline(spec.shape), clearance * 5e-4).bounds
         need = 2 * (max(abs(v) for v in b) * 1e3 + RIM_MM)
         if hole.board_size_mm < need:
-            problems.append(f"scene.hole.board_size_mm: {hole.board_size_mm:g} is too small for the hole of {name!r} (needs >= {need:.0f} with a {RIM_MM:g} mm rim)")
+            problems.append(
+                f"scene.hole.board_size_mm: {hole.board_size_mm:g} is too small for the hole of {name!r} (needs >= {need:.0f} with a {RIM_MM:g} mm rim)"
+            )
     return problems
 
 
@@ -189,7 +201,9 @@ def load_recipe(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
     except ValidationError as err:
         # `--set name=2024-01-01` or `description=yes`: YAML reads a date or a bool, the field
         # wants text, so give string fields the text as typed and validate again
-        wants_text = {tuple(str(p) for p in e["loc"]) for e in err.errors() if e["type"] == "string_type"}
+        wants_text = {
+            tuple(str(p) for p in e["loc"]) for e in err.errors() if e["type"] == "string_type"
+        }
         retried = False
         for text, keys, value in parsed:
             if tuple(keys) in wants_text and not isinstance(value, str):

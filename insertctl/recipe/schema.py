@@ -20,30 +20,64 @@ class Strict(BaseModel):
 
 class Component(Strict):
     name: str = Field(description="Registry name.")
-    params: Any = Field(default_factory=dict, description="Parameters of the named part (see its registry entry).")
+    params: Any = Field(
+        default_factory=dict, description="Parameters of the named part (see its registry entry)."
+    )
 
 
 class HoleConfig(Strict):
-    clearance_mm: float | None = Field(None, gt=0, le=20, description="Total clearance override (hole size minus object size); default: each object's own.")
-    board_size_mm: float = Field(120.0, gt=0, le=1000, description="Side of the square board the hole is cut through.")
-    thickness_mm: float = Field(30.0, gt=0, le=200, description="Board thickness (the hole goes through).")
-    friction: float = Field(1.0, gt=0, le=2, description="Board friction; Bullet multiplies it with the object's, so 1.0 leaves the object's pair value.")
-    construction: Literal["trimesh", "convex_pieces"] = Field("trimesh", description="Board collision: one static triangle mesh (fast) or static convex pieces.")
+    clearance_mm: float | None = Field(
+        None,
+        gt=0,
+        le=20,
+        description="Total clearance override (hole size minus object size); default: each object's own.",
+    )
+    board_size_mm: float = Field(
+        120.0, gt=0, le=1000, description="Side of the square board the hole is cut through."
+    )
+    thickness_mm: float = Field(
+        30.0, gt=0, le=200, description="Board thickness (the hole goes through)."
+    )
+    friction: float = Field(
+        1.0,
+        gt=0,
+        le=2,
+        description="Board friction; Bullet multiplies it with the object's, so 1.0 leaves the object's pair value.",
+    )
+    construction: Literal["trimesh", "convex_pieces"] = Field(
+        "trimesh",
+        description="Board collision: one static triangle mesh (fast) or static convex pieces.",
+    )
 
 
 class SceneConfig(Strict):
-    robot: Component = Field(default_factory=lambda: Component(name="floating"), description="Robot carrying the hand.")
-    hand: Component = Field(default_factory=lambda: Component(name="rigid_holder"), description="Hand holding the object.")
-    ft_sensor: FTSensorConfig = Field(default_factory=FTSensorConfig, description="Wrist F/T sensor.")
+    robot: Component = Field(
+        default_factory=lambda: Component(name="floating"), description="Robot carrying the hand."
+    )
+    hand: Component = Field(
+        default_factory=lambda: Component(name="rigid_holder"),
+        description="Hand holding the object.",
+    )
+    ft_sensor: FTSensorConfig = Field(
+        default_factory=FTSensorConfig, description="Wrist F/T sensor."
+    )
     objects: list[str] = Field(min_length=1, description="Object names (objects/ and objects_dir).")
-    objects_dir: Path | None = Field(None, description="Extra folder of object YAML files, relative to the recipe file.")
+    objects_dir: Path | None = Field(
+        None, description="Extra folder of object YAML files, relative to the recipe file."
+    )
     hole: HoleConfig = Field(default_factory=HoleConfig, description="Hole board.")
 
 
 class PhysicsConfig(Strict):
     timestep_s: float = Field(1 / 240, gt=0, le=0.02, description="Physics step.")
-    solver_iterations: int = Field(50, ge=1, le=1000, description="Bullet solver iterations per step.")
-    max_speed_m_s: float = Field(2.0, gt=0, description="An object faster than this marks the episode invalid (exploding state).")
+    solver_iterations: int = Field(
+        50, ge=1, le=1000, description="Bullet solver iterations per step."
+    )
+    max_speed_m_s: float = Field(
+        2.0,
+        gt=0,
+        description="An object faster than this marks the episode invalid (exploding state).",
+    )
 
 
 class UncertaintyConfig(Strict):
@@ -52,55 +86,100 @@ class UncertaintyConfig(Strict):
     x_range_mm: float = Field(15.0, ge=0, le=100, description="Half-width of the x error.")
     y_range_mm: float = Field(15.0, ge=0, le=100, description="Half-width of the y error.")
     yaw_deg: float = Field(12.0, ge=0, le=90, description="Half-width of the yaw error.")
-    roll_pitch_deg: float = Field(0.0, ge=0, le=30, description="Half-width of the in-grasp roll and pitch tilt.")
+    roll_pitch_deg: float = Field(
+        0.0, ge=0, le=30, description="Half-width of the in-grasp roll and pitch tilt."
+    )
 
 
 class EpisodeConfig(Strict):
-    max_glances: int = Field(15, ge=1, le=200, description="An episode fails after this many glances.")
-    max_drift_mm: float = Field(25.0, gt=0, description="An episode fails when the planar error exceeds this.")
-    max_drift_deg: float = Field(25.0, gt=0, description="An episode fails when the yaw error exceeds this.")
-    hover_height_mm: float = Field(5.0, gt=0, le=100, description="Object bottom above the board between glances; glances start here.")
-    insertion_depth_mm: float = Field(5.0, gt=0, description="Success: object bottom this far below the board surface, inside the hole outline.")
+    max_glances: int = Field(
+        15, ge=1, le=200, description="An episode fails after this many glances."
+    )
+    max_drift_mm: float = Field(
+        25.0, gt=0, description="An episode fails when the planar error exceeds this."
+    )
+    max_drift_deg: float = Field(
+        25.0, gt=0, description="An episode fails when the yaw error exceeds this."
+    )
+    hover_height_mm: float = Field(
+        5.0,
+        gt=0,
+        le=100,
+        description="Object bottom above the board between glances; glances start here.",
+    )
+    insertion_depth_mm: float = Field(
+        5.0,
+        gt=0,
+        description="Success: object bottom this far below the board surface, inside the hole outline.",
+    )
 
 
 class CollectConfig(Strict):
-    episodes_per_object: int = Field(10, ge=1, le=100000, description="Episodes recorded per object for training data.")
-    policy: Component = Field(default_factory=lambda: Component(name="random"), description="Controller that drives data collection.")
+    episodes_per_object: int = Field(
+        10, ge=1, le=100000, description="Episodes recorded per object for training data."
+    )
+    policy: Component = Field(
+        default_factory=lambda: Component(name="random"),
+        description="Controller that drives data collection.",
+    )
 
 
 class TrainConfig(Strict):
-    models: list[Component] = Field(default_factory=list, description="Models fitted on the collected glances.")
+    models: list[Component] = Field(
+        default_factory=list, description="Models fitted on the collected glances."
+    )
 
 
 class EvalConfig(Strict):
-    episodes_per_object: int = Field(10, ge=1, le=100000, description="Test episodes per object and controller.")
-    baselines: list[Component] = Field(default_factory=list, description="Controllers evaluated beside the recipe's controller.")
+    episodes_per_object: int = Field(
+        10, ge=1, le=100000, description="Test episodes per object and controller."
+    )
+    baselines: list[Component] = Field(
+        default_factory=list, description="Controllers evaluated beside the recipe's controller."
+    )
 
 
 class ReportConfig(Strict):
-    reference: Literal["none", "compliant_hand_table_iii"] = Field("none", description="Paper table printed beside the simulated one.")
+    reference: Literal["none", "compliant_hand_table_iii"] = Field(
+        "none", description="Paper table printed beside the simulated one."
+    )
     figures: bool = Field(True, description="Write PNG figures.")
 
 
 class Recipe(Strict):
-    name: str = Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$", description="Run name; results go to <out>/<name>/.")
+    name: str = Field(
+        pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$",
+        description="Run name; results go to <out>/<name>/.",
+    )
     description: str = Field("", description="What the recipe reproduces.")
     seed: int = Field(0, ge=0, description="Root seed of every random draw.")
     scene: SceneConfig = Field(description="Robot, hand, F/T sensor, objects and hole board.")
     physics: PhysicsConfig = Field(default_factory=PhysicsConfig, description="Bullet settings.")
-    uncertainty: UncertaintyConfig = Field(default_factory=UncertaintyConfig, description="Initial pose error of the object.")
-    episode: EpisodeConfig = Field(default_factory=EpisodeConfig, description="Episode limits and the success condition.")
-    glance: Component = Field(default_factory=lambda: Component(name="vertical_press"), description="Glance primitive.")
+    uncertainty: UncertaintyConfig = Field(
+        default_factory=UncertaintyConfig, description="Initial pose error of the object."
+    )
+    episode: EpisodeConfig = Field(
+        default_factory=EpisodeConfig, description="Episode limits and the success condition."
+    )
+    glance: Component = Field(
+        default_factory=lambda: Component(name="vertical_press"), description="Glance primitive."
+    )
     controller: Component = Field(description="Controller under study.")
-    collect: CollectConfig = Field(default_factory=CollectConfig, description="Training-data stage.")
+    collect: CollectConfig = Field(
+        default_factory=CollectConfig, description="Training-data stage."
+    )
     train: TrainConfig = Field(default_factory=TrainConfig, description="Model-fitting stage.")
     eval: EvalConfig = Field(default_factory=EvalConfig, description="Test-episode stage.")
-    report: ReportConfig = Field(default_factory=ReportConfig, description="Tables and figures stage.")
+    report: ReportConfig = Field(
+        default_factory=ReportConfig, description="Tables and figures stage."
+    )
 
     @model_validator(mode="after")
     def _sensor_slower_than_physics(self) -> Recipe:
         if self.scene.ft_sensor.rate_hz * self.physics.timestep_s > 1.0:
-            raise ValueError("scene.ft_sensor.rate_hz: exceeds the physics rate (1 / physics.timestep_s)")
+            raise ValueError(
+                "scene.ft_sensor.rate_hz: exceeds the physics rate (1 / physics.timestep_s)"
+            )
         return self
 
     def controllers(self) -> list[Component]:

@@ -25,7 +25,14 @@ def success_figure(table: pd.DataFrame, path: Path) -> None:
         ax.bar([k + i * width for k in range(len(objects))], vals, width, label=f"{c} (sim)")
         if "paper_success_%" in rows:
             ref = [rows["paper_success_%"].get(o, float("nan")) for o in objects]
-            ax.scatter([k + i * width for k in range(len(objects))], ref, marker="_", s=300, color="black", zorder=3)
+            ax.scatter(
+                [k + i * width for k in range(len(objects))],
+                ref,
+                marker="_",
+                s=300,
+                color="black",
+                zorder=3,
+            )
     ax.set_xticks([k + width * (len(controllers) - 1) / 2 for k in range(len(objects))], objects)
     ax.set_ylabel("success (%)")
     ax.set_ylim(0, 105)

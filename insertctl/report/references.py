@@ -12,4 +12,6 @@ COMPLIANT_HAND_TABLE_III = {
     "cuboid": {"random": (3, 6.4), "dfc": (50, 5.2)},
 }
 
-REFERENCES = {"compliant_hand_table_iii": ("compliant-hand paper, Table III", COMPLIANT_HAND_TABLE_III)}
+REFERENCES = {
+    "compliant_hand_table_iii": ("compliant-hand paper, Table III", COMPLIANT_HAND_TABLE_III)
+}

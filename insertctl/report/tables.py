@@ -21,7 +21,9 @@ def insertion_table(episodes: pd.DataFrame, reference: str = "none") -> pd.DataF
             "invalid": int(g["invalid"].sum()),
             "success_%": round(100.0 * len(ok) / len(valid), 1) if len(valid) else float("nan"),
             "glances_success": round(float(ok["n_glances"].mean()), 2) if len(ok) else float("nan"),
-            "glances_all": round(float(valid["n_glances"].mean()), 2) if len(valid) else float("nan"),
+            "glances_all": round(float(valid["n_glances"].mean()), 2)
+            if len(valid)
+            else float("nan"),
         }
         if reference != "none":
             paper = ref.get(obj, {}).get(controller)
@@ -30,7 +32,9 @@ def insertion_table(episodes: pd.DataFrame, reference: str = "none") -> pd.DataF
         rows.append(row)
     table = pd.DataFrame(rows)
     table["_o"] = table["controller"].map(order)
-    return table.sort_values(["_o", "object"], kind="stable").drop(columns="_o").reset_index(drop=True)
+    return (
+        table.sort_values(["_o", "object"], kind="stable").drop(columns="_o").reset_index(drop=True)
+    )
 
 
 def to_markdown(table: pd.DataFrame) -> str:

@@ -12,11 +12,15 @@ from insertctl.runner.worker import Worker, WorkerSpec, init_process, run_in_pro
 
 
 def _failure(task: EpisodeTask, exc: BaseException) -> RunFailure:
-    return RunFailure(f"{task.stage} episode {task.episode_id} ({task.object_name}): {type(exc).__name__}: {exc}")
+    return RunFailure(
+        f"{task.stage} episode {task.episode_id} ({task.object_name}): {type(exc).__name__}: {exc}"
+    )
 
 
 class Backend(Protocol):
-    def run(self, spec: WorkerSpec, tasks: list[EpisodeTask]) -> Iterator[tuple[EpisodeTask, dict, list[dict]]]: ...
+    def run(
+        self, spec: WorkerSpec, tasks: list[EpisodeTask]
+    ) -> Iterator[tuple[EpisodeTask, dict, list[dict]]]: ...
 
 
 class InlineBackend:
@@ -47,14 +51,18 @@ class ProcessBackend:
         from concurrent.futures.process import BrokenProcessPool
 
         ctx = mp.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=init_process, initargs=(spec,)) as pool:
+        with ProcessPoolExecutor(
+            max_workers=self.workers, mp_context=ctx, initializer=init_process, initargs=(spec,)
+        ) as pool:
             futures = {pool.submit(run_in_process, t): t for t in tasks}
             try:
                 for fut in as_completed(futures):
                     try:
                         result = fut.result()
                     except BrokenProcessPool as exc:
-                        raise RunFailure(f"a worker process died ({exc}); finished episodes are kept, use --resume") from exc
+                        raise RunFailure(
+                            f"a worker process died ({exc}); finished episodes are kept, use --resume"
+                        ) from exc
                     except Exception as exc:
                         raise _failure(futures[fut], exc) from exc
                     yield result

@@ -36,7 +36,9 @@ class Worker:
             for text in spec.controllers_json:
                 comp = Component.model_validate_json(text)
                 type_component(comp, parts.CONTROLLERS)
-                self.controllers.append((comp.name, parts.CONTROLLERS.get(comp.name).load()(comp.params, spec.models)))
+                self.controllers.append(
+                    (comp.name, parts.CONTROLLERS.get(comp.name).load()(comp.params, spec.models))
+                )
         except BaseException:
             self.scene.close()
             raise

@@ -44,7 +44,9 @@ class ObjectGeometry:
         total = h
         if spec.head is not None:
             hh = mm_to_m(spec.head.height_mm)
-            parts += _section_parts(spec.shape, poly, h, h + hh, widen=mm_to_m(spec.head.wider_by_mm) / 2)
+            parts += _section_parts(
+                spec.shape, poly, h, h + hh, widen=mm_to_m(spec.head.wider_by_mm) / 2
+            )
             total = h + hh
         return cls(spec, poly, tuple(parts), total, g_to_kg(spec.mass_g))
 
@@ -60,18 +62,30 @@ def create_object_body(client, geom: ObjectGeometry, position, orientation) -> i
     com = center_of_mass(parts)
     types, half, radii, lengths, files, frames = [], [], [], [], [], []
     for part in parts:
-        types.append({"box": client.GEOM_BOX, "cylinder": client.GEOM_CYLINDER, "mesh": client.GEOM_MESH}[part.kind])
+        types.append(
+            {"box": client.GEOM_BOX, "cylinder": client.GEOM_CYLINDER, "mesh": client.GEOM_MESH}[
+                part.kind
+            ]
+        )
         half.append([part.half_xy[0], part.half_xy[1], (part.z1 - part.z0) / 2])
         radii.append(part.radius)
         lengths.append(part.z1 - part.z0)
         files.append(str(piece_obj(part)) if part.kind == "mesh" else "")
         frames.append(list(part.frame))
     shape = client.createCollisionShapeArray(
-        shapeTypes=types, halfExtents=half, radii=radii, lengths=lengths, fileNames=files,
-        meshScales=[[1, 1, 1]] * len(parts), collisionFramePositions=frames,
+        shapeTypes=types,
+        halfExtents=half,
+        radii=radii,
+        lengths=lengths,
+        fileNames=files,
+        meshScales=[[1, 1, 1]] * len(parts),
+        collisionFramePositions=frames,
     )
     body = client.createMultiBody(
-        baseMass=geom.mass, baseCollisionShapeIndex=shape, basePosition=position, baseOrientation=orientation,
+        baseMass=geom.mass,
+        baseCollisionShapeIndex=shape,
+        basePosition=position,
+        baseOrientation=orientation,
         baseInertialFramePosition=com,
     )
     margin = MESH_MARGIN_M if any(p.kind == "mesh" for p in parts) else None
@@ -109,7 +123,10 @@ def piece_obj(part: Part) -> Path:
 def center_of_mass(parts) -> list[float]:
     """Volume-weighted centroid of the parts (uniform density), object frame."""
     vol = sum(p.volume for p in parts)
-    return [sum(c[i] * p.volume for c, p in zip(map(_com, parts), parts, strict=True)) / vol for i in range(3)]
+    return [
+        sum(c[i] * p.volume for c, p in zip(map(_com, parts), parts, strict=True)) / vol
+        for i in range(3)
+    ]
 
 
 def _com(part: Part) -> list[float]:

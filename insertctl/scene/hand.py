@@ -62,9 +62,18 @@ class RigidHolder:
         return [0.0, 0.0, self.height / 2]
 
     def build(self, client, flange_pos, flange_orn) -> int:
-        shape = client.createCollisionShape(client.GEOM_BOX, halfExtents=[self.size / 2, self.size / 2, self.height / 2])
-        center = client.multiplyTransforms(flange_pos, flange_orn, [0, 0, -self.height / 2], [0, 0, 0, 1])[0]
-        self.palm = client.createMultiBody(baseMass=self.mass, baseCollisionShapeIndex=shape, basePosition=center, baseOrientation=flange_orn)
+        shape = client.createCollisionShape(
+            client.GEOM_BOX, halfExtents=[self.size / 2, self.size / 2, self.height / 2]
+        )
+        center = client.multiplyTransforms(
+            flange_pos, flange_orn, [0, 0, -self.height / 2], [0, 0, 0, 1]
+        )[0]
+        self.palm = client.createMultiBody(
+            baseMass=self.mass,
+            baseCollisionShapeIndex=shape,
+            basePosition=center,
+            baseOrientation=flange_orn,
+        )
         return self.palm
 
     def grasp(self, client, obj: int, obj_com_local, obj_in_grasp_pos, obj_in_grasp_orn) -> None:
@@ -75,9 +84,18 @@ class RigidHolder:
         """
         for link in range(-1, client.getNumJoints(obj)):
             client.setCollisionFilterPair(self.palm, obj, -1, link, 0)
-        pos, orn = client.multiplyTransforms([0, 0, -self.height / 2], [0, 0, 0, 1], obj_in_grasp_pos, obj_in_grasp_orn)
+        pos, orn = client.multiplyTransforms(
+            [0, 0, -self.height / 2], [0, 0, 0, 1], obj_in_grasp_pos, obj_in_grasp_orn
+        )
         self.constraint = client.createConstraint(
-            self.palm, -1, obj, -1, client.JOINT_FIXED, [0, 0, 0], pos, [-c for c in obj_com_local],
+            self.palm,
+            -1,
+            obj,
+            -1,
+            client.JOINT_FIXED,
+            [0, 0, 0],
+            pos,
+            [-c for c in obj_com_local],
             parentFrameOrientation=orn,
         )
         client.changeConstraint(self.constraint, maxForce=1e4)

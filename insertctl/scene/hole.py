@@ -40,14 +40,30 @@ class HoleGeometry:
     pieces: tuple[Part, ...] = ()  # convex_pieces construction
 
     @classmethod
-    def for_shape(cls, shape, clearance: float, board_size: float, thickness: float, construction: str = "trimesh") -> HoleGeometry:
+    def for_shape(
+        cls,
+        shape,
+        clearance: float,
+        board_size: float,
+        thickness: float,
+        construction: str = "trimesh",
+    ) -> HoleGeometry:
         segments = geometry.CURVE_SEGMENTS
         if geometry.is_curved(shape):
             segments = geometry.hole_segments(geometry.max_radius(shape) + clearance / 2, clearance)
-        return cls.around(geometry.outline(shape, segments), clearance, board_size, thickness, construction)
+        return cls.around(
+            geometry.outline(shape, segments), clearance, board_size, thickness, construction
+        )
 
     @classmethod
-    def around(cls, object_outline: Polygon, clearance: float, board_size: float, thickness: float, construction: str = "trimesh") -> HoleGeometry:
+    def around(
+        cls,
+        object_outline: Polygon,
+        clearance: float,
+        board_size: float,
+        thickness: float,
+        construction: str = "trimesh",
+    ) -> HoleGeometry:
         hole = geometry.grow(object_outline, clearance / 2)
         half = board_size / 2
         minx, miny, maxx, maxy = hole.bounds
@@ -65,7 +81,11 @@ def _convex_pieces(hole: Polygon, half: float, thickness: float) -> tuple[Part, 
     regions = [ring.difference(hole), box(-half, -half, half, half).difference(ring)]
     pieces = [p for r in regions for p in geometry.convex_pieces_cached(r)]
     # slivers thinner than twice the margin vanish when shrunk; the margin covers them
-    return tuple(Part("mesh", -thickness, 0.0, polygon=p) for p in pieces if not geometry.grow(p, -MESH_MARGIN_M).is_empty)
+    return tuple(
+        Part("mesh", -thickness, 0.0, polygon=p)
+        for p in pieces
+        if not geometry.grow(p, -MESH_MARGIN_M).is_empty
+    )
 
 
 def _board_mesh(hole: Polygon, half: float, thickness: float):
@@ -96,15 +116,32 @@ def _board_mesh(hole: Polygon, half: float, thickness: float):
 def create_board(client, hole: HoleGeometry, friction: float = 1.0) -> list[int]:
     # the triangle mesh is also the visual shape, so `insertctl show --record` draws the board
     verts, idx = [list(v) for v in hole.vertices], list(hole.indices)
-    visual = client.createVisualShape(client.GEOM_MESH, vertices=verts, indices=idx, rgbaColor=[0.72, 0.55, 0.36, 1])
+    visual = client.createVisualShape(
+        client.GEOM_MESH, vertices=verts, indices=idx, rgbaColor=[0.72, 0.55, 0.36, 1]
+    )
     if hole.pieces:
-        bodies = [client.createMultiBody(baseMass=0, baseCollisionShapeIndex=create_shape(client, p)) for p in hole.pieces]
+        bodies = [
+            client.createMultiBody(baseMass=0, baseCollisionShapeIndex=create_shape(client, p))
+            for p in hole.pieces
+        ]
         margin = MESH_MARGIN_M
-        bodies.append(client.createMultiBody(baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=visual))
+        bodies.append(
+            client.createMultiBody(
+                baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=visual
+            )
+        )
     else:
-        shape = client.createCollisionShape(client.GEOM_MESH, vertices=verts, indices=idx, flags=client.GEOM_FORCE_CONCAVE_TRIMESH)
-        bodies = [client.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=visual)]
+        shape = client.createCollisionShape(
+            client.GEOM_MESH, vertices=verts, indices=idx, flags=client.GEOM_FORCE_CONCAVE_TRIMESH
+        )
+        bodies = [
+            client.createMultiBody(
+                baseMass=0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=visual
+            )
+        ]
         margin = BOARD_MARGIN_M
     for body in bodies:
-        client.changeDynamics(body, -1, collisionMargin=margin, lateralFriction=friction, restitution=0.0)
+        client.changeDynamics(
+            body, -1, collisionMargin=margin, lateralFriction=friction, restitution=0.0
+        )
     return bodies

@@ -20,7 +20,9 @@ def _settle(scene: InsertionScene, pos, yaw: float, force: float, seconds: float
         scene.tick()
 
 
-def press_at(scene: InsertionScene, name: str, dx: float, dy: float = 0.0, seconds: float = 1.0) -> float:
+def press_at(
+    scene: InsertionScene, name: str, dx: float, dy: float = 0.0, seconds: float = 1.0
+) -> float:
     """Place the object `dx, dy` (m) off the hole centre, press down; return its bottom height (m)."""
     scene.reset(name, np.array([dx, dy, 0.0, 0.0, 0.0]), np.random.default_rng(0))
     pos, yaw = scene.flange()
@@ -34,7 +36,9 @@ def sideways_travel(scene: InsertionScene, name: str, axis: int = 0, seconds: fl
     Returns the free travel of the object between the two walls along `axis` (m)."""
     bottom = press_at(scene, name, 0.0, 0.0, seconds=1.0)
     if bottom > -0.005:
-        raise AssertionError(f"{name}: centred object did not enter the hole (bottom at {bottom * 1e3:.2f} mm)")
+        raise AssertionError(
+            f"{name}: centred object did not enter the hole (bottom at {bottom * 1e3:.2f} mm)"
+        )
     pos, yaw = scene.flange()
     ends = []
     for sign in (1.0, -1.0):
@@ -44,4 +48,3 @@ def sideways_travel(scene: InsertionScene, name: str, axis: int = 0, seconds: fl
         ends.append(float(scene.error()[axis]))
         _settle(scene, pos, yaw, PUSH_SIDE_N, 0.2)
     return ends[0] - ends[1]
-

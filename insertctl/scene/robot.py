@@ -8,8 +8,12 @@ from pydantic import BaseModel, ConfigDict, Field
 
 class FloatingParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    free_space_force_n: float = Field(200.0, gt=0, description="Constraint force limit while moving in free space.")
-    move_speed_mm_s: float = Field(50.0, gt=0, description="Cartesian speed of moves between glances.")
+    free_space_force_n: float = Field(
+        200.0, gt=0, description="Constraint force limit while moving in free space."
+    )
+    move_speed_mm_s: float = Field(
+        50.0, gt=0, description="Cartesian speed of moves between glances."
+    )
 
 
 class FloatingWrist:
@@ -26,13 +30,22 @@ class FloatingWrist:
     def attach(self, client, palm: int, flange_in_palm, flange_pos, flange_orn) -> int:
         self.client = client
         self.constraint = client.createConstraint(
-            palm, -1, -1, -1, client.JOINT_FIXED, [0, 0, 0], list(flange_in_palm), list(flange_pos),
+            palm,
+            -1,
+            -1,
+            -1,
+            client.JOINT_FIXED,
+            [0, 0, 0],
+            list(flange_in_palm),
+            list(flange_pos),
         )
         self.command(flange_pos, flange_orn, self.params.free_space_force_n)
         return self.constraint
 
     def command(self, pos, orn, max_force: float) -> None:
-        self.client.changeConstraint(self.constraint, jointChildPivot=pos, jointChildFrameOrientation=orn, maxForce=max_force)
+        self.client.changeConstraint(
+            self.constraint, jointChildPivot=pos, jointChildFrameOrientation=orn, maxForce=max_force
+        )
 
 
 ARM_URDFS = {"kuka_iiwa": "kuka_iiwa/model.urdf", "franka_panda": "franka_panda/panda.urdf"}

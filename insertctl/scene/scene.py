@@ -47,7 +47,11 @@ class InsertionScene:
         self.holes = {
             name: HoleGeometry.for_shape(
                 g.spec.shape,
-                mm_to_m(sc.hole.clearance_mm if sc.hole.clearance_mm is not None else g.spec.sim_clearance_mm),
+                mm_to_m(
+                    sc.hole.clearance_mm
+                    if sc.hole.clearance_mm is not None
+                    else g.spec.sim_clearance_mm
+                ),
                 mm_to_m(sc.hole.board_size_mm),
                 mm_to_m(sc.hole.thickness_mm),
                 sc.hole.construction,
@@ -73,7 +77,10 @@ class InsertionScene:
         c.resetSimulation()
         c.setGravity(0, 0, -GRAVITY)
         c.setTimeStep(self.dt)
-        c.setPhysicsEngineParameter(numSolverIterations=self.recipe.physics.solver_iterations, deterministicOverlappingPairs=1)
+        c.setPhysicsEngineParameter(
+            numSolverIterations=self.recipe.physics.solver_iterations,
+            deterministicOverlappingPairs=1,
+        )
         self.rng = rng
         self.object_name = object_name
         geom = self.geometry[object_name]
@@ -87,7 +94,9 @@ class InsertionScene:
         palm = self.hand.build(c, flange_pos, flange_orn)
         tilt = c.getQuaternionFromEuler([roll, pitch, 0])
         in_grasp = c.rotateVector(tilt, [0, 0, -geom.height])
-        obj_pos, obj_orn = c.multiplyTransforms(flange_pos, flange_orn, [0, 0, -self.hand.flange_to_grasp], [0, 0, 0, 1])
+        obj_pos, obj_orn = c.multiplyTransforms(
+            flange_pos, flange_orn, [0, 0, -self.hand.flange_to_grasp], [0, 0, 0, 1]
+        )
         obj_pos, obj_orn = c.multiplyTransforms(obj_pos, obj_orn, in_grasp, tilt)
         self.obj = create_object_body(c, geom, obj_pos, obj_orn)
         self._obj_com = list(c.getDynamicsInfo(self.obj, -1)[3])
@@ -96,7 +105,9 @@ class InsertionScene:
         self.palm = palm
         self.weight_n = GRAVITY * (self.hand.mass + geom.mass)
         self._compensation = [0.0, 0.0, self.weight_n]
-        self._link_compensation = c.rotateVector(c.invertTransform([0, 0, 0], flange_orn)[1], self._compensation)
+        self._link_compensation = c.rotateVector(
+            c.invertTransform([0, 0, 0], flange_orn)[1], self._compensation
+        )
         self.target_pos, self.target_orn = list(flange_pos), list(flange_orn)
         self.force_limit = self.robot.params.free_space_force_n
         self.time_s = 0.0
@@ -134,12 +145,18 @@ class InsertionScene:
         lin = c.getBaseVelocity(self.obj)[0]
         speed = math.sqrt(lin[0] ** 2 + lin[1] ** 2 + lin[2] ** 2)
         if not speed <= self.recipe.physics.max_speed_m_s:  # also catches NaN
-            raise InvalidEpisode(f"object speed {speed:.3g} m/s past physics.max_speed_m_s" if speed == speed else "NaN state")
+            raise InvalidEpisode(
+                f"object speed {speed:.3g} m/s past physics.max_speed_m_s"
+                if speed == speed
+                else "NaN state"
+            )
         # 2-3 rows: plain Python sums beat numpy's per-call overhead here
         mean = [sum(col) / n for col in zip(*buf[:n], strict=True)]
         mean[2] += self.weight_n  # the compensation is part of what the arm exerts
         orn = c.getBasePositionAndOrientation(self.palm)[1]
-        self._link_compensation = c.rotateVector(c.invertTransform(_ORIGIN, orn)[1], self._compensation)
+        self._link_compensation = c.rotateVector(
+            c.invertTransform(_ORIGIN, orn)[1], self._compensation
+        )
         return self.sensor.corrupt(to_sensor_frame(c, mean, orn), self.rng)
 
     # ---- state --------------------------------------------------------------------------
@@ -164,7 +181,9 @@ class InsertionScene:
         pos, orn = self.object_pose()
         depth = -pos[2]
         yaw = self.client.getEulerFromQuaternion(orn)[2]
-        foot = affinity.translate(affinity.rotate(self.geom.outline, yaw, origin=(0, 0), use_radians=True), pos[0], pos[1])
+        foot = affinity.translate(
+            affinity.rotate(self.geom.outline, yaw, origin=(0, 0), use_radians=True), pos[0], pos[1]
+        )
         inside = bool(shapely.buffer(self.hole.outline, 1e-3).contains(foot))
         planar = math.hypot(pos[0], pos[1])
         ep = self.recipe.episode
@@ -172,7 +191,9 @@ class InsertionScene:
             "success": bool(inside and depth >= mm_to_m(ep.insertion_depth_mm)),
             "depth_m": depth,
             "inside_outline": inside,
-            "drifted": bool(planar > mm_to_m(ep.max_drift_mm) or abs(yaw) > deg_to_rad(ep.max_drift_deg)),
+            "drifted": bool(
+                planar > mm_to_m(ep.max_drift_mm) or abs(yaw) > deg_to_rad(ep.max_drift_deg)
+            ),
         }
 
     # ---- motions between glances -----------------------------------------------------------

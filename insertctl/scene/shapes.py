@@ -54,4 +54,6 @@ def mesh_vertices(part: Part) -> list[tuple[float, float, float]]:
 
 def create_shape(client, part: Part) -> int:
     """A convex mesh collision shape for a static piece (set its body's margin to MESH_MARGIN_M)."""
-    return client.createCollisionShape(client.GEOM_MESH, vertices=[list(v) for v in mesh_vertices(part)])
+    return client.createCollisionShape(
+        client.GEOM_MESH, vertices=[list(v) for v in mesh_vertices(part)]
+    )
