@@ -42,15 +42,17 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet as pb
 
 from insertctl.atomic import write_json
 from insertctl.glance.vertical_press import VerticalPress
 from insertctl.recipe.loader import load_recipe
 from insertctl.scene.body import center_of_mass, piece_obj
+from insertctl.scene.client import import_pybullet
 from insertctl.scene.hole import BOARD_MARGIN_M
 from insertctl.scene.scene import GRAVITY, InsertionScene
 from insertctl.scene.shapes import MESH_MARGIN_M
+
+pb = import_pybullet()  # quiet: workers of the parallel measurement import this module too
 
 # x, y (m), yaw, roll, pitch (rad): off the hole by more than the clearance, so every glance
 # ends on the board surface and the lift brings the object back to the same hover pose.
@@ -581,18 +583,29 @@ def _calibration_speedup(n: int = 4_000_000, rounds: int = 3) -> float:
     return statistics.median(ratios)
 
 
+def _warm_worker(spec, task) -> None:
+    """Pool initializer: build the worker and run one untimed episode in it."""
+    from insertctl.runner.worker import init_process, run_in_process
+
+    init_process(spec)
+    run_in_process(task)
+
+
 def _steady_throughput(spec, tasks, workers: int) -> tuple[float, list[dict]]:
     """Wall time of `tasks` on a pool whose workers have started and built their scenes
     (one untimed warm-up episode each), as a long stage sees them."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
-    from insertctl.runner.worker import init_process, run_in_process
+    from insertctl.runner.worker import run_in_process
 
     with ProcessPoolExecutor(
-        workers, mp_context=mp.get_context("spawn"), initializer=init_process, initargs=(spec,)
+        workers,
+        mp_context=mp.get_context("spawn"),
+        initializer=_warm_worker,
+        initargs=(spec, tasks[0]),
     ) as pool:
-        list(pool.map(run_in_process, tasks[:workers]))
+        list(pool.map(_spin, [1] * workers))  # all workers up (each warmed in its initializer)
         t = time.perf_counter()
         out = list(pool.map(run_in_process, tasks))
         wall = time.perf_counter() - t
@@ -627,13 +640,14 @@ def parallel_speedup(
         [c.model_dump_json() for c in controllers],
         {},
     )
-    timings, records = {1: math.inf, 2: math.inf}, {}
+    timings, records, calibrations = {1: math.inf, 2: math.inf}, {}, []
     for _ in range(rounds):  # interleaved, best of each: noise hits both alike
         for workers in (1, 2):
             wall, records[workers] = _steady_throughput(spec, tasks, workers)
             timings[workers] = min(timings[workers], wall)
+        calibrations.append(_calibration_speedup(rounds=1))
     speedup = timings[1] / timings[2]
-    calib = _calibration_speedup()
+    calib = max(calibrations)  # the best the machine allowed, as for the episodes
     return {
         "episodes": len(tasks),
         "wall_s_1_worker": round(timings[1], 2),

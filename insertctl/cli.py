@@ -285,6 +285,10 @@ def show(
             f"--object: {object_name!r} is not in scene.objects ({', '.join(loaded.objects)})"
         )
     names = [c.name for c in loaded.recipe.controllers()]
+    if trial >= loaded.recipe.eval.episodes_per_object:
+        problems.append(
+            f"--trial: {trial} is not an eval trial (eval.episodes_per_object is {loaded.recipe.eval.episodes_per_object})"
+        )
     if controller is not None and controller not in names:
         problems.append(
             f"--controller: {controller!r} is not among the recipe's controllers ({', '.join(names)})"

@@ -39,7 +39,7 @@ def git_commit() -> dict:
         # only what makes the numbers counts: a run rewriting results/ or an edited README
         # leaves the code clean
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no", "--", *CODE_PATHS],
+            ["git", "status", "--porcelain", "--", *CODE_PATHS],  # untracked code counts too
             cwd=root,
             capture_output=True,
             text=True,
@@ -91,8 +91,11 @@ class RunDir:
             return json.loads(self.manifest_path.read_text())
         return {}
 
-    def begin(self, resolved_yaml: str, seed: int) -> None:
+    def begin(self, resolved_yaml: str, seed: int, objects: dict) -> None:
         write_text(self.root / "recipe.resolved.yaml", resolved_yaml)
+        import yaml
+
+        write_text(self.root / "objects.resolved.yaml", yaml.safe_dump(objects, sort_keys=False))
         m = self.manifest()
         m.update({"seed": seed, "code": git_commit(), "versions": versions()})
         m.setdefault("stages", {})

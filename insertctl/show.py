@@ -8,7 +8,6 @@ from pathlib import Path
 
 from insertctl.episodes.episode import EpisodeTask, run_episode
 from insertctl.recipe.loader import Loaded
-from insertctl.rundir import RunDir, read_models
 
 FRAME_EVERY_TICKS = 5  # 20 frames per simulated second at 100 Hz
 WIDTH, HEIGHT = 320, 240
@@ -95,9 +94,10 @@ def show_episode(
 
     recipe = loaded.recipe
     comp = recipe.controllers()[controller_index]
-    models = read_models(
-        RunDir(out, recipe.name).models, getattr(comp.params, "required_models", lambda: [])()
-    )
+    from insertctl.stages import Context, load_models
+
+    # the same check as the eval stage: models trained with the current settings only
+    models = load_models(Context(loaded, out, 1, False, True), [comp])
     controller = parts.CONTROLLERS.get(comp.name).load()(comp.params, models)
     glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
     task = eval_task(loaded, object_name, controller_index, trial)

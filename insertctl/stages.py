@@ -27,6 +27,7 @@ from insertctl.runner.backend import make_backend
 from insertctl.runner.worker import WorkerSpec
 
 STAGES = ("collect", "train", "eval", "report")
+DESCRIPTIVE = {"notes", "role", "paper", "other_clearances_mm"}  # object fields with no effect
 WORLD = ("seed", "scene", "physics", "uncertainty", "episode", "glance")
 SECTIONS = {
     "collect": (*WORLD, "collect"),
@@ -70,15 +71,18 @@ class Context:
 
     def start(self) -> None:
         """Called by a stage once its inputs are checked: nothing is written before."""
-        self.run.begin(resolved_yaml(self.recipe), self.recipe.seed)
+        objects = {k: v.model_dump(mode="json") for k, v in self.loaded.objects.items()}
+        self.run.begin(resolved_yaml(self.recipe), self.recipe.seed, objects)
 
     def settings(self, stage: str, *inputs: str) -> dict:
-        """Hash per recipe section the stage depends on, per object spec, and of its inputs."""
+        """Hash per recipe section the stage depends on, per object (the fields that reach the
+        simulation, not its notes), and of its inputs."""
         dump = self.recipe.model_dump(mode="json")
         parts = {k: dump[k] for k in SECTIONS[stage]}
         if stage != "train":
             parts |= {
-                f"objects/{k}": v.model_dump(mode="json") for k, v in self.loaded.objects.items()
+                f"objects/{k}": v.model_dump(mode="json", exclude=DESCRIPTIVE)
+                for k, v in self.loaded.objects.items()
             }
         parts["inputs"] = list(inputs)
         return {k: _hash(v) for k, v in parts.items()}
@@ -204,27 +208,48 @@ def train(ctx: Context) -> None:
     data = ctx.run.stage_dir("collect") / "glances.parquet"
     if ctx.recipe.train.models:
         _require(data, collected, "collect")
-    ctx.start()
+    settings = ctx.settings("train", _hash(collected))
     summary = {}
-    for comp in ctx.recipe.train.models:
+    for comp in ctx.recipe.train.models:  # fit all before writing any
         fit = parts.MODELS.get(comp.name).load()
         try:
             model = fit(pd.read_parquet(data), comp.params)
         except ValueError as exc:
             raise RunFailure(str(exc)) from None
-        model["fingerprint"] = ctx.fingerprint("train", _hash(collected))
-        write_json(ctx.run.models / f"{comp.name}.json", model)
-        summary[comp.name] = model
+        summary[comp.name] = model | {"fingerprint": _hash(settings), "parts": settings}
+    ctx.start()
+    for name, model in summary.items():
+        write_json(ctx.run.models / f"{name}.json", model)
     ctx.run.record_stage("train", started, models=summary)
 
 
-def load_models(ctx: Context) -> dict:
-    expected = ctx.fingerprint("train", ctx.fingerprint("collect"))
-    models = read_models(ctx.run.models, [m.name for m in ctx.recipe.train.models])
+def required_models(controllers) -> list[str]:
+    """Models the given controllers need, in order, once each."""
+    names = [n for c in controllers for n in getattr(c.params, "required_models", lambda: [])()]
+    return list(dict.fromkeys(names))
+
+
+def load_models(ctx: Context, controllers=None) -> dict:
+    """The trained models the controllers need (default: the eval stage's), checked to come
+    from the current settings."""
+    needed = required_models(ctx.recipe.controllers() if controllers is None else controllers)
+    expected = ctx.settings("train", ctx.fingerprint("collect"))
+    models = read_models(ctx.run.models, needed)
     for name, model in models.items():
-        if model.get("fingerprint") != expected:
+        if model.get("fingerprint") != _hash(expected):
+            stored = model.get("parts", {})
+            differ = [k for k in sorted(expected) if k != "inputs" and stored.get(k) != expected[k]]
+            if (
+                stored.get("inputs") != expected["inputs"]
+            ):  # name what changed in the collect settings
+                differ += [
+                    _differing(
+                        ctx.run.stage_dir("collect") / "settings.json", ctx.settings("collect")
+                    )
+                ]
             raise RunFailure(
-                f"{ctx.run.models / name}.json: trained with other settings; run the train stage again"
+                f"{ctx.run.models / name}.json: trained with other settings ({', '.join(differ) or 'unknown'} differ); "
+                "run the collect and train stages again"
             )
     return models
 
@@ -256,10 +281,13 @@ def report(ctx: Context) -> pd.DataFrame:
         else ""
     )
     write_text(tables / "insertion.md", header + to_markdown(table) + _legend(ctx))
+    figure = ctx.run.figures / "success.png"
     if ctx.recipe.report.figures:
         from insertctl.report.figures import success_figure
 
-        success_figure(table, ctx.run.figures / "success.png")
+        success_figure(table, figure)
+    else:
+        figure.unlink(missing_ok=True)  # a figure of an older table would mislead
     ctx.run.record_stage("report", started)
     return table
 

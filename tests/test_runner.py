@@ -213,7 +213,8 @@ def test_stages_refuse_inputs_made_with_other_settings(tiny_recipe, tmp_path):
     )
     assert (
         result.exit_code == 1
-        and "trained with other settings; run the train stage again" in result.stderr
+        and "trained with other settings (physics differ); run the collect and train stages again"
+        in result.stderr
     )
     # more eval episodes: the model still holds, but the old eval data does not feed a report
     result = runner.invoke(
@@ -245,6 +246,49 @@ def test_stages_refuse_inputs_made_with_other_settings(tiny_recipe, tmp_path):
         "eval.episodes_per_object=3",
     )
     assert (pd.read_csv(tmp_path / "tiny" / "tables" / "insertion.csv")["episodes"] == 3).all()
+
+
+def test_notes_of_an_object_do_not_invalidate_data(tmp_path):
+    import yaml
+
+    from tests.conftest import TINY, write_recipe
+
+    objs = tmp_path / "objs"
+    objs.mkdir()
+    spec = yaml.safe_load((ROOT / "objects" / "cuboid.yaml").read_text()) | {
+        "name": "mybox",
+        "paper": "user",
+    }
+    (objs / "mybox.yaml").write_text(yaml.safe_dump(spec))
+    data = {**TINY, "scene": {"objects": ["mybox"], "objects_dir": "objs"}}
+    recipe = write_recipe(tmp_path / "r.yaml", data)
+    run_cli("run", str(recipe), "--out", str(tmp_path / "o"), "--quiet", "--workers", "1")
+    (objs / "mybox.yaml").write_text(
+        yaml.safe_dump(spec | {"notes": "measured again", "role": "test"})
+    )
+    run_cli("report", str(recipe), "--out", str(tmp_path / "o"), "--quiet")
+    (objs / "mybox.yaml").write_text(yaml.safe_dump(spec | {"mass_g": 80}))
+    result = runner.invoke(app, ["report", str(recipe), "--out", str(tmp_path / "o")])
+    assert result.exit_code == 1 and "objects/mybox" in result.stderr
+    resolved = yaml.safe_load((tmp_path / "o" / "tiny" / "objects.resolved.yaml").read_text())
+    assert resolved["mybox"]["mass_g"] == 50
+
+
+def test_fixed_gain_eval_needs_no_training(tiny_recipe, tmp_path):
+    run_cli(
+        "eval",
+        str(tiny_recipe),
+        "--out",
+        str(tmp_path),
+        "--quiet",
+        "--workers",
+        "1",
+        "--set",
+        "controller.params.kp_source=recipe",
+        "--set",
+        "train.models=[]",
+    )
+    assert (tmp_path / "tiny" / "data" / "eval" / "episodes.parquet").exists()
 
 
 def test_worker_failure_is_a_run_failure_naming_the_episode(tiny_recipe, tmp_path, monkeypatch):

@@ -22,17 +22,22 @@ def _type_name(annotation) -> str:
 
 def _default(field) -> str:
     if field.default_factory is not None:
-        return "(section)" if _model_in(field.annotation) else repr(field.default_factory())
+        value = field.default_factory()
+        return "(section)" if isinstance(value, BaseModel) else repr(value)
     return "required" if field.default is PydanticUndefined else repr(field.default)
 
 
 def walk(model: type[BaseModel], prefix: str = "") -> list[tuple[str, str, str, str]]:
-    """(dotted path, type, default, description) for every field, sections expanded."""
+    """(dotted path, type, default, description) for every field, sections expanded; items
+    of a list are `path.N.field` (as `--set` writes them)."""
     rows = []
     for name, field in model.model_fields.items():
         path = f"{prefix}{name}"
         sub = _model_in(field.annotation)
-        if sub is not None and name != "params":
+        if sub is not None and typing.get_origin(field.annotation) is list:
+            rows.append((path, f"list[{sub.__name__}]", _default(field), field.description or ""))
+            rows += walk(sub, path + ".N.")
+        elif sub is not None and name != "params":
             rows.append((path, sub.__name__, _default(field), field.description or ""))
             rows += walk(sub, path + ".")
         else:
@@ -53,7 +58,7 @@ def all_fields() -> list[tuple[str, str, str, str]]:
         ("scene.hand", parts.HANDS),
         ("glance", parts.GLANCES),
         ("controller", parts.CONTROLLERS),
-        ("train.models", parts.MODELS),
+        ("train.models.N", parts.MODELS),
     ):
         for name in reg.names():
             rows += walk(reg.get(name).params, f"{where}.params[{name}].")

@@ -119,7 +119,7 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
     for comp, registry, where in components(recipe):
         problems += _component_problems(comp, registry, where)
 
-    problems += _model_problems(recipe)
+    problems += _model_problems(recipe) + _duplicate_controllers(recipe)
     library = load_library(PACKAGE_OBJECTS)
     if recipe.scene.objects_dir is not None:
         user_dir = (
@@ -145,6 +145,18 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
     if problems:
         raise InvalidInput(problems)
     return chosen
+
+
+def _duplicate_controllers(recipe: Recipe) -> list[str]:
+    """Tables and `show` tell controllers apart by name."""
+    seen, problems = {recipe.controller.name}, []
+    for i, comp in enumerate(recipe.eval.baselines):
+        if comp.name in seen:
+            problems.append(
+                f"eval.baselines.{i}.name: {comp.name!r} is already evaluated; each controller once (tables tell them apart by name)"
+            )
+        seen.add(comp.name)
+    return problems
 
 
 def _model_problems(recipe: Recipe) -> list[str]:

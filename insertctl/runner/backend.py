@@ -8,7 +8,13 @@ from typing import Protocol
 
 from insertctl.episodes.episode import EpisodeTask
 from insertctl.errors import RunFailure
-from insertctl.runner.worker import Worker, WorkerSpec, init_process, run_in_process
+from insertctl.runner.worker import (
+    Worker,
+    WorkerSpec,
+    WorkerStartFailed,
+    init_process,
+    run_in_process,
+)
 
 
 def _failure(task: EpisodeTask, exc: BaseException) -> RunFailure:
@@ -27,7 +33,10 @@ class InlineBackend:
     """In this process: one worker, no pickling (used for --workers 1 and tests)."""
 
     def run(self, spec: WorkerSpec, tasks: list[EpisodeTask]):
-        worker = Worker(spec)
+        try:
+            worker = Worker(spec)
+        except Exception as exc:
+            raise RunFailure(f"worker could not start: {type(exc).__name__}: {exc}") from exc
         try:
             for task in tasks:
                 try:
@@ -59,6 +68,8 @@ class ProcessBackend:
                 for fut in as_completed(futures):
                     try:
                         result = fut.result()
+                    except WorkerStartFailed as exc:
+                        raise RunFailure(f"worker could not start: {exc}") from exc
                     except BrokenProcessPool as exc:
                         raise RunFailure(
                             f"a worker process died ({exc}); finished episodes are kept, use --resume"

@@ -59,10 +59,21 @@ class Worker:
 _WORKER: Worker | None = None
 
 
+class WorkerStartFailed(Exception):
+    """The worker could not build its scene or controllers: every task it gets fails with it."""
+
+
+_START_ERROR: str | None = None
+
+
 def init_process(spec: WorkerSpec) -> None:
-    global _WORKER
+    global _WORKER, _START_ERROR
     _exit_with_parent()
-    _WORKER = Worker(spec)
+    try:
+        _WORKER = Worker(spec)
+    except Exception as exc:  # keep the pool alive: the parent reports the cause once
+        _START_ERROR = f"{type(exc).__name__}: {exc}"
+        return
     # pool workers leave through multiprocessing's exit path, which runs Finalize, not atexit
     from multiprocessing.util import Finalize
 
@@ -86,6 +97,7 @@ def _exit_with_parent() -> None:
 
 
 def run_in_process(task: EpisodeTask) -> tuple[EpisodeTask, dict, list[dict]]:
-    assert _WORKER is not None, "worker not initialised"
+    if _WORKER is None:
+        raise WorkerStartFailed(_START_ERROR or "worker not initialised")
     record, glances = _WORKER.run(task)
     return task, record, glances

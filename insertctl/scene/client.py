@@ -8,21 +8,28 @@ from typing import Any
 
 def import_pybullet():
     """Import pybullet without its build-date banner, which its C code writes to stderr at
-    import and which would land in the middle of tables, progress bars and error lines."""
+    import and which would land in the middle of tables, progress bars and error lines.
+    If the import fails, what it wrote is passed on."""
     import os
     import sys
+    import tempfile
 
     if "pybullet" in sys.modules:
         return sys.modules["pybullet"]
     sys.stderr.flush()
-    saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 2)
-    try:
-        import pybullet
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-        os.close(devnull)
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as captured:
+        os.dup2(captured.fileno(), 2)
+        try:
+            import pybullet
+        except BaseException:
+            os.dup2(saved, 2)
+            captured.seek(0)
+            sys.stderr.write(captured.read().decode(errors="replace"))
+            raise
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
     return pybullet
 
 
