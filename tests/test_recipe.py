@@ -103,6 +103,17 @@ def test_every_problem_is_listed(tmp_path):
     assert len(result.stderr.strip().splitlines()) == 2
 
 
+def test_structural_and_name_problems_are_listed_together(tmp_path):
+    data = _mutated(seed="abc", scene__objects=["cuboid", "teapot"], controller={"name": "pid"})
+    result = runner.invoke(app, ["validate", str(write_recipe(tmp_path / "bad.yaml", data))])
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert lines[0] == "seed: Input should be a valid integer, unable to parse string as an integer"
+    assert any(line.startswith("scene.objects.1: unknown object 'teapot'") for line in lines)
+    assert any(line.startswith("controller.name: unknown controller 'pid'") for line in lines)
+    assert len(lines) == 3
+
+
 def test_valid_recipe_passes(tiny_recipe):
     result = runner.invoke(app, ["validate", str(tiny_recipe)])
     assert result.exit_code == 0, result.output

@@ -226,9 +226,70 @@ def load_recipe(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
                 raise err
             recipe = Recipe.model_validate(data)
         except ValidationError as err2:
-            raise InvalidInput(format_validation_error(err2)) from None
+            lines = format_validation_error(err2)
+            raise InvalidInput(lines + _raw_name_problems(data, path.parent, lines)) from None
     objects = resolve(recipe, path.parent)
     return Loaded(recipe, objects, path)
+
+
+def _raw_name_problems(data: dict, base_dir: Path, already: list[str]) -> list[str]:
+    """Unknown names in a recipe that failed its structural checks, so that one pass shows
+    every problem: the names that can be read are checked against their registries."""
+    from insertctl import parts
+
+    def get(*keys):
+        node = data
+        for k in keys:
+            if isinstance(node, dict):
+                node = node.get(k)
+            elif isinstance(node, list) and isinstance(k, int) and k < len(node):
+                node = node[k]
+            else:
+                return None
+        return node
+
+    named = [
+        ("scene.robot", parts.ROBOTS, get("scene", "robot")),
+        ("scene.hand", parts.HANDS, get("scene", "hand")),
+        ("glance", parts.GLANCES, get("glance")),
+        ("controller", parts.CONTROLLERS, get("controller")),
+        ("collect.policy", parts.CONTROLLERS, get("collect", "policy")),
+    ]
+    for key, reg in (("baselines", parts.CONTROLLERS), ("models", parts.MODELS)):
+        section = "eval" if key == "baselines" else "train"
+        items = get(section, key)
+        named += [
+            (f"{section}.{key}.{i}", reg, c)
+            for i, c in enumerate(items if isinstance(items, list) else [])
+        ]
+    problems = []
+    for where, reg, comp in named:
+        name = comp.get("name") if isinstance(comp, dict) else None
+        if not isinstance(name, str):
+            continue
+        if name not in reg:
+            problems.append(f"{where}.name: {reg.unknown_message(name)}")
+        elif isinstance(comp.get("params", {}), dict):
+            try:
+                reg.get(name).params.model_validate(comp.get("params", {}))
+            except ValidationError as err:
+                problems += format_validation_error(err, prefix=f"{where}.params.")
+    objects = get("scene", "objects")
+    if isinstance(objects, list):
+        library = load_library(PACKAGE_OBJECTS)
+        extra = get("scene", "objects_dir")
+        if isinstance(extra, str) and (base_dir / extra).is_dir():
+            try:
+                library.update(load_library(base_dir / extra))
+            except InvalidInput as exc:
+                problems += exc.problems
+        for i, name in enumerate(objects):
+            if isinstance(name, str) and name not in library:
+                problems.append(
+                    f"scene.objects.{i}: unknown object {name!r}; valid: {', '.join(sorted(library))}"
+                )
+    reported = {line.split(":")[0] for line in already}
+    return [p for p in problems if p.split(":")[0] not in reported]
 
 
 def resolved_yaml(recipe: Recipe) -> str:
