@@ -97,9 +97,19 @@ def create_object_body(client, geom: ObjectGeometry, position, orientation) -> i
 
 def mesh_cache_dir() -> Path:
     """pybullet builds compound shapes from mesh files only: pieces are cached by content, so
-    every process and run shares them and nothing is left to clean up."""
+    every process and run shares them and nothing is left to clean up. Falls back to the
+    temporary folder where the home cache is not writable."""
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "insertctl" / "meshes"
+    path = Path(base) / "insertctl" / "meshes"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        if os.access(path, os.W_OK):
+            return path
+    except OSError:
+        pass
+    import tempfile
+
+    return Path(tempfile.gettempdir()) / "insertctl-meshes"
 
 
 def piece_obj(part: Part) -> Path:
