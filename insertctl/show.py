@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from insertctl.episodes.episode import EpisodeTask, run_episode
+from insertctl.episodes.episode import run_episode
 from insertctl.recipe.loader import Loaded
 
 FRAME_EVERY_TICKS = 5  # 20 frames per simulated second at 100 Hz
@@ -71,15 +71,6 @@ def _pace_to_real_time(scene) -> None:
     scene.tick = paced
 
 
-def eval_task(loaded: Loaded, object_name: str, controller_index: int, trial: int) -> EpisodeTask:
-    """The eval stage's task for this object, controller and trial (same seeds, same episode)."""
-    names = list(loaded.objects)
-    per_object = loaded.recipe.eval.episodes_per_object
-    oi = names.index(object_name)
-    episode_id = (controller_index * len(names) + oi) * per_object + trial
-    return EpisodeTask("eval", episode_id, object_name, oi, trial, controller_index)
-
-
 def show_episode(
     loaded: Loaded,
     object_name: str,
@@ -94,13 +85,19 @@ def show_episode(
 
     recipe = loaded.recipe
     comp = recipe.controllers()[controller_index]
-    from insertctl.stages import Context, load_models
+    from insertctl.stages import Context, load_models, stage_tasks
 
+    ctx = Context(loaded, out, 1, False, True)
     # the same check as the eval stage: models trained with the current settings only
-    models = load_models(Context(loaded, out, 1, False, True), [comp])
+    models = load_models(ctx, [comp])
     controller = parts.CONTROLLERS.get(comp.name).load()(comp.params, models)
     glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
-    task = eval_task(loaded, object_name, controller_index, trial)
+    # the eval stage's own task: same id, same seeds, same episode
+    (task,) = [
+        t
+        for t in stage_tasks(ctx, "eval")[0]
+        if (t.object_name, t.controller_index, t.trial) == (object_name, controller_index, trial)
+    ]
     print(
         f"eval episode {task.episode_id}: {object_name}, trial {trial}, controller {comp.name}"
         + (f" ({controller.describe()})" if hasattr(controller, "describe") else "")

@@ -99,10 +99,15 @@ def _stored_fingerprint(path: Path) -> str | None:
     return json.loads(path.read_text())["fingerprint"] if path.exists() else None
 
 
+def _differing_keys(stored: dict, settings: dict) -> list[str]:
+    """The parts (recipe sections, objects, inputs) whose hashes differ."""
+    return sorted(k for k in set(stored) | set(settings) if stored.get(k) != settings.get(k))
+
+
 def _differing(path: Path, settings: dict) -> str:
-    """Which settings differ from those stored at `path` (recipe sections, objects, inputs)."""
+    """Which settings differ from those stored at `path` (a settings.json)."""
     stored = json.loads(path.read_text()).get("parts", {}) if path.exists() else {}
-    keys = sorted(k for k in set(stored) | set(settings) if stored.get(k) != settings.get(k))
+    keys = _differing_keys(stored, settings)
     return ", ".join(k.replace("inputs", "the stage's inputs") for k in keys) or "unknown"
 
 
@@ -237,16 +242,13 @@ def load_models(ctx: Context, controllers=None) -> dict:
     models = read_models(ctx.run.models, needed)
     for name, model in models.items():
         if model.get("fingerprint") != _hash(expected):
-            stored = model.get("parts", {})
-            differ = [k for k in sorted(expected) if k != "inputs" and stored.get(k) != expected[k]]
-            if (
-                stored.get("inputs") != expected["inputs"]
-            ):  # name what changed in the collect settings
-                differ += [
-                    _differing(
-                        ctx.run.stage_dir("collect") / "settings.json", ctx.settings("collect")
-                    )
-                ]
+            differ = [k for k in _differing_keys(model.get("parts", {}), expected) if k != "inputs"]
+            if model.get("parts", {}).get("inputs") != expected["inputs"]:
+                # the model's input is the collected data: name what changed in its settings
+                changed = _differing(
+                    ctx.run.stage_dir("collect") / "settings.json", ctx.settings("collect")
+                )
+                differ.append("collected data" if changed == "unknown" else changed)
             raise RunFailure(
                 f"{ctx.run.models / name}.json: trained with other settings ({', '.join(differ) or 'unknown'} differ); "
                 "run the collect and train stages again"

@@ -77,19 +77,39 @@ def type_component(comp: Component, registry) -> None:
         comp.params = entry.params.model_validate(comp.params if comp.params is not None else {})
 
 
-def components(recipe: Recipe):
-    """Every named component of a recipe with its registry and dotted path."""
+def _slots():
+    """Where a recipe names components: (keys, registry, holds a list)."""
     from insertctl import parts
 
-    yield recipe.scene.robot, parts.ROBOTS, "scene.robot"
-    yield recipe.scene.hand, parts.HANDS, "scene.hand"
-    yield recipe.glance, parts.GLANCES, "glance"
-    yield recipe.controller, parts.CONTROLLERS, "controller"
-    yield recipe.collect.policy, parts.CONTROLLERS, "collect.policy"
-    for i, comp in enumerate(recipe.eval.baselines):
-        yield comp, parts.CONTROLLERS, f"eval.baselines.{i}"
-    for i, comp in enumerate(recipe.train.models):
-        yield comp, parts.MODELS, f"train.models.{i}"
+    return [
+        (("scene", "robot"), parts.ROBOTS, False),
+        (("scene", "hand"), parts.HANDS, False),
+        (("glance",), parts.GLANCES, False),
+        (("controller",), parts.CONTROLLERS, False),
+        (("collect", "policy"), parts.CONTROLLERS, False),
+        (("eval", "baselines"), parts.CONTROLLERS, True),
+        (("train", "models"), parts.MODELS, True),
+    ]
+
+
+def _named(root, child):
+    """(component, registry, dotted path) at every slot; `child(node, key)` reads one level
+    of a typed recipe or of its raw mapping, returning None where it is missing."""
+    for keys, registry, many in _slots():
+        node = root
+        for key in keys:
+            node = child(node, key)
+        where = ".".join(keys)
+        if many:
+            for i, comp in enumerate(node if isinstance(node, list) else []):
+                yield comp, registry, f"{where}.{i}"
+        elif node is not None:
+            yield node, registry, where
+
+
+def components(recipe: Recipe):
+    """Every named component of a recipe with its registry and dotted path."""
+    yield from _named(recipe, getattr)
 
 
 def typed(recipe: Recipe) -> Recipe:
@@ -120,23 +140,12 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
         problems += _component_problems(comp, registry, where)
 
     problems += _model_problems(recipe) + _duplicate_controllers(recipe)
-    library = load_library(PACKAGE_OBJECTS)
-    if recipe.scene.objects_dir is not None:
-        user_dir = (
-            recipe.scene.objects_dir
-            if recipe.scene.objects_dir.is_absolute()
-            else base_dir / recipe.scene.objects_dir
-        )
-        if not user_dir.is_dir():
-            problems.append(f"scene.objects_dir: {recipe.scene.objects_dir} is not a folder")
-        else:
-            library.update(load_library(user_dir))
+    library, lib_problems = _library(recipe.scene.objects_dir, base_dir)
+    problems += lib_problems
     chosen: dict[str, ObjectSpec] = {}
     for i, name in enumerate(recipe.scene.objects):
         if name not in library:
-            problems.append(
-                f"scene.objects.{i}: unknown object {name!r}; valid: {', '.join(sorted(library))}"
-            )
+            problems.append(_unknown_object(i, name, library))
         elif name in chosen:
             problems.append(f"scene.objects.{i}: {name!r} is listed twice")
         else:
@@ -145,6 +154,24 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
     if problems:
         raise InvalidInput(problems)
     return chosen
+
+
+def _library(
+    objects_dir: Path | str | None, base_dir: Path
+) -> tuple[dict[str, ObjectSpec], list[str]]:
+    """The shipped objects plus those of `objects_dir` (relative to the recipe's folder)."""
+    library = load_library(PACKAGE_OBJECTS)
+    if objects_dir is None:
+        return library, []
+    user_dir = Path(objects_dir) if Path(objects_dir).is_absolute() else base_dir / objects_dir
+    if not user_dir.is_dir():
+        return library, [f"scene.objects_dir: {objects_dir} is not a folder"]
+    library.update(load_library(user_dir))
+    return library, []
+
+
+def _unknown_object(i: int, name: str, library: dict) -> str:
+    return f"scene.objects.{i}: unknown object {name!r}; valid: {', '.join(sorted(library))}"
 
 
 def _duplicate_controllers(recipe: Recipe) -> list[str]:
@@ -235,35 +262,12 @@ def load_recipe(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
 def _raw_name_problems(data: dict, base_dir: Path, already: list[str]) -> list[str]:
     """Unknown names in a recipe that failed its structural checks, so that one pass shows
     every problem: the names that can be read are checked against their registries."""
-    from insertctl import parts
 
-    def get(*keys):
-        node = data
-        for k in keys:
-            if isinstance(node, dict):
-                node = node.get(k)
-            elif isinstance(node, list) and isinstance(k, int) and k < len(node):
-                node = node[k]
-            else:
-                return None
-        return node
+    def child(node, key):
+        return node.get(key) if isinstance(node, dict) else None
 
-    named = [
-        ("scene.robot", parts.ROBOTS, get("scene", "robot")),
-        ("scene.hand", parts.HANDS, get("scene", "hand")),
-        ("glance", parts.GLANCES, get("glance")),
-        ("controller", parts.CONTROLLERS, get("controller")),
-        ("collect.policy", parts.CONTROLLERS, get("collect", "policy")),
-    ]
-    for key, reg in (("baselines", parts.CONTROLLERS), ("models", parts.MODELS)):
-        section = "eval" if key == "baselines" else "train"
-        items = get(section, key)
-        named += [
-            (f"{section}.{key}.{i}", reg, c)
-            for i, c in enumerate(items if isinstance(items, list) else [])
-        ]
     problems = []
-    for where, reg, comp in named:
+    for comp, reg, where in _named(data, child):
         name = comp.get("name") if isinstance(comp, dict) else None
         if not isinstance(name, str):
             continue
@@ -274,20 +278,19 @@ def _raw_name_problems(data: dict, base_dir: Path, already: list[str]) -> list[s
                 reg.get(name).params.model_validate(comp.get("params", {}))
             except ValidationError as err:
                 problems += format_validation_error(err, prefix=f"{where}.params.")
-    objects = get("scene", "objects")
+    objects = child(child(data, "scene"), "objects")
     if isinstance(objects, list):
-        library = load_library(PACKAGE_OBJECTS)
-        extra = get("scene", "objects_dir")
-        if isinstance(extra, str) and (base_dir / extra).is_dir():
-            try:
-                library.update(load_library(base_dir / extra))
-            except InvalidInput as exc:
-                problems += exc.problems
-        for i, name in enumerate(objects):
-            if isinstance(name, str) and name not in library:
-                problems.append(
-                    f"scene.objects.{i}: unknown object {name!r}; valid: {', '.join(sorted(library))}"
-                )
+        extra = child(child(data, "scene"), "objects_dir")
+        try:
+            library, _ = _library(extra if isinstance(extra, str) else None, base_dir)
+        except InvalidInput as exc:  # a broken object file in objects_dir
+            library, _ = _library(None, base_dir)
+            problems += exc.problems
+        problems += [
+            _unknown_object(i, n, library)
+            for i, n in enumerate(objects)
+            if isinstance(n, str) and n not in library
+        ]
     reported = {line.split(":")[0] for line in already}
     return [p for p in problems if p.split(":")[0] not in reported]
 

@@ -105,9 +105,7 @@ class InsertionScene:
         self.palm = palm
         self.weight_n = GRAVITY * (self.hand.mass + geom.mass)
         self._compensation = [0.0, 0.0, self.weight_n]
-        self._link_compensation = c.rotateVector(
-            c.invertTransform([0, 0, 0], flange_orn)[1], self._compensation
-        )
+        self._link_compensation = self._in_palm_frame(self._compensation, flange_orn)
         self.target_pos, self.target_orn = list(flange_pos), list(flange_orn)
         self.force_limit = self.robot.params.free_space_force_n
         self.time_s = 0.0
@@ -154,10 +152,13 @@ class InsertionScene:
         mean = [sum(col) / n for col in zip(*buf[:n], strict=True)]
         mean[2] += self.weight_n  # the compensation is part of what the arm exerts
         orn = c.getBasePositionAndOrientation(self.palm)[1]
-        self._link_compensation = c.rotateVector(
-            c.invertTransform(_ORIGIN, orn)[1], self._compensation
-        )
+        self._link_compensation = self._in_palm_frame(self._compensation, orn)
         return self.sensor.corrupt(to_sensor_frame(c, mean, orn), self.rng)
+
+    def _in_palm_frame(self, vector, palm_orn):
+        """A world vector in the palm's frame (external forces are applied in LINK_FRAME)."""
+        c = self.client
+        return c.rotateVector(c.invertTransform(_ORIGIN, palm_orn)[1], vector)
 
     # ---- state --------------------------------------------------------------------------
     def flange(self) -> tuple[np.ndarray, float]:
