@@ -22,8 +22,11 @@ _MODE = 0o666 & ~_umask()  # what a plain open() would give (mkstemp makes 0600)
 def write_atomic(path: Path, writer: Callable[[Path], None]) -> None:
     """A reader sees the old file or the whole new one, never a part; a kill leaves at most a
     `.tmp-*` file beside it, which the stages clear."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".tmp-{path.name}.", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".tmp-{path.name}.", dir=path.parent)
+    except OSError as exc:
+        raise WriteFailed(path, exc) from exc
     os.close(fd)
     tmp_path = Path(tmp)
     try:
@@ -37,8 +40,17 @@ def write_atomic(path: Path, writer: Callable[[Path], None]) -> None:
             os.fsync(dir_fd)  # the rename itself survives a power cut
         finally:
             os.close(dir_fd)
+    except OSError as exc:  # a full disk, a read-only folder: name the file, not the temp
+        raise WriteFailed(path, exc) from exc
     finally:
         tmp_path.unlink(missing_ok=True)
+
+
+class WriteFailed(OSError):
+    """A write that did not happen; the target keeps its old content (or stays absent)."""
+
+    def __init__(self, path: Path, exc: OSError) -> None:
+        super().__init__(exc.errno, exc.strerror or str(exc), str(path))
 
 
 def write_text(path: Path, text: str) -> None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
 
@@ -30,6 +31,31 @@ ResumeOpt = Annotated[
     bool, typer.Option("--resume", help="Finish an interrupted stage, keeping finished episodes.")
 ]
 QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress bars.")]
+BackendOpt = Annotated[
+    str,
+    typer.Option(
+        "--backend", help="Where episodes run: local (worker processes) or ray (a Ray cluster)."
+    ),
+]
+AddressOpt = Annotated[
+    str,
+    typer.Option(
+        "--address",
+        help="Ray cluster to join (host:port, or auto for this machine's cluster); default: start a local Ray instance.",
+        show_default=False,
+    ),
+]
+RetriesOpt = Annotated[
+    int,
+    typer.Option(
+        "--retries",
+        min=0,
+        help="Re-run an episode whose worker crashed or was killed, up to N times, in a fresh worker.",
+    ),
+]
+DebugOpt = Annotated[bool, typer.Option("--debug", help="Print the traceback of a failure.")]
+
+_STATE = {"debug": False}
 
 
 def _fail(exc: Exception) -> None:
@@ -39,7 +65,44 @@ def _fail(exc: Exception) -> None:
         for line in exc.problems:
             typer.echo(line, err=True)
         raise typer.Exit(2)
+    if _STATE["debug"]:
+        detail = getattr(exc, "detail", None)
+        if detail:
+            typer.echo(detail.rstrip(), err=True)
+        _print_traceback(exc)
     typer.echo(f"error: {exc}", err=True)
+    raise typer.Exit(1)
+
+
+def _print_traceback(exc: BaseException) -> None:
+    import traceback
+
+    typer.echo("".join(traceback.format_exception(exc)).rstrip(), err=True)
+
+
+def _where(exc: BaseException) -> str:
+    """The innermost insertctl frame of a traceback, as file:line (function)."""
+    import traceback
+
+    frames = [f for f in traceback.extract_tb(exc.__traceback__) if "insertctl" in f.filename]
+    if not frames:
+        return "insertctl"
+    f = frames[-1]
+    rel = f.filename[f.filename.rfind("insertctl") :]
+    return f"{rel}:{f.lineno} ({f.name})"
+
+
+def _unexpected(exc: BaseException, what: str) -> None:
+    """One line for an error insertctl did not foresee; the traceback with --debug."""
+    if _STATE["debug"]:
+        _print_traceback(exc)
+    message = str(exc).splitlines()[0] if str(exc) else ""
+    typer.echo(
+        f"error: {what} failed with an unexpected {type(exc).__name__} at {_where(exc)}"
+        + (f": {message}" if message else "")
+        + ("" if _STATE["debug"] else "; run again with --debug for the traceback"),
+        err=True,
+    )
     raise typer.Exit(1)
 
 
@@ -61,33 +124,77 @@ def _default_workers() -> int:
         return os.cpu_count() or 1
 
 
+def _backend_problems(backend: str, address: str | None) -> list[str]:
+    from insertctl.runner.backend import BACKENDS
+
+    if backend not in BACKENDS:
+        return [f"--backend: {backend!r} is not one of {', '.join(BACKENDS)}"]
+    if backend == "ray":
+        import importlib.util
+
+        if importlib.util.find_spec("ray") is None:
+            return [
+                "--backend ray: Ray is not installed; install the extra: pip install 'insertctl[ray]'"
+            ]
+    elif address is not None:
+        return ["--address: only with --backend ray"]
+    return []
+
+
+def _os_failure(exc: OSError):
+    from insertctl.errors import RunFailure
+
+    where = f"{exc.filename}: " if exc.filename else ""
+    return RunFailure(
+        f"{where}cannot write ({exc.strerror or exc}); finished work is kept, use --resume once this is fixed"
+    )
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    out: Path
+    workers: int | None
+    resume: bool
+    quiet: bool
+    backend: str
+    address: str | None
+    retries: int
+
+
 def _stages(
-    command: str,
-    recipe: Path,
-    overrides,
-    out: Path,
-    workers: int | None,
-    resume: bool,
-    quiet: bool,
-    stages: tuple[str, ...],
+    command: str, recipe: Path, overrides, opts: RunOptions, stages: tuple[str, ...]
 ) -> None:
     from insertctl.errors import InvalidInput, RunFailure
 
     loaded = _load(recipe, overrides)
-    if out.exists() and not out.is_dir():
-        _fail(InvalidInput([f"--out: {out} is not a folder"]))
+    problems = _backend_problems(opts.backend, opts.address)
+    if opts.out.exists() and not opts.out.is_dir():
+        problems.append(f"--out: {opts.out} is not a folder")
+    if problems:
+        _fail(InvalidInput(problems))
+    from insertctl.rundir import RunLock
+    from insertctl.runner.backend import make_backend
     from insertctl.stages import Context, run_stage
 
+    backend = None
     try:
-        ctx = Context(loaded, out, workers or _default_workers(), resume, quiet, command)
-        for stage in stages:
-            result = run_stage(ctx, stage)
-            if stage == "report":
-                _print_table(result, loaded.recipe.name, ctx.run.tables / "insertion.md")
+        with RunLock(opts.out, loaded.recipe.name, command):
+            workers = opts.workers or (0 if opts.backend == "ray" else _default_workers())
+            backend = make_backend(opts.backend, workers, opts.retries, opts.address)
+            ctx = Context(loaded, opts.out, workers, opts.resume, opts.quiet, command, backend)
+            for stage in stages:
+                result = run_stage(ctx, stage)
+                if stage == "report":
+                    _print_table(result, loaded.recipe.name, ctx.run.tables / "insertion.md")
     except (InvalidInput, RunFailure) as exc:
         _fail(exc)
     except OSError as exc:
-        _fail(RunFailure(f"{exc.filename or ''}: {exc.strerror or exc}"))
+        _fail(_os_failure(exc))
+    except Exception as exc:
+        _unexpected(exc, f"insertctl {command.split()[1]}")
+    finally:
+        if backend is not None:
+            backend.close()
 
 
 def _print_table(table, name: str, path: Path) -> None:
@@ -110,9 +217,12 @@ def _print_table(table, name: str, path: Path) -> None:
 
 @app.command()
 def validate(
-    recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML files.")], set_: SetOpt = None
+    recipes: Annotated[list[Path], typer.Argument(help="Recipe YAML files.")],
+    set_: SetOpt = None,
+    debug: DebugOpt = False,
 ) -> None:
     """Check recipes; print one `dotted.path: message` line per problem (exit 2)."""
+    _STATE["debug"] = debug
     from insertctl.errors import InvalidInput
     from insertctl.recipe.loader import load_recipe
 
@@ -140,7 +250,12 @@ def _stage_command(name: str, stages: tuple[str, ...], doc: str):
         workers: WorkersOpt = None,
         resume: ResumeOpt = False,
         quiet: QuietOpt = False,
+        backend: BackendOpt = "local",
+        address: AddressOpt = None,
+        retries: RetriesOpt = 0,
+        debug: DebugOpt = False,
     ) -> None:
+        _STATE["debug"] = debug
         words = [
             "insertctl",
             name,
@@ -150,7 +265,11 @@ def _stage_command(name: str, stages: tuple[str, ...], doc: str):
         ]
         words += [f"--workers {workers}"] if workers else []
         words += ["--resume"] if resume else []
-        _stages(" ".join(words), recipe, set_, out, workers, resume, quiet, stages)
+        words += [f"--backend {backend}"] if backend != "local" else []
+        words += [f"--address {address}"] if address else []
+        words += [f"--retries {retries}"] if retries else []
+        opts = RunOptions(out, workers, resume, quiet, backend, address, retries)
+        _stages(" ".join(words), recipe, set_, opts, stages)
 
     command.__doc__ = doc
     return command
@@ -189,8 +308,10 @@ def objects(
         ),
     ] = False,
     markdown: Annotated[bool, typer.Option("--markdown", help="Print a Markdown table.")] = False,
+    debug: DebugOpt = False,
 ) -> None:
     """List the objects with their dimensions and clearances."""
+    _STATE["debug"] = debug
     from insertctl.errors import InvalidInput
     from insertctl.objects.library import PACKAGE_OBJECTS, load_library
     from insertctl.objects.listing import COLUMNS, object_rows, to_markdown
@@ -268,8 +389,10 @@ def show(
         bool, typer.Option("--gui", help="Open the pybullet window (needs a display).")
     ] = False,
     out: OutOpt = Path("results"),
+    debug: DebugOpt = False,
 ) -> None:
     """Replay one eval episode (object, controller, trial) and describe it glance by glance."""
+    _STATE["debug"] = debug
     from insertctl.errors import InvalidInput, RunFailure
 
     loaded = _load(recipe, set_)
@@ -303,7 +426,9 @@ def show(
     except (InvalidInput, RunFailure) as exc:
         _fail(exc)
     except OSError as exc:
-        _fail(RunFailure(f"{exc.filename or ''}: {exc.strerror or exc}"))
+        _fail(_os_failure(exc))
+    except Exception as exc:
+        _unexpected(exc, "insertctl show")
 
 
 def main() -> None:
@@ -314,9 +439,14 @@ def main() -> None:
 
     signal.signal(signal.SIGTERM, terminate)
     try:
-        app()
+        app(standalone_mode=True)
     except SystemExit as exc:
         if exc.code == 130:  # typer's exit for KeyboardInterrupt
             typer.echo("interrupted; finished episodes are kept (use --resume)", err=True)
             sys.exit(1)
         raise
+    except Exception as exc:  # outside any command's own handling: still one line
+        try:
+            _unexpected(exc, "insertctl")
+        except typer.Exit as done:
+            sys.exit(done.exit_code)

@@ -14,4 +14,19 @@ class InvalidInput(Exception):
 
 
 class RunFailure(Exception):
+    """A stage could not finish. `detail` is a traceback from elsewhere (a worker) that
+    `--debug` prints."""
+
     exit_code = 1
+
+    def __init__(self, message: str, detail: str | None = None) -> None:
+        super().__init__(message)
+        self.detail = detail
+
+
+class DamagedFile(RunFailure):
+    """A file in the run folder that cannot be read back (truncated, empty or garbage)."""
+
+    def __init__(self, path, reason: str, remedy: str) -> None:
+        super().__init__(f"{path}: damaged ({reason}); {remedy}")
+        self.path = path

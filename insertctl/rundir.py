@@ -6,14 +6,17 @@ recipe.resolved.yaml, manifest.json, data/<stage>/ (parquet), models/, tables/, 
 from __future__ import annotations
 
 import json
+import os
 import platform
 import subprocess
+import sys
 import time
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
 
 from insertctl.atomic import write_json, write_text
+from insertctl.errors import DamagedFile, InvalidInput
 
 CODE_PATHS = ["insertctl", "recipes", "objects", "pyproject.toml"]
 PACKAGES = [
@@ -87,8 +90,20 @@ class RunDir:
         return self.root / "manifest.json"
 
     def manifest(self) -> dict:
-        if self.manifest_path.exists():
-            return json.loads(self.manifest_path.read_text())
+        """The manifest so far. A damaged one (it is a record, not an input) is kept aside as
+        manifest.json.damaged and started anew, with a warning."""
+        path = self.manifest_path
+        if not path.exists():
+            return {}
+        try:
+            m = read_json(path, "")
+            if isinstance(m, dict):
+                return m
+        except DamagedFile:
+            pass
+        aside = path.with_name(path.name + ".damaged")
+        os.replace(path, aside)
+        print(f"{path}: damaged; kept as {aside.name} and started anew", file=sys.stderr)
         return {}
 
     def begin(self, resolved_yaml: str, seed: int, objects: dict) -> None:
@@ -113,6 +128,33 @@ class RunDir:
         write_json(self.manifest_path, m)
 
 
+def read_json(path: Path, remedy: str):
+    """JSON written by a stage; a file that does not parse is `DamagedFile` naming it."""
+    try:
+        text = path.read_bytes().decode()
+        if not text.strip():
+            raise DamagedFile(path, "empty file", remedy)
+        return json.loads(text)
+    except UnicodeDecodeError:
+        raise DamagedFile(path, "not text", remedy) from None
+    except json.JSONDecodeError as exc:
+        raise DamagedFile(path, f"not JSON: {exc.msg} at line {exc.lineno}", remedy) from None
+
+
+def read_table(path: Path, remedy: str):
+    """A parquet file written by a stage; truncated, empty or garbage is `DamagedFile`."""
+    import pandas as pd
+    import pyarrow as pa
+
+    try:
+        if path.stat().st_size == 0:
+            raise DamagedFile(path, "empty file", remedy)
+        return pd.read_parquet(path)
+    except (pa.ArrowException, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise DamagedFile(path, f"not a parquet table: {reason}", remedy) from None
+
+
 def read_models(models_dir: Path, names: list[str]) -> dict:
     """The fitted models by name; a missing one is a run failure naming the stage to run."""
     from insertctl.errors import RunFailure
@@ -122,5 +164,91 @@ def read_models(models_dir: Path, names: list[str]) -> dict:
         path = models_dir / f"{name}.json"
         if not path.exists():
             raise RunFailure(f"{path}: model missing; run the train stage first")
-        models[name] = json.loads(path.read_text())
+        model = read_json(path, "run the train stage again")
+        if not isinstance(model, dict):
+            raise DamagedFile(path, "not a model record", "run the train stage again")
+        models[name] = model
     return models
+
+
+class RunLock:
+    """One run at a time writes into a run folder: an exclusive `flock` on `<out>/.<name>.lock`,
+    which holds the writer's pid and command. The kernel drops the lock when its process ends,
+    however it ends, so a lock left by a killed run is stale and is taken over."""
+
+    def __init__(self, out: Path, name: str, command: str) -> None:
+        self.path = out / f".{name}.lock"
+        self.folder = out / name
+        self.command = command
+        self.fd: int | None = None
+        self.made_out = False
+
+    @staticmethod
+    def _holder(fd: int) -> dict:
+        os.lseek(fd, 0, os.SEEK_SET)
+        try:
+            holder = json.loads(os.read(fd, 65536).decode() or "{}")
+        except (UnicodeDecodeError, json.JSONDecodeError):
+            return {}
+        return holder if isinstance(holder, dict) else {}
+
+    def acquire(self) -> None:
+        import fcntl
+        import socket
+
+        self.made_out = not self.path.parent.exists()
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        while True:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = self._holder(fd)
+                os.close(fd)
+                raise InvalidInput(
+                    [
+                        f"{self.folder}: another insertctl run is writing here (pid {holder.get('pid', '?')}: {holder.get('command', '?')}); wait for it to end or stop it"
+                    ]
+                ) from None
+            try:  # a run releasing the lock unlinks the file: hold the file the path names now
+                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            os.close(fd)
+        stale = self._holder(fd)
+        if stale.get("pid"):
+            print(
+                f"{self.folder}: taking over the lock of an ended run (pid {stale['pid']}: {stale.get('command', '?')})",
+                file=sys.stderr,
+            )
+        record = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "command": self.command,
+            "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        }
+        os.ftruncate(fd, 0)
+        os.lseek(fd, 0, os.SEEK_SET)
+        os.write(fd, json.dumps(record).encode())
+        self.fd = fd
+
+    def release(self) -> None:
+        if self.fd is None:
+            return
+        self.path.unlink(missing_ok=True)
+        os.close(self.fd)
+        self.fd = None
+        if self.made_out:  # leave no empty results folder behind a run that wrote nothing
+            try:
+                self.path.parent.rmdir()
+            except OSError:
+                pass
+
+    def __enter__(self) -> RunLock:
+        self.acquire()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()

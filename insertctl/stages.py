@@ -13,17 +13,20 @@ from __future__ import annotations
 import hashlib
 import json
 import shutil
+import sys
 import time
 from pathlib import Path
 
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 
 from insertctl.atomic import write_json, write_parquet, write_text
 from insertctl.episodes.episode import EpisodeTask
-from insertctl.errors import InvalidInput, RunFailure
+from insertctl.errors import DamagedFile, InvalidInput, RunFailure
 from insertctl.recipe.loader import Loaded, resolved_yaml
-from insertctl.rundir import RunDir, read_models
-from insertctl.runner.backend import make_backend
+from insertctl.rundir import RunDir, read_json, read_models, read_table
+from insertctl.runner.backend import Backend, make_backend
 from insertctl.runner.worker import WorkerSpec
 
 STAGES = ("collect", "train", "eval", "report")
@@ -60,7 +63,14 @@ GLANCE_COLUMNS = [
 
 class Context:
     def __init__(
-        self, loaded: Loaded, out: Path, workers: int, resume: bool, quiet: bool, command: str = ""
+        self,
+        loaded: Loaded,
+        out: Path,
+        workers: int,
+        resume: bool,
+        quiet: bool,
+        command: str = "",
+        backend: Backend | None = None,
     ) -> None:
         self.loaded = loaded
         self.recipe = loaded.recipe
@@ -68,6 +78,7 @@ class Context:
         self.workers = workers
         self.resume = resume
         self.quiet = quiet
+        self.backend = backend or make_backend("local", workers)
 
     def start(self) -> None:
         """Called by a stage once its inputs are checked: nothing is written before."""
@@ -95,8 +106,18 @@ def _hash(value) -> str:
     return hashlib.sha256(json.dumps(value, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def _stored_fingerprint(path: Path) -> str | None:
-    return json.loads(path.read_text())["fingerprint"] if path.exists() else None
+def _stored_settings(path: Path, remedy: str) -> dict:
+    """A settings.json ({"fingerprint", "parts"}); {} when there is none."""
+    if not path.exists():
+        return {}
+    stored = read_json(path, remedy)
+    if not isinstance(stored, dict) or not isinstance(stored.get("parts", {}), dict):
+        raise DamagedFile(path, "not a settings record", remedy)
+    return stored
+
+
+def _stored_fingerprint(path: Path, remedy: str = "run the stage that made it again") -> str | None:
+    return _stored_settings(path, remedy).get("fingerprint")
 
 
 def _differing_keys(stored: dict, settings: dict) -> list[str]:
@@ -106,7 +127,7 @@ def _differing_keys(stored: dict, settings: dict) -> list[str]:
 
 def _differing(path: Path, settings: dict) -> str:
     """Which settings differ from those stored at `path` (a settings.json)."""
-    stored = json.loads(path.read_text()).get("parts", {}) if path.exists() else {}
+    stored = _stored_settings(path, "run the stage that made it again").get("parts", {})
     keys = _differing_keys(stored, settings)
     return ", ".join(k.replace("inputs", "the stage's inputs") for k in keys) or "unknown"
 
@@ -127,6 +148,66 @@ def stage_tasks(ctx: Context, stage: str) -> tuple[list[EpisodeTask], list]:
     return tasks, controllers
 
 
+def _shard_paths(shards: Path, key: str) -> tuple[Path, Path]:
+    return shards / f"{key}.episode.json", shards / f"{key}.glances.parquet"
+
+
+def _finished_shards(shards: Path, tasks: list[EpisodeTask], fingerprint: str) -> set[str]:
+    """Keys of the episodes whose shards read back whole. An episode's glances are written
+    before its record, so a record marks a finished episode; a damaged pair (truncated, empty
+    or garbage, as a crash or a full disk leaves it) is removed, to be run again. A shard made
+    with other settings refuses the resume."""
+    done, damaged = set(), []
+    for task in tasks:
+        record_path, glances_path = _shard_paths(shards, task.key)
+        if not record_path.exists():
+            continue
+        try:
+            shard = read_json(record_path, "")
+            pq.read_table(glances_path)
+            ok = (
+                isinstance(shard, dict)
+                and shard.get("record", {}).get("episode_id") == task.episode_id
+            )
+        except (DamagedFile, OSError, ValueError, pa.ArrowException, AttributeError):
+            ok = False
+        if not ok:
+            damaged.append(task.key)
+            record_path.unlink()
+            glances_path.unlink(missing_ok=True)
+        elif shard.get("fingerprint") != fingerprint:
+            raise InvalidInput(
+                [
+                    f"--resume: {record_path} was made with other settings; repeat the interrupted command's settings, or run without --resume to start over"
+                ]
+            )
+        else:
+            done.add(task.key)
+    if damaged:
+        shown = ", ".join(damaged[:5]) + (", …" if len(damaged) > 5 else "")
+        print(
+            f"--resume: {len(damaged)} damaged episode shard{'s' if len(damaged) > 1 else ''} in {shards} ({shown}) will be run again",
+            file=sys.stderr,
+        )
+    return done
+
+
+def _read_settings_for_resume(stored: Path, settings: dict, fingerprint: str) -> None:
+    """--resume continues only the same settings; a damaged settings.json is rewritten (each
+    shard carries its own fingerprint, checked by `_finished_shards`)."""
+    try:
+        previous = _stored_fingerprint(stored)
+    except DamagedFile:
+        print(f"--resume: {stored} was damaged; it is written again", file=sys.stderr)
+        return
+    if previous not in (None, fingerprint):
+        raise InvalidInput(
+            [
+                f"--resume: {stored.parent} was made with other settings ({_differing(stored, settings)} differ); repeat the interrupted command's settings, or run without --resume to start over"
+            ]
+        )
+
+
 def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None:
     started = time.time()
     fingerprint = _hash(settings)
@@ -134,12 +215,10 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     data = ctx.run.stage_dir(stage)
     shards = data / "shards"
     stored = data / "settings.json"
-    if ctx.resume and shards.exists() and _stored_fingerprint(stored) not in (None, fingerprint):
-        raise InvalidInput(
-            [
-                f"--resume: {data} was made with other settings ({_differing(stored, settings)} differ); repeat the interrupted command's settings, or run without --resume to start over"
-            ]
-        )
+    resuming = ctx.resume and shards.exists()
+    if resuming:
+        _read_settings_for_resume(stored, settings, fingerprint)
+    done = _finished_shards(shards, tasks, fingerprint) if resuming else set()
     ctx.start()
     if not ctx.resume and data.exists():
         shutil.rmtree(data)
@@ -147,7 +226,6 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     for stale in shards.glob(".tmp-*"):  # left by a write that a kill interrupted
         stale.unlink()
     write_json(stored, {"fingerprint": fingerprint, "parts": settings})
-    done = {p.name.split(".")[0] for p in shards.glob("*.episode.json")}
     todo = [t for t in tasks if t.key not in done]
     spec = WorkerSpec(
         recipe_json=ctx.recipe.model_dump_json(),
@@ -157,21 +235,21 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     )
     from insertctl.progress import progress_bar
 
-    workers = max(1, min(ctx.workers, len(todo)))
-    label = f"{stage} ({workers} worker{'s' if workers > 1 else ''})"
+    backend = ctx.backend.describe()
+    workers = max(1, min(backend.get("workers", ctx.workers), len(todo)))
+    label = f"{stage} ({backend['name']}, {workers} worker{'s' if workers > 1 else ''})"
     with progress_bar(label, len(tasks), len(tasks) - len(todo), ctx.quiet) as advance:
-        for task, record, glances in make_backend(workers).run(spec, todo) if todo else ():
-            write_parquet(
-                shards / f"{task.key}.glances.parquet",
-                pd.DataFrame(glances, columns=GLANCE_COLUMNS),
-            )
-            write_json(shards / f"{task.key}.episode.json", record)
+        for task, record, glances in ctx.backend.run(spec, todo) if todo else ():
+            record_path, glances_path = _shard_paths(shards, task.key)
+            write_parquet(glances_path, pd.DataFrame(glances, columns=GLANCE_COLUMNS))
+            write_json(record_path, {"fingerprint": fingerprint, "record": record})
             advance()
+    remedy = f"run `{stage} --resume` to run its episode again"
     episodes = pd.DataFrame(
-        [json.loads((shards / f"{t.key}.episode.json").read_text()) for t in tasks]
+        [read_json(_shard_paths(shards, t.key)[0], remedy)["record"] for t in tasks]
     )
     parts = [
-        p for p in (pd.read_parquet(shards / f"{t.key}.glances.parquet") for t in tasks) if len(p)
+        p for p in (read_table(_shard_paths(shards, t.key)[1], remedy) for t in tasks) if len(p)
     ]
     glances = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=GLANCE_COLUMNS)
     write_parquet(data / "episodes.parquet", episodes.sort_values("episode_id", kind="stable"))
@@ -182,6 +260,7 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
         stage,
         started,
         workers=workers,
+        backend=backend,
         episodes=len(tasks),
         resumed_from=len(tasks) - len(todo),
         invalid=int(episodes["invalid"].sum()),
@@ -195,7 +274,7 @@ def _require(path: Path, settings: dict, stage: str) -> None:
     stored = path.parent / "settings.json"
     if not path.exists():
         raise RunFailure(f"{path}: missing; run the {stage} stage first")
-    if _stored_fingerprint(stored) != _hash(settings):
+    if _stored_fingerprint(stored, f"run the {stage} stage again") != _hash(settings):
         raise RunFailure(
             f"{path.parent}: made with other settings ({_differing(stored, settings)} differ); run the {stage} stage again"
         )
@@ -218,7 +297,7 @@ def train(ctx: Context) -> None:
     for comp in ctx.recipe.train.models:  # fit all before writing any
         fit = parts.MODELS.get(comp.name).load()
         try:
-            model = fit(pd.read_parquet(data), comp.params)
+            model = fit(read_table(data, "run `collect --resume` to rebuild it"), comp.params)
         except ValueError as exc:
             raise RunFailure(str(exc)) from None
         summary[comp.name] = model | {"fingerprint": _hash(settings), "parts": settings}
@@ -274,7 +353,9 @@ def report(ctx: Context) -> pd.DataFrame:
         raise RunFailure(f"{data}: missing; run the eval stage first")
     _require(data, _eval_settings(ctx, load_models(ctx)), "eval")
     ctx.start()
-    table = insertion_table(pd.read_parquet(data), ctx.recipe.report.reference)
+    table = insertion_table(
+        read_table(data, "run `eval --resume` to rebuild it"), ctx.recipe.report.reference
+    )
     tables = ctx.run.tables
     write_text(tables / "insertion.csv", table.to_csv(index=False))
     header = (

@@ -1,88 +1,259 @@
-"""Backends run `EpisodeTask`s and yield results as they finish (in any order; the stage
-orders them by episode id)."""
+"""Backends run `EpisodeTask`s on long-lived workers and yield results as they finish (in any
+order; the stage orders them by episode id).
+
+Every backend is a pool of worker slots behind one scheduler (`schedule`): a slot runs one
+episode at a time, so the scheduler always knows which episode a lost worker was running. An
+episode's numbers depend only on its task and the recipe (the world is rebuilt at each reset),
+so re-running it in a fresh worker gives the same record, and a result is yielded once.
+
+- `LocalBackend`: local `spawn` processes, one pybullet client each, or this process for one.
+- `RayBackend` (insertctl.runner.ray_backend): Ray actors on a cluster or a local instance.
+"""
 
 from __future__ import annotations
 
+import sys
+from collections import Counter, deque
 from collections.abc import Iterator
-from typing import Protocol
+from typing import Any, Protocol
 
 from insertctl.episodes.episode import EpisodeTask
 from insertctl.errors import RunFailure
-from insertctl.runner.worker import (
-    Worker,
-    WorkerSpec,
-    WorkerStartFailed,
-    init_process,
-    run_in_process,
-)
+from insertctl.runner.worker import Worker, WorkerSpec, serve_one
+
+Result = tuple[EpisodeTask, dict, list[dict]]
+# what a slot reports: ("done", Result) | ("error", (message, traceback)) |
+# ("start_failed", (message, traceback)) | ("lost", message)
+Event = tuple[Any, str, Any]
+
+RESUME_HINT = "finished episodes are kept, use --resume"
 
 
-def _failure(task: EpisodeTask, exc: BaseException) -> RunFailure:
-    return RunFailure(
-        f"{task.stage} episode {task.episode_id} ({task.object_name}): {type(exc).__name__}: {exc}"
-    )
+class Pool(Protocol):
+    """Worker slots of one stage. `wait` blocks until at least one busy slot reports."""
+
+    lost_retries: int  # re-runs allowed after a lost worker even with --retries 0
+
+    def start(self, n: int) -> list[Any]: ...
+    def submit(self, slot: Any, task: EpisodeTask) -> None: ...
+    def wait(self, busy: list[Any]) -> list[Event]: ...
+    def replace(self, slot: Any) -> Any: ...
+    def close(self) -> None: ...
 
 
 class Backend(Protocol):
-    def run(
-        self, spec: WorkerSpec, tasks: list[EpisodeTask]
-    ) -> Iterator[tuple[EpisodeTask, dict, list[dict]]]: ...
+    def run(self, spec: WorkerSpec, tasks: list[EpisodeTask]) -> Iterator[Result]: ...
+    def describe(self) -> dict: ...
+    def close(self) -> None: ...
 
 
-class InlineBackend:
-    """In this process: one worker, no pickling (used for --workers 1 and tests)."""
+def episode_name(task: EpisodeTask) -> str:
+    return f"{task.stage} episode {task.episode_id} ({task.object_name})"
 
-    def run(self, spec: WorkerSpec, tasks: list[EpisodeTask]):
+
+def schedule(pool: Pool, workers: int, tasks: list[EpisodeTask], retries: int) -> Iterator[Result]:
+    """Hand tasks to idle slots; on a failed or lost episode, re-run it in a fresh worker while
+    its budget lasts (``retries`` for errors, at least ``pool.lost_retries`` for lost workers),
+    else fail naming the episode."""
+    pending = deque(tasks)
+    tries: Counter[int] = Counter()
+    busy: dict[Any, EpisodeTask] = {}
+    try:
+        idle = pool.start(min(workers, len(tasks)))
+        while pending or busy:
+            while idle and pending:
+                slot, task = idle.pop(), pending.popleft()
+                pool.submit(slot, task)
+                busy[slot] = task
+            for slot, kind, payload in pool.wait(list(busy)):
+                task = busy.pop(slot)
+                if kind == "done":
+                    idle.append(slot)
+                    yield payload
+                    continue
+                if kind == "start_failed":
+                    raise RunFailure(f"worker could not start: {payload[0]}", detail=payload[1])
+                message, detail = payload if kind == "error" else (payload, None)
+                tries[task.episode_id] += 1
+                budget = retries if kind == "error" else max(retries, pool.lost_retries)
+                if tries[task.episode_id] > budget:
+                    hint = f" (after {budget} re-runs)" if budget else ""
+                    raise RunFailure(
+                        f"{episode_name(task)}: {message}{hint}; {RESUME_HINT}", detail=detail
+                    )
+                print(
+                    f"{episode_name(task)}: {message}; re-running it in a fresh worker "
+                    f"({tries[task.episode_id]} of {budget})",
+                    file=sys.stderr,
+                )
+                pending.appendleft(task)
+                idle.append(pool.replace(slot))
+    finally:
+        pool.close()
+
+
+# ---- in this process ---------------------------------------------------------------------
+class _InlinePool:
+    """One slot in this process; `wait` runs the submitted episode."""
+
+    lost_retries = 0
+
+    def __init__(self, spec: WorkerSpec) -> None:
+        self.spec = spec
+        self.worker: Worker | None = None
+        self.start_error: tuple[str, str] | None = None
+        self.task: EpisodeTask | None = None
+
+    def _build(self) -> None:
+        self.close()
+        self.worker, self.start_error = Worker.build(self.spec)
+
+    def start(self, n: int) -> list[Any]:
+        self._build()
+        return [0]
+
+    def submit(self, slot: Any, task: EpisodeTask) -> None:
+        self.task = task
+
+    def wait(self, busy: list[Any]) -> list[Event]:
+        return [(0, *serve_one(self.worker, self.start_error, self.task))]
+
+    def replace(self, slot: Any) -> Any:
+        self._build()
+        return 0
+
+    def close(self) -> None:
+        if self.worker is not None:
+            self.worker.close()
+            self.worker = None
+
+
+# ---- local processes ---------------------------------------------------------------------
+class _Proc:
+    def __init__(self, process, conn) -> None:
+        self.process = process
+        self.conn = conn
+
+
+def _death(process) -> str:
+    import signal
+
+    process.join(timeout=2)
+    code = process.exitcode
+    if code is not None and code < 0:
         try:
-            worker = Worker(spec)
-        except Exception as exc:
-            raise RunFailure(f"worker could not start: {type(exc).__name__}: {exc}") from exc
-        try:
-            for task in tasks:
-                try:
-                    record, glances = worker.run(task)
-                except Exception as exc:
-                    raise _failure(task, exc) from exc
-                yield task, record, glances
-        finally:
-            worker.close()
+            return f"worker process killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"worker process killed by signal {-code}"
+    return f"worker process died (exit code {code})"
 
 
-class ProcessBackend:
-    """Local worker processes, `spawn` start method, one pybullet client each."""
+class _ProcessPool:
+    lost_retries = 0
 
-    def __init__(self, workers: int) -> None:
-        self.workers = workers
-
-    def run(self, spec: WorkerSpec, tasks: list[EpisodeTask]):
+    def __init__(self, spec: WorkerSpec) -> None:
         import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-        from concurrent.futures.process import BrokenProcessPool
 
-        ctx = mp.get_context("spawn")
-        with ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=ctx, initializer=init_process, initargs=(spec,)
-        ) as pool:
-            futures = {pool.submit(run_in_process, t): t for t in tasks}
+        self.ctx = mp.get_context("spawn")
+        self.spec = spec
+        self.procs: list[_Proc] = []
+
+    def _spawn(self) -> _Proc:
+        from insertctl.runner.worker import serve
+
+        parent, child = self.ctx.Pipe()
+        process = self.ctx.Process(
+            target=serve, args=(child, self.spec), daemon=True, name="insertctl-worker"
+        )
+        process.start()
+        child.close()
+        proc = _Proc(process, parent)
+        self.procs.append(proc)
+        return proc
+
+    def start(self, n: int) -> list[Any]:
+        return [self._spawn() for _ in range(n)]
+
+    def submit(self, slot: _Proc, task: EpisodeTask) -> None:
+        try:
+            slot.conn.send(task)
+        except OSError:
+            pass  # the worker is gone: `wait` sees its sentinel and reports it lost
+
+    def wait(self, busy: list[_Proc]) -> list[Event]:
+        from multiprocessing.connection import wait
+
+        ready = set(wait([s.conn for s in busy] + [s.process.sentinel for s in busy]))
+        events = []
+        for s in busy:
+            if s.conn not in ready and s.process.sentinel not in ready:
+                continue
             try:
-                for fut in as_completed(futures):
-                    try:
-                        result = fut.result()
-                    except WorkerStartFailed as exc:
-                        raise RunFailure(f"worker could not start: {exc}") from exc
-                    except BrokenProcessPool as exc:
-                        raise RunFailure(
-                            f"a worker process died ({exc}); finished episodes are kept, use --resume"
-                        ) from exc
-                    except Exception as exc:
-                        raise _failure(futures[fut], exc) from exc
-                    yield result
-            except BaseException:
-                # stop what has not started; the pool waits for the running episodes
-                for f in futures:
-                    f.cancel()
-                raise
+                if s.conn.poll():  # a message sent just before the process ended still counts
+                    events.append((s, *s.conn.recv()))
+                    continue
+            except (EOFError, OSError):
+                pass
+            if s.process.sentinel in ready or not s.process.is_alive():
+                events.append((s, "lost", _death(s.process)))
+        return events
+
+    def replace(self, slot: _Proc) -> _Proc:
+        self._stop(slot)
+        self.procs.remove(slot)
+        return self._spawn()
+
+    @staticmethod
+    def _stop(proc: _Proc, timeout: float = 5.0) -> None:
+        try:
+            proc.conn.send(None)
+        except OSError:
+            pass
+        proc.process.join(timeout)
+        if proc.process.is_alive():
+            proc.process.kill()
+            proc.process.join(timeout)
+        proc.conn.close()
+
+    def close(self) -> None:
+        for proc in self.procs:
+            try:
+                proc.conn.send(None)
+            except OSError:
+                pass
+        for proc in self.procs:
+            self._stop(proc, timeout=2.0)
+        self.procs = []
 
 
-def make_backend(workers: int) -> Backend:
-    return InlineBackend() if workers <= 1 else ProcessBackend(workers)
+class LocalBackend:
+    """This machine: worker processes (`spawn`, one pybullet client each), or this process
+    itself when one worker is enough (no pickling; what tests patch reaches it)."""
+
+    def __init__(self, workers: int, retries: int = 0) -> None:
+        self.workers = workers
+        self.retries = retries
+
+    def run(self, spec: WorkerSpec, tasks: list[EpisodeTask]) -> Iterator[Result]:
+        n = max(1, min(self.workers, len(tasks)))
+        pool = _InlinePool(spec) if n == 1 else _ProcessPool(spec)
+        return schedule(pool, n, tasks, self.retries)
+
+    def describe(self) -> dict:
+        return {"name": "local", "workers": self.workers}
+
+    def close(self) -> None:
+        pass
+
+
+BACKENDS = ("local", "ray")
+
+
+def make_backend(
+    name: str = "local", workers: int = 1, retries: int = 0, address: str | None = None
+) -> Backend:
+    if name == "ray":
+        from insertctl.runner.ray_backend import RayBackend
+
+        return RayBackend(workers, retries, address)
+    return LocalBackend(workers, retries)

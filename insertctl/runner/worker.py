@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import traceback
 from dataclasses import dataclass
 
 from insertctl.episodes.episode import EpisodeTask, run_episode
@@ -53,6 +54,49 @@ class Worker:
 
     def close(self) -> None:
         self.scene.close()
+
+    @classmethod
+    def build(cls, spec: WorkerSpec) -> tuple[Worker | None, tuple[str, str] | None]:
+        """(worker, None), or (None, (message, traceback)) when it cannot start: the slot then
+        answers every task with the cause, so the stage reports it once."""
+        try:
+            return cls(spec), None
+        except Exception as exc:
+            return None, (f"{type(exc).__name__}: {exc}", traceback.format_exc())
+
+
+def serve_one(
+    worker: Worker | None, start_error: tuple[str, str] | None, task: EpisodeTask
+) -> tuple[str, object]:
+    """One task as a slot reports it (see insertctl.runner.backend)."""
+    if worker is None:
+        return "start_failed", start_error
+    try:
+        record, glances = worker.run(task)
+    except Exception as exc:
+        return "error", (f"{type(exc).__name__}: {exc}", traceback.format_exc())
+    return "done", (task, record, glances)
+
+
+def serve(conn, spec: WorkerSpec) -> None:
+    """A worker process: build once, then run the tasks sent on `conn` until None or EOF."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops the pool on Ctrl-C
+    _exit_with_parent()
+    worker, start_error = Worker.build(spec)
+    try:
+        while True:
+            try:
+                task = conn.recv()
+            except (EOFError, OSError):
+                break
+            if task is None:
+                break
+            conn.send(serve_one(worker, start_error, task))
+    finally:
+        if worker is not None:
+            worker.close()
 
 
 # ---- process-pool entry points (module level so they pickle) ----------------------------
