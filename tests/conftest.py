@@ -2,8 +2,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
+from typer.testing import CliRunner
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -32,3 +34,30 @@ def write_recipe(path: Path, data: dict) -> Path:
 @pytest.fixture
 def tiny_recipe(tmp_path: Path) -> Path:
     return write_recipe(tmp_path / "tiny.yaml", TINY)
+
+
+def run_cli(*args: str):
+    """The CLI in this process; fails the test unless it exits 0."""
+    from insertctl.cli import app
+
+    result = CliRunner().invoke(app, list(args))
+    assert result.exit_code == 0, result.output + str(result.exception)
+    return result
+
+
+def frames(
+    out: Path, name: str = "tiny", stage: str = "eval"
+) -> tuple[pd.DataFrame, pd.DataFrame, str]:
+    """(episodes, glances, table csv) of a run folder."""
+    root = out / name
+    episodes = pd.read_parquet(root / "data" / stage / "episodes.parquet")
+    glances = pd.read_parquet(root / "data" / stage / "glances.parquet")
+    table = root / "tables" / "insertion.csv"
+    return episodes, glances, table.read_text() if table.exists() else ""
+
+
+def cli_command(*args: str) -> list[str]:
+    """The CLI as a separate process (for kills), run from the repository root."""
+    import sys
+
+    return [sys.executable, "-m", "insertctl", *args]

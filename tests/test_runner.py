@@ -9,28 +9,15 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pandas as pd
 import pandas.testing as pdt
 from typer.testing import CliRunner
 
 from insertctl.cli import app
-from tests.conftest import ROOT
+from tests.conftest import ROOT, frames, run_cli
 
 runner = CliRunner()
-
-
-def run_cli(*args: str) -> None:
-    result = runner.invoke(app, list(args))
-    assert result.exit_code == 0, result.output + str(result.exception)
-
-
-def frames(out: Path, name: str = "tiny") -> tuple[pd.DataFrame, pd.DataFrame, str]:
-    root = out / name
-    episodes = pd.read_parquet(root / "data" / "eval" / "episodes.parquet")
-    glances = pd.read_parquet(root / "data" / "eval" / "glances.parquet")
-    return episodes, glances, (root / "tables" / "insertion.csv").read_text()
 
 
 def test_same_seed_same_numbers_for_one_and_two_workers(tiny_recipe, tmp_path):
