@@ -27,7 +27,7 @@ from insertctl.runner.backend import RESUME_HINT, Event, Result, schedule
 from insertctl.runner.worker import WorkerSpec
 
 LOST_RETRIES = 3
-NO_NODES_TIMEOUT_S = 60.0  # how long a stage waits for a node to run a replacement actor
+NODE_CHECK_S = 2.0  # while no episode finishes, how often to check that nodes are left
 
 
 def _actor_class():
@@ -90,13 +90,11 @@ class _RayPool:
     def wait(self, busy: list[_Slot]) -> list[Event]:
         ray = self.ray
         by_ref = {s.ref: s for s in busy}
-        waited = 0.0
         while True:
-            ready, _ = ray.wait(list(by_ref), num_returns=1, timeout=5.0)
+            ready, _ = ray.wait(list(by_ref), num_returns=1, timeout=NODE_CHECK_S)
             if ready:
                 break
-            waited += 5.0
-            if alive_cpus()[1] == 0 and waited >= NO_NODES_TIMEOUT_S:
+            if alive_cpus()[1] == 0:
                 raise RunFailure(f"no Ray node with CPUs is left to run on; {RESUME_HINT}")
         events = []
         for ref in ready:
@@ -150,7 +148,8 @@ class RayBackend:
             }
         os.environ.setdefault("RAY_DEDUP_LOGS", "0")
         try:
-            ray.init(address=address, **kwargs)
+            # "local": a new instance even where `ray start` left a cluster on this machine
+            ray.init(address=address or "local", **kwargs)
         except Exception as exc:
             raise RunFailure(
                 f"--backend ray: could not {'start a local Ray instance' if address is None else f'join the Ray cluster at {address}'}: {type(exc).__name__}: {exc}"
