@@ -106,7 +106,15 @@ class RunDir:
         print(f"{path}: damaged; kept as {aside.name} and started anew", file=sys.stderr)
         return {}
 
+    def clear_temps(self) -> None:
+        """Remove the `.tmp-*` files that writes interrupted by a kill left (the run lock
+        guarantees no other run is writing them)."""
+        if self.root.exists():
+            for stale in self.root.rglob(".tmp-*"):
+                stale.unlink(missing_ok=True)
+
     def begin(self, resolved_yaml: str, seed: int, objects: dict) -> None:
+        self.clear_temps()
         write_text(self.root / "recipe.resolved.yaml", resolved_yaml)
         import yaml
 

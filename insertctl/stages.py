@@ -223,8 +223,6 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     if not ctx.resume and data.exists():
         shutil.rmtree(data)
     shards.mkdir(parents=True, exist_ok=True)
-    for stale in shards.glob(".tmp-*"):  # left by a write that a kill interrupted
-        stale.unlink()
     write_json(stored, {"fingerprint": fingerprint, "parts": settings})
     todo = [t for t in tasks if t.key not in done]
     spec = WorkerSpec(

@@ -161,3 +161,41 @@ def test_objects_command_lists_dimensions_and_clearances():
         and "0.04" in result.stdout
         and "diameter 15.94" in result.stdout
     )
+
+
+@pytest.mark.parametrize(
+    "vertices, message",
+    [
+        ([(0, 0), (10, 10), (10, 0), (0, 10)], "shape: the outline intersects itself"),
+        ([(0, 0), (10, 0), (20, 0)], "shape: the outline"),
+        ([(0, 0), (0, 0), (0, 0)], "shape: the outline"),
+        (
+            [(0, 0), (float("nan"), 0), (0, 10)],
+            "shape.vertices_mm.1.0: Input should be a finite number",
+        ),
+    ],
+)
+def test_degenerate_polygons_are_input_errors(tmp_path, vertices, message):
+    import yaml
+    from typer.testing import CliRunner
+
+    from insertctl.cli import app
+    from tests.conftest import TINY, write_recipe
+
+    (tmp_path / "objs").mkdir()
+    spec = {
+        "name": "bad",
+        "paper": "user",
+        "shape": {"type": "polygon", "vertices_mm": vertices},
+        "height_mm": 40,
+        "mass_g": 50,
+        "friction": 0.5,
+        "clearance_mm": 1,
+    }
+    (tmp_path / "objs" / "bad.yaml").write_text(yaml.safe_dump(spec))
+    recipe = write_recipe(
+        tmp_path / "r.yaml", {**TINY, "scene": {"objects": ["bad"], "objects_dir": "objs"}}
+    )
+    result = CliRunner().invoke(app, ["validate", str(recipe)])
+    assert result.exit_code == 2, result.output
+    assert f"bad.yaml: {message}" in result.stderr, result.stderr

@@ -6,7 +6,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 class VerticalPressParams(BaseModel):
     """Compliant-hand paper III-B/C. The paper gives no force levels; these are chosen."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     descent_speed_mm_s: float = Field(20.0, gt=0, description="Push-down speed until contact.")
     pushdown_force_n: float = Field(
         8.0,

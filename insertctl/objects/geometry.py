@@ -93,7 +93,7 @@ def outline(shape: S.Shape, segments: int = CURVE_SEGMENTS) -> ShapelyPolygon:
         raise TypeError(shape)
     poly = ShapelyPolygon(pts)
     if not poly.is_valid:
-        raise ValueError("shape outline intersects itself")
+        raise ValueError("the outline intersects itself (or repeats a vertex)")
     return shapely.geometry.polygon.orient(poly, 1.0)
 
 

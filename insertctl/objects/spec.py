@@ -14,7 +14,7 @@ Pos = Annotated[float, Field(gt=0)]
 
 
 class _Shape(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class Cylinder(_Shape):
@@ -96,13 +96,13 @@ Shape = Annotated[
 class Head(BaseModel):
     """A wider top part (the tactile paper's pegs carry one 8 mm wider than the shaft)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     wider_by_mm: Pos = Field(description="Head size minus shaft size (total, both sides).")
     height_mm: Pos = Field(description="Height of the head, on top of the shaft.")
 
 
 class ObjectSpec(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     name: str = Field(description="Registry name; equals the file stem.")
     paper: Literal["compliant-hand", "tactile", "collaborative", "user"] = Field(
@@ -128,6 +128,18 @@ class ObjectSpec(BaseModel):
         description="Set where simulation cannot hold the paper's clearance; `notes` says why.",
     )
     notes: str = Field(default="", description="Where dimensions come from and which were chosen.")
+
+    @model_validator(mode="after")
+    def _outline_is_a_plain_polygon(self) -> ObjectSpec:
+        from insertctl.objects.geometry import outline
+
+        try:
+            poly = outline(self.shape)
+        except ValueError as exc:
+            raise ValueError(f"shape: {exc}") from None
+        if poly.is_empty or not poly.area > 0:
+            raise ValueError("shape: the outline encloses no area")
+        return self
 
     @property
     def sim_clearance_mm(self) -> float:

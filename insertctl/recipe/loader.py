@@ -164,9 +164,14 @@ def _library(
     if objects_dir is None:
         return library, []
     user_dir = Path(objects_dir) if Path(objects_dir).is_absolute() else base_dir / objects_dir
-    if not user_dir.is_dir():
-        return library, [f"scene.objects_dir: {objects_dir} is not a folder"]
-    library.update(load_library(user_dir))
+    try:
+        if not user_dir.is_dir():
+            return library, [f"scene.objects_dir: {objects_dir} is not a folder"]
+        library.update(load_library(user_dir))
+    except OSError as exc:  # a name too long for the file system, a folder we may not list
+        return library, [f"scene.objects_dir: cannot read {objects_dir} ({exc.strerror or exc})"]
+    except ValueError as exc:  # a NUL byte in the path
+        return library, [f"scene.objects_dir: not a usable path ({exc})"]
     return library, []
 
 

@@ -15,7 +15,7 @@ from insertctl.scene.ft_sensor import FTSensorConfig
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=False)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, validate_assignment=False)
 
 
 class Component(Strict):

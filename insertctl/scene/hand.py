@@ -39,7 +39,7 @@ class Hand(Protocol):
 
 
 class RigidHolderParams(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     mass_g: float = Field(300.0, gt=0, description="Palm mass, carried by the F/T sensor.")
     palm_size_mm: float = Field(60.0, gt=0, description="Palm side length.")
     palm_height_mm: float = Field(20.0, gt=0, description="Palm thickness, flange to grasp point.")
