@@ -28,7 +28,7 @@ test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -m slow
 
 bench: $(STAMP)
-	$(BIN)/python -m insertctl.bench --out results/bench/core.json
+	$(BIN)/python -m insertctl.bench --out-dir results/bench
 
 lint: $(STAMP)
 	$(BIN)/ruff check insertctl tests

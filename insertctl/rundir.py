@@ -42,7 +42,14 @@ def git_commit() -> dict:
         # only what makes the numbers counts: a run rewriting results/ or an edited README
         # leaves the code clean
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--", *CODE_PATHS],  # untracked code counts too
+            [
+                "git",
+                "--no-optional-locks",
+                "status",
+                "--porcelain",
+                "--",
+                *CODE_PATHS,
+            ],  # untracked code counts too
             cwd=root,
             capture_output=True,
             text=True,

@@ -3,13 +3,14 @@ ranges, NaN, inf, huge and tiny numbers, unicode, missing and extra keys, broken
 degenerate object files go through `validate` and a one-episode `run`. Every case exits 0, 1
 or 2, never with a traceback, and leaves no half-written file.
 
-The default suite runs a few dozen cases; the slow suite (`make test-slow`) runs over 1,000."""
+The default suite runs 60 cases; the slow suite (`make test-slow`) runs 1,050 more."""
 
 from __future__ import annotations
 
 import copy
 import json
 import math
+import os
 import signal
 import tempfile
 from pathlib import Path
@@ -238,7 +239,9 @@ FEW = settings(
     max_examples=30, deadline=None, database=None, derandomize=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )  # fmt: skip
-MANY = settings(FEW, max_examples=700)
+# fixed cases, so CI is repeatable; INSERTCTL_FUZZ_RANDOM=1 explores new ones
+MANY = settings(FEW, max_examples=700, derandomize=not os.environ.get("INSERTCTL_FUZZ_RANDOM"))
+MANY_OBJECTS = settings(MANY, max_examples=350)
 
 
 @FEW
@@ -256,8 +259,8 @@ def test_degenerate_objects_exit_cleanly(spec):
 @pytest.mark.slow
 def test_over_a_thousand_fuzz_cases_exit_cleanly():
     before = sum(COUNT.values())
-    settings(MANY, derandomize=False)(given(recipes())(_recipes_case))()
-    settings(MANY, max_examples=350, derandomize=False)(given(objects())(_objects_case))()
+    MANY(given(recipes())(_recipes_case))()
+    MANY_OBJECTS(given(objects())(_objects_case))()
     ran = sum(COUNT.values()) - before
     print(f"fuzz cases: {ran}")
     assert ran >= 1000, COUNT

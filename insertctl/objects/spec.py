@@ -6,11 +6,15 @@ The object frame has its origin at the centre of the bottom face, z up along the
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-Pos = Annotated[float, Field(gt=0)]
+# a size: Bullet's collision code has no meaning (and can crash) far outside hand-held scales
+Pos = Annotated[float, Field(gt=0, le=1000)]
+MIN_WIDTH_MM = 0.5  # thinnest outline, and shortest shaft, a simulated object may have
+MIN_AREA_MM2 = 1.0
 
 
 class _Shape(BaseModel):
@@ -110,8 +114,8 @@ class ObjectSpec(BaseModel):
     )
     role: str = Field(default="", description="Role in the paper, e.g. 'train', 'test'.")
     shape: Shape = Field(description="Cross-section; `type` picks the kind and its dimensions.")
-    height_mm: Pos = Field(description="Shaft height (without the head).")
-    mass_g: Pos = Field(description="Total mass.")
+    height_mm: Pos = Field(ge=MIN_WIDTH_MM, description="Shaft height (without the head).")
+    mass_g: float = Field(gt=0, le=20000, description="Total mass.")
     friction: float = Field(
         gt=0, le=2.0, description="Friction coefficient of the object-hole pair."
     )
@@ -139,6 +143,16 @@ class ObjectSpec(BaseModel):
             raise ValueError(f"shape: {exc}") from None
         if poly.is_empty or not poly.area > 0:
             raise ValueError("shape: the outline encloses no area")
+        area_mm2 = poly.area * 1e6
+        rect = poly.minimum_rotated_rectangle.exterior.coords
+        sides = [math.dist(rect[i], rect[i + 1]) * 1e3 for i in range(2)]
+        if area_mm2 < MIN_AREA_MM2 or min(sides) < MIN_WIDTH_MM:
+            raise ValueError(
+                f"shape: the outline is {min(sides):.3g} mm thin with {area_mm2:.3g} mm² of area; "
+                f"a simulated object needs at least {MIN_WIDTH_MM} mm and {MIN_AREA_MM2} mm²"
+            )
+        if max(sides) > 1000:
+            raise ValueError(f"shape: the outline spans {max(sides):.4g} mm; at most 1000 mm")
         return self
 
     @property

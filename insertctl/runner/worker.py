@@ -1,4 +1,7 @@
-"""Per-worker state: the scene is built once; each task resets it from its own seed."""
+"""Per-worker state: the scene is built once; each task resets it from its own seed.
+
+`serve` is a local worker process; `serve_one` answers one task the same way for every
+backend (this process, a worker process, a Ray actor)."""
 
 from __future__ import annotations
 
@@ -99,31 +102,6 @@ def serve(conn, spec: WorkerSpec) -> None:
             worker.close()
 
 
-# ---- process-pool entry points (module level so they pickle) ----------------------------
-_WORKER: Worker | None = None
-
-
-class WorkerStartFailed(Exception):
-    """The worker could not build its scene or controllers: every task it gets fails with it."""
-
-
-_START_ERROR: str | None = None
-
-
-def init_process(spec: WorkerSpec) -> None:
-    global _WORKER, _START_ERROR
-    _exit_with_parent()
-    try:
-        _WORKER = Worker(spec)
-    except Exception as exc:  # keep the pool alive: the parent reports the cause once
-        _START_ERROR = f"{type(exc).__name__}: {exc}"
-        return
-    # pool workers leave through multiprocessing's exit path, which runs Finalize, not atexit
-    from multiprocessing.util import Finalize
-
-    Finalize(_WORKER, _WORKER.close, exitpriority=10)
-
-
 def _exit_with_parent() -> None:
     """A worker whose parent was killed (SIGKILL leaves no chance to stop the pool) exits."""
     import os
@@ -138,10 +116,3 @@ def _exit_with_parent() -> None:
         os._exit(1)
 
     threading.Thread(target=watch, daemon=True, name="insertctl-parent-watch").start()
-
-
-def run_in_process(task: EpisodeTask) -> tuple[EpisodeTask, dict, list[dict]]:
-    if _WORKER is None:
-        raise WorkerStartFailed(_START_ERROR or "worker not initialised")
-    record, glances = _WORKER.run(task)
-    return task, record, glances

@@ -23,7 +23,7 @@ percent between minutes, so a ratio of two figures taken in separate runs measur
 as much as the code. Here the sides are interleaved repetition by repetition (order rotated
 each round) and each side's best round is kept, so noise hits both sides alike.
 
-    python -m insertctl.bench --out results/bench/core.json
+    python -m insertctl.bench.core --out results/bench/core.json
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ from insertctl.scene.hole import BOARD_MARGIN_M
 from insertctl.scene.scene import GRAVITY, InsertionScene
 from insertctl.scene.shapes import MESH_MARGIN_M
 
-pb = import_pybullet()  # quiet: workers of the parallel measurement import this module too
+pb = import_pybullet()  # quiet
 
 # x, y (m), yaw, roll, pitch (rad): off the hole by more than the clearance, so every glance
 # ends on the board surface and the lift brings the object back to the same hover pose.
@@ -555,125 +555,15 @@ def cli_help_seconds(tries: int = 3) -> float:
     return best
 
 
-def _spin(n: int) -> int:
-    """Pure-Python CPU work: the calibration load."""
-    acc = 0
-    for i in range(n):
-        acc = (acc + i * i) % 1000003
-    return acc
-
-
-def _calibration_speedup(n: int = 4_000_000, rounds: int = 3) -> float:
-    """Throughput of 2 processes over 1 on pure Python: what this machine's cores allow
-    (median of interleaved rounds)."""
-    import multiprocessing as mp
-
-    ctx = mp.get_context("spawn")
-    ratios = []
-    with ctx.Pool(2) as pool:
-        pool.map(_spin, [1000, 1000])  # start both processes before timing
-        for _ in range(rounds):
-            t = time.perf_counter()
-            pool.map(_spin, [n])
-            one = time.perf_counter() - t
-            t = time.perf_counter()
-            pool.map(_spin, [n, n], chunksize=1)
-            two = time.perf_counter() - t
-            ratios.append(2 * one / two)
-    return statistics.median(ratios)
-
-
-def _warm_worker(spec, task) -> None:
-    """Pool initializer: build the worker and run one untimed episode in it."""
-    from insertctl.runner.worker import init_process, run_in_process
-
-    init_process(spec)
-    run_in_process(task)
-
-
-def _steady_throughput(spec, tasks, workers: int) -> tuple[float, list[dict]]:
-    """Wall time of `tasks` on a pool whose workers have started and built their scenes
-    (one untimed warm-up episode each), as a long stage sees them."""
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
-
-    from insertctl.runner.worker import run_in_process
-
-    with ProcessPoolExecutor(
-        workers,
-        mp_context=mp.get_context("spawn"),
-        initializer=_warm_worker,
-        initargs=(spec, tasks[0]),
-    ) as pool:
-        list(pool.map(_spin, [1] * workers))  # all workers up (each warmed in its initializer)
-        t = time.perf_counter()
-        out = list(pool.map(run_in_process, tasks))
-        wall = time.perf_counter() - t
-    return wall, [rec for _, rec, _ in out]
-
-
-def parallel_speedup(
-    recipe_path: Path, episodes_per_object: int, rounds: int = 2
-) -> dict[str, Any]:
-    """Episodes/s with 2 worker processes over 1, against the machine's pure-Python calibration,
-    measured in the same run; also checks both give the same records."""
-    from insertctl.episodes.episode import EpisodeTask
-    from insertctl.runner.worker import WorkerSpec
-
-    loaded = load_recipe(
-        recipe_path, ["controller.params.kp_source=recipe", "episode.max_glances=4"]
-    )
-    r = loaded.recipe
-    controllers = r.controllers()
-    tasks = [
-        EpisodeTask("eval", k, name, oi, trial, ci)
-        for k, (ci, oi, name, trial) in enumerate(
-            (ci, oi, name, trial)
-            for ci in range(len(controllers))
-            for oi, name in enumerate(loaded.objects)
-            for trial in range(episodes_per_object)
-        )
-    ]
-    spec = WorkerSpec(
-        r.model_dump_json(),
-        {k: v.model_dump_json() for k, v in loaded.objects.items()},
-        [c.model_dump_json() for c in controllers],
-        {},
-    )
-    timings, records, calibrations = {1: math.inf, 2: math.inf}, {}, []
-    for _ in range(rounds):  # interleaved, best of each: noise hits both alike
-        for workers in (1, 2):
-            wall, records[workers] = _steady_throughput(spec, tasks, workers)
-            timings[workers] = min(timings[workers], wall)
-        calibrations.append(_calibration_speedup(rounds=1))
-    speedup = timings[1] / timings[2]
-    calib = max(calibrations)  # the best the machine allowed, as for the episodes
-    return {
-        "episodes": len(tasks),
-        "wall_s_1_worker": round(timings[1], 2),
-        "wall_s_2_workers": round(timings[2], 2),
-        "speedup_2_workers": round(speedup, 2),
-        "calibration_speedup_2_processes": round(calib, 2),
-        "efficiency_vs_calibration": round(speedup / calib, 2),
-        "same_records": records[1] == records[2],
-    }
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
-        prog="python -m insertctl.bench", description=__doc__.splitlines()[0]
+        prog="python -m insertctl.bench.core", description=__doc__.splitlines()[0]
     )
     ap.add_argument("--out", type=Path, default=Path("results/bench/core.json"))
     ap.add_argument("--recipe", type=Path, default=Path("recipes/quickstart.yaml"))
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--glances", type=int, default=3)
     ap.add_argument("--repetitions", type=int, default=5, help="resets per object and round")
-    ap.add_argument(
-        "--parallel-episodes",
-        type=int,
-        default=10,
-        help="episodes per object and controller for the 1 vs 2 worker run",
-    )
     args = ap.parse_args(argv)
     if min(args.rounds, args.glances, args.repetitions) < 1:
         ap.error("--rounds, --glances and --repetitions must be >= 1")
@@ -682,7 +572,6 @@ def main(argv: list[str] | None = None) -> int:
     res["board_construction"] = board_constructions(
         args.recipe, max(2, args.rounds // 2), args.glances, max(1, args.repetitions // 2)
     )
-    res["parallel"] = parallel_speedup(args.recipe, args.parallel_episodes)
     res["cli_help_s"] = cli_help_seconds()
     from insertctl.rundir import git_commit
 
@@ -695,11 +584,6 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"{name:>14}: trimesh board {b['trimesh_steps_per_s']:,} steps/s, convex pieces {b['convex_pieces_steps_per_s']:,} ({b['trimesh_speedup']}x)"
         )
-    par = res["parallel"]
-    print(
-        f"2 workers: {par['speedup_2_workers']}x over 1 on {par['episodes']} episodes; pure-Python calibration "
-        f"{par['calibration_speedup_2_processes']}x (efficiency {par['efficiency_vs_calibration']}); same records: {par['same_records']}"
-    )
     print(f"insertctl --help: {res['cli_help_s']:.2f} s (target < 1 s)")
     print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
     return 0 if math.isfinite(res["ratio_vs_raw"]) else 1

@@ -1,0 +1,25 @@
+"""python -m insertctl.bench [--only core|scale]: every bench, in one run."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from insertctl.bench import core, scale
+
+BENCHES = {"core": core.main, "scale": scale.main}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m insertctl.bench", description=__doc__)
+    ap.add_argument("--out-dir", type=Path, default=Path("results/bench"))
+    ap.add_argument("--only", choices=sorted(BENCHES), action="append")
+    args = ap.parse_args(argv)
+    worst = 0
+    for name in args.only or list(BENCHES):
+        worst = max(worst, BENCHES[name](["--out", str(args.out_dir / f"{name}.json")]))
+    return worst
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
