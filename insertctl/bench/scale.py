@@ -3,7 +3,7 @@ same-run calibration of what 2 processes give on this machine.
 
 The same eval tasks (the quickstart's, 4 glances at most) run through `LocalBackend` with 1
 and 2 workers and through `RayBackend` on a loopback cluster of 1 and then 2 single-CPU nodes
-(`LoopbackCluster`), each configuration in turn, twice (interleaved; each keeps its best).
+(`LoopbackCluster`), each configuration in turn, three times (interleaved; each keeps its best).
 Throughput is steady state: the clock starts when each worker has returned its first episode
 (workers started, scenes built) and stops at the last one. All four give the same records
 (checked: `same_records`).
@@ -124,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("results/bench/scale.json"))
     ap.add_argument("--recipe", type=Path, default=Path("recipes/quickstart.yaml"))
     ap.add_argument("--episodes-per-object", type=int, default=8)
-    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args(argv)
     if min(args.episodes_per_object, args.rounds) < 1:
         ap.error("--episodes-per-object and --rounds must be >= 1")
