@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import time
 from pathlib import Path
 from typing import Any
@@ -95,7 +96,7 @@ def measure(recipe_path: Path, episodes_per_object: int, rounds: int) -> dict[st
                 finally:
                     backend.close()
         calibrations.append(calibration_speedup(rounds=1))
-    calib = max(calibrations)  # the best the machine allowed, as for the episodes
+    calib = statistics.median(calibrations)  # one noisy round can exceed 2x on its own
     out: dict[str, Any] = {
         "episodes": len(tasks),
         "episodes_per_s": {k: round(v, 2) for k, v in best.items()},
