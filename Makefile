@@ -25,7 +25,7 @@ test: $(STAMP)
 
 # heavy runs: kill-anywhere resume, 1,000+ fuzzing cases, a Ray cluster losing its last node
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -m slow -rP
 
 bench: $(STAMP)
 	$(BIN)/python -m insertctl.bench --out-dir results/bench

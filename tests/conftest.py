@@ -61,3 +61,23 @@ def cli_command(*args: str) -> list[str]:
     import sys
 
     return [sys.executable, "-m", "insertctl", *args]
+
+
+def start_collect(recipe: Path, out: Path, *args: str, env: dict | None = None, episodes: int = 2):
+    """`insertctl collect` in its own process, returned once `episodes` episodes are done."""
+    import subprocess
+    import time
+
+    proc = subprocess.Popen(
+        cli_command("collect", str(recipe), "--out", str(out), *args),
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    shards = out / "tiny" / "data" / "collect" / "shards"
+    deadline = time.time() + 180
+    while time.time() < deadline and len(list(shards.glob("*.episode.json"))) < episodes:
+        time.sleep(0.02)
+    return proc

@@ -9,7 +9,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pandas.testing as pdt
@@ -17,7 +16,7 @@ import pytest
 from typer.testing import CliRunner
 
 from insertctl.cli import app
-from tests.conftest import ROOT, cli_command, frames, run_cli
+from tests.conftest import ROOT, frames, run_cli, start_collect
 
 runner = CliRunner()
 QUIET = ("--quiet", "--workers", "1")
@@ -262,17 +261,8 @@ def _worker_pids(parent: int) -> list[int]:
 
 
 def _kill_a_worker_mid_stage(tiny_recipe, out: Path, *extra: str) -> subprocess.CompletedProcess:
-    cmd = cli_command(
-        "collect", str(tiny_recipe), "--out", str(out), "--quiet", "--workers", "2",
-        "--set", "collect.episodes_per_object=8", *extra,
-    )  # fmt: skip
-    proc = subprocess.Popen(
-        cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    shards = out / "tiny" / "data" / "collect" / "shards"
-    deadline = time.time() + 120
-    while time.time() < deadline and len(list(shards.glob("*.episode.json"))) < 2:
-        time.sleep(0.02)
+    cmd = ("--quiet", "--workers", "2", "--set", "collect.episodes_per_object=8", *extra)
+    proc = start_collect(tiny_recipe, out, *cmd)
     workers = _worker_pids(proc.pid)
     assert workers, "the stage runs worker processes"
     os.kill(workers[0], signal.SIGKILL)

@@ -8,13 +8,12 @@ import json
 import os
 import signal
 import subprocess
-import time
 from pathlib import Path
 
 import pandas.testing as pdt
 import pytest
 
-from tests.conftest import ROOT, cli_command, frames, run_cli
+from tests.conftest import ROOT, cli_command, frames, run_cli, start_collect
 
 pytest.importorskip("ray")
 
@@ -88,16 +87,7 @@ def test_ray_with_one_and_two_nodes_gives_the_local_tables_byte_for_byte(
 def test_a_lost_actor_is_replaced_and_its_episode_run_again(tiny_recipe, tmp_path):
     """A local Ray instance; one actor's process is killed mid-stage."""
     more = ("--set", "collect.episodes_per_object=8", "--workers", "2", "--quiet")
-    cmd = cli_command(
-        "collect", str(tiny_recipe), "--out", str(tmp_path / "r"), "--backend", "ray", *more
-    )
-    proc = subprocess.Popen(
-        cmd, cwd=ROOT, env=ray_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    shards = tmp_path / "r" / "tiny" / "data" / "collect" / "shards"
-    deadline = time.time() + 180
-    while time.time() < deadline and len(list(shards.glob("*.episode.json"))) < 2:
-        time.sleep(0.05)
+    proc = start_collect(tiny_recipe, tmp_path / "r", "--backend", "ray", *more, env=ray_env())
     actors = [
         int(p.name)
         for p in Path("/proc").iterdir()
@@ -130,24 +120,11 @@ def test_with_no_node_left_the_stage_fails_and_resume_continues(tiny_recipe, tmp
     try:
         c.add_node()
         more = ("--set", "collect.episodes_per_object=10", "--quiet")
-        cmd = cli_command(
-            "collect",
-            str(tiny_recipe),
-            "--out",
-            str(tmp_path / "r"),
-            "--backend",
-            "ray",
-            "--address",
-            c.address,
-            *more,
-        )
-        proc = subprocess.Popen(
-            cmd, cwd=ROOT, env=ray_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-        )
+        proc = start_collect(
+            tiny_recipe, tmp_path / "r", "--backend", "ray", "--address", c.address, *more,
+            env=ray_env(),
+        )  # fmt: skip
         shards = tmp_path / "r" / "tiny" / "data" / "collect" / "shards"
-        deadline = time.time() + 180
-        while time.time() < deadline and len(list(shards.glob("*.episode.json"))) < 2:
-            time.sleep(0.05)
         c.kill_node(1)
         _, stderr = proc.communicate(timeout=300)
         assert proc.returncode == 1, stderr

@@ -39,13 +39,30 @@ def test_readme_quotes_the_bench_figures():
     assert f"| {bench['ratio_vs_raw']:.2f} | ≥ 0.8 |" in README
     assert f"| {bench['realtime_factor']:.1f} | ≥ 30 |" in README
     assert bench["ratio_vs_raw"] >= 0.8 and bench["realtime_factor"] >= 30
-    par = bench["parallel"]
-    assert f"2 workers ran {par['speedup_2_workers']:.2f}× the" in README
-    assert (
-        f"the calibration {par['calibration_speedup_2_processes']:.2f}× (efficiency {par['efficiency_vs_calibration']:.2f})"
-        in README
+    scale = json.loads(committed("results/bench/scale.json"))
+    rates = scale["episodes_per_s"]
+    row = (
+        f"| {rates['local_1_workers']:.2f} | {rates['local_2_workers']:.2f} | "
+        f"{rates['ray_1_nodes']:.2f} | {rates['ray_2_nodes']:.2f} |"
     )
-    assert par["same_records"] is True
+    assert row in README
+    for backend in ("local", "ray"):
+        b = scale[backend]
+        assert (
+            f"{backend}: {b['speedup_2_over_1']:.2f}× (efficiency {b['efficiency_vs_calibration']:.2f})"
+            in README
+        )
+    assert f"calibration {scale['calibration_speedup_2_processes']:.2f}×" in README
+    assert f"{scale['ray_overhead_ms_per_episode']:.1f} ms per episode" in README
+    assert scale["same_records"] is True
+
+
+def test_readme_reliability_counts_match_the_slow_tests():
+    from tests import test_fuzz, test_kill_anywhere
+
+    assert f"SIGKILL at {test_kill_anywhere.KILLS} points" in README
+    many = test_fuzz.MANY.max_examples + test_fuzz.MANY_OBJECTS.max_examples
+    assert f"{many:,} generated cases" in README
 
 
 def test_readme_objects_table_is_the_objects_command():
