@@ -305,7 +305,7 @@ def test_with_retries_a_killed_workers_episode_runs_again_in_a_fresh_worker(tiny
     assert manifest["stages"]["collect"]["episodes"] == 16
 
 
-def test_a_crashing_episode_is_retried_in_a_fresh_worker(tiny_recipe, tmp_path, monkeypatch):
+def test_a_crashing_episode_fails_the_run_naming_it(tiny_recipe, tmp_path, monkeypatch):
     from insertctl.glance.vertical_press import VerticalPress
 
     real, calls = VerticalPress.run, {"n": 0}
@@ -318,18 +318,101 @@ def test_a_crashing_episode_is_retried_in_a_fresh_worker(tiny_recipe, tmp_path, 
 
     monkeypatch.setattr(VerticalPress, "run", flaky)
     result = invoke("collect", str(tiny_recipe), "--out", str(tmp_path / "once"), *QUIET)
+    assert result.exit_code == 1
     assert (
-        result.exit_code == 1
-        and "RuntimeError: sensor cable cut; finished episodes are kept" in result.stderr
+        "error: collect episode 0 (cuboid): RuntimeError: sensor cable cut; finished episodes are kept"
+        in result.stderr
     )
-    calls["n"] = 0
-    result = run_cli(
-        "collect", str(tiny_recipe), "--out", str(tmp_path / "r"), "--retries", "2", *QUIET
+
+
+def test_one_worker_with_retries_is_a_process_whose_death_costs_one_episode(tiny_recipe, tmp_path):
+    out = tmp_path / "k"
+    proc = start_collect(tiny_recipe, out, "--quiet", "--workers", "1", "--retries", "1",
+                         "--set", "collect.episodes_per_object=6")  # fmt: skip
+    workers = _worker_pids(proc.pid)
+    assert len(workers) == 1
+    os.kill(workers[0], signal.SIGKILL)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr
+    assert "worker process killed by SIGKILL; re-running it in a fresh worker (1 of 1)" in stderr
+    run_cli(
+        "collect",
+        str(tiny_recipe),
+        "--out",
+        str(tmp_path / "w"),
+        "--set",
+        "collect.episodes_per_object=6",
+        *QUIET,
     )
-    assert "sensor cable cut; re-running it in a fresh worker (1 of 2)" in result.stderr
-    monkeypatch.undo()
-    run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "w"), *QUIET)
-    assert_same_data(tmp_path / "w", tmp_path / "r", "collect")
+    assert_same_data(tmp_path / "w", out, "collect")
+
+
+class FakePool:
+    """Slots that answer from a script: {episode_id: [kind of 1st try, kind of 2nd, ...]}."""
+
+    lost_retries = 0
+
+    def __init__(self, script: dict[int, list[str]]) -> None:
+        self.script = {k: list(v) for k, v in script.items()}
+        self.tasks: dict[int, object] = {}
+        self.started = self.replaced = 0
+        self.closed = False
+
+    def start(self, n):
+        self.started = n
+        return list(range(n))
+
+    def submit(self, slot, task):
+        self.tasks[slot] = task
+
+    def wait(self, busy):
+        slot = busy[0]
+        task = self.tasks.pop(slot)
+        kinds = self.script.get(task.episode_id, [])
+        kind = kinds.pop(0) if kinds else "done"
+        payload = {"done": (task, {"id": task.episode_id}, []), "error": ("RuntimeError: boom", "tb"),
+                   "lost": "worker process killed by SIGKILL", "start_failed": ("ImportError: x", "tb")}[kind]  # fmt: skip
+        return [(slot, kind, payload)]
+
+    def replace(self, slot):
+        self.replaced += 1
+        return 100 + self.replaced
+
+    def close(self):
+        self.closed = True
+
+
+def _tasks(n):
+    from insertctl.episodes.episode import EpisodeTask
+
+    return [EpisodeTask("collect", k, "cuboid", 0, k, 0) for k in range(n)]
+
+
+def test_the_scheduler_reruns_failed_episodes_within_their_budget_and_yields_each_once():
+    from insertctl.runner.backend import schedule
+
+    pool = FakePool({1: ["error", "lost"], 3: ["lost"]})
+    done = [t.episode_id for t, _, _ in schedule(pool, 2, _tasks(5), retries=2)]
+    assert sorted(done) == [0, 1, 2, 3, 4] and len(done) == 5
+    assert pool.started == 2 and pool.replaced == 3 and pool.closed
+
+
+def test_the_scheduler_fails_past_the_budget_and_on_a_worker_that_cannot_start():
+    from insertctl.errors import RunFailure
+    from insertctl.runner.backend import schedule
+
+    pool = FakePool({2: ["error", "error"]})
+    with pytest.raises(
+        RunFailure,
+        match=r"collect episode 2 \(cuboid\): RuntimeError: boom \(after 1 re-runs\); finished episodes are kept",
+    ):
+        list(schedule(pool, 1, _tasks(4), retries=1))
+    assert pool.closed
+    with pytest.raises(RunFailure, match="worker could not start: ImportError: x"):
+        list(schedule(FakePool({0: ["start_failed"]}), 1, _tasks(2), retries=3))
+    lost = FakePool({0: ["lost"]})
+    lost.lost_retries = 3  # as on Ray: a lost actor's episode runs again even with --retries 0
+    assert len(list(schedule(lost, 1, _tasks(2), retries=0))) == 2
 
 
 # ---- one line, or the traceback with --debug ----------------------------------------------

@@ -228,7 +228,9 @@ class _ProcessPool:
 
 class LocalBackend:
     """This machine: worker processes (`spawn`, one pybullet client each), or this process
-    itself when one worker is enough (no pickling; what tests patch reaches it)."""
+    itself when one worker is enough and no retries are asked for (no pickling; what tests
+    patch reaches it). With --retries a single worker is a process too, so that even a crash
+    of Bullet's native code costs one episode, run again, and not the command."""
 
     def __init__(self, workers: int, retries: int = 0) -> None:
         self.workers = workers
@@ -236,7 +238,7 @@ class LocalBackend:
 
     def run(self, spec: WorkerSpec, tasks: list[EpisodeTask]) -> Iterator[Result]:
         n = max(1, min(self.workers, len(tasks)))
-        pool = _InlinePool(spec) if n == 1 else _ProcessPool(spec)
+        pool = _InlinePool(spec) if n == 1 and not self.retries else _ProcessPool(spec)
         return schedule(pool, n, tasks, self.retries)
 
     def describe(self) -> dict:
