@@ -81,15 +81,19 @@ def _print_traceback(exc: BaseException) -> None:
 
 
 def _where(exc: BaseException) -> str:
-    """The innermost insertctl frame of a traceback, as file:line (function)."""
+    """The innermost frame of insertctl's own code in a traceback, as file:line (function)."""
     import traceback
 
-    frames = [f for f in traceback.extract_tb(exc.__traceback__) if "insertctl" in f.filename]
+    package = Path(__file__).resolve().parent
+    frames = [
+        (f, Path(f.filename).resolve())
+        for f in traceback.extract_tb(exc.__traceback__)
+        if Path(f.filename).resolve().is_relative_to(package)
+    ]
     if not frames:
         return "insertctl"
-    f = frames[-1]
-    rel = f.filename[f.filename.rfind("insertctl") :]
-    return f"{rel}:{f.lineno} ({f.name})"
+    f, path = frames[-1]
+    return f"{path.relative_to(package.parent)}:{f.lineno} ({f.name})"
 
 
 def _unexpected(exc: BaseException, what: str) -> None:
@@ -142,11 +146,13 @@ def _backend_problems(backend: str, address: str | None) -> list[str]:
 
 
 def _os_failure(exc: OSError):
+    from insertctl.atomic import WriteFailed
     from insertctl.errors import RunFailure
 
     where = f"{exc.filename}: " if exc.filename else ""
+    what = "cannot write" if isinstance(exc, WriteFailed) else "cannot read or access"
     return RunFailure(
-        f"{where}cannot write ({exc.strerror or exc}); finished work is kept, use --resume once this is fixed"
+        f"{where}{what} ({exc.strerror or exc}); finished work is kept, use --resume once this is fixed"
     )
 
 
@@ -194,7 +200,10 @@ def _stages(
         _unexpected(exc, f"insertctl {command.split()[1]}")
     finally:
         if backend is not None:
-            backend.close()
+            try:
+                backend.close()
+            except Exception:  # never hide the error that ended the run
+                pass
 
 
 def _print_table(table, name: str, path: Path) -> None:

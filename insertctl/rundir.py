@@ -150,6 +150,8 @@ def read_json(path: Path, remedy: str):
         if not text.strip():
             raise DamagedFile(path, "empty file", remedy)
         return json.loads(text)
+    except OSError as exc:  # an unreadable block, as a failing disk gives
+        raise DamagedFile(path, f"cannot read: {exc.strerror or exc}", remedy) from None
     except UnicodeDecodeError:
         raise DamagedFile(path, "not text", remedy) from None
     except json.JSONDecodeError as exc:
@@ -165,7 +167,7 @@ def read_table(path: Path, remedy: str):
         if path.stat().st_size == 0:
             raise DamagedFile(path, "empty file", remedy)
         return pd.read_parquet(path)
-    except (pa.ArrowException, ValueError) as exc:
+    except (pa.ArrowException, ValueError, OSError) as exc:  # pyarrow: OSError on bad thrift
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise DamagedFile(path, f"not a parquet table: {reason}", remedy) from None
 
@@ -180,7 +182,7 @@ def read_models(models_dir: Path, names: list[str]) -> dict:
         if not path.exists():
             raise RunFailure(f"{path}: model missing; run the train stage first")
         model = read_json(path, "run the train stage again")
-        if not isinstance(model, dict):
+        if not isinstance(model, dict) or "fingerprint" not in model:
             raise DamagedFile(path, "not a model record", "run the train stage again")
         models[name] = model
     return models
@@ -212,9 +214,12 @@ class RunLock:
         import socket
 
         self.made_out = not self.path.parent.exists()
-        self.path.parent.mkdir(parents=True, exist_ok=True)
         while True:
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:  # a run ending now may remove the (empty) folder between these two calls
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            except FileNotFoundError:
+                continue
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:

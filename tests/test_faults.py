@@ -378,7 +378,7 @@ class FakePool:
         self.replaced += 1
         return 100 + self.replaced
 
-    def close(self):
+    def close(self, abort=False):
         self.closed = True
 
 

@@ -27,8 +27,17 @@ def _command(recipe: Path, out: Path, *extra: str) -> list[str]:
 
 
 def _tables(out: Path) -> dict[str, bytes]:
+    """The tables' bytes, and every episode and glance row of both stages as data (a table of
+    aggregates alone could hide a duplicated or missing row)."""
+    import pandas as pd
+
     tables = out / "tiny" / "tables"
-    return {p.name: p.read_bytes() for p in sorted(tables.iterdir())}
+    found = {p.name: p.read_bytes() for p in sorted(tables.iterdir())}
+    for stage in ("collect", "eval"):
+        for name in ("episodes", "glances"):
+            frame = pd.read_parquet(out / "tiny" / "data" / stage / f"{name}.parquet")
+            found[f"{stage}/{name}"] = frame.to_json(orient="split", double_precision=15).encode()
+    return found
 
 
 def _landed(root: Path) -> str:

@@ -67,7 +67,7 @@ def test_ray_with_one_and_two_nodes_gives_the_local_tables_byte_for_byte(
     two = _run(tiny_recipe, tmp_path / "ray2", "--backend", "ray", "--address", cluster.address)
     assert two.returncode == 0, two.stderr
     assert _backend(tmp_path / "ray1")["nodes"] == 1
-    assert _backend(tmp_path / "ray2") | {} == {
+    assert _backend(tmp_path / "ray2") == {
         "name": "ray",
         "address": cluster.address,
         "nodes": 2,

@@ -12,6 +12,8 @@ so re-running it in a fresh worker gives the same record, and a result is yielde
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
 from collections import Counter, deque
 from collections.abc import Iterator
@@ -37,8 +39,8 @@ class Pool(Protocol):
     def start(self, n: int) -> list[Any]: ...
     def submit(self, slot: Any, task: EpisodeTask) -> None: ...
     def wait(self, busy: list[Any]) -> list[Event]: ...
-    def replace(self, slot: Any) -> Any: ...
-    def close(self) -> None: ...
+    def replace(self, slot: Any) -> Any | None: ...
+    def close(self, abort: bool = False) -> None: ...
 
 
 class Backend(Protocol):
@@ -58,14 +60,19 @@ def schedule(pool: Pool, workers: int, tasks: list[EpisodeTask], retries: int) -
     pending = deque(tasks)
     tries: Counter[int] = Counter()
     busy: dict[Any, EpisodeTask] = {}
+    finished = False
     try:
         idle = pool.start(min(workers, len(tasks)))
         while pending or busy:
+            if not idle and not busy:
+                raise RunFailure(f"no worker is left to run on; {RESUME_HINT}")
             while idle and pending:
                 slot, task = idle.pop(), pending.popleft()
                 pool.submit(slot, task)
                 busy[slot] = task
-            for slot, kind, payload in pool.wait(list(busy)):
+            # finished episodes first: a failure in the same batch must not drop them
+            events = sorted(pool.wait(list(busy)), key=lambda e: e[1] != "done")
+            for slot, kind, payload in events:
                 task = busy.pop(slot)
                 if kind == "done":
                     idle.append(slot)
@@ -87,9 +94,12 @@ def schedule(pool: Pool, workers: int, tasks: list[EpisodeTask], retries: int) -
                     file=sys.stderr,
                 )
                 pending.appendleft(task)
-                idle.append(pool.replace(slot))
+                fresh = pool.replace(slot)
+                if fresh is not None:  # None: no room for another worker (Ray: no free CPU)
+                    idle.append(fresh)
+        finished = True
     finally:
-        pool.close()
+        pool.close(abort=not finished)
 
 
 # ---- in this process ---------------------------------------------------------------------
@@ -122,7 +132,7 @@ class _InlinePool:
         self._build()
         return 0
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
         if self.worker is not None:
             self.worker.close()
             self.worker = None
@@ -165,7 +175,14 @@ class _ProcessPool:
         process = self.ctx.Process(
             target=serve, args=(child, self.spec), daemon=True, name="insertctl-worker"
         )
-        process.start()
+        # the child inherits SIG_IGN, so a Ctrl-C while it starts up prints no traceback there;
+        # the parent's handler is back before anything can be interrupted here
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if _main_thread() else None
+        try:
+            process.start()
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
         child.close()
         proc = _Proc(process, parent)
         self.procs.append(proc)
@@ -215,14 +232,26 @@ class _ProcessPool:
             proc.process.join(timeout)
         proc.conn.close()
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
+        """Ask every worker to leave, with one shared deadline; on an abort (Ctrl-C, a failed
+        episode) kill them at once: what they are running would not be written anyway."""
+        import time
+
         for proc in self.procs:
-            try:
-                proc.conn.send(None)
-            except OSError:
-                pass
+            if abort:
+                proc.process.kill()
+            else:
+                try:
+                    proc.conn.send(None)
+                except OSError:
+                    pass
+        deadline = time.monotonic() + 2.0
         for proc in self.procs:
-            self._stop(proc, timeout=2.0)
+            proc.process.join(max(0.0, deadline - time.monotonic()))
+            if proc.process.is_alive():
+                proc.process.kill()
+                proc.process.join(5.0)
+            proc.conn.close()
         self.procs = []
 
 
@@ -242,10 +271,23 @@ class LocalBackend:
         return schedule(pool, n, tasks, self.retries)
 
     def describe(self) -> dict:
-        return {"name": "local", "workers": self.workers}
+        return {"name": "local", "workers": self.workers, "cpus": _local_cpus()}
 
     def close(self) -> None:
         pass
+
+
+def _local_cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 BACKENDS = ("local", "ray")

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -82,7 +84,8 @@ class _RayPool:
         return slot
 
     def start(self, n: int) -> list[Any]:
-        return [self._new() for _ in range(n)]
+        # an actor holds its CPU while it lives: more actors than CPUs would wait for ever
+        return [self._new() for _ in range(max(1, min(n, int(alive_cpus()[1]))))]
 
     def submit(self, slot: _Slot, task: EpisodeTask) -> None:
         slot.ref = slot.actor.run.remote(task)
@@ -106,20 +109,30 @@ class _RayPool:
                 events.append((slot, "lost", f"Ray actor lost ({type(exc).__name__}: {first})"))
         return events
 
-    def replace(self, slot: _Slot) -> _Slot:
+    def replace(self, slot: _Slot) -> _Slot | None:
+        """A fresh actor where a CPU is free for it; None where the cluster shrank (the
+        stage goes on with fewer actors)."""
         self.ray.kill(slot.actor, no_restart=True)
         self.slots.remove(slot)
-        if alive_cpus()[1] == 0:
+        cpus = alive_cpus()[1]
+        if cpus == 0:
             raise RunFailure(f"no Ray node with CPUs is left to run on; {RESUME_HINT}")
-        return self._new()
+        return self._new() if len(self.slots) < int(cpus) else None
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
         for slot in self.slots:
             try:
                 self.ray.kill(slot.actor, no_restart=True)
             except Exception:
                 pass
         self.slots = []
+
+
+def _restore_sigterm(handler) -> None:
+    """ray.init installs a SIGTERM handler of its own that exits with code 15; insertctl's
+    (stop like Ctrl-C: finished episodes kept, exit 1) comes back."""
+    if handler is not None and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, handler)
 
 
 class RayBackend:
@@ -147,6 +160,7 @@ class RayBackend:
                 "excludes": ["__pycache__", "*.pyc"],
             }
         os.environ.setdefault("RAY_DEDUP_LOGS", "0")
+        sigterm = signal.getsignal(signal.SIGTERM)
         try:
             # "local": a new instance even where `ray start` left a cluster on this machine
             ray.init(address=address or "local", **kwargs)
@@ -154,6 +168,7 @@ class RayBackend:
             raise RunFailure(
                 f"--backend ray: could not {'start a local Ray instance' if address is None else f'join the Ray cluster at {address}'}: {type(exc).__name__}: {exc}"
             ) from exc
+        _restore_sigterm(sigterm)
         nodes, cpus = alive_cpus()
         self.workers = workers or max(1, int(cpus))
 
