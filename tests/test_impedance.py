@@ -1,0 +1,68 @@
+"""The torque-controlled arm under Cartesian impedance (collaborative paper eqs. (5)–(6)): the
+stiffness felt is the stiffness set, and compensation alone holds the arm still."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from insertctl.scene.client import BulletClient
+from insertctl.scene.impedance_arm import ImpedanceArm, ImpedanceParams, angle_axis
+
+DT = 1 / 240
+
+
+def settle(external, seconds: float, gains=None):
+    """Flange displacement and rotation vector after `seconds` under an external wrench."""
+    client = BulletClient()
+    try:
+        client.setGravity(0, 0, -9.81)
+        client.setTimeStep(DT)
+        arm = ImpedanceArm(client, ImpedanceParams())
+        if gains is not None:
+            arm.set_gains(*gains)
+        p0, o0 = arm.flange_pose()
+        arm.external = external
+        for _ in range(int(seconds / DT)):
+            arm.step()
+            client.stepSimulation()
+        p1, o1 = arm.flange_pose()
+        rel = client.multiplyTransforms(
+            [0, 0, 0], client.invertTransform([0, 0, 0], o0)[1], [0, 0, 0], o1
+        )[1]
+        rot = np.array(client.getMatrixFromQuaternion(o0)).reshape(3, 3) @ angle_axis(rel)
+        return p1 - p0, rot
+    finally:
+        client.close()
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_a_pushed_flange_gives_way_with_the_set_translational_stiffness(axis):
+    force = np.zeros(3)
+    force[axis] = 4.0
+    moved, _ = settle((force, [0, 0, 0]), 3.0)
+    assert force[axis] / moved[axis] == pytest.approx(400.0, rel=0.05)
+    assert np.abs(np.delete(moved, axis)).max() < 0.05 * abs(moved[axis])
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_a_twisted_flange_gives_way_with_the_set_rotational_stiffness(axis):
+    torque = np.zeros(3)
+    torque[axis] = 0.02
+    _, turned = settle(([0, 0, 0], torque), 8.0)  # D/K = 1.4 s: settled after 8 s
+    assert torque[axis] / turned[axis] == pytest.approx(2.0, rel=0.05)
+
+
+def test_compensation_alone_holds_the_arm_still():
+    moved, turned = settle(None, 2.0, gains=(0.0, 0.0))
+    assert np.linalg.norm(moved) < 1e-3 and np.linalg.norm(turned) < 1e-3
+
+
+def test_angle_axis_of_a_known_rotation():
+    half = np.deg2rad(30) / 2
+    q = (0.0, np.sin(half), 0.0, np.cos(half))  # 30° about y
+    np.testing.assert_allclose(angle_axis(q), [0, np.deg2rad(30), 0], atol=1e-12)
+    np.testing.assert_allclose(
+        angle_axis((0.0, -np.sin(half), 0.0, -np.cos(half))), [0, np.deg2rad(30), 0], atol=1e-12
+    )
+    np.testing.assert_allclose(angle_axis((0, 0, 0, 1)), 0, atol=1e-15)
