@@ -223,3 +223,25 @@ def test_every_setting_is_described_and_strict():
         assert model.model_config.get("extra") == "forbid", model.__name__
         for name, field in model.model_fields.items():
             assert field.description, f"{model.__name__}.{name} has no description"
+
+
+def test_the_box_ring_board_takes_round_objects_only(tmp_path):
+    from typer.testing import CliRunner
+
+    from insertctl.cli import app
+    from tests.conftest import TINY, write_recipe
+
+    recipe = write_recipe(
+        tmp_path / "r.yaml",
+        {
+            **TINY,
+            "scene": {"objects": ["cuboid", "steel_peg"], "hole": {"construction": "box_ring"}},
+        },
+    )
+    result = CliRunner().invoke(app, ["validate", str(recipe)])
+    assert result.exit_code == 2
+    assert (
+        "scene.hole.construction: box_ring holds round holes only; 'cuboid' is a box"
+        in result.stderr
+    )
+    assert "steel_peg" not in result.stderr

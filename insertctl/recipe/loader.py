@@ -220,6 +220,10 @@ def _board_problems(recipe: Recipe, objects: dict[str, ObjectSpec]) -> list[str]
     hole = recipe.scene.hole
     problems = []
     for name, spec in objects.items():
+        if hole.construction == "box_ring" and spec.shape.type != "cylinder":
+            problems.append(
+                f"scene.hole.construction: box_ring holds round holes only; {name!r} is a {spec.shape.type}"
+            )
         clearance = hole.clearance_mm if hole.clearance_mm is not None else spec.sim_clearance_mm
         b = geometry.grow(geometry.outline(spec.shape), clearance * 5e-4).bounds
         need = 2 * (max(abs(v) for v in b) * 1e3 + RIM_MM)

@@ -44,9 +44,9 @@ class HoleConfig(Strict):
         le=2,
         description="Board friction; Bullet multiplies it with the object's, so 1.0 leaves the object's pair value.",
     )
-    construction: Literal["trimesh", "convex_pieces"] = Field(
+    construction: Literal["trimesh", "convex_pieces", "box_ring"] = Field(
         "trimesh",
-        description="Board collision: one static triangle mesh (fast) or static convex pieces.",
+        description="Board collision: one static triangle mesh (fast), static convex pieces, or (round holes) a ring of box primitives at the rim, where a tilted peg wedges.",
     )
 
 

@@ -1,7 +1,7 @@
 """The hole board: the object's outline grown by half the clearance per side, cut through a
 square board (top face at z = 0 in the hole frame).
 
-Two constructions (recipe `scene.hole.construction`):
+Three constructions (recipe `scene.hole.construction`):
 
 - `trimesh` (default): one static concave triangle mesh. A peg resting across the rim touches
   one body (one contact manifold of at most 4 points). Its collision margin is BOARD_MARGIN_M
@@ -12,7 +12,12 @@ Two constructions (recipe `scene.hole.construction`):
   into convex parts; each piece shrunk by its margin. A peg across the rim touches a dozen
   pieces with up to 4 points each: `make bench` measures the cost (`board_construction`).
 
-tests/test_objects.py measures the clearance felt with both.
+- `box_ring` (round holes only): a ring of `RING_BOXES` Bullet box primitives whose inner faces
+  are tangent to the hole circle (in compound bodies of 16, Bullet's limit), inside a trimesh
+  board with a wider hole. A tilted peg wedges on the boxes' flat faces and edges as a real one
+  does on a rim; on the smooth trimesh wall a 5° peg slides in (tests/test_impedance.py).
+
+tests/test_objects.py measures the clearance felt with the first two.
 """
 
 from __future__ import annotations
@@ -27,6 +32,8 @@ from insertctl.scene.shapes import MESH_MARGIN_M, Part, create_shape
 
 BOARD_MARGIN_M = 1e-5
 RING_WIDTH_M = 0.004
+RING_BOXES = 96
+RING_BODY_BOXES = 16  # boxes per compound body
 
 
 @dataclass(frozen=True)
@@ -38,6 +45,7 @@ class HoleGeometry:
     vertices: tuple[tuple[float, float, float], ...]  # trimesh (also the visual shape)
     indices: tuple[int, ...]
     pieces: tuple[Part, ...] = ()  # convex_pieces construction
+    ring_radius: float = 0.0  # box_ring construction: the hole circle the boxes touch
 
     @classmethod
     def for_shape(
@@ -48,6 +56,24 @@ class HoleGeometry:
         thickness: float,
         construction: str = "trimesh",
     ) -> HoleGeometry:
+        if construction == "box_ring":
+            if shape.type != "cylinder":
+                raise ValueError("the box_ring board holds round holes only")
+            radius = shape.diameter_mm * 5e-4 + clearance / 2
+            outer = geometry.outline(
+                type(shape)(type="cylinder", diameter_mm=2e3 * (radius + RING_WIDTH_M))
+            )
+            board = cls.around(outer, 0.0, board_size, thickness)
+            return cls(
+                board.outline,
+                clearance,
+                board_size,
+                thickness,
+                board.vertices,
+                board.indices,
+                (),
+                radius,
+            )
         segments = geometry.CURVE_SEGMENTS
         if geometry.is_curved(shape):
             segments = geometry.hole_segments(geometry.max_radius(shape) + clearance / 2, clearance)
@@ -119,7 +145,10 @@ def create_board(client, hole: HoleGeometry, friction: float = 1.0) -> list[int]
     visual = client.createVisualShape(
         client.GEOM_MESH, vertices=verts, indices=idx, rgbaColor=[0.72, 0.55, 0.36, 1]
     )
-    if hole.pieces:
+    if hole.ring_radius:
+        bodies = _box_ring(client, hole) + _mesh_board(client, hole, verts, idx, visual)
+        margin = BOARD_MARGIN_M
+    elif hole.pieces:
         bodies = [
             client.createMultiBody(baseMass=0, baseCollisionShapeIndex=create_shape(client, p))
             for p in hole.pieces
@@ -131,17 +160,44 @@ def create_board(client, hole: HoleGeometry, friction: float = 1.0) -> list[int]
             )
         )
     else:
-        shape = client.createCollisionShape(
-            client.GEOM_MESH, vertices=verts, indices=idx, flags=client.GEOM_FORCE_CONCAVE_TRIMESH
-        )
-        bodies = [
-            client.createMultiBody(
-                baseMass=0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=visual
-            )
-        ]
+        bodies = _mesh_board(client, hole, verts, idx, visual)
         margin = BOARD_MARGIN_M
     for body in bodies:
         client.changeDynamics(
             body, -1, collisionMargin=margin, lateralFriction=friction, restitution=0.0
         )
+    return bodies
+
+
+def _mesh_board(client, hole: HoleGeometry, verts, idx, visual) -> list[int]:
+    shape = client.createCollisionShape(
+        client.GEOM_MESH, vertices=verts, indices=idx, flags=client.GEOM_FORCE_CONCAVE_TRIMESH
+    )
+    return [
+        client.createMultiBody(
+            baseMass=0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=visual
+        )
+    ]
+
+
+def _box_ring(client, hole: HoleGeometry) -> list[int]:
+    """RING_BOXES boxes with inner faces tangent to the hole circle, full board height; each
+    box's margin lies inside it (Bullet primitives), so the circle is felt at nominal size."""
+    import math
+
+    r, depth, t = hole.ring_radius, RING_WIDTH_M, hole.thickness
+    half_tangent = (r + depth) * math.tan(math.pi / RING_BOXES) * 1.02  # no gaps at the corners
+    bodies = []
+    for first in range(0, RING_BOXES, RING_BODY_BOXES):
+        angles = [2 * math.pi * k / RING_BOXES for k in range(first, first + RING_BODY_BOXES)]
+        shape = client.createCollisionShapeArray(
+            [client.GEOM_BOX] * len(angles),
+            halfExtents=[[depth / 2, half_tangent, t / 2]] * len(angles),
+            collisionFramePositions=[
+                [(r + depth / 2) * math.cos(a), (r + depth / 2) * math.sin(a), -t / 2]
+                for a in angles
+            ],
+            collisionFrameOrientations=[client.getQuaternionFromEuler([0, 0, a]) for a in angles],
+        )
+        bodies.append(client.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape))
     return bodies
