@@ -69,66 +69,36 @@ def test_angle_axis_of_a_known_rotation():
 
 
 # ---- a peg on the flange, pushed into a 0.04 mm hole ---------------------------------------
-PEG_LENGTH_M, PEG_RADIUS_M, PEG_MASS_KG = 0.10, 0.01594 / 2, 0.157  # objects/steel_peg.yaml
+def steel_pair(client, construction: str = "box_ring", hole_offset_m=(0.0, 0.0)):
+    from insertctl.scene.arm_scene import PegOnArm
+
+    client.setGravity(0, 0, -9.81)
+    client.setTimeStep(DT)
+    client.setPhysicsEngineParameter(numSolverIterations=50)
+    return PegOnArm(
+        client, ImpedanceParams(), diameter_m=0.01594, length_m=0.10, mass_kg=0.157,
+        friction=0.35, clearance_m=0.04e-3, construction=construction, hole_offset_m=hole_offset_m,
+    )  # fmt: skip
 
 
 def push_into_hole(tilt_deg: float, construction: str, seconds: float = 6.0) -> float:
-    """Deepest insertion (mm) of the steel peg, held rigidly at the flange, its reference tilted
-    by `tilt_deg` about x and lowered at 20 mm/s to 25 mm below the board top (about 10 N of
-    push at k_p = 400 N/m once stalled)."""
+    """Deepest insertion (mm) of the steel peg (objects/steel_peg.yaml), its reference tilted
+    by `tilt_deg` about x, the tip's reference lowered at 20 mm/s from 5 mm above the hole to
+    25 mm below the board top (about 10 N of push at k_p = 400 N/m once stalled)."""
     import math
-
-    from insertctl.objects.spec import Cylinder
-    from insertctl.scene.hole import HoleGeometry, create_board
 
     c = BulletClient()
     try:
-        c.setGravity(0, 0, -9.81)
-        c.setTimeStep(DT)
-        c.setPhysicsEngineParameter(numSolverIterations=50)
-        arm = ImpedanceArm(c, ImpedanceParams())
-        flange, down = arm.flange_pose()
-        top = 0.30
-        hole = HoleGeometry.for_shape(
-            Cylinder(type="cylinder", diameter_mm=15.94), 0.04e-3, 0.12, 0.03, construction
-        )
-        board = create_board(c, hole)
-        for b in board:
-            c.resetBasePositionAndOrientation(b, [flange[0], flange[1], top], [0, 0, 0, 1])
-        centre = c.multiplyTransforms(flange, down, [0, 0, PEG_LENGTH_M / 2], [0, 0, 0, 1])[0]
-        shape = c.createCollisionShape(c.GEOM_CYLINDER, radius=PEG_RADIUS_M, height=PEG_LENGTH_M)
-        peg = c.createMultiBody(PEG_MASS_KG, shape, basePosition=centre, baseOrientation=down)
-        c.changeDynamics(peg, -1, lateralFriction=0.35, restitution=0.0)
-        # the constraint's parent frame is the flange link's centre of mass, 0.02 m up its axis
-        weld = c.createConstraint(
-            arm.body,
-            6,
-            peg,
-            -1,
-            c.JOINT_FIXED,
-            [0, 0, 0],
-            [0, 0, 0.025 + PEG_LENGTH_M / 2],
-            [0, 0, 0],
-        )
-        c.changeConstraint(weld, maxForce=2000)
-        for link in range(-1, 7):
-            c.setCollisionFilterPair(arm.body, peg, link, -1, 0)
-            for b in board:
-                c.setCollisionFilterPair(arm.body, b, link, -1, 0)
-        orn = c.multiplyTransforms(
-            [0, 0, 0], c.getQuaternionFromEuler([math.radians(tilt_deg), 0, 0]), [0, 0, 0], down
-        )[1]
-        axis = np.array(c.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
+        s = steel_pair(c, construction)
+        tilt = c.getQuaternionFromEuler([math.radians(tilt_deg), 0, 0])
+        orn = c.multiplyTransforms([0, 0, 0], tilt, [0, 0, 0], s.down)[1]
         deepest = -np.inf
         for k in range(int((1.0 + seconds) / DT)):
             t = max(0.0, k * DT - 1.0)  # one second to settle above the hole
-            tip_z = max(top + 0.005 - 0.02 * t, top - 0.025)
-            arm.set_reference(np.array([flange[0], flange[1], tip_z]) - PEG_LENGTH_M * axis, orn)
-            arm.step()
-            c.stepSimulation()
-            pos, q = c.getBasePositionAndOrientation(peg)
-            peg_axis = np.array(c.getMatrixFromQuaternion(q)).reshape(3, 3)[:, 2]
-            deepest = max(deepest, top - (pos[2] + peg_axis[2] * PEG_LENGTH_M / 2))
+            z = max(s.top_z + 0.005 - 0.02 * t, s.top_z - 0.025)
+            s.set_tip_reference([*s.hole_xy, z], orn)
+            s.step()
+            deepest = max(deepest, s.depth())
         return deepest * 1e3
     finally:
         c.close()
@@ -138,3 +108,16 @@ def test_on_the_box_ring_an_aligned_peg_goes_in_and_a_tilted_one_stalls_at_the_r
     assert push_into_hole(0.0, "box_ring") > 20.0
     for tilt in (3.0, 5.0):
         assert push_into_hole(tilt, "box_ring") < 1.0, tilt
+
+
+def test_payload_compensation_carries_the_peg():
+    c = BulletClient()
+    try:
+        s = steel_pair(c)
+        start = s.tip()
+        s.set_tip_reference(start, s.down)
+        for _ in range(int(2.0 / DT)):
+            s.step()
+        assert np.linalg.norm(s.tip() - start) < 1e-4  # uncompensated it would sag 3.8 mm
+    finally:
+        c.close()

@@ -87,9 +87,9 @@ class ImpedanceArm:
         self.set_gains(params.stiffness_n_m, params.stiffness_nm_rad)
         pos, orn = self.flange_pose()
         self.set_reference(pos, orn)
-        self.external = (
-            None  # (force, torque) at the flange, world frame, for tests and the teacher
-        )
+        # (force, torque) at the flange, world frame: a test's push, the simulated teacher
+        self.external: tuple | None = None
+        self.payload: tuple[float, float] | None = None  # tool (mass kg, COM m along flange z)
 
     # ---- settings ------------------------------------------------------------------------
     def set_gains(self, k_trans: float, k_rot: float) -> None:
@@ -140,7 +140,13 @@ class ImpedanceArm:
         qd_v = np.asarray(qd)
         xdot = jac @ qd_v
         x_err = self.wrench_error(np.array(pos), orn)
-        tau = jac.T @ (-self.K * x_err - self.D * xdot)
+        wrench = -self.K * x_err - self.D * xdot
+        if self.payload is not None:  # carry the tool's weight: lift at its centre of mass
+            mass, along = self.payload
+            lift = np.array([0.0, 0.0, mass * 9.81])
+            lever = np.array(c.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2] * along
+            wrench = wrench + np.concatenate([lift, np.cross(lever, lift)])
+        tau = jac.T @ wrench
         tau += np.array(c.calculateInverseDynamics(self.body, q, qd, self.zeros))
         if self.params.null_space_gain_nm_rad > 0:
             k_n = self.params.null_space_gain_nm_rad

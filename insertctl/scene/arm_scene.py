@@ -1,0 +1,93 @@
+"""A round peg held rigidly at the flange of the impedance-controlled arm, over a hole board:
+the scene of the collaborative paper (Sec. V). The hole stands in a fixed frame with its axis
+vertical, its top face at `top_z`, right below the arm's home flange position.
+
+The peg is a Bullet cylinder primitive welded to the flange (a JOINT_FIXED constraint: the
+rigid holder); the weld's reaction is the wrist wrench. Collisions between the arm's links and
+the peg or the board are off: only the peg touches the board. The peg's weight is carried by
+payload compensation (Jᵀ of its weight at its centre of mass added to the arm's torques), as a
+real controller with a known tool does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from insertctl.scene.hole import HoleGeometry, create_board
+from insertctl.scene.impedance_arm import FLANGE_LINK, ImpedanceArm, ImpedanceParams
+
+GRAVITY = 9.81
+# the weld's parent frame is the flange link's centre of mass, 0.02 m up the link's z axis
+_COM_TO_FLANGE_M = 0.025
+
+
+class PegOnArm:
+    def __init__(
+        self,
+        client,
+        params: ImpedanceParams,
+        *,
+        diameter_m: float,
+        length_m: float,
+        mass_kg: float,
+        friction: float,
+        clearance_m: float,
+        construction: str = "box_ring",
+        hole_offset_m: tuple[float, float] = (0.0, 0.0),
+        top_z: float = 0.30,
+        board_size_m: float = 0.12,
+        board_thickness_m: float = 0.03,
+    ) -> None:
+        from insertctl.objects.spec import Cylinder
+
+        c = self.client = client
+        self.arm = ImpedanceArm(client, params)
+        self.length, self.mass = length_m, mass_kg
+        flange, self.down = self.arm.flange_pose()
+        self.hole_xy = np.array([flange[0] + hole_offset_m[0], flange[1] + hole_offset_m[1]])
+        self.start_xy = np.array(flange[:2])
+        self.top_z = top_z
+        shape = Cylinder(type="cylinder", diameter_mm=diameter_m * 1e3)
+        hole = HoleGeometry.for_shape(
+            shape, clearance_m, board_size_m, board_thickness_m, construction
+        )
+        self.board = create_board(client, hole)
+        for body in self.board:
+            c.resetBasePositionAndOrientation(body, [*self.hole_xy, top_z], [0, 0, 0, 1])
+        centre = c.multiplyTransforms(flange, self.down, [0, 0, length_m / 2], [0, 0, 0, 1])[0]
+        col = c.createCollisionShape(c.GEOM_CYLINDER, radius=diameter_m / 2, height=length_m)
+        self.peg = c.createMultiBody(mass_kg, col, basePosition=centre, baseOrientation=self.down)
+        c.changeDynamics(self.peg, -1, lateralFriction=friction, restitution=0.0)
+        self.weld = c.createConstraint(
+            self.arm.body, FLANGE_LINK, self.peg, -1, c.JOINT_FIXED, [0, 0, 0],
+            [0, 0, _COM_TO_FLANGE_M + length_m / 2], [0, 0, 0],
+        )  # fmt: skip
+        c.changeConstraint(self.weld, maxForce=2000)
+        for link in range(-1, 7):
+            c.setCollisionFilterPair(self.arm.body, self.peg, link, -1, 0)
+            for body in self.board:
+                c.setCollisionFilterPair(self.arm.body, body, link, -1, 0)
+        self.arm.payload = (mass_kg, length_m / 2)
+
+    # ---- reference and state, in terms of the peg tip (centre of its bottom face) -----------
+    def set_tip_reference(self, tip, orn) -> None:
+        axis = np.array(self.client.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
+        self.arm.set_reference(np.asarray(tip, dtype=float) - self.length * axis, orn)
+
+    def tip(self) -> np.ndarray:
+        pos, q = self.client.getBasePositionAndOrientation(self.peg)
+        axis = np.array(self.client.getMatrixFromQuaternion(q)).reshape(3, 3)[:, 2]
+        return np.array(pos) + axis * (self.length / 2)
+
+    def depth(self) -> float:
+        """How far the tip is below the board's top face (m); negative above it."""
+        return self.top_z - self.tip()[2]
+
+    def wrench(self) -> np.ndarray:
+        """The weld's reaction on the peg (world frame force, N; torque, N·m): what a wrist
+        F/T sensor between flange and holder reads, less the peg's weight."""
+        return np.array(self.client.getConstraintState(self.weld))
+
+    def step(self) -> None:
+        self.arm.step()
+        self.client.stepSimulation()
