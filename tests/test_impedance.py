@@ -121,3 +121,42 @@ def test_payload_compensation_carries_the_peg():
         assert np.linalg.norm(s.tip() - start) < 1e-4  # uncompensated it would sag 3.8 mm
     finally:
         c.close()
+
+
+def spiral_search(c, offset_mm, max_time_s: float = 40.0):
+    from insertctl.controller.spiral import SpiralParams, SpiralSearch
+
+    s = steel_pair(c, hole_offset_m=(offset_mm[0] * 1e-3, offset_mm[1] * 1e-3))
+    start = np.array([*s.start_xy, s.top_z + 0.005])
+    s.set_tip_reference(start, s.down)
+    for _ in range(int(0.5 / DT)):
+        s.step()
+    search = SpiralSearch(SpiralParams(max_time_s=max_time_s), start, 400.0)
+    for k in range(int((max_time_s + 1) / DT)):
+        s.set_tip_reference(search.reference(k * DT, s.wrench()), s.down)
+        s.step()
+        if search.phase in ("found", "timeout"):
+            break
+    return s, search
+
+
+@pytest.mark.parametrize("offset_mm", [(4.0, 0.0), (-3.0, 3.0)])
+def test_the_spiral_finds_a_hole_placed_off_the_start(offset_mm):
+    """Collaborative paper V-A: down to contact, then the spiral until part of the peg drops
+    into the hole (a sideways force transient)."""
+    c = BulletClient()
+    try:
+        s, search = spiral_search(c, offset_mm)
+        assert search.phase == "found"
+        assert np.linalg.norm(s.tip()[:2] - s.hole_xy) < 0.01594 / 2  # the tip is over the hole
+    finally:
+        c.close()
+
+
+def test_the_spiral_does_not_find_a_hole_where_there_is_none():
+    c = BulletClient()
+    try:
+        _, search = spiral_search(c, (50.0, 0.0), max_time_s=8.0)  # out of the spiral's reach
+        assert search.phase == "timeout"
+    finally:
+        c.close()

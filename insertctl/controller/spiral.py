@@ -1,0 +1,78 @@
+"""Preparation for insertion, collaborative paper Sec. V-A: move down until a transient on the
+wrist's z force (contact with the surface), then follow an expanding spiral while pushing
+gently until a transient in the x-y force (some part of the peg has dropped into the hole).
+
+The spiral is Archimedean, r = pitch·θ/2π, followed at a constant path speed: the arc length
+s(θ) ≈ pitch·θ²/4π, so θ(t) = √(4π·v·t / pitch). The x-y transient is a sideways force above
+max(found_factor × baseline, baseline + found_margin_n), the baseline being the mean sideways
+force over the spiral's first `baseline_s` (sliding friction on the surface).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class SpiralParams(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    approach_speed_mm_s: float = Field(10.0, gt=0, description="Descent speed until contact.")
+    contact_force_n: float = Field(2.0, gt=0, description="z transient that means contact.")
+    push_force_n: float = Field(2.0, gt=0, description="Downward push along the spiral.")
+    pitch_mm: float = Field(1.2, gt=0, description="Distance between the spiral's turns.")
+    speed_mm_s: float = Field(5.0, gt=0, description="Path speed along the spiral.")
+    baseline_s: float = Field(0.5, gt=0, description="Start of the spiral that sets the baseline.")
+    found_factor: float = Field(2.0, gt=1, description="Sideways force over baseline: found.")
+    found_margin_n: float = Field(1.0, gt=0, description="... and at least this much above it.")
+    max_time_s: float = Field(30.0, gt=0, description="Give up after this long.")
+
+
+def spiral_offset(t: float, pitch_m: float, speed_m_s: float) -> tuple[float, float]:
+    """(dx, dy) from the spiral's centre after t seconds on it."""
+    theta = math.sqrt(4 * math.pi * speed_m_s * t / pitch_m)
+    r = pitch_m * theta / (2 * math.pi)
+    return r * math.cos(theta), r * math.sin(theta)
+
+
+class SpiralSearch:
+    """A state machine fed with the time and the wrist force; gives the tip reference.
+
+    phases: approach → spiral → found (or timeout)."""
+
+    def __init__(self, params: SpiralParams, start_tip, stiffness_n_m: float) -> None:
+        self.p = params
+        self.start = np.asarray(start_tip, dtype=float)
+        self.k = stiffness_n_m
+        self.phase = "approach"
+        self.free_fz: float | None = None
+        self.contact_z = 0.0
+        self.t_phase = 0.0
+        self.lateral: list[float] = []
+        self.baseline = 0.0
+
+    def reference(self, t: float, force) -> np.ndarray:
+        p = self.p
+        fz, f_xy = float(force[2]), math.hypot(force[0], force[1])
+        if self.free_fz is None:
+            self.free_fz = fz
+        if self.phase == "approach":
+            z = self.start[2] - p.approach_speed_mm_s * 1e-3 * t
+            if abs(fz - self.free_fz) > p.contact_force_n:
+                self.phase, self.t_phase, self.contact_z = "spiral", t, z
+            return np.array([self.start[0], self.start[1], z])
+        ts = t - self.t_phase
+        if self.phase == "spiral":
+            if ts <= p.baseline_s:
+                self.lateral.append(f_xy)
+                self.baseline = float(np.mean(self.lateral))
+            elif f_xy > max(p.found_factor * self.baseline, self.baseline + p.found_margin_n):
+                self.phase, self.found_at = "found", (t, f_xy)
+            elif t > p.max_time_s:
+                self.phase = "timeout"
+        if self.phase == "spiral":
+            self.offset = spiral_offset(ts, p.pitch_mm * 1e-3, p.speed_mm_s * 1e-3)
+        dx, dy = getattr(self, "offset", (0.0, 0.0))
+        push_z = self.contact_z - p.push_force_n / self.k
+        return np.array([self.start[0] + dx, self.start[1] + dy, push_z])
