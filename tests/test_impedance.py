@@ -81,10 +81,15 @@ def steel_pair(client, construction: str = "box_ring", hole_offset_m=(0.0, 0.0))
     )  # fmt: skip
 
 
-def push_into_hole(tilt_deg: float, construction: str, seconds: float = 6.0) -> float:
-    """Deepest insertion (mm) of the steel peg (objects/steel_peg.yaml), its reference tilted
-    by `tilt_deg` about x, the tip's reference lowered at 20 mm/s from 5 mm above the hole to
-    25 mm below the board top (about 10 N of push at k_p = 400 N/m once stalled)."""
+def push_into_hole(
+    tilt_deg: float, construction: str = "box_ring", seconds: float = 6.0, correct_at=None
+) -> tuple[float, float]:
+    """(depth at `correct_at` or the end, final depth), mm, of the steel peg
+    (objects/steel_peg.yaml): its reference tilted by `tilt_deg` about x, given 8 s to settle
+    above the hole (the orientation loop's time constant is D/K = 1.4 s), then the tip's
+    reference lowered at 20 mm/s from 5 mm above the hole to 25 mm below the board top (about
+    10 N of push at k_p = 400 N/m once stalled); at `correct_at` s the reference orientation
+    becomes the hole's."""
     import math
 
     c = BulletClient()
@@ -92,22 +97,25 @@ def push_into_hole(tilt_deg: float, construction: str, seconds: float = 6.0) -> 
         s = steel_pair(c, construction)
         tilt = c.getQuaternionFromEuler([math.radians(tilt_deg), 0, 0])
         orn = c.multiplyTransforms([0, 0, 0], tilt, [0, 0, 0], s.down)[1]
-        deepest = -np.inf
-        for k in range(int((1.0 + seconds) / DT)):
-            t = max(0.0, k * DT - 1.0)  # one second to settle above the hole
+        before = None
+        for k in range(int((8.0 + seconds) / DT)):
+            t = max(0.0, k * DT - 8.0)
+            if correct_at is not None and t >= correct_at:
+                before = s.depth() if before is None else before
+                orn = s.down
             z = max(s.top_z + 0.005 - 0.02 * t, s.top_z - 0.025)
             s.set_tip_reference([*s.hole_xy, z], orn)
             s.step()
-            deepest = max(deepest, s.depth())
-        return deepest * 1e3
+        return (s.depth() if before is None else before) * 1e3, s.depth() * 1e3
     finally:
         c.close()
 
 
-def test_on_the_box_ring_an_aligned_peg_goes_in_and_a_tilted_one_stalls_at_the_rim():
-    assert push_into_hole(0.0, "box_ring") > 20.0
-    for tilt in (3.0, 5.0):
-        assert push_into_hole(tilt, "box_ring") < 1.0, tilt
+def test_on_the_box_ring_a_tilted_peg_jams_and_goes_in_once_its_orientation_is_corrected():
+    assert push_into_hole(0.0)[1] > 20.0  # aligned: all the way (25 mm asked, 0.04 mm clearance)
+    jammed, freed = push_into_hole(5.0, seconds=10.0, correct_at=6.0)
+    assert 0.5 < jammed < 10.0  # wedged a few mm in for the whole 6 s of push
+    assert freed > 20.0  # in within 4 s of the correction
 
 
 def test_payload_compensation_carries_the_peg():
@@ -160,3 +168,7 @@ def test_the_spiral_does_not_find_a_hole_where_there_is_none():
         assert search.phase == "timeout"
     finally:
         c.close()
+
+
+def test_the_trimesh_board_lets_a_tilted_peg_slide_in_which_is_why_the_pairs_use_the_box_ring():
+    assert push_into_hole(5.0, "trimesh")[1] > 15.0  # a real 0.04 mm steel pair wedges at 5°
