@@ -1,0 +1,72 @@
+"""The collaborative paper's schemes A–E, the reference integration, and a demonstration with
+the simulated teacher."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from insertctl.controller.orientation import SCHEMES, Scheme, rotate_by
+from insertctl.model.gmm import fit_gmm_bic
+from insertctl.scene.client import BulletClient
+
+
+def demo_data(n: int = 600, seed: int = 0):
+    """Synthetic (φ, ω): ω follows the torque about x and y, as a teacher's correction would."""
+    rng = np.random.default_rng(seed)
+    phi = rng.normal(0, [1, 1, 3, 0.1, 0.1, 0.01], size=(n, 6))
+    omega = np.column_stack([-2 * phi[:, 3], -2 * phi[:, 4], np.zeros(n)]) + rng.normal(
+        0, 0.01, (n, 3)
+    )
+    return phi, omega
+
+
+def test_rotate_by_turns_the_reference_about_a_base_frame_axis():
+    with BulletClient() as c:
+        start = c.getQuaternionFromEuler([0.3, -0.2, 0.1])
+        turned = rotate_by(start, np.array([0.0, 0.0, 0.5]), 0.2, c)  # 0.1 rad about base z
+        rel = c.multiplyTransforms(
+            [0, 0, 0], turned, [0, 0, 0], c.invertTransform([0, 0, 0], start)[1]
+        )[1]
+        np.testing.assert_allclose(c.getEulerFromQuaternion(rel), [0, 0, 0.1], atol=1e-6)
+        assert rotate_by(start, np.zeros(3), 0.01, c) == tuple(start)
+
+
+def test_schemes_draw_what_the_paper_says():
+    phi, omega = demo_data()
+    gmm, _ = fit_gmm_bic(np.hstack([phi, omega]), k_max=3, seed=0)
+    rng = np.random.default_rng(1)
+    s = {name: Scheme(name, phi, omega, gmm) for name in SCHEMES}
+    probe = np.array([0, 0, 0, 0.1, -0.05, 0])
+    assert np.all(s["A"](probe, rng) == 0)
+    b = np.array([s["B"](probe, rng) for _ in range(4000)])
+    np.testing.assert_allclose(np.cov(b.T), np.cov(omega.T), atol=0.01)
+    np.testing.assert_allclose(b.mean(0), 0, atol=0.02)
+    cdraw = np.array([s["C"](probe, rng) for _ in range(2000)])
+    centred = omega - omega.mean(0)
+    assert np.all(cdraw >= centred.min(0)) and np.all(cdraw <= centred.max(0))
+    # D and E follow the wrench: the learned ω ≈ −2 τ_xy
+    np.testing.assert_allclose(s["E"](probe, rng)[:2], [-0.2, 0.1], atol=0.03)
+    d = np.array([s["D"](probe, rng) for _ in range(2000)])
+    np.testing.assert_allclose(d.mean(0)[:2], [-0.2, 0.1], atol=0.03)
+    with pytest.raises(ValueError, match="scheme D needs the GMM"):
+        Scheme("D", phi, omega)
+
+
+@pytest.mark.parametrize("seed", [0])
+def test_the_simulated_teacher_guides_a_perturbed_peg_in(seed):
+    from insertctl.episodes.collaborative import CollaborativeSettings, demonstration
+    from tests.test_impedance import steel_pair
+
+    with BulletClient() as c:
+        scene = steel_pair(c)
+        rows, inserted = demonstration(
+            scene, np.random.default_rng([1, seed]), CollaborativeSettings()
+        )
+    assert inserted
+    data = np.array(rows)
+    assert data.shape[1] == 10 and len(data) > 50
+    assert np.all(np.diff(data[:, 0]) == pytest.approx(0.01, abs=1e-3))  # 100 Hz
+    assert np.abs(data[:, 7:9]).max() > math.radians(1)  # the teacher turned the peg
