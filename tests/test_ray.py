@@ -30,12 +30,12 @@ def cluster():
         assert not c.processes(), "Ray processes were left behind"
 
 
-QUICK = ("--quiet", "--set", "eval.episodes_per_object=3", "--set", "collect.episodes_per_object=3")
+QUICKSTART = ROOT / "recipes" / "quickstart.yaml"
 
 
 def _run(recipe: Path, out: Path, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        cli_command("run", str(recipe), "--out", str(out), *QUICK, *args),
+        cli_command("run", str(recipe), "--out", str(out), "--quiet", *args),
         cwd=ROOT,
         env=ray_env(),
         capture_output=True,
@@ -44,30 +44,30 @@ def _run(recipe: Path, out: Path, *args: str) -> subprocess.CompletedProcess:
     )
 
 
-def _backend(out: Path, name: str = "tiny") -> dict:
+def _backend(out: Path, name: str) -> dict:
     return json.loads((out / name / "manifest.json").read_text())["stages"]["eval"]["backend"]
 
 
-def test_ray_with_one_and_two_nodes_gives_the_local_tables_byte_for_byte(
-    tiny_recipe, tmp_path, cluster
+def test_the_quickstart_on_one_and_two_ray_nodes_gives_the_local_tables_byte_for_byte(
+    tmp_path, cluster
 ):
     for workers in ("1", "2"):
         run_cli(
             "run",
-            str(tiny_recipe),
+            str(QUICKSTART),
             "--out",
             str(tmp_path / f"local{workers}"),
-            *QUICK,
+            "--quiet",
             "--workers",
             workers,
         )
-    one = _run(tiny_recipe, tmp_path / "ray1", "--backend", "ray", "--address", cluster.address)
+    one = _run(QUICKSTART, tmp_path / "ray1", "--backend", "ray", "--address", cluster.address)
     assert one.returncode == 0, one.stderr
     cluster.add_node()
-    two = _run(tiny_recipe, tmp_path / "ray2", "--backend", "ray", "--address", cluster.address)
+    two = _run(QUICKSTART, tmp_path / "ray2", "--backend", "ray", "--address", cluster.address)
     assert two.returncode == 0, two.stderr
-    assert _backend(tmp_path / "ray1")["nodes"] == 1
-    assert _backend(tmp_path / "ray2") == {
+    assert _backend(tmp_path / "ray1", "quickstart")["nodes"] == 1
+    assert _backend(tmp_path / "ray2", "quickstart") == {
         "name": "ray",
         "address": cluster.address,
         "nodes": 2,
@@ -77,10 +77,13 @@ def test_ray_with_one_and_two_nodes_gives_the_local_tables_byte_for_byte(
     reference = tmp_path / "local1"
     for out in ("local2", "ray1", "ray2"):
         for name in ("insertion.csv", "insertion.md"):
-            a = (reference / "tiny" / "tables" / name).read_text()
-            b = (tmp_path / out / "tiny" / "tables" / name).read_text()
-            assert a == b.replace(str(tmp_path / out), str(reference)), (out, name)
-        for x, y in zip(frames(reference)[:2], frames(tmp_path / out)[:2], strict=True):
+            a = (reference / "quickstart" / "tables" / name).read_bytes()
+            assert a == (tmp_path / out / "quickstart" / "tables" / name).read_bytes(), (out, name)
+        for x, y in zip(
+            frames(reference, "quickstart")[:2],
+            frames(tmp_path / out, "quickstart")[:2],
+            strict=True,
+        ):
             pdt.assert_frame_equal(x, y)
 
 
