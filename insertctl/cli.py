@@ -150,7 +150,10 @@ def _os_failure(exc: OSError):
     from insertctl.errors import RunFailure
 
     where = f"{exc.filename}: " if exc.filename else ""
-    what = "cannot write" if isinstance(exc, WriteFailed) else "cannot read or access"
+    import errno
+
+    writing = isinstance(exc, WriteFailed) or exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
+    what = "cannot write" if writing else "cannot read or access"
     return RunFailure(
         f"{where}{what} ({exc.strerror or exc}); finished work is kept, use --resume once this is fixed"
     )

@@ -150,8 +150,6 @@ def read_json(path: Path, remedy: str):
         if not text.strip():
             raise DamagedFile(path, "empty file", remedy)
         return json.loads(text)
-    except OSError as exc:  # an unreadable block, as a failing disk gives
-        raise DamagedFile(path, f"cannot read: {exc.strerror or exc}", remedy) from None
     except UnicodeDecodeError:
         raise DamagedFile(path, "not text", remedy) from None
     except json.JSONDecodeError as exc:
@@ -163,11 +161,13 @@ def read_table(path: Path, remedy: str):
     import pandas as pd
     import pyarrow as pa
 
+    if path.stat().st_size == 0:  # a missing or unreadable file is an OSError, not damage
+        raise DamagedFile(path, "empty file", remedy)
     try:
-        if path.stat().st_size == 0:
-            raise DamagedFile(path, "empty file", remedy)
         return pd.read_parquet(path)
-    except (pa.ArrowException, ValueError, OSError) as exc:  # pyarrow: OSError on bad thrift
+    except (pa.ArrowException, ValueError, OSError) as exc:
+        if isinstance(exc, OSError) and exc.errno is not None:
+            raise  # a real I/O error; pyarrow's format errors come as OSError without errno
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise DamagedFile(path, f"not a parquet table: {reason}", remedy) from None
 
@@ -213,12 +213,16 @@ class RunLock:
         import fcntl
         import socket
 
-        self.made_out = not self.path.parent.exists()
-        while True:
+        self.made_out = False
+        for attempt in range(10):
             try:  # a run ending now may remove the (empty) folder between these two calls
-                self.path.parent.mkdir(parents=True, exist_ok=True)
+                if not self.path.parent.exists():
+                    self.path.parent.mkdir(parents=True, exist_ok=True)
+                    self.made_out = True
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
             except FileNotFoundError:
+                if attempt == 9:
+                    raise
                 continue
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)

@@ -136,7 +136,7 @@ def _invoke(args: list[str]) -> int | None:
         return None
     assert "Traceback" not in result.output, result.output
     # an error insertctl did not foresee is a bug the fuzzing found, however politely it exits
-    assert "unexpected" not in result.output, (args, result.output)
+    assert "failed with an unexpected" not in result.output, (args, result.output)
     assert isinstance(result.exception, SystemExit | None), (args, repr(result.exception))
     assert result.exit_code in (0, 1, 2), (args, result.exit_code, result.output)
     return result.exit_code

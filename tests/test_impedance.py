@@ -143,7 +143,7 @@ def spiral_search(c, offset_mm, max_time_s: float = 40.0):
     for k in range(int((max_time_s + 1) / DT)):
         s.set_tip_reference(search.reference(k * DT, s.wrench()), s.down)
         s.step()
-        if search.phase in ("found", "timeout"):
+        if search.phase in ("found", "timeout", "no_contact"):
             break
     return s, search
 
@@ -172,3 +172,19 @@ def test_the_spiral_does_not_find_a_hole_where_there_is_none():
 
 def test_the_trimesh_board_lets_a_tilted_peg_slide_in_which_is_why_the_pairs_use_the_box_ring():
     assert push_into_hole(5.0, "trimesh")[1] > 15.0  # a real 0.04 mm steel pair wedges at 5°
+
+
+def test_the_wrist_wrench_at_rest_is_the_pegs_weight_about_the_flange():
+    c = BulletClient()
+    try:
+        s = steel_pair(c)
+        s.set_tip_reference(s.tip(), s.down)
+        for _ in range(int(1.0 / DT)):
+            s.step()
+        w = s.wrench()
+        np.testing.assert_allclose(w[:3], [0, 0, -0.157 * 9.81], atol=0.01)
+        lever = c.getBasePositionAndOrientation(s.peg)[0] - s.arm.flange_pose()[0]
+        np.testing.assert_allclose(w[3:], np.cross(lever, w[:3]), atol=2e-3)  # weight's moment
+        assert np.linalg.norm(w[3:]) < 0.01  # the peg hangs nearly straight down
+    finally:
+        c.close()

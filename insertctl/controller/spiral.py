@@ -27,6 +27,9 @@ class SpiralParams(BaseModel):
     found_factor: float = Field(2.0, gt=1, description="Sideways force over baseline: found.")
     found_margin_n: float = Field(1.0, gt=0, description="... and at least this much above it.")
     max_time_s: float = Field(30.0, gt=0, description="Give up after this long.")
+    max_descent_mm: float = Field(
+        30.0, gt=0, description="Give up the approach this far below its start (no contact)."
+    )
 
 
 def spiral_offset(t: float, pitch_m: float, speed_m_s: float) -> tuple[float, float]:
@@ -61,6 +64,8 @@ class SpiralSearch:
             z = self.start[2] - p.approach_speed_mm_s * 1e-3 * t
             if abs(fz - self.free_fz) > p.contact_force_n:
                 self.phase, self.t_phase, self.contact_z = "spiral", t, z
+            elif t > p.max_time_s or self.start[2] - z > p.max_descent_mm * 1e-3:
+                self.phase = "no_contact"  # nothing under the peg, or it went into the hole
             return np.array([self.start[0], self.start[1], z])
         ts = t - self.t_phase
         if self.phase == "spiral":

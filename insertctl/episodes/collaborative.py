@@ -86,7 +86,7 @@ def prepare(scene, orn, s: CollaborativeSettings) -> bool:
         scene.step()
     search = SpiralSearch(SpiralParams(), start, s.stiffness_n_m)
     t = 0.0
-    while search.phase not in ("found", "timeout"):
+    while search.phase not in ("found", "timeout", "no_contact"):
         scene.set_tip_reference(search.reference(t, scene.wrench()), orn)
         scene.step()
         t += dt
@@ -145,7 +145,7 @@ def demonstration(scene, rng: np.random.Generator, s: CollaborativeSettings):
         scene.step()
         if k % per_sample == 0:
             phi, omega = _sense(scene)
-            rows.append([k * dt, *phi, *omega])
+            rows.append([(k + 1) * dt, *phi, *omega])  # sensed after the step
         if scene.depth() * 1e3 >= s.full_depth_mm:
             scene.arm.external = None
             return rows, True

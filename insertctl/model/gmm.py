@@ -104,6 +104,8 @@ class ConditionalGMM:
     def sample(self, phi: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """ω ~ p(ω | φ), eq. (4): a component by h_k(φ), then its Gaussian. Scheme D."""
         h = self.responsibilities(phi)
-        j = min(int(np.searchsorted(np.cumsum(h), rng.random() * h.sum())), self.k - 1)
+        j = min(
+            int(np.searchsorted(np.cumsum(h), rng.random() * h.sum(), side="right")), self.k - 1
+        )
         m = self.regress[j] @ phi + self.offset[j]
         return m + self.chol_cond[j] @ rng.standard_normal(self.q)

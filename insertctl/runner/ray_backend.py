@@ -64,7 +64,8 @@ def alive_cpus() -> tuple[int, float]:
     import ray
 
     nodes = [n for n in ray.nodes() if n.get("Alive")]
-    return len(nodes), float(sum(n.get("Resources", {}).get("CPU", 0.0) for n in nodes))
+    # whole CPUs per node: an actor takes one, and 1.5 + 1.5 CPUs hold two actors, not three
+    return len(nodes), float(sum(int(n.get("Resources", {}).get("CPU", 0.0)) for n in nodes))
 
 
 class _RayPool:

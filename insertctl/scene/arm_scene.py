@@ -84,9 +84,18 @@ class PegOnArm:
         return self.top_z - self.tip()[2]
 
     def wrench(self) -> np.ndarray:
-        """The weld's reaction on the peg (world frame force, N; torque, N·m): what a wrist
-        F/T sensor between flange and holder reads, less the peg's weight."""
-        return np.array(self.client.getConstraintState(self.weld))
+        """The load the peg puts on the flange, as a wrist F/T sensor between flange and holder
+        reads it, in the base frame: force (N; at rest −m·g along z, the weight included) and
+        torque about the flange (N·m). Bullet gives the weld's force in the world frame but its
+        torque in the peg's frame about the peg's centre of mass: both are brought to the base
+        frame and the flange here."""
+        c = self.client
+        raw = c.getConstraintState(self.weld)
+        pos, q = c.getBasePositionAndOrientation(self.peg)
+        rot = np.array(c.getMatrixFromQuaternion(q)).reshape(3, 3)
+        force = np.array(raw[:3])
+        lever = np.array(pos) - self.arm.flange_pose()[0]  # flange → peg centre of mass
+        return np.concatenate([force, rot @ np.array(raw[3:]) + np.cross(lever, force)])
 
     def step(self) -> None:
         self.arm.step()
