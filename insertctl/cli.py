@@ -5,6 +5,7 @@ Exit codes: 0 success, 2 invalid input, 1 run failure.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 from dataclasses import dataclass
@@ -120,14 +121,6 @@ def _load(recipe: Path, overrides: list[str] | None):
         _fail(exc)
 
 
-def _default_workers() -> int:
-    """Cores this process may run on (a container's limit, not the host's count)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
-
-
 def _backend_problems(backend: str, address: str | None) -> list[str]:
     from insertctl.runner.backend import BACKENDS
 
@@ -146,17 +139,35 @@ def _backend_problems(backend: str, address: str | None) -> list[str]:
 
 
 def _os_failure(exc: OSError):
+    import errno
+
     from insertctl.atomic import WriteFailed
     from insertctl.errors import RunFailure
 
     where = f"{exc.filename}: " if exc.filename else ""
-    import errno
-
     writing = isinstance(exc, WriteFailed) or exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
     what = "cannot write" if writing else "cannot read or access"
     return RunFailure(
         f"{where}{what} ({exc.strerror or exc}); finished work is kept, use --resume once this is fixed"
     )
+
+
+@contextlib.contextmanager
+def _reported(what: str):
+    """Every failure of a command as its exit code: invalid input 2, a failed run 1, an OS
+    error 1 naming the path, anything else one line (the traceback with --debug)."""
+    from insertctl.errors import InvalidInput, RunFailure
+
+    try:
+        yield
+    except typer.Exit:
+        raise
+    except (InvalidInput, RunFailure) as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(_os_failure(exc))
+    except Exception as exc:
+        _unexpected(exc, what)
 
 
 @dataclass(frozen=True)
@@ -173,7 +184,7 @@ class RunOptions:
 def _stages(
     command: str, recipe: Path, overrides, opts: RunOptions, stages: tuple[str, ...]
 ) -> None:
-    from insertctl.errors import InvalidInput, RunFailure
+    from insertctl.errors import InvalidInput
 
     loaded = _load(recipe, overrides)
     problems = _backend_problems(opts.backend, opts.address)
@@ -182,25 +193,23 @@ def _stages(
     if problems:
         _fail(InvalidInput(problems))
     from insertctl.rundir import RunLock
-    from insertctl.runner.backend import make_backend
+    from insertctl.runner.backend import local_cpus, make_backend
     from insertctl.stages import Context, run_stage
 
     backend = None
     try:
-        with RunLock(opts.out, loaded.recipe.name, command):
-            workers = opts.workers or (0 if opts.backend == "ray" else _default_workers())
+        with (
+            _reported(f"insertctl {command.split()[1]}"),
+            RunLock(opts.out, loaded.recipe.name, command),
+        ):
+            # default: the cores this process may run on (a container's limit); Ray: the cluster's
+            workers = opts.workers or (0 if opts.backend == "ray" else local_cpus())
             backend = make_backend(opts.backend, workers, opts.retries, opts.address)
             ctx = Context(loaded, opts.out, workers, opts.resume, opts.quiet, command, backend)
             for stage in stages:
                 result = run_stage(ctx, stage)
                 if stage == "report":
                     _print_table(result, loaded.recipe.name, ctx.run.tables / "insertion.md")
-    except (InvalidInput, RunFailure) as exc:
-        _fail(exc)
-    except OSError as exc:
-        _fail(_os_failure(exc))
-    except Exception as exc:
-        _unexpected(exc, f"insertctl {command.split()[1]}")
     finally:
         if backend is not None:
             try:
@@ -405,7 +414,7 @@ def show(
 ) -> None:
     """Replay one eval episode (object, controller, trial) and describe it glance by glance."""
     _STATE["debug"] = debug
-    from insertctl.errors import InvalidInput, RunFailure
+    from insertctl.errors import InvalidInput
 
     loaded = _load(recipe, set_)
     problems = []
@@ -432,15 +441,9 @@ def show(
         _fail(InvalidInput(problems))
     from insertctl.show import show_episode
 
-    try:
+    with _reported("insertctl show"):
         ci = names.index(controller) if controller else 0
         show_episode(loaded, object_name or next(iter(loaded.objects)), ci, trial, record, gui, out)
-    except (InvalidInput, RunFailure) as exc:
-        _fail(exc)
-    except OSError as exc:
-        _fail(_os_failure(exc))
-    except Exception as exc:
-        _unexpected(exc, "insertctl show")
 
 
 def main() -> None:

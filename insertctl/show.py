@@ -95,7 +95,7 @@ def show_episode(
     # the eval stage's own task: same id, same seeds, same episode
     (task,) = [
         t
-        for t in stage_tasks(ctx, "eval")[0]
+        for t in stage_tasks(loaded, "eval")[0]
         if (t.object_name, t.controller_index, t.trial) == (object_name, controller_index, trial)
     ]
     print(

@@ -133,15 +133,17 @@ def _differing(path: Path, settings: dict) -> str:
 
 
 # ---- episodes ------------------------------------------------------------------------------
-def stage_tasks(ctx: Context, stage: str) -> tuple[list[EpisodeTask], list]:
-    r = ctx.recipe
+def stage_tasks(loaded: Loaded, stage: str) -> tuple[list[EpisodeTask], list]:
+    """The stage's episodes in episode-id order (controller, object, trial), and its
+    controllers."""
+    r = loaded.recipe
     if stage == "collect":
         controllers, per_object = [r.collect.policy], r.collect.episodes_per_object
     else:
         controllers, per_object = r.controllers(), r.eval.episodes_per_object
     tasks, eid = [], 0
     for ci in range(len(controllers)):
-        for oi, name in enumerate(ctx.loaded.objects):
+        for oi, name in enumerate(loaded.objects):
             for trial in range(per_object):
                 tasks.append(EpisodeTask(stage, eid, name, oi, trial, ci))
                 eid += 1
@@ -211,7 +213,7 @@ def _read_settings_for_resume(stored: Path, settings: dict, fingerprint: str) ->
 def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None:
     started = time.time()
     fingerprint = _hash(settings)
-    tasks, controllers = stage_tasks(ctx, stage)
+    tasks, controllers = stage_tasks(ctx.loaded, stage)
     data = ctx.run.stage_dir(stage)
     shards = data / "shards"
     stored = data / "settings.json"
@@ -225,12 +227,7 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     shards.mkdir(parents=True, exist_ok=True)
     write_json(stored, {"fingerprint": fingerprint, "parts": settings})
     todo = [t for t in tasks if t.key not in done]
-    spec = WorkerSpec(
-        recipe_json=ctx.recipe.model_dump_json(),
-        objects_json={k: v.model_dump_json() for k, v in ctx.loaded.objects.items()},
-        controllers_json=[c.model_dump_json() for c in controllers],
-        models=models,
-    )
+    spec = WorkerSpec.of(ctx.loaded, controllers, models)
     from insertctl.progress import progress_bar
 
     backend = ctx.backend.describe()

@@ -35,27 +35,20 @@ from insertctl.runner.worker import WorkerSpec
 
 
 def eval_work(recipe_path: Path, episodes_per_object: int) -> tuple[WorkerSpec, list[EpisodeTask]]:
+    """The eval stage's own tasks and worker spec for the recipe, with a fixed gain (no model
+    needed) and at most 4 glances an episode."""
+    from insertctl.stages import stage_tasks
+
     loaded = load_recipe(
-        recipe_path, ["controller.params.kp_source=recipe", "episode.max_glances=4"]
+        recipe_path,
+        [
+            "controller.params.kp_source=recipe",
+            "episode.max_glances=4",
+            f"eval.episodes_per_object={episodes_per_object}",
+        ],
     )
-    r = loaded.recipe
-    controllers = r.controllers()
-    work = [
-        (ci, oi, name, trial)
-        for ci in range(len(controllers))
-        for oi, name in enumerate(loaded.objects)
-        for trial in range(episodes_per_object)
-    ]
-    tasks = [
-        EpisodeTask("eval", k, name, oi, trial, ci) for k, (ci, oi, name, trial) in enumerate(work)
-    ]
-    spec = WorkerSpec(
-        r.model_dump_json(),
-        {k: v.model_dump_json() for k, v in loaded.objects.items()},
-        [c.model_dump_json() for c in controllers],
-        {},
-    )
-    return spec, tasks
+    tasks, controllers = stage_tasks(loaded, "eval")
+    return WorkerSpec.of(loaded, controllers, {}), tasks
 
 
 def steady_rate(backend: Backend, spec: WorkerSpec, tasks: list[EpisodeTask], workers: int):

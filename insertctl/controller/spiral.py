@@ -54,6 +54,8 @@ class SpiralSearch:
         self.t_phase = 0.0
         self.lateral: list[float] = []
         self.baseline = 0.0
+        self.offset = (0.0, 0.0)  # the spiral's x-y offset from the start, held once found
+        self.found_at: tuple[float, float] | None = None  # (time, sideways force)
 
     def reference(self, t: float, force) -> np.ndarray:
         p = self.p
@@ -78,6 +80,6 @@ class SpiralSearch:
                 self.phase = "timeout"
         if self.phase == "spiral":
             self.offset = spiral_offset(ts, p.pitch_mm * 1e-3, p.speed_mm_s * 1e-3)
-        dx, dy = getattr(self, "offset", (0.0, 0.0))
+        dx, dy = self.offset
         push_z = self.contact_z - p.push_force_n / self.k
         return np.array([self.start[0] + dx, self.start[1] + dy, push_z])

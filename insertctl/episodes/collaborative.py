@@ -93,12 +93,9 @@ def prepare(scene, orn, s: CollaborativeSettings) -> bool:
     return search.phase == "found"
 
 
-def _push_reference(scene, orn, k_trans: float, push_n: float) -> None:
-    """Keep the reference position straight below the tip by push/k: a gentle constant push."""
-    tip = scene.tip()
-    ref = np.array([tip[0], tip[1], tip[2] - push_n / k_trans])
-    ref[:2] = scene.ref_xy
-    scene.set_tip_reference(ref, orn)
+def _push_reference(scene, orn, ref_xy, k_trans: float, push_n: float) -> None:
+    """Keep the reference push/k below the tip, at the found x-y: a gentle constant push."""
+    scene.set_tip_reference([*ref_xy, scene.tip()[2] - push_n / k_trans], orn)
 
 
 class Teacher:
@@ -111,9 +108,7 @@ class Teacher:
     def torque(self, axis: np.ndarray) -> np.ndarray:
         s, dt = self.s, 1.0 / self.s.physics_hz
         self.seen.append(axis_error(axis))
-        err = self.seen[0] if len(self.seen) > self.delay_steps else np.zeros(3)
-        if len(self.seen) > self.delay_steps:
-            self.seen.popleft()
+        err = self.seen.popleft() if len(self.seen) > self.delay_steps else np.zeros(3)
         out = s.teacher_gain_nm_rad * err + s.teacher_integral_nm_rad_s * self.integral
         norm = float(np.linalg.norm(out))
         if norm < s.teacher_limit_nm:
@@ -135,22 +130,23 @@ def demonstration(scene, rng: np.random.Generator, s: CollaborativeSettings):
     if not prepare(scene, orn, s):
         return rows, False
     scene.arm.set_gains(s.demo_stiffness_n_m, s.demo_stiffness_nm_rad)
-    scene.ref_xy = scene.tip()[:2].copy()
+    ref_xy = scene.tip()[:2].copy()
     teacher = Teacher(s, rng)
     per_sample = round(s.physics_hz / s.control_hz)
     dt = 1.0 / s.physics_hz
-    for k in range(int(s.trial_s * s.physics_hz)):
-        scene.arm.external = (np.zeros(3), teacher.torque(peg_axis(scene)))
-        _push_reference(scene, orn, s.demo_stiffness_n_m, s.push_force_n)
-        scene.step()
-        if k % per_sample == 0:
-            phi, omega = _sense(scene)
-            rows.append([(k + 1) * dt, *phi, *omega])  # sensed after the step
-        if scene.depth() * 1e3 >= s.full_depth_mm:
-            scene.arm.external = None
-            return rows, True
-    scene.arm.external = None
-    return rows, False
+    try:
+        for k in range(int(s.trial_s * s.physics_hz)):
+            scene.arm.external = (np.zeros(3), teacher.torque(peg_axis(scene)))
+            _push_reference(scene, orn, ref_xy, s.demo_stiffness_n_m, s.push_force_n)
+            scene.step()
+            if k % per_sample == 0:
+                phi, omega = _sense(scene)
+                rows.append([(k + 1) * dt, *phi, *omega])  # sensed after the step
+            if scene.depth() * 1e3 >= s.full_depth_mm:
+                return rows, True
+        return rows, False
+    finally:
+        scene.arm.external = None
 
 
 @dataclass
@@ -167,7 +163,7 @@ def insertion(scene, scheme: Scheme, orn, rng: np.random.Generator, s: Collabora
     """V-C: prepare, then adapt the reference orientation with the scheme's ω̂ at 100 Hz."""
     if not prepare(scene, orn, s):
         return InsertionResult(False, False, s.trial_s, math.nan, math.nan, [])
-    scene.ref_xy = scene.tip()[:2].copy()
+    ref_xy = scene.tip()[:2].copy()
     per_sample = round(s.physics_hz / s.control_hz)
     dt, dt_control = 1.0 / s.physics_hz, 1.0 / s.control_hz
     trace = []
@@ -176,7 +172,7 @@ def insertion(scene, scheme: Scheme, orn, rng: np.random.Generator, s: Collabora
             phi = scene.wrench()
             orn = rotate_by(orn, scheme(phi, rng), dt_control, scene.client)
             trace.append([k * dt, *phi])
-        _push_reference(scene, orn, s.stiffness_n_m, s.push_force_n)
+        _push_reference(scene, orn, ref_xy, s.stiffness_n_m, s.push_force_n)
         scene.step()
         if scene.depth() * 1e3 >= s.full_depth_mm:
             return _result(True, (k + 1) * dt, trace)

@@ -216,28 +216,21 @@ class _ProcessPool:
         return events
 
     def replace(self, slot: _Proc) -> _Proc:
-        self._stop(slot)
+        self._end([slot])
         self.procs.remove(slot)
         return self._spawn()
 
-    @staticmethod
-    def _stop(proc: _Proc, timeout: float = 5.0) -> None:
-        try:
-            proc.conn.send(None)
-        except OSError:
-            pass
-        proc.process.join(timeout)
-        if proc.process.is_alive():
-            proc.process.kill()
-            proc.process.join(timeout)
-        proc.conn.close()
-
     def close(self, abort: bool = False) -> None:
-        """Ask every worker to leave, with one shared deadline; on an abort (Ctrl-C, a failed
-        episode) kill them at once: what they are running would not be written anyway."""
+        self._end(self.procs, abort)
+        self.procs = []
+
+    @staticmethod
+    def _end(procs: list[_Proc], abort: bool = False) -> None:
+        """Ask workers to leave, with one shared deadline, then kill what is left; on an abort
+        (Ctrl-C, a failed episode) kill them at once: what they run would not be written."""
         import time
 
-        for proc in self.procs:
+        for proc in procs:
             if abort:
                 proc.process.kill()
             else:
@@ -246,13 +239,12 @@ class _ProcessPool:
                 except OSError:
                     pass
         deadline = time.monotonic() + 2.0
-        for proc in self.procs:
+        for proc in procs:
             proc.process.join(max(0.0, deadline - time.monotonic()))
             if proc.process.is_alive():
                 proc.process.kill()
                 proc.process.join(5.0)
             proc.conn.close()
-        self.procs = []
 
 
 class LocalBackend:
@@ -271,13 +263,14 @@ class LocalBackend:
         return schedule(pool, n, tasks, self.retries)
 
     def describe(self) -> dict:
-        return {"name": "local", "workers": self.workers, "cpus": _local_cpus()}
+        return {"name": "local", "workers": self.workers, "cpus": local_cpus()}
 
     def close(self) -> None:
         pass
 
 
-def _local_cpus() -> int:
+def local_cpus() -> int:
+    """Cores this process may run on (a container's limit, not the host's count)."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux

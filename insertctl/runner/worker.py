@@ -20,6 +20,16 @@ class WorkerSpec:
     controllers_json: list[str]  # Component per controller index, as JSON
     models: dict
 
+    @classmethod
+    def of(cls, loaded, controllers, models: dict) -> WorkerSpec:
+        """From a loaded recipe (`insertctl.recipe.loader.Loaded`) and a stage's controllers."""
+        return cls(
+            recipe_json=loaded.recipe.model_dump_json(),
+            objects_json={k: v.model_dump_json() for k, v in loaded.objects.items()},
+            controllers_json=[c.model_dump_json() for c in controllers],
+            models=models,
+        )
+
 
 class Worker:
     def __init__(self, spec: WorkerSpec) -> None:

@@ -131,6 +131,7 @@ class ImpedanceArm:
         ls = self._link()
         com_pos, com_orn = ls[0], ls[1]
         pos, orn = c.multiplyTransforms(ls[4], ls[5], FLANGE_OFFSET_M, [0, 0, 0, 1])
+        self._flange_pos = pos  # where `step` applies an external wrench, this same state
         inv_pos, inv_orn = c.invertTransform(com_pos, com_orn)
         local = c.multiplyTransforms(inv_pos, inv_orn, pos, [0, 0, 0, 1])[0]  # flange from COM
         j_lin, j_ang = c.calculateJacobian(
@@ -163,6 +164,6 @@ class ImpedanceArm:
         )
         if self.external is not None:
             force, torque = self.external
-            pos, _ = self.flange_pose()
+            pos = self._flange_pos
             c.applyExternalForce(self.body, FLANGE_LINK, list(force), list(pos), c.WORLD_FRAME)
             c.applyExternalTorque(self.body, FLANGE_LINK, list(torque), c.WORLD_FRAME)
