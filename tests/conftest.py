@@ -56,6 +56,14 @@ def frames(
     return episodes, glances, table.read_text() if table.exists() else ""
 
 
+def assert_same_data(a: Path, b: Path, stage: str = "eval", name: str = "tiny") -> None:
+    """The episodes and glances of a stage are the same in two run folders."""
+    import pandas.testing as pdt
+
+    for x, y in zip(frames(a, name, stage)[:2], frames(b, name, stage)[:2], strict=True):
+        pdt.assert_frame_equal(x, y)
+
+
 def cli_command(*args: str) -> list[str]:
     """The CLI as a separate process (for kills), run from the repository root."""
     import sys

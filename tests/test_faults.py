@@ -11,12 +11,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pandas.testing as pdt
 import pytest
 from typer.testing import CliRunner
 
 from insertctl.cli import app
-from tests.conftest import ROOT, frames, run_cli, start_collect
+from tests.conftest import ROOT, assert_same_data, run_cli, start_collect
 
 runner = CliRunner()
 QUIET = ("--quiet", "--workers", "1")
@@ -29,11 +28,6 @@ def invoke(*args: str):
 def no_traceback(result) -> None:
     assert "Traceback" not in result.output, result.output
     assert isinstance(result.exception, SystemExit | None), repr(result.exception)
-
-
-def assert_same_data(a: Path, b: Path, stage: str) -> None:
-    for x, y in zip(frames(a, stage=stage)[:2], frames(b, stage=stage)[:2], strict=True):
-        pdt.assert_frame_equal(x, y)
 
 
 # ---- run-folder lock ----------------------------------------------------------------------
@@ -260,14 +254,37 @@ def _worker_pids(parent: int) -> list[int]:
     return pids
 
 
-def _kill_a_worker_mid_stage(tiny_recipe, out: Path, *extra: str) -> subprocess.CompletedProcess:
-    cmd = ("--quiet", "--workers", "2", "--set", "collect.episodes_per_object=8", *extra)
+def _kill_a_worker_mid_stage(
+    tiny_recipe, out: Path, *extra: str, workers: int = 2, episodes: int = 8
+) -> subprocess.CompletedProcess:
+    """SIGKILL one of the collect stage's `workers` worker processes after 2 episodes."""
+    cmd = (
+        "--quiet",
+        "--workers",
+        str(workers),
+        "--set",
+        f"collect.episodes_per_object={episodes}",
+        *extra,
+    )
     proc = start_collect(tiny_recipe, out, *cmd)
-    workers = _worker_pids(proc.pid)
-    assert workers, "the stage runs worker processes"
-    os.kill(workers[0], signal.SIGKILL)
+    pids = _worker_pids(proc.pid)
+    assert len(pids) == workers, "the stage runs its episodes in worker processes"
+    os.kill(pids[0], signal.SIGKILL)
     stdout, stderr = proc.communicate(timeout=120)
     return subprocess.CompletedProcess(cmd, proc.returncode, stdout, stderr)
+
+
+def _collect(tiny_recipe, out: Path, episodes: int, *extra: str) -> None:
+    run_cli(
+        "collect",
+        str(tiny_recipe),
+        "--out",
+        str(out),
+        "--set",
+        f"collect.episodes_per_object={episodes}",
+        *QUIET,
+        *extra,
+    )
 
 
 def test_a_killed_worker_fails_the_run_naming_its_episode_and_resume_continues(
@@ -279,9 +296,8 @@ def test_a_killed_worker_fails_the_run_naming_its_episode_and_resume_continues(
         "worker process killed by SIGKILL; finished episodes are kept, use --resume" in done.stderr
     )
     assert "error: collect episode " in done.stderr and "Traceback" not in done.stderr
-    more = ("--set", "collect.episodes_per_object=8", *QUIET)
-    run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "k"), "--resume", *more)
-    run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "w"), *more)
+    _collect(tiny_recipe, tmp_path / "k", 8, "--resume")
+    _collect(tiny_recipe, tmp_path / "w", 8)
     assert_same_data(tmp_path / "w", tmp_path / "k", "collect")
 
 
@@ -291,15 +307,7 @@ def test_with_retries_a_killed_workers_episode_runs_again_in_a_fresh_worker(tiny
     assert (
         "worker process killed by SIGKILL; re-running it in a fresh worker (1 of 1)" in done.stderr
     )
-    run_cli(
-        "collect",
-        str(tiny_recipe),
-        "--out",
-        str(tmp_path / "w"),
-        "--set",
-        "collect.episodes_per_object=8",
-        *QUIET,
-    )
+    _collect(tiny_recipe, tmp_path / "w", 8)
     assert_same_data(tmp_path / "w", tmp_path / "k", "collect")
     manifest = json.loads((tmp_path / "k" / "tiny" / "manifest.json").read_text())
     assert manifest["stages"]["collect"]["episodes"] == 16
@@ -326,25 +334,15 @@ def test_a_crashing_episode_fails_the_run_naming_it(tiny_recipe, tmp_path, monke
 
 
 def test_one_worker_with_retries_is_a_process_whose_death_costs_one_episode(tiny_recipe, tmp_path):
-    out = tmp_path / "k"
-    proc = start_collect(tiny_recipe, out, "--quiet", "--workers", "1", "--retries", "1",
-                         "--set", "collect.episodes_per_object=6")  # fmt: skip
-    workers = _worker_pids(proc.pid)
-    assert len(workers) == 1
-    os.kill(workers[0], signal.SIGKILL)
-    _, stderr = proc.communicate(timeout=120)
-    assert proc.returncode == 0, stderr
-    assert "worker process killed by SIGKILL; re-running it in a fresh worker (1 of 1)" in stderr
-    run_cli(
-        "collect",
-        str(tiny_recipe),
-        "--out",
-        str(tmp_path / "w"),
-        "--set",
-        "collect.episodes_per_object=6",
-        *QUIET,
+    done = _kill_a_worker_mid_stage(
+        tiny_recipe, tmp_path / "k", "--retries", "1", workers=1, episodes=6
     )
-    assert_same_data(tmp_path / "w", out, "collect")
+    assert done.returncode == 0, done.stderr
+    assert (
+        "worker process killed by SIGKILL; re-running it in a fresh worker (1 of 1)" in done.stderr
+    )
+    _collect(tiny_recipe, tmp_path / "w", 6)
+    assert_same_data(tmp_path / "w", tmp_path / "k", "collect")
 
 
 class FakePool:

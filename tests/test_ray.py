@@ -10,10 +10,9 @@ import signal
 import subprocess
 from pathlib import Path
 
-import pandas.testing as pdt
 import pytest
 
-from tests.conftest import ROOT, cli_command, frames, run_cli, start_collect
+from tests.conftest import ROOT, assert_same_data, cli_command, run_cli, start_collect
 
 pytest.importorskip("ray")
 
@@ -79,12 +78,7 @@ def test_the_quickstart_on_one_and_two_ray_nodes_gives_the_local_tables_byte_for
         for name in ("insertion.csv", "insertion.md"):
             a = (reference / "quickstart" / "tables" / name).read_bytes()
             assert a == (tmp_path / out / "quickstart" / "tables" / name).read_bytes(), (out, name)
-        for x, y in zip(
-            frames(reference, "quickstart")[:2],
-            frames(tmp_path / out, "quickstart")[:2],
-            strict=True,
-        ):
-            pdt.assert_frame_equal(x, y)
+        assert_same_data(reference, tmp_path / out, "eval", "quickstart")
 
 
 def test_a_lost_actor_is_replaced_and_its_episode_run_again(tiny_recipe, tmp_path):
@@ -102,12 +96,7 @@ def test_a_lost_actor_is_replaced_and_its_episode_run_again(tiny_recipe, tmp_pat
     assert proc.returncode == 0, stderr
     assert "Ray actor lost" in stderr and "re-running it in a fresh worker" in stderr
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "w"), *more)
-    for x, y in zip(
-        frames(tmp_path / "w", stage="collect")[:2],
-        frames(tmp_path / "r", stage="collect")[:2],
-        strict=True,
-    ):
-        pdt.assert_frame_equal(x, y)
+    assert_same_data(tmp_path / "w", tmp_path / "r", "collect")
 
 
 def _cmdline(proc: Path) -> str:
@@ -140,12 +129,7 @@ def test_with_no_node_left_the_stage_fails_and_resume_continues(tiny_recipe, tmp
         assert 2 <= kept < 20
         run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "r"), "--resume", *more)
         run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "w"), *more)
-        for x, y in zip(
-            frames(tmp_path / "w", stage="collect")[:2],
-            frames(tmp_path / "r", stage="collect")[:2],
-            strict=True,
-        ):
-            pdt.assert_frame_equal(x, y)
+        assert_same_data(tmp_path / "w", tmp_path / "r", "collect")
     finally:
         c.stop()
         assert not c.processes(), "Ray processes were left behind"
