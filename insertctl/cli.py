@@ -209,7 +209,11 @@ def _stages(
             for stage in stages:
                 result = run_stage(ctx, stage)
                 if stage == "report":
-                    _print_table(result, loaded.recipe.name, ctx.run.tables / "insertion.md")
+                    _print_table(
+                        result,
+                        loaded.recipe.name,
+                        ctx.run.tables / f"{ctx.kind.table_name(loaded.recipe)}.md",
+                    )
     finally:
         if backend is not None:
             try:
@@ -428,7 +432,11 @@ def show(
         problems.append(
             f"--object: {object_name!r} is not in scene.objects ({', '.join(loaded.objects)})"
         )
-    names = [c.name for c in loaded.recipe.controllers()]
+    names = [c.key for c in loaded.recipe.controllers()]
+    if loaded.recipe.kind.name != "glance_loop":
+        problems.append(
+            f"kind.name: show replays glance-loop episodes; this recipe's episodes are {loaded.recipe.kind.name!r} (its eval samples are in data/eval/)"
+        )
     if trial >= loaded.recipe.eval.episodes_per_object:
         problems.append(
             f"--trial: {trial} is not an eval trial (eval.episodes_per_object is {loaded.recipe.eval.episodes_per_object})"

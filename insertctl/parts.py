@@ -12,27 +12,38 @@ from insertctl.registry import NoParams, Registry
 from insertctl.scene.hand import RigidHolderParams
 from insertctl.scene.robot import FloatingParams
 
+GLANCE_LOOP = ("glance_loop",)
+
+# `kinds` (meta): the episode kinds a part fits; `stages`: where a controller may drive
+EPISODE_KINDS = Registry("episode kind")
+EPISODE_KINDS.add(
+    "glance_loop",
+    "insertctl.episodes.glance_loop:GLANCE_LOOP",
+    NoParams,
+    "compliant-hand paper III: glance, decide, move, until in or out of glances",
+)
+
 ROBOTS = Registry("robot")
 ROBOTS.add(
     "floating",
     "insertctl.scene.robot:FloatingWrist",
     FloatingParams,
     "Cartesian wrist on a force-limited constraint",
-    drivable=True,
+    kinds=GLANCE_LOOP,
 )
 ROBOTS.add(
     "kuka_iiwa",
     "insertctl.scene.robot:load_arm",
     NoParams,
-    "KUKA iiwa URDF bundled with pybullet (loads; driving comes later)",
-    drivable=False,
+    "KUKA iiwa URDF bundled with pybullet (loads; no episode kind drives it yet)",
+    kinds=(),
 )
 ROBOTS.add(
     "franka_panda",
     "insertctl.scene.robot:load_arm",
     NoParams,
-    "Franka Panda URDF bundled with pybullet (loads; driving comes later)",
-    drivable=False,
+    "Franka Panda URDF bundled with pybullet (loads; no episode kind drives it yet)",
+    kinds=(),
 )
 
 HANDS = Registry("hand")
@@ -49,6 +60,7 @@ GLANCES.add(
     "insertctl.glance.vertical_press:VerticalPress",
     VerticalPressParams,
     "compliant-hand paper III-B: push down, then press harder and softer",
+    kinds=GLANCE_LOOP,
 )
 
 CONTROLLERS = Registry("controller")
@@ -57,12 +69,14 @@ CONTROLLERS.add(
     "insertctl.controller.random:RandomController",
     RandomParams,
     "uniform random planar actions (baseline)",
+    kinds=GLANCE_LOOP,
 )
 CONTROLLERS.add(
     "dfc",
     "insertctl.controller.dfc:DirectForceController",
     DFCParams,
     "Direct Force Control, compliant-hand paper eq. (1)",
+    kinds=GLANCE_LOOP,
 )
 
 MODELS = Registry("model")
@@ -71,4 +85,5 @@ MODELS.add(
     "insertctl.model.dfc_gain:fit_dfc_gain",
     DFCGainParams,
     "least-squares K_p of eq. (1) from collected glances",
+    kinds=GLANCE_LOOP,
 )

@@ -60,5 +60,14 @@ class Registry:
             raise KeyError(self.unknown_message(name))
         return self._entries[name]
 
-    def unknown_message(self, name: str) -> str:
-        return f"unknown {self.kind} {name!r}; valid: {', '.join(self.names())}"
+    def fitting(self, kind: str | None) -> list[str]:
+        """The names that fit an episode kind (meta `kinds`; a part without it fits all)."""
+        return [
+            n
+            for n in self.names()
+            if kind is None or kind in self._entries[n].meta.get("kinds", (kind,))
+        ]
+
+    def unknown_message(self, name: str, kind: str | None = None) -> str:
+        where = f" for episode kind {kind!r}" if kind and self.fitting(kind) != self.names() else ""
+        return f"unknown {self.kind} {name!r}; valid{where}: {', '.join(self.fitting(kind))}"

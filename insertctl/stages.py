@@ -21,8 +21,9 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from insertctl.atomic import write_json, write_parquet, write_text
+from insertctl.atomic import write_json, write_parquet
 from insertctl.episodes.episode import EpisodeTask
+from insertctl.episodes.kind import kind_of
 from insertctl.errors import DamagedFile, InvalidInput, RunFailure
 from insertctl.recipe.loader import Loaded, resolved_yaml
 from insertctl.rundir import RunDir, read_json, read_models, read_table
@@ -31,34 +32,8 @@ from insertctl.runner.worker import WorkerSpec
 
 STAGES = ("collect", "train", "eval", "report")
 DESCRIPTIVE = {"notes", "role", "paper", "other_clearances_mm"}  # object fields with no effect
-WORLD = ("seed", "scene", "physics", "uncertainty", "episode", "glance")
-SECTIONS = {
-    "collect": (*WORLD, "collect"),
-    "train": ("train",),
-    "eval": (*WORLD, "controller", "eval"),
-}
-
-GLANCE_COLUMNS = [
-    "episode_id",
-    "object_name",
-    "controller",
-    "glance",
-    "err_x_mm",
-    "err_y_mm",
-    "err_yaw_deg",
-    "contact",
-    "inserted",
-    "action_dx_mm",
-    "action_dy_mm",
-    "action_dyaw_deg",
-    "flange_yaw_rad",
-    "f_x_n",
-    "f_y_n",
-    "obs",
-    "obs_bins",
-    "samples",
-    "phases",
-]
+WORLD = ("seed", "kind", "scene", "physics")  # and the sections the episode kind reads
+STAGE_SECTIONS = {"collect": ("collect",), "train": ("train",), "eval": ("controller", "eval")}
 
 
 class Context:
@@ -79,6 +54,17 @@ class Context:
         self.resume = resume
         self.quiet = quiet
         self.backend = backend or make_backend("local", workers)
+        self.kind = kind_of(self.recipe)
+
+    def sections(self, stage: str) -> tuple[str, ...]:
+        """The recipe sections a stage's outputs depend on."""
+        if stage == "train":
+            return STAGE_SECTIONS[stage]
+        return (*WORLD, *self.kind.sections, *STAGE_SECTIONS[stage])
+
+    def rows_path(self, stage: str) -> Path:
+        """The stage's merged per-episode rows (glances, time samples)."""
+        return self.run.stage_dir(stage) / f"{self.kind.rows}.parquet"
 
     def start(self) -> None:
         """Called by a stage once its inputs are checked: nothing is written before."""
@@ -89,7 +75,7 @@ class Context:
         """Hash per recipe section the stage depends on, per object (the fields that reach the
         simulation, not its notes), and of its inputs."""
         dump = self.recipe.model_dump(mode="json")
-        parts = {k: dump[k] for k in SECTIONS[stage]}
+        parts = {k: dump[k] for k in self.sections(stage)}
         if stage != "train":
             parts |= {
                 f"objects/{k}": v.model_dump(mode="json", exclude=DESCRIPTIVE)
@@ -139,29 +125,35 @@ def stage_tasks(loaded: Loaded, stage: str) -> tuple[list[EpisodeTask], list]:
     r = loaded.recipe
     if stage == "collect":
         controllers, per_object = [r.collect.policy], r.collect.episodes_per_object
+        objects = list(loaded.objects)
     else:
         controllers, per_object = r.controllers(), r.eval.episodes_per_object
+        objects = r.eval_objects()
     tasks, eid = [], 0
     for ci in range(len(controllers)):
         for oi, name in enumerate(loaded.objects):
+            if name not in objects:
+                continue
             for trial in range(per_object):
                 tasks.append(EpisodeTask(stage, eid, name, oi, trial, ci))
                 eid += 1
     return tasks, controllers
 
 
-def _shard_paths(shards: Path, key: str) -> tuple[Path, Path]:
-    return shards / f"{key}.episode.json", shards / f"{key}.glances.parquet"
+def _shard_paths(shards: Path, key: str, rows: str) -> tuple[Path, Path]:
+    return shards / f"{key}.episode.json", shards / f"{key}.{rows}.parquet"
 
 
-def _finished_shards(shards: Path, tasks: list[EpisodeTask], fingerprint: str) -> set[str]:
+def _finished_shards(
+    shards: Path, tasks: list[EpisodeTask], fingerprint: str, rows: str
+) -> set[str]:
     """Keys of the episodes whose shards read back whole. An episode's glances are written
     before its record, so a record marks a finished episode; a damaged pair (truncated, empty
     or garbage, as a crash or a full disk leaves it) is removed, to be run again. A shard made
     with other settings refuses the resume."""
     done, damaged = set(), []
     for task in tasks:
-        record_path, glances_path = _shard_paths(shards, task.key)
+        record_path, glances_path = _shard_paths(shards, task.key, rows)
         if not record_path.exists():
             continue
         try:
@@ -220,7 +212,8 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     resuming = ctx.resume and shards.exists()
     if resuming:
         _read_settings_for_resume(stored, settings, fingerprint)
-    done = _finished_shards(shards, tasks, fingerprint) if resuming else set()
+    kind = ctx.kind
+    done = _finished_shards(shards, tasks, fingerprint, kind.rows) if resuming else set()
     ctx.start()
     if not ctx.resume and data.exists():
         shutil.rmtree(data)
@@ -234,23 +227,18 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     workers = max(1, min(backend.get("workers", ctx.workers), len(todo)))
     label = f"{stage} ({backend['name']}, {workers} worker{'s' if workers > 1 else ''})"
     with progress_bar(label, len(tasks), len(tasks) - len(todo), ctx.quiet) as advance:
-        for task, record, glances in ctx.backend.run(spec, todo) if todo else ():
-            record_path, glances_path = _shard_paths(shards, task.key)
-            write_parquet(glances_path, pd.DataFrame(glances, columns=GLANCE_COLUMNS))
+        for task, record, rows in ctx.backend.run(spec, todo) if todo else ():
+            record_path, rows_path = _shard_paths(shards, task.key, kind.rows)
+            write_parquet(rows_path, pd.DataFrame(rows, columns=kind.columns))
             write_json(record_path, {"fingerprint": fingerprint, "record": record})
             advance()
     remedy = f"run `{stage} --resume` to run its episode again"
-    episodes = pd.DataFrame(
-        [read_json(_shard_paths(shards, t.key)[0], remedy)["record"] for t in tasks]
-    )
-    parts = [
-        p for p in (read_table(_shard_paths(shards, t.key)[1], remedy) for t in tasks) if len(p)
-    ]
-    glances = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=GLANCE_COLUMNS)
+    paths = [_shard_paths(shards, t.key, kind.rows) for t in tasks]
+    episodes = pd.DataFrame([read_json(p[0], remedy)["record"] for p in paths])
+    parts = [p for p in (read_table(p[1], remedy) for p in paths) if len(p)]
+    rows = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=kind.columns)
     write_parquet(data / "episodes.parquet", episodes.sort_values("episode_id", kind="stable"))
-    write_parquet(
-        data / "glances.parquet", glances.sort_values(["episode_id", "glance"], kind="stable")
-    )
+    write_parquet(ctx.rows_path(stage), rows.sort_values(list(kind.row_order), kind="stable"))
     ctx.run.record_stage(
         stage,
         started,
@@ -284,7 +272,7 @@ def train(ctx: Context) -> None:
 
     started = time.time()
     collected = ctx.settings("collect")
-    data = ctx.run.stage_dir("collect") / "glances.parquet"
+    data = ctx.rows_path("collect")
     if ctx.recipe.train.models:
         _require(data, collected, "collect")
     settings = ctx.settings("train", _hash(collected))
@@ -295,7 +283,7 @@ def train(ctx: Context) -> None:
             model = fit(read_table(data, "run `collect --resume` to rebuild it"), comp.params)
         except ValueError as exc:
             raise RunFailure(str(exc)) from None
-        summary[comp.name] = model | {"fingerprint": _hash(settings), "parts": settings}
+        summary[comp.key] = model | {"fingerprint": _hash(settings), "parts": settings}
     ctx.start()
     for name, model in summary.items():
         write_json(ctx.run.models / f"{name}.json", model)
@@ -340,49 +328,15 @@ def evaluate(ctx: Context) -> None:
 
 
 def report(ctx: Context) -> pd.DataFrame:
-    from insertctl.report.tables import insertion_table, to_markdown
-
     started = time.time()
     data = ctx.run.stage_dir("eval") / "episodes.parquet"
     if not data.exists():
         raise RunFailure(f"{data}: missing; run the eval stage first")
     _require(data, _eval_settings(ctx, load_models(ctx)), "eval")
     ctx.start()
-    table = insertion_table(
-        read_table(data, "run `eval --resume` to rebuild it"), ctx.recipe.report.reference
-    )
-    tables = ctx.run.tables
-    write_text(tables / "insertion.csv", table.to_csv(index=False))
-    header = (
-        f"# {ctx.recipe.name}: insertion\n\n{ctx.recipe.description.strip()}\n\n"
-        if ctx.recipe.description
-        else ""
-    )
-    write_text(tables / "insertion.md", header + to_markdown(table) + _legend(ctx))
-    figure = ctx.run.figures / "success.png"
-    if ctx.recipe.report.figures:
-        from insertctl.report.figures import success_figure
-
-        success_figure(table, figure)
-    else:
-        figure.unlink(missing_ok=True)  # a figure of an older table would mislead
+    table = ctx.kind.report(ctx, read_table(data, "run `eval --resume` to rebuild it"))
     ctx.run.record_stage("report", started)
     return table
-
-
-def _legend(ctx: Context) -> str:
-    lines = [
-        "",
-        "success_%: over valid episodes; glances_success: mean glances of successful episodes; "
-        "glances_all: over all valid episodes; invalid: NaN or exploding state.",
-    ]
-    if ctx.recipe.report.reference != "none":
-        from insertctl.report.references import REFERENCES
-
-        lines.append(
-            f"paper_*: {REFERENCES[ctx.recipe.report.reference][0]} (real robot, compliant hand), for comparison only."
-        )
-    return "\n".join(lines) + "\n"
 
 
 def run_stage(ctx: Context, stage: str):

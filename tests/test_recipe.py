@@ -50,9 +50,14 @@ CASES = [
         "glance.params.n_bins: Input should be greater than or equal to 1",
     ),
     (
-        "undrivable robot",
+        "robot of another episode kind",
         _mutated(scene__robot={"name": "kuka_iiwa"}),
-        "scene.robot.name: robot 'kuka_iiwa' loads but cannot be driven yet",
+        "scene.robot.name: robot 'kuka_iiwa' loads, but no episode kind drives it yet",
+    ),
+    (
+        "robot no kind drives",
+        _mutated(scene__robot={"name": "franka_panda"}),
+        "scene.robot.name: robot 'franka_panda' loads, but no episode kind drives it yet",
     ),
     (
         "model not trained",
@@ -65,6 +70,26 @@ CASES = [
         "scene.hole.board_size_mm: 40 is too small for the hole of 'cuboid'",
     ),
     ("name leaves the results folder", _mutated(name=".."), "name: String should match pattern"),
+    (
+        "unknown episode kind",
+        _mutated(kind={"name": "fluid"}),
+        "kind.name: unknown episode kind 'fluid'; valid: glance_loop",
+    ),
+    (
+        "eval object not collected",
+        _mutated(eval={"objects": ["hex_prism"]}),
+        "eval.objects.0: 'hex_prism' is not among scene.objects",
+    ),
+    (
+        "one controller twice under one name",
+        _mutated(eval={"baselines": [{"name": "random"}, {"name": "random"}]}),
+        "eval.baselines.1.name: 'random' is already evaluated",
+    ),
+    (
+        "a label that leaves the folder",
+        _mutated(train={"models": [{"name": "dfc_gain", "label": "../x"}]}),
+        "train.models.0.label: String should match pattern",
+    ),
     (
         "sensor faster than physics",
         _mutated(scene__ft_sensor={"rate_hz": 1000}),

@@ -15,7 +15,7 @@ import pandas.testing as pdt
 from typer.testing import CliRunner
 
 from insertctl.cli import app
-from tests.conftest import ROOT, frames, run_cli
+from tests.conftest import ROOT, TINY, frames, run_cli, write_recipe
 
 runner = CliRunner()
 
@@ -290,3 +290,26 @@ def test_worker_failure_is_a_run_failure_naming_the_episode(tiny_recipe, tmp_pat
     )
     assert result.exit_code == 1
     assert "collect episode 0 (cuboid): RuntimeError: sensor cable cut" in result.stderr
+
+
+def test_labels_tell_one_controller_apart_and_eval_objects_pick_a_subset(tmp_path):
+    """The same controller twice, with other params under a label, evaluated on one of the
+    two collected objects."""
+    import copy
+
+    data = copy.deepcopy(TINY)
+    data["eval"] = {
+        "episodes_per_object": 1,
+        "objects": ["cylinder"],
+        "baselines": [
+            {"name": "random"},
+            {"name": "random", "label": "random_wide", "params": {"max_step_mm": 9}},
+        ],
+    }
+    recipe = write_recipe(tmp_path / "tiny.yaml", data)
+    run_cli("run", str(recipe), "--out", str(tmp_path), "--quiet")
+    table = pd.read_csv(tmp_path / "tiny" / "tables" / "insertion.csv")
+    assert list(table["controller"]) == ["dfc", "random", "random_wide"]
+    assert set(table["object"]) == {"cylinder"}
+    collected = pd.read_parquet(tmp_path / "tiny" / "data" / "collect" / "episodes.parquet")
+    assert set(collected["object_name"]) == {"cuboid", "cylinder"}

@@ -234,7 +234,10 @@ def raw_build(cid: int, s: RawSpec) -> RawWorld:
     pb.setGravity(0, 0, -GRAVITY, **k)
     pb.setTimeStep(s.timestep, **k)
     pb.setPhysicsEngineParameter(
-        numSolverIterations=s.solver_iterations, deterministicOverlappingPairs=1, **k
+        numSolverIterations=s.solver_iterations,
+        deterministicOverlappingPairs=1,
+        contactBreakingThreshold=0.02,  # Bullet's default, as configure_physics sets it
+        **k,
     )
     board_shape = pb.createCollisionShape(
         pb.GEOM_MESH,

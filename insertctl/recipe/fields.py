@@ -54,6 +54,7 @@ def all_fields() -> list[tuple[str, str, str, str]]:
 
     rows = walk(Recipe)
     for where, reg in (
+        ("kind", parts.EPISODE_KINDS),
         ("scene.robot", parts.ROBOTS),
         ("scene.hand", parts.HANDS),
         ("glance", parts.GLANCES),

@@ -82,6 +82,7 @@ def _slots():
     from insertctl import parts
 
     return [
+        (("kind",), parts.EPISODE_KINDS, False),
         (("scene", "robot"), parts.ROBOTS, False),
         (("scene", "hand"), parts.HANDS, False),
         (("glance",), parts.GLANCES, False),
@@ -119,9 +120,9 @@ def typed(recipe: Recipe) -> Recipe:
     return recipe
 
 
-def _component_problems(comp: Component, registry, where: str) -> list[str]:
+def _component_problems(comp: Component, registry, where: str, kind: str) -> list[str]:
     if comp.name not in registry:
-        return [f"{where}.name: {registry.unknown_message(comp.name)}"]
+        return [f"{where}.name: {registry.unknown_message(comp.name, kind)}"]
     entry = registry.get(comp.name)
     if comp.params is not None and not isinstance(comp.params, (dict, entry.params)):
         return [f"{where}.params: expected a mapping of parameters"]
@@ -129,15 +130,41 @@ def _component_problems(comp: Component, registry, where: str) -> list[str]:
         type_component(comp, registry)
     except ValidationError as err:
         return format_validation_error(err, prefix=f"{where}.params.")
-    if entry.meta.get("drivable") is False:
-        return [f"{where}.name: robot {comp.name!r} loads but cannot be driven yet; use 'floating'"]
+    return _fit_problems(comp, entry, registry, where, kind)
+
+
+def _fit_problems(comp: Component, entry, registry, where: str, kind: str) -> list[str]:
+    """A part that the recipe's episode kind cannot drive, or that drives another stage."""
+    kinds = entry.meta.get("kinds")
+    if kinds is not None and kind not in kinds:
+        if not kinds:
+            return [
+                f"{where}.name: {registry.kind} {comp.name!r} loads, but no episode kind drives it yet"
+            ]
+        fitting = registry.fitting(kind)
+        return [
+            f"{where}.name: {registry.kind} {comp.name!r} does not fit episode kind {kind!r}; it fits {', '.join(kinds)} (for {kind}: {', '.join(fitting) or 'none'})"
+        ]
+    stages = entry.meta.get("stages")
+    stage = "collect" if where == "collect.policy" else "eval"
+    if stages is not None and registry.kind == "controller" and stage not in stages:
+        return [
+            f"{where}.name: controller {comp.name!r} drives the {' and '.join(stages)} stage only"
+        ]
     return []
 
 
 def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
+    from insertctl import parts
+
     problems: list[str] = []
+    kind_known = recipe.kind.name in parts.EPISODE_KINDS
+    kind = parts.EPISODE_KINDS.get(recipe.kind.name).load() if kind_known else None
+    unused = kind.unused if kind is not None else ()
     for comp, registry, where in components(recipe):
-        problems += _component_problems(comp, registry, where)
+        if where.split(".")[0] in unused:
+            continue  # flagged by the kind where the recipe sets it
+        problems += _component_problems(comp, registry, where, recipe.kind.name)
 
     problems += _model_problems(recipe) + _duplicate_controllers(recipe)
     library, lib_problems = _library(recipe.scene.objects_dir, base_dir)
@@ -150,7 +177,9 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
             problems.append(f"scene.objects.{i}: {name!r} is listed twice")
         else:
             chosen[name] = library[name]
-    problems += _board_problems(recipe, chosen)
+    problems += _board_problems(recipe, chosen) + _eval_object_problems(recipe)
+    if kind is not None and not problems:
+        problems += kind.problems(recipe, chosen)
     if problems:
         raise InvalidInput(problems)
     return chosen
@@ -179,21 +208,42 @@ def _unknown_object(i: int, name: str, library: dict) -> str:
     return f"scene.objects.{i}: unknown object {name!r}; valid: {', '.join(sorted(library))}"
 
 
+def _eval_object_problems(recipe: Recipe) -> list[str]:
+    problems, seen = [], set()
+    for i, name in enumerate(recipe.eval.objects or []):
+        if name not in recipe.scene.objects:
+            problems.append(f"eval.objects.{i}: {name!r} is not among scene.objects")
+        elif name in seen:
+            problems.append(f"eval.objects.{i}: {name!r} is listed twice")
+        seen.add(name)
+    return problems
+
+
 def _duplicate_controllers(recipe: Recipe) -> list[str]:
-    """Tables and `show` tell controllers apart by name."""
-    seen, problems = {recipe.controller.name}, []
-    for i, comp in enumerate(recipe.eval.baselines):
-        if comp.name in seen:
-            problems.append(
-                f"eval.baselines.{i}.name: {comp.name!r} is already evaluated; each controller once (tables tell them apart by name)"
-            )
-        seen.add(comp.name)
+    """Tables and `show` tell controllers apart by name (their label where given)."""
+    problems = []
+    for field, comps in (
+        ("eval.baselines", recipe.eval.baselines),
+        ("train.models", recipe.train.models),
+    ):
+        seen = {recipe.controller.key} if field == "eval.baselines" else set()
+        for i, comp in enumerate(comps):
+            if comp.key in seen:
+                what = (
+                    "is already evaluated; each controller once"
+                    if field == "eval.baselines"
+                    else "is trained twice"
+                )
+                problems.append(
+                    f"{field}.{i}.name: {comp.key!r} {what} (tables and model files tell them apart by name; give one a label)"
+                )
+            seen.add(comp.key)
     return problems
 
 
 def _model_problems(recipe: Recipe) -> list[str]:
     """Controllers that need a trained model need it among train.models (and not while collecting)."""
-    trained = {m.name for m in recipe.train.models}
+    trained = {m.key for m in recipe.train.models}
     problems = []
     for comp, _, where in components(recipe):
         needs = getattr(comp.params, "required_models", lambda: [])()
@@ -276,12 +326,14 @@ def _raw_name_problems(data: dict, base_dir: Path, already: list[str]) -> list[s
         return node.get(key) if isinstance(node, dict) else None
 
     problems = []
+    kind = child(child(data, "kind"), "name")
+    kind = kind if isinstance(kind, str) else "glance_loop"
     for comp, reg, where in _named(data, child):
         name = comp.get("name") if isinstance(comp, dict) else None
         if not isinstance(name, str):
             continue
         if name not in reg:
-            problems.append(f"{where}.name: {reg.unknown_message(name)}")
+            problems.append(f"{where}.name: {reg.unknown_message(name, kind)}")
         elif isinstance(comp.get("params", {}), dict):
             try:
                 reg.get(name).params.model_validate(comp.get("params", {}))

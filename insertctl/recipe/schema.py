@@ -18,11 +18,25 @@ class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, validate_assignment=False)
 
 
+LABEL = r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$"
+
+
 class Component(Strict):
     name: str = Field(description="Registry name.")
+    label: str | None = Field(
+        None,
+        pattern=LABEL,
+        max_length=64,
+        description="Name in tables and model files (default: the registry name); lets one part appear twice with other params.",
+    )
     params: Any = Field(
         default_factory=dict, description="Parameters of the named part (see its registry entry)."
     )
+
+    @property
+    def key(self) -> str:
+        """How tables, model files and `required_models` name this component."""
+        return self.label or self.name
 
 
 class HoleConfig(Strict):
@@ -48,6 +62,12 @@ class HoleConfig(Strict):
         "trimesh",
         description="Board collision: one static triangle mesh (fast), static convex pieces, or (round holes) a ring of box primitives at the rim, where a tilted peg wedges.",
     )
+    ring_boxes: int = Field(
+        96,
+        ge=12,
+        le=256,
+        description="box_ring: boxes around the hole (inner faces tangent to its circle); each one a peg inside touches costs contact points.",
+    )
 
 
 class SceneConfig(Strict):
@@ -72,6 +92,12 @@ class PhysicsConfig(Strict):
     timestep_s: float = Field(1 / 240, gt=0, le=0.02, description="Physics step.")
     solver_iterations: int = Field(
         50, ge=1, le=1000, description="Bullet solver iterations per step."
+    )
+    contact_threshold_mm: float | None = Field(
+        None,
+        gt=0,
+        le=100,
+        description="Bullet's contact breaking threshold (default 20 mm): pairs closer than this keep contact points for the solver. Lower it where a body sits among many near-touching pieces (a tight box_ring), each of which otherwise costs solver work.",
     )
     max_speed_m_s: float = Field(
         2.0,
@@ -134,6 +160,11 @@ class EvalConfig(Strict):
     episodes_per_object: int = Field(
         10, ge=1, le=100000, description="Test episodes per object and controller."
     )
+    objects: list[str] | None = Field(
+        None,
+        min_length=1,
+        description="Objects evaluated, a subset of scene.objects (default: all of them; the others are only collected).",
+    )
     baselines: list[Component] = Field(
         default_factory=list, description="Controllers evaluated beside the recipe's controller."
     )
@@ -147,12 +178,13 @@ class ReportConfig(Strict):
 
 
 class Recipe(Strict):
-    name: str = Field(
-        pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$",
-        description="Run name; results go to <out>/<name>/.",
-    )
+    name: str = Field(pattern=LABEL, description="Run name; results go to <out>/<name>/.")
     description: str = Field("", description="What the recipe reproduces.")
     seed: int = Field(0, ge=0, description="Root seed of every random draw.")
+    kind: Component = Field(
+        default_factory=lambda: Component(name="glance_loop"),
+        description="Episode kind: what one episode is (a glance loop, continuous control, ...), its data columns and its report.",
+    )
     scene: SceneConfig = Field(description="Robot, hand, F/T sensor, objects and hole board.")
     physics: PhysicsConfig = Field(default_factory=PhysicsConfig, description="Bullet settings.")
     uncertainty: UncertaintyConfig = Field(
@@ -185,3 +217,6 @@ class Recipe(Strict):
     def controllers(self) -> list[Component]:
         """The recipe's controller first, then the baselines (eval order)."""
         return [self.controller, *self.eval.baselines]
+
+    def eval_objects(self) -> list[str]:
+        return list(self.eval.objects or self.scene.objects)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import traceback
 from dataclasses import dataclass
 
-from insertctl.episodes.episode import EpisodeTask, run_episode
+from insertctl.episodes.episode import EpisodeTask
 
 
 @dataclass(frozen=True)
@@ -32,41 +32,30 @@ class WorkerSpec:
 
 
 class Worker:
+    """The recipe's episode kind builds its scene once; `run` plays one seeded episode."""
+
     def __init__(self, spec: WorkerSpec) -> None:
         from insertctl import parts
+        from insertctl.episodes.kind import kind_of
         from insertctl.objects.spec import ObjectSpec
         from insertctl.recipe.loader import type_component, typed
         from insertctl.recipe.schema import Component, Recipe
-        from insertctl.scene.scene import InsertionScene
 
         recipe = Recipe.model_validate_json(spec.recipe_json)
         objects = {k: ObjectSpec.model_validate_json(v) for k, v in spec.objects_json.items()}
         typed(recipe)  # JSON carries component params as plain dicts
-        self.recipe = recipe
-        self.scene = InsertionScene(recipe, objects)
-        try:
-            self.glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
-            self.controllers = []
-            for text in spec.controllers_json:
-                comp = Component.model_validate_json(text)
-                type_component(comp, parts.CONTROLLERS)
-                self.controllers.append(
-                    (comp.name, parts.CONTROLLERS.get(comp.name).load()(comp.params, spec.models))
-                )
-        except BaseException:
-            self.scene.close()
-            raise
+        controllers = []
+        for text in spec.controllers_json:
+            comp = Component.model_validate_json(text)
+            type_component(comp, parts.CONTROLLERS)
+            controllers.append(comp)
+        self.episodes = kind_of(recipe).worker(recipe, objects, controllers, spec.models)
 
     def run(self, task: EpisodeTask) -> tuple[dict, list[dict]]:
-        name, controller = self.controllers[task.controller_index]
-        record, glances = run_episode(self.scene, task, self.glance, controller, self.recipe)
-        record["controller"] = name
-        for row in glances:
-            row["controller"] = name
-        return record, glances
+        return self.episodes.run(task)
 
     def close(self) -> None:
-        self.scene.close()
+        self.episodes.close()
 
     @classmethod
     def build(cls, spec: WorkerSpec) -> tuple[Worker | None, tuple[str, str] | None]:

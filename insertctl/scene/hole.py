@@ -12,7 +12,7 @@ Three constructions (recipe `scene.hole.construction`):
   into convex parts; each piece shrunk by its margin. A peg across the rim touches a dozen
   pieces with up to 4 points each: `make bench` measures the cost (`board_construction`).
 
-- `box_ring` (round holes only): a ring of `RING_BOXES` Bullet box primitives whose inner faces
+- `box_ring` (round holes only): a ring of `ring_boxes` Bullet box primitives whose inner faces
   are tangent to the hole circle (in compound bodies of 16, Bullet's limit), inside a trimesh
   board with a wider hole. A tilted peg wedges on the boxes' flat faces and edges as a real one
   does on a rim; on the smooth trimesh wall a 5° peg slides in (tests/test_impedance.py).
@@ -46,6 +46,7 @@ class HoleGeometry:
     indices: tuple[int, ...]
     pieces: tuple[Part, ...] = ()  # convex_pieces construction
     ring_radius: float = 0.0  # box_ring construction: the hole circle the boxes touch
+    ring_boxes: int = RING_BOXES  # box_ring construction: boxes around the circle
 
     @classmethod
     def for_shape(
@@ -55,6 +56,7 @@ class HoleGeometry:
         board_size: float,
         thickness: float,
         construction: str = "trimesh",
+        ring_boxes: int = RING_BOXES,
     ) -> HoleGeometry:
         if construction == "box_ring":
             if shape.type != "cylinder":
@@ -73,6 +75,7 @@ class HoleGeometry:
                 board.indices,
                 (),
                 radius,
+                ring_boxes,
             )
         segments = geometry.CURVE_SEGMENTS
         if geometry.is_curved(shape):
@@ -181,15 +184,16 @@ def _mesh_board(client, hole: HoleGeometry, verts, idx, visual) -> list[int]:
 
 
 def _box_ring(client, hole: HoleGeometry) -> list[int]:
-    """RING_BOXES boxes with inner faces tangent to the hole circle, full board height; each
+    """`ring_boxes` boxes with inner faces tangent to the hole circle, full board height; each
     box's margin lies inside it (Bullet primitives), so the circle is felt at nominal size."""
     import math
 
-    r, depth, t = hole.ring_radius, RING_WIDTH_M, hole.thickness
-    half_tangent = (r + depth) * math.tan(math.pi / RING_BOXES) * 1.02  # no gaps at the corners
+    r, depth, t, n = hole.ring_radius, RING_WIDTH_M, hole.thickness, hole.ring_boxes
+    half_tangent = (r + depth) * math.tan(math.pi / n) * 1.02  # no gaps at the corners
     bodies = []
-    for first in range(0, RING_BOXES, RING_BODY_BOXES):
-        angles = [2 * math.pi * k / RING_BOXES for k in range(first, first + RING_BODY_BOXES)]
+    for first in range(0, n, RING_BODY_BOXES):
+        last = min(first + RING_BODY_BOXES, n)
+        angles = [2 * math.pi * k / n for k in range(first, last)]
         shape = client.createCollisionShapeArray(
             [client.GEOM_BOX] * len(angles),
             halfExtents=[[depth / 2, half_tangent, t / 2]] * len(angles),

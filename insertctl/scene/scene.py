@@ -32,6 +32,24 @@ GRAVITY = 9.81
 _ORIGIN = (0.0, 0.0, 0.0)
 
 
+BULLET_CONTACT_THRESHOLD_MM = 20.0  # Bullet's gContactBreakingThreshold
+
+
+def configure_physics(client, physics, timestep_s: float) -> None:
+    """The recipe's Bullet settings (gravity, step, solver, contact threshold). The contact
+    threshold is a process-wide Bullet global, shared by every client of a process: it is
+    set every time, to the recipe's value or Bullet's default, so that an episode never
+    inherits another recipe's."""
+    threshold_mm = physics.contact_threshold_mm or BULLET_CONTACT_THRESHOLD_MM
+    client.setGravity(0, 0, -GRAVITY)
+    client.setTimeStep(timestep_s)
+    client.setPhysicsEngineParameter(
+        numSolverIterations=physics.solver_iterations,
+        deterministicOverlappingPairs=1,
+        contactBreakingThreshold=threshold_mm * 1e-3,
+    )
+
+
 class InvalidEpisode(Exception):
     """NaN or exploding state: the episode is recorded as invalid with this reason."""
 
@@ -55,6 +73,7 @@ class InsertionScene:
                 mm_to_m(sc.hole.board_size_mm),
                 mm_to_m(sc.hole.thickness_mm),
                 sc.hole.construction,
+                sc.hole.ring_boxes,
             )
             for name, g in self.geometry.items()
         }
@@ -75,12 +94,7 @@ class InsertionScene:
         """error = (x_m, y_m, yaw_rad, roll_rad, pitch_rad) of the object relative to the hole."""
         c = self.client
         c.resetSimulation()
-        c.setGravity(0, 0, -GRAVITY)
-        c.setTimeStep(self.dt)
-        c.setPhysicsEngineParameter(
-            numSolverIterations=self.recipe.physics.solver_iterations,
-            deterministicOverlappingPairs=1,
-        )
+        configure_physics(c, self.recipe.physics, self.dt)
         self.rng = rng
         self.object_name = object_name
         geom = self.geometry[object_name]

@@ -1,0 +1,77 @@
+"""The glance loop of the compliant-hand paper (Sec. III): glance, decide, move, until the
+object is in, has drifted away, or the glances are used up (`episodes.episode.run_episode`)."""
+
+from __future__ import annotations
+
+from insertctl.episodes.kind import EpisodeKind
+
+GLANCE_COLUMNS = [
+    "episode_id",
+    "object_name",
+    "controller",
+    "glance",
+    "err_x_mm",
+    "err_y_mm",
+    "err_yaw_deg",
+    "contact",
+    "inserted",
+    "action_dx_mm",
+    "action_dy_mm",
+    "action_dyaw_deg",
+    "flange_yaw_rad",
+    "f_x_n",
+    "f_y_n",
+    "obs",
+    "obs_bins",
+    "samples",
+    "phases",
+]
+
+
+class GlanceWorker:
+    def __init__(self, recipe, objects: dict, controllers: list, models: dict) -> None:
+        from insertctl import parts
+        from insertctl.scene.scene import InsertionScene
+
+        self.recipe = recipe
+        self.scene = InsertionScene(recipe, objects)
+        try:
+            self.glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
+            self.controllers = [
+                (c.key, parts.CONTROLLERS.get(c.name).load()(c.params, models)) for c in controllers
+            ]
+        except BaseException:
+            self.scene.close()
+            raise
+
+    def run(self, task) -> tuple[dict, list[dict]]:
+        from insertctl.episodes.episode import run_episode
+
+        name, controller = self.controllers[task.controller_index]
+        record, glances = run_episode(self.scene, task, self.glance, controller, self.recipe)
+        record["controller"] = name
+        for row in glances:
+            row["controller"] = name
+        return record, glances
+
+    def close(self) -> None:
+        self.scene.close()
+
+
+class GlanceLoop(EpisodeKind):
+    name = "glance_loop"
+    sections = ("uncertainty", "episode", "glance")
+    rows = "glances"
+    columns = GLANCE_COLUMNS
+    row_order = ("episode_id", "glance")
+
+    def worker(self, recipe, objects, controllers, models) -> GlanceWorker:
+        return GlanceWorker(recipe, objects, controllers, models)
+
+    def report(self, ctx, episodes):
+        from insertctl.report.insertion import report
+
+        return report(ctx, episodes)
+
+
+GLANCE_LOOP = GlanceLoop()

@@ -1,0 +1,71 @@
+"""Episode kinds: what one episode of a recipe is.
+
+A kind is a registered part (`insertctl.parts.EPISODE_KINDS`), picked by the recipe's `kind`
+section like a controller. It owns its loop and its data: the recipe sections its episodes
+read, the columns of the rows each episode writes (glances, time samples), how a worker builds
+its scene once and runs one seeded episode, and its report. Stages, runner, resume,
+fingerprints and tables are one mechanism for every kind.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from insertctl.episodes.episode import EpisodeTask
+
+
+class KindWorker(Protocol):
+    """Built once per worker; runs episodes one at a time."""
+
+    def run(self, task: EpisodeTask) -> tuple[dict, list[dict]]:
+        """(episode record, its rows). The record has at least `episode_id`, `controller`,
+        `object_name`, `invalid` and `sim_time_s`."""
+
+    def close(self) -> None: ...
+
+
+class EpisodeKind:
+    name = ""
+    # recipe sections, beside seed, scene, physics and kind, that the episodes read
+    sections: tuple[str, ...] = ()
+    # top-level sections with glance-loop meaning that this kind does not read: setting one
+    # in a recipe of this kind is an error rather than silently ignored
+    unused: tuple[str, ...] = ()
+    rows = "rows"  # the name of the per-episode rows table: data/<stage>/<rows>.parquet
+    columns: list[str] = []
+    row_order: tuple[str, ...] = ("episode_id",)
+    shapes: tuple[str, ...] | None = None  # object shapes it can hold (None: any)
+
+    def worker(self, recipe, objects: dict, controllers: list, models: dict) -> KindWorker:
+        raise NotImplementedError
+
+    def report(self, ctx, episodes: pd.DataFrame) -> pd.DataFrame:
+        """Tables and figures from the eval episodes; the main table."""
+        raise NotImplementedError
+
+    def table_name(self, recipe) -> str:
+        """The report's main table: tables/<name>.{csv,md}."""
+        return "insertion"
+
+    def problems(self, recipe, objects: dict) -> list[str]:
+        """What in a recipe does not fit this kind, as `dotted.path: message` lines."""
+        out = []
+        for section in self.unused:
+            if section in recipe.model_fields_set:
+                out.append(f"{section}: not read by episode kind {self.name!r}; remove it")
+        if self.shapes is not None:
+            for i, (name, spec) in enumerate(objects.items()):
+                if spec.shape.type not in self.shapes:
+                    out.append(
+                        f"scene.objects.{i}: {name!r} is a {spec.shape.type}; episode kind {self.name!r} holds {', '.join(self.shapes)} pegs"
+                    )
+        return out
+
+
+def kind_of(recipe) -> EpisodeKind:
+    from insertctl import parts
+
+    return parts.EPISODE_KINDS.get(recipe.kind.name).load()

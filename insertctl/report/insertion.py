@@ -1,0 +1,44 @@
+"""The glance loop's report: the insertion table (success and glances per object and
+controller) beside the paper's, and its figure."""
+
+from __future__ import annotations
+
+from insertctl.atomic import write_text
+from insertctl.report.tables import insertion_table, to_markdown
+
+
+def report(ctx, episodes):
+    table = insertion_table(episodes, ctx.recipe.report.reference)
+    tables = ctx.run.tables
+    write_text(tables / "insertion.csv", table.to_csv(index=False))
+    write_text(
+        tables / "insertion.md", header(ctx, "insertion") + to_markdown(table) + _legend(ctx)
+    )
+    figure = ctx.run.figures / "success.png"
+    if ctx.recipe.report.figures:
+        from insertctl.report.figures import success_figure
+
+        success_figure(table, figure)
+    else:
+        figure.unlink(missing_ok=True)  # a figure of an older table would mislead
+    return table
+
+
+def header(ctx, title: str) -> str:
+    r = ctx.recipe
+    return f"# {r.name}: {title}\n\n{r.description.strip()}\n\n" if r.description else ""
+
+
+def _legend(ctx) -> str:
+    lines = [
+        "",
+        "success_%: over valid episodes; glances_success: mean glances of successful episodes; "
+        "glances_all: over all valid episodes; invalid: NaN or exploding state.",
+    ]
+    if ctx.recipe.report.reference != "none":
+        from insertctl.report.references import REFERENCES
+
+        lines.append(
+            f"paper_*: {REFERENCES[ctx.recipe.report.reference][0]} (real robot, compliant hand), for comparison only."
+        )
+    return "\n".join(lines) + "\n"
