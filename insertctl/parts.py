@@ -5,14 +5,22 @@ Entries name their implementation by import path, so validating a recipe stays l
 
 from __future__ import annotations
 
-from insertctl.controller.params import DFCParams, RandomParams
+from insertctl.controller.params import (
+    DFCParams,
+    NoCorrectionParams,
+    RandomParams,
+    SchemeParams,
+    TeacherParams,
+)
+from insertctl.episodes.params import CollaborativeParams
 from insertctl.glance.params import VerticalPressParams
-from insertctl.model.params import DFCGainParams
+from insertctl.model.params import DFCGainParams, GMMParams
 from insertctl.registry import NoParams, Registry
 from insertctl.scene.hand import RigidHolderParams
+from insertctl.scene.impedance_arm import ImpedanceParams
 from insertctl.scene.robot import FloatingParams
 
-GLANCE_LOOP = ("glance_loop",)
+GLANCE_LOOP, COLLABORATIVE = ("glance_loop",), ("collaborative",)
 
 # `kinds` (meta): the episode kinds a part fits; `stages`: where a controller may drive
 EPISODE_KINDS = Registry("episode kind")
@@ -21,6 +29,12 @@ EPISODE_KINDS.add(
     "insertctl.episodes.glance_loop:GLANCE_LOOP",
     NoParams,
     "compliant-hand paper III: glance, decide, move, until in or out of glances",
+)
+EPISODE_KINDS.add(
+    "collaborative",
+    "insertctl.episodes.collaborative:COLLABORATIVE",
+    CollaborativeParams,
+    "collaborative paper V: impedance control at 100 Hz, teacher demonstrations, schemes A-E",
 )
 
 ROBOTS = Registry("robot")
@@ -33,10 +47,10 @@ ROBOTS.add(
 )
 ROBOTS.add(
     "kuka_iiwa",
-    "insertctl.scene.robot:load_arm",
-    NoParams,
-    "KUKA iiwa URDF bundled with pybullet (loads; no episode kind drives it yet)",
-    kinds=(),
+    "insertctl.scene.impedance_arm:ImpedanceArm",
+    ImpedanceParams,
+    "KUKA iiwa (bundled with pybullet) under Cartesian impedance, collaborative paper eqs. (5)-(6)",
+    kinds=COLLABORATIVE,
 )
 ROBOTS.add(
     "franka_panda",
@@ -78,6 +92,29 @@ CONTROLLERS.add(
     "Direct Force Control, compliant-hand paper eq. (1)",
     kinds=GLANCE_LOOP,
 )
+CONTROLLERS.add(
+    "teacher",
+    "insertctl.controller.orientation:teacher",
+    TeacherParams,
+    "collaborative paper V-B: simulated teacher's corrective torque (demonstrations)",
+    kinds=COLLABORATIVE,
+    stages=("collect",),
+)
+for _name, _letter, _params, _what in (
+    ("no_correction", "A", NoCorrectionParams, "no correction"),
+    ("gaussian", "B", SchemeParams, "Gaussian noise with the demonstrations' covariance"),
+    ("uniform", "C", SchemeParams, "uniform noise within the demonstrations' range"),
+    ("gmm_sample", "D", SchemeParams, "a sample of the GMM's p(omega | wrench), eq. (4)"),
+    ("gmr", "E", SchemeParams, "GMR, the conditional expectation"),
+):
+    CONTROLLERS.add(
+        _name,
+        f"insertctl.controller.orientation:{_name}",
+        _params,
+        f"collaborative paper V-C scheme {_letter}: {_what}",
+        kinds=COLLABORATIVE,
+        stages=("eval",),
+    )
 
 MODELS = Registry("model")
 MODELS.add(
@@ -86,4 +123,11 @@ MODELS.add(
     DFCGainParams,
     "least-squares K_p of eq. (1) from collected glances",
     kinds=GLANCE_LOOP,
+)
+MODELS.add(
+    "gmm",
+    "insertctl.model.gmm:fit_gmm",
+    GMMParams,
+    "collaborative paper III-B: GMM over (wrench, omega), K by BIC, from demonstrations",
+    kinds=COLLABORATIVE,
 )

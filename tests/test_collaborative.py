@@ -38,7 +38,7 @@ def test_schemes_draw_what_the_paper_says():
     phi, omega = demo_data()
     gmm, _ = fit_gmm_bic(np.hstack([phi, omega]), k_max=3, seed=0)
     rng = np.random.default_rng(1)
-    s = {name: Scheme(name, phi, omega, gmm) for name in SCHEMES}
+    s = {name: Scheme.fit(name, phi, omega, gmm) for name in SCHEMES}
     probe = np.array([0, 0, 0, 0.1, -0.05, 0])
     assert np.all(s["A"](probe, rng) == 0)
     b = np.array([s["B"](probe, rng) for _ in range(4000)])
@@ -52,21 +52,26 @@ def test_schemes_draw_what_the_paper_says():
     d = np.array([s["D"](probe, rng) for _ in range(2000)])
     np.testing.assert_allclose(d.mean(0)[:2], [-0.2, 0.1], atol=0.03)
     with pytest.raises(ValueError, match="scheme D needs the GMM"):
-        Scheme("D", phi, omega)
+        Scheme.fit("D", phi, omega)
 
 
 @pytest.mark.parametrize("seed", [0])
 def test_the_simulated_teacher_guides_a_perturbed_peg_in(seed):
-    from insertctl.episodes.collaborative import CollaborativeSettings, demonstration
+    from insertctl.controller.params import TeacherParams
+    from insertctl.episodes.collaborative import Rates, demonstration, perturbed_by
+    from insertctl.episodes.params import CollaborativeParams
     from tests.test_impedance import steel_pair
 
     with BulletClient() as c:
         scene = steel_pair(c)
-        rows, inserted = demonstration(
-            scene, np.random.default_rng([1, seed]), CollaborativeSettings()
-        )
-    assert inserted
-    data = np.array(rows)
+        c.setTimeStep(1 / 300)
+        orn = perturbed_by(scene, math.radians(12), math.radians(-8))
+        out = demonstration(
+            scene, orn, TeacherParams(), np.random.default_rng([1, seed]),
+            CollaborativeParams(), Rates.of(1 / 300, 100),
+        )  # fmt: skip
+    assert out.found and out.inserted
+    data = np.array(out.rows)
     assert data.shape[1] == 10 and len(data) > 50
-    assert np.all(np.diff(data[:, 0]) == pytest.approx(0.01, abs=1e-3))  # 100 Hz
+    assert np.all(np.diff(data[:, 0]) == pytest.approx(0.01, abs=1e-9))  # 100 Hz
     assert np.abs(data[:, 7:9]).max() > math.radians(1)  # the teacher turned the peg

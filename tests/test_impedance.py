@@ -6,18 +6,24 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from insertctl.recipe.loader import load_recipe
 from insertctl.scene.client import BulletClient
 from insertctl.scene.impedance_arm import ImpedanceArm, ImpedanceParams, angle_axis
+from insertctl.scene.scene import configure_physics
+from tests.conftest import ROOT
 
-DT = 1 / 240
+# the steel pair as Table I's recipe sets it up: physics, board construction, the peg
+TABLE_I = load_recipe(ROOT / "recipes" / "collaborative" / "table_i.yaml")
+PHYSICS = TABLE_I.recipe.physics
+DT = PHYSICS.timestep_s
+STEEL = TABLE_I.objects["steel_peg"]
 
 
 def settle(external, seconds: float, gains=None):
     """Flange displacement and rotation vector after `seconds` under an external wrench."""
     client = BulletClient()
     try:
-        client.setGravity(0, 0, -9.81)
-        client.setTimeStep(DT)
+        configure_physics(client, PHYSICS, DT)
         arm = ImpedanceArm(client, ImpedanceParams())
         if gains is not None:
             arm.set_gains(*gains)
@@ -69,20 +75,23 @@ def test_angle_axis_of_a_known_rotation():
 
 
 # ---- a peg on the flange, pushed into a 0.04 mm hole ---------------------------------------
-def steel_pair(client, construction: str = "box_ring", hole_offset_m=(0.0, 0.0)):
+def steel_pair(client, construction: str | None = None, hole_offset_m=(0.0, 0.0)):
+    """The steel pair of Table I's recipe (its physics and board; another construction where
+    given)."""
     from insertctl.scene.arm_scene import PegOnArm
 
-    client.setGravity(0, 0, -9.81)
-    client.setTimeStep(DT)
-    client.setPhysicsEngineParameter(numSolverIterations=50)
+    hole = TABLE_I.recipe.scene.hole
+    configure_physics(client, PHYSICS, DT)
     return PegOnArm(
-        client, ImpedanceParams(), diameter_m=0.01594, length_m=0.10, mass_kg=0.157,
-        friction=0.35, clearance_m=0.04e-3, construction=construction, hole_offset_m=hole_offset_m,
+        client, ImpedanceParams(), diameter_m=STEEL.shape.diameter_mm * 1e-3,
+        length_m=STEEL.height_mm * 1e-3, mass_kg=STEEL.mass_g * 1e-3, friction=STEEL.friction,
+        clearance_m=STEEL.sim_clearance_mm * 1e-3, construction=construction or hole.construction,
+        ring_boxes=hole.ring_boxes, hole_offset_m=hole_offset_m,
     )  # fmt: skip
 
 
 def push_into_hole(
-    tilt_deg: float, construction: str = "box_ring", seconds: float = 6.0, correct_at=None
+    tilt_deg: float, construction: str | None = None, seconds: float = 6.0, correct_at=None
 ) -> tuple[float, float]:
     """(depth at `correct_at` or the end, final depth), mm, of the steel peg
     (objects/steel_peg.yaml): its reference tilted by `tilt_deg` about x, given 8 s to settle
@@ -111,10 +120,12 @@ def push_into_hole(
         c.close()
 
 
-def test_on_the_box_ring_a_tilted_peg_jams_and_goes_in_once_its_orientation_is_corrected():
+def test_on_the_recipes_board_a_tilted_peg_jams_for_the_whole_trial_and_goes_in_once_corrected():
+    trial_s = TABLE_I.recipe.kind.params.trial_s
+    assert TABLE_I.recipe.scene.hole.construction == "box_ring"
     assert push_into_hole(0.0)[1] > 20.0  # aligned: all the way (25 mm asked, 0.04 mm clearance)
-    jammed, freed = push_into_hole(5.0, seconds=10.0, correct_at=6.0)
-    assert 0.5 < jammed < 10.0  # wedged a few mm in for the whole 6 s of push
+    jammed, freed = push_into_hole(5.0, seconds=trial_s + 4.0, correct_at=trial_s)
+    assert 0.5 < jammed < 10.0  # wedged a few mm in for the whole trial's push
     assert freed > 20.0  # in within 4 s of the correction
 
 
@@ -170,8 +181,10 @@ def test_the_spiral_does_not_find_a_hole_where_there_is_none():
         c.close()
 
 
-def test_the_trimesh_board_lets_a_tilted_peg_slide_in_which_is_why_the_pairs_use_the_box_ring():
-    assert push_into_hole(5.0, "trimesh")[1] > 15.0  # a real 0.04 mm steel pair wedges at 5°
+def test_the_trimesh_board_lets_a_tilted_peg_slide_deeper_which_is_why_the_pairs_use_the_box_ring():
+    """A real 0.04 mm steel pair wedges at the rim at 5°; on the smooth trimesh wall the peg
+    slides twice as far in (about 13 mm against 6 mm at 300 Hz)."""
+    assert push_into_hole(5.0, "trimesh")[1] > 1.8 * push_into_hole(5.0)[1]
 
 
 def test_the_wrist_wrench_at_rest_is_the_pegs_weight_about_the_flange():

@@ -42,7 +42,7 @@ CASES = [
     (
         "unknown controller",
         _mutated(controller={"name": "pid"}),
-        "controller.name: unknown controller 'pid'; valid: dfc, random",
+        "controller.name: unknown controller 'pid'; valid for episode kind 'glance_loop': dfc, random",
     ),
     (
         "bad component param",
@@ -52,7 +52,12 @@ CASES = [
     (
         "robot of another episode kind",
         _mutated(scene__robot={"name": "kuka_iiwa"}),
-        "scene.robot.name: robot 'kuka_iiwa' loads, but no episode kind drives it yet",
+        "scene.robot.name: robot 'kuka_iiwa' does not fit episode kind 'glance_loop'; it fits collaborative (for glance_loop: floating)",
+    ),
+    (
+        "robot no kind drives",
+        _mutated(scene__robot={"name": "franka_panda"}),
+        "scene.robot.name: robot 'franka_panda' loads, but no episode kind drives it yet",
     ),
     (
         "robot no kind drives",
@@ -73,7 +78,7 @@ CASES = [
     (
         "unknown episode kind",
         _mutated(kind={"name": "fluid"}),
-        "kind.name: unknown episode kind 'fluid'; valid: glance_loop",
+        "kind.name: unknown episode kind 'fluid'; valid: collaborative, glance_loop",
     ),
     (
         "eval object not collected",

@@ -1,13 +1,13 @@
-"""python -m insertctl.bench [--only core|scale]: every bench, in one run."""
+"""python -m insertctl.bench [--only core|scale|collaborative]: every bench, in one run."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from insertctl.bench import core, scale
+from insertctl.bench import collaborative, core, scale
 
-BENCHES = {"core": core.main, "scale": scale.main}
+BENCHES = {"core": core.main, "scale": scale.main, "collaborative": collaborative.main}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -38,19 +38,36 @@ def rotate_by(orn, omega: np.ndarray, dt: float, client) -> tuple:
 
 
 class Scheme:
-    """ω̂ from φ. Fitted from demonstration data: wrench (n, 6) and omega (n, 3)."""
+    """ω̂ from φ, drawing on what was learned from the demonstrations: the covariance and the
+    per-component range of the centred ω (B, C) and the GMM's conditional (D, E)."""
 
-    def __init__(self, name: str, wrench: np.ndarray, omega: np.ndarray, gmm=None) -> None:
+    def __init__(
+        self, name: str, cov: np.ndarray, low: np.ndarray, high: np.ndarray, cond=None
+    ) -> None:
         if name not in SCHEMES:
             raise ValueError(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}")
-        self.name = name
-        omega = np.asarray(omega, dtype=float)
-        self.cov_chol = np.linalg.cholesky(np.cov(omega.T) + 1e-12 * np.eye(3))
-        centred = omega - omega.mean(axis=0)
-        self.low, self.high = centred.min(axis=0), centred.max(axis=0)
-        self.cond = ConditionalGMM.from_sklearn(gmm, in_dims=6) if gmm is not None else None
-        if name in ("D", "E") and self.cond is None:
+        if name in ("D", "E") and cond is None:
             raise ValueError(f"scheme {name} needs the GMM")
+        self.name = name
+        self.cov_chol = np.linalg.cholesky(np.asarray(cov, dtype=float) + 1e-12 * np.eye(3))
+        self.low, self.high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
+        self.cond = cond
+
+    @classmethod
+    def fit(cls, name: str, wrench: np.ndarray, omega: np.ndarray, gmm=None) -> Scheme:
+        """From demonstration data: wrench (n, 6), omega (n, 3), a fitted sklearn GMM."""
+        stats = omega_stats(omega)
+        cond = ConditionalGMM.from_sklearn(gmm, in_dims=6) if gmm is not None else None
+        return cls(name, stats["omega_cov"], stats["omega_low"], stats["omega_high"], cond)
+
+    @classmethod
+    def from_model(cls, name: str, model: dict | None) -> Scheme:
+        """From the train stage's `gmm` model (`insertctl.model.gmm.fit_gmm`); A needs none."""
+        if model is None:
+            zero = np.zeros(3)
+            return cls(name, np.eye(3), zero, zero)
+        cond = ConditionalGMM(model["weights"], model["means"], model["covariances"], in_dims=6)
+        return cls(name, model["omega_cov"], model["omega_low"], model["omega_high"], cond)
 
     def __call__(self, phi: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         if self.name == "A":
@@ -62,3 +79,34 @@ class Scheme:
         if self.name == "D":
             return self.cond.sample(phi, rng)
         return self.cond.gmr(phi)
+
+
+def omega_stats(omega: np.ndarray) -> dict:
+    """Σ_ω (B) and the min and max of the centred ω per component (C)."""
+    omega = np.asarray(omega, dtype=float)
+    centred = omega - omega.mean(axis=0)
+    return {
+        "omega_cov": np.cov(omega.T).tolist(),
+        "omega_low": centred.min(axis=0).tolist(),
+        "omega_high": centred.max(axis=0).tolist(),
+    }
+
+
+def _registered(letter: str):
+    """The controller factory of scheme `letter` (`insertctl.parts.CONTROLLERS`)."""
+
+    def make(params, models: dict) -> Scheme:
+        model = getattr(params, "model", None)
+        return Scheme.from_model(letter, models[model] if model else None)
+
+    make.__name__ = f"scheme_{letter.lower()}"
+    return make
+
+
+no_correction, gaussian, uniform, gmm_sample, gmr = (_registered(x) for x in SCHEMES)
+
+
+def teacher(params, models: dict):
+    """The collect policy of the collaborative kind: its parameters drive the simulated
+    teacher (`insertctl.episodes.collaborative.Teacher`)."""
+    return params

@@ -23,3 +23,33 @@ class DFCParams(BaseModel):
 
     def required_models(self) -> list[str]:
         return ["dfc_gain"] if self.kp_source == "trained" else []
+
+
+class TeacherParams(BaseModel):
+    """The simulated teacher of the collaborative demonstrations (Sec. V-B): a PI corrective
+    torque on the end-effector towards the hole axis, from what it saw `delay_s` ago."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    gain_nm_rad: float = Field(6.0, ge=0, description="Proportional gain on the axis error.")
+    integral_nm_rad_s: float = Field(6.0, ge=0, description="Integral gain on the axis error.")
+    delay_s: float = Field(0.2, ge=0, le=2, description="Reaction time.")
+    noise_nm: float = Field(0.02, ge=0, description="Std of the Gaussian noise on the torque.")
+    limit_nm: float = Field(
+        1.0, gt=0, description="Torque limit (the integral stops growing there)."
+    )
+
+
+class SchemeParams(BaseModel):
+    """An orientation scheme of the collaborative paper (V-C)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model: str = Field(
+        "gmm", description="The trained gmm model (its key in train.models) the scheme draws on."
+    )
+
+    def required_models(self) -> list[str]:
+        return [self.model]
+
+
+class NoCorrectionParams(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)

@@ -1,6 +1,7 @@
 """Preparation for insertion, collaborative paper Sec. V-A: move down until a transient on the
 wrist's z force (contact with the surface), then follow an expanding spiral while pushing
-gently until a transient in the x-y force (some part of the peg has dropped into the hole).
+gently until a transient in the x-y force (some part of the peg has dropped into the hole), or
+until the tip has sunk below the surface it touched (it slid in without a sideways jolt).
 
 The spiral is Archimedean, r = pitch·θ/2π, followed at a constant path speed: the arc length
 s(θ) ≈ pitch·θ²/4π, so θ(t) = √(4π·v·t / pitch). The x-y transient is a sideways force above
@@ -26,6 +27,11 @@ class SpiralParams(BaseModel):
     baseline_s: float = Field(0.5, gt=0, description="Start of the spiral that sets the baseline.")
     found_factor: float = Field(2.0, gt=1, description="Sideways force over baseline: found.")
     found_margin_n: float = Field(1.0, gt=0, description="... and at least this much above it.")
+    drop_mm: float = Field(
+        1.0,
+        gt=0,
+        description="Also found: the tip has sunk this far below where it touched the surface (it slid into the hole without a sideways transient).",
+    )
     max_time_s: float = Field(30.0, gt=0, description="Give up after this long.")
     max_descent_mm: float = Field(
         30.0, gt=0, description="Give up the approach this far below its start (no contact)."
@@ -51,13 +57,16 @@ class SpiralSearch:
         self.phase = "approach"
         self.free_fz: float | None = None
         self.contact_z = 0.0
+        self.surface_z = 0.0  # the tip's height when it touched the surface
         self.t_phase = 0.0
         self.lateral: list[float] = []
         self.baseline = 0.0
         self.offset = (0.0, 0.0)  # the spiral's x-y offset from the start, held once found
         self.found_at: tuple[float, float] | None = None  # (time, sideways force)
 
-    def reference(self, t: float, force) -> np.ndarray:
+    def reference(self, t: float, force, tip_z: float | None = None) -> np.ndarray:
+        """The tip reference at time t, from the wrist force (and the tip's height, where
+        known: a tip that sank below the surface is in the hole)."""
         p = self.p
         fz, f_xy = float(force[2]), math.hypot(force[0], force[1])
         if self.free_fz is None:
@@ -66,6 +75,7 @@ class SpiralSearch:
             z = self.start[2] - p.approach_speed_mm_s * 1e-3 * t
             if abs(fz - self.free_fz) > p.contact_force_n:
                 self.phase, self.t_phase, self.contact_z = "spiral", t, z
+                self.surface_z = tip_z if tip_z is not None else z
             elif t > p.max_time_s or self.start[2] - z > p.max_descent_mm * 1e-3:
                 self.phase = "no_contact"  # nothing under the peg, or it went into the hole
             return np.array([self.start[0], self.start[1], z])
@@ -75,6 +85,8 @@ class SpiralSearch:
                 self.lateral.append(f_xy)
                 self.baseline = float(np.mean(self.lateral))
             elif f_xy > max(p.found_factor * self.baseline, self.baseline + p.found_margin_n):
+                self.phase, self.found_at = "found", (t, f_xy)
+            elif tip_z is not None and self.surface_z - tip_z > p.drop_mm * 1e-3:
                 self.phase, self.found_at = "found", (t, f_xy)
             elif t > p.max_time_s:
                 self.phase = "timeout"

@@ -1,7 +1,7 @@
 """Continuous-control episodes of the collaborative paper (Sec. V), on `PegOnArm`:
 
-- `demonstration`: the reference orientation is the hole's perturbed by a uniform random
-  rotation about x and y (V-B); the robot prepares (spiral search, V-A), then its stiffness
+- `demonstration`: the reference orientation is the hole's perturbed by a rotation about x
+  and y (uniform random in collect, V-B); the robot prepares (spiral search, V-A), then its stiffness
   drops and a simulated teacher turns the peg towards the hole axis while the robot keeps
   pushing gently. The wrench φ and the peg's angular velocity ω are recorded at 100 Hz.
 - `insertion`: after the same preparation, the reference orientation turns with ω̂ from a
@@ -9,8 +9,14 @@
   trial's time is up (V-C).
 
 The teacher stands for the human of Fig. 1: a proportional-integral corrective torque on the
-end-effector towards the hole axis, computed from what it saw `teacher_delay_s` ago (reaction
-time), with Gaussian noise and a torque limit (the integral stops growing at the limit).
+end-effector towards the hole axis, computed from what it saw `delay_s` ago (reaction time),
+with Gaussian noise and a torque limit (the integral stops growing at the limit); its
+parameters are the collect policy's (`teacher`). By default the torque acts on the holder,
+below the wrist sensor, as a hand grasping the tool does: the sensed wrench includes it
+(`teacher_grip`).
+
+`Collaborative` is the registered episode kind: collect plays demonstrations, eval plays
+insertions, each episode's samples at the control rate are its rows.
 """
 
 from __future__ import annotations
@@ -21,31 +27,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from insertctl.controller.orientation import Scheme, rotate_by
-from insertctl.controller.spiral import SpiralParams, SpiralSearch
+from insertctl.controller.orientation import rotate_by
+from insertctl.controller.params import TeacherParams
+from insertctl.controller.spiral import SpiralSearch
+from insertctl.episodes.kind import EpisodeKind
+from insertctl.episodes.params import CollaborativeParams
 
 HOLE_AXIS = np.array([0.0, 0.0, -1.0])  # the peg's axis points down, tip first
-
-
-@dataclass(frozen=True)
-class CollaborativeSettings:
-    physics_hz: float = 300.0  # a multiple of the control rate: samples every 3rd step
-    control_hz: float = 100.0
-    perturbation_deg: float = 20.0
-    stiffness_n_m: float = 400.0
-    stiffness_nm_rad: float = 2.0
-    demo_stiffness_n_m: float = 100.0
-    demo_stiffness_nm_rad: float = 0.5
-    push_force_n: float = 2.0
-    settle_s: float = 8.0
-    start_height_mm: float = 5.0
-    full_depth_mm: float = 20.0
-    trial_s: float = 20.0
-    teacher_gain_nm_rad: float = 6.0
-    teacher_integral_nm_rad_s: float = 6.0
-    teacher_delay_s: float = 0.2
-    teacher_noise_nm: float = 0.02
-    teacher_limit_nm: float = 1.0
 
 
 def peg_axis(scene) -> np.ndarray:
@@ -61,61 +49,76 @@ def axis_error(axis: np.ndarray) -> np.ndarray:
     return cross * (angle / s) if s > 1e-12 else np.zeros(3)
 
 
-def perturbed_orientation(scene, rng: np.random.Generator, max_deg: float) -> tuple:
-    """R_r = R_f R_h, R_f uniform about x and y within ±max_deg (V-B)."""
-    ax, ay = np.radians(rng.uniform(-max_deg, max_deg, size=2))
-    return perturbed_by(scene, ax, ay)
-
-
 def perturbed_by(scene, ax: float, ay: float) -> tuple:
+    """R_r = R_f R_h: the hole's orientation turned by ax about x and ay about y (rad)."""
     c = scene.client
     turn = c.getQuaternionFromEuler([float(ax), float(ay), 0.0])
     return c.multiplyTransforms([0, 0, 0], turn, [0, 0, 0], scene.down)[1]
 
 
-def prepare(scene, orn, s: CollaborativeSettings) -> bool:
-    """Settle above the start with the given reference orientation, then V-A's search."""
-    if s.physics_hz % s.control_hz:
-        raise ValueError("physics_hz must be a multiple of control_hz")
-    dt = 1.0 / s.physics_hz
-    scene.client.setTimeStep(dt)
-    scene.arm.set_gains(s.stiffness_n_m, s.stiffness_nm_rad)
-    start = np.array([*scene.start_xy, scene.top_z + s.start_height_mm * 1e-3])
+@dataclass(frozen=True)
+class Rates:
+    """The physics step and how many of them make one control step."""
+
+    dt: float
+    per_control: int
+
+    @property
+    def control_dt(self) -> float:
+        return self.dt * self.per_control
+
+    @classmethod
+    def of(cls, timestep_s: float, control_hz: float) -> Rates:
+        per = round(1.0 / (timestep_s * control_hz))
+        if per < 1 or abs(per * timestep_s * control_hz - 1.0) > 1e-6:
+            raise ValueError(
+                "kind.params.control_hz: the physics rate (1 / physics.timestep_s) must be a whole multiple of it"
+            )
+        return cls(timestep_s, per)
+
+
+def prepare(scene, orn, p: CollaborativeParams, rates: Rates) -> bool:
+    """Settle above the start with the given reference orientation, then V-A's search, its
+    reference updated at the control rate."""
+    k = scene.arm.params
+    scene.arm.set_gains(k.stiffness_n_m, k.stiffness_nm_rad)
+    start = np.array([*scene.start_xy, scene.top_z + p.start_height_mm * 1e-3])
     scene.set_tip_reference(start, orn)
-    for _ in range(int(s.settle_s / dt)):
-        scene.step()
-    search = SpiralSearch(SpiralParams(), start, s.stiffness_n_m)
-    t = 0.0
+    scene.advance(int(round(p.settle_s / rates.dt)))
+    search = SpiralSearch(p.spiral, start, k.stiffness_n_m)
+    t, dt_control = 0.0, rates.control_dt
     while search.phase not in ("found", "timeout", "no_contact"):
-        scene.set_tip_reference(search.reference(t, scene.wrench()), orn)
-        scene.step()
-        t += dt
-    return search.phase == "found"
+        scene.set_tip_reference(search.reference(t, scene.wrench(), scene.tip()[2]), orn)
+        scene.advance(rates.per_control)
+        t += dt_control
+    # a peg right over a wide hole drops in on the way down, with no transient to feel
+    scene.found = search.phase == "found" or scene.depth() * 1e3 > p.start_height_mm
+    return scene.found
 
 
 def _push_reference(scene, orn, ref_xy, k_trans: float, push_n: float) -> None:
     """Keep the reference push/k below the tip, at the found x-y: a gentle constant push."""
-    scene.set_tip_reference([*ref_xy, scene.tip()[2] - push_n / k_trans], orn)
+    scene.set_tip_reference([ref_xy[0], ref_xy[1], scene.tip()[2] - push_n / k_trans], orn)
 
 
 class Teacher:
-    def __init__(self, s: CollaborativeSettings, rng: np.random.Generator) -> None:
-        self.s, self.rng = s, rng
+    def __init__(self, t: TeacherParams, dt: float, rng: np.random.Generator) -> None:
+        self.t, self.dt, self.rng = t, dt, rng
         self.seen: deque[np.ndarray] = deque()
-        self.delay_steps = max(0, round(s.teacher_delay_s * s.physics_hz))
+        self.delay_steps = max(0, round(t.delay_s / dt))
         self.integral = np.zeros(3)
 
     def torque(self, axis: np.ndarray) -> np.ndarray:
-        s, dt = self.s, 1.0 / self.s.physics_hz
+        t = self.t
         self.seen.append(axis_error(axis))
         err = self.seen.popleft() if len(self.seen) > self.delay_steps else np.zeros(3)
-        out = s.teacher_gain_nm_rad * err + s.teacher_integral_nm_rad_s * self.integral
+        out = t.gain_nm_rad * err + t.integral_nm_rad_s * self.integral
         norm = float(np.linalg.norm(out))
-        if norm < s.teacher_limit_nm:
-            self.integral += err * dt
+        if norm < t.limit_nm:
+            self.integral += err * self.dt
         else:
-            out *= s.teacher_limit_nm / norm
-        return out + self.rng.normal(0.0, s.teacher_noise_nm, size=3)
+            out *= t.limit_nm / norm
+        return out + self.rng.normal(0.0, t.noise_nm, size=3)
 
 
 def _sense(scene) -> tuple[np.ndarray, np.ndarray]:
@@ -123,69 +126,255 @@ def _sense(scene) -> tuple[np.ndarray, np.ndarray]:
     return scene.wrench(), np.array(scene.client.getBaseVelocity(scene.peg)[1])
 
 
-def demonstration(scene, rng: np.random.Generator, s: CollaborativeSettings):
-    """Rows (t_s, φ ×6, ω ×3) at the control rate; and whether the peg went fully in."""
-    orn = perturbed_orientation(scene, rng, s.perturbation_deg)
-    rows: list[list[float]] = []
-    if not prepare(scene, orn, s):
-        return rows, False
-    scene.arm.set_gains(s.demo_stiffness_n_m, s.demo_stiffness_nm_rad)
+def demonstration(
+    scene,
+    orn,
+    teacher: TeacherParams,
+    rng: np.random.Generator,
+    p: CollaborativeParams,
+    rates: Rates,
+) -> Outcome:
+    """V-B: prepare, then lower the stiffness and let the teacher guide the peg. Rows
+    (t_s, φ ×6, ω ×3) at the control rate, ω the peg's measured angular velocity; the
+    teacher's torque and the reference change at the control rate too."""
+    if not prepare(scene, orn, p, rates):
+        return Outcome(False, False, p.trial_s, [])
+    scene.arm.set_gains(p.demo_stiffness_n_m, p.demo_stiffness_nm_rad)
     ref_xy = scene.tip()[:2].copy()
-    teacher = Teacher(s, rng)
-    per_sample = round(s.physics_hz / s.control_hz)
-    dt = 1.0 / s.physics_hz
+    guide = Teacher(teacher, rates.control_dt, rng)
+    rows: list[list[float]] = []
+    no_force = np.zeros(3)
     try:
-        for k in range(int(s.trial_s * s.physics_hz)):
-            scene.arm.external = (np.zeros(3), teacher.torque(peg_axis(scene)))
-            _push_reference(scene, orn, ref_xy, s.demo_stiffness_n_m, s.push_force_n)
-            scene.step()
-            if k % per_sample == 0:
-                phi, omega = _sense(scene)
-                rows.append([(k + 1) * dt, *phi, *omega])  # sensed after the step
-            if scene.depth() * 1e3 >= s.full_depth_mm:
-                return rows, True
-        return rows, False
+        for k in range(int(round(p.trial_s / rates.control_dt))):
+            torque = guide.torque(peg_axis(scene))
+            if p.teacher_grip == "holder":
+                scene.holder_torque = torque.tolist()
+            else:
+                scene.arm.external = (no_force, torque)
+            _push_reference(scene, orn, ref_xy, p.demo_stiffness_n_m, p.push_force_n)
+            scene.advance(rates.per_control)
+            phi, omega = _sense(scene)
+            t = (k + 1) * rates.control_dt
+            rows.append([t, *phi, *omega])  # sensed after the control step
+            scene.check_speed()
+            if scene.depth() * 1e3 >= p.full_depth_mm:
+                return Outcome(True, True, t, rows)
+        return Outcome(True, False, p.trial_s, rows)
     finally:
-        scene.arm.external = None
+        scene.arm.external = scene.holder_torque = None
 
 
 @dataclass
-class InsertionResult:
-    found: bool
+class Outcome:
+    found: bool  # the search found the hole
     inserted: bool
-    time_s: float
-    force_norm_mean_n: float
-    torque_norm_mean_nm: float
-    trace: list[list[float]]  # (t_s, fx, fy, fz, tx, ty, tz) at the control rate
+    time_s: float  # after the search, until fully in (the trial's time when not)
+    rows: list[list[float]]  # (t_s, φ ×6, ω ×3) at the control rate
+
+    def norms(self) -> tuple[float, float]:
+        """Mean norms of the contact force and torque over the rows."""
+        if not self.rows:
+            return math.nan, math.nan
+        w = np.asarray(self.rows)[:, 1:7]
+        return (
+            float(np.linalg.norm(w[:, :3], axis=1).mean()),
+            float(np.linalg.norm(w[:, 3:], axis=1).mean()),
+        )
 
 
-def insertion(scene, scheme: Scheme, orn, rng: np.random.Generator, s: CollaborativeSettings):
-    """V-C: prepare, then adapt the reference orientation with the scheme's ω̂ at 100 Hz."""
-    if not prepare(scene, orn, s):
-        return InsertionResult(False, False, s.trial_s, math.nan, math.nan, [])
+def insertion(scene, scheme, orn, rng: np.random.Generator, p: CollaborativeParams, rates: Rates):
+    """V-C: prepare, then turn the reference orientation with the scheme's ω̂ at the control
+    rate until the peg is fully in or the trial's time is up. Rows (t_s, φ ×6, ω̂ ×3)."""
+    if not prepare(scene, orn, p, rates):
+        return Outcome(False, False, p.trial_s, [])
     ref_xy = scene.tip()[:2].copy()
-    per_sample = round(s.physics_hz / s.control_hz)
-    dt, dt_control = 1.0 / s.physics_hz, 1.0 / s.control_hz
-    trace = []
-    for k in range(int(s.trial_s * s.physics_hz)):
-        if k % per_sample == 0:
-            phi = scene.wrench()
-            orn = rotate_by(orn, scheme(phi, rng), dt_control, scene.client)
-            trace.append([k * dt, *phi])
-        _push_reference(scene, orn, ref_xy, s.stiffness_n_m, s.push_force_n)
-        scene.step()
-        if scene.depth() * 1e3 >= s.full_depth_mm:
-            return _result(True, (k + 1) * dt, trace)
-    return _result(False, s.trial_s, trace)
+    dt_control = rates.control_dt
+    k_trans = scene.arm.params.stiffness_n_m
+    limit = p.max_angular_speed_rad_s
+    rows: list[list[float]] = []
+    for k in range(int(round(p.trial_s / dt_control))):
+        phi = scene.wrench()
+        omega = scheme(phi, rng)
+        speed = math.sqrt(float(omega @ omega))
+        if speed > limit:
+            omega = omega * (limit / speed)
+        orn = rotate_by(orn, omega, dt_control, scene.client)
+        rows.append([k * dt_control, *phi, *omega])
+        _push_reference(scene, orn, ref_xy, k_trans, p.push_force_n)
+        scene.advance(rates.per_control)
+        scene.check_speed()
+        if scene.depth() * 1e3 >= p.full_depth_mm:
+            return Outcome(True, True, (k + 1) * dt_control, rows)
+    return Outcome(True, False, p.trial_s, rows)
 
 
-def _result(inserted: bool, t: float, trace) -> InsertionResult:
-    w = np.array(trace)[:, 1:] if trace else np.zeros((1, 6))
-    return InsertionResult(
-        True,
-        inserted,
-        t,
-        float(np.linalg.norm(w[:, :3], axis=1).mean()),
-        float(np.linalg.norm(w[:, 3:], axis=1).mean()),
-        trace,
-    )
+# ---- the registered episode kind ------------------------------------------------------------
+SAMPLE_COLUMNS = [
+    "episode_id",
+    "object_name",
+    "controller",
+    "step",
+    "t_s",
+    "f_x_n",
+    "f_y_n",
+    "f_z_n",
+    "t_x_nm",
+    "t_y_nm",
+    "t_z_nm",
+    "w_x_rad_s",  # collect: the peg's measured ω; eval: the scheme's ω̂
+    "w_y_rad_s",
+    "w_z_rad_s",
+]
+
+
+def grid_tilt(trial: int, grid: tuple[int, int], range_deg: float) -> tuple[float, float]:
+    """(about x, about y) in degrees of eval trial k: point k mod (nx·ny) of an equally
+    spaced grid over [−range, range]² (one value, 0, where a side has one point)."""
+    nx, ny = grid
+    k = trial % (nx * ny)
+
+    def at(i: int, n: int) -> float:
+        return 0.0 if n == 1 else -range_deg + 2 * range_deg * i / (n - 1)
+
+    return at(k // ny, nx), at(k % ny, ny)
+
+
+class CollaborativeWorker:
+    """One arm scene per object, built at first use and reset from its saved state."""
+
+    def __init__(self, recipe, objects: dict, controllers: list, models: dict) -> None:
+        from insertctl import parts
+
+        self.recipe, self.objects = recipe, objects
+        self.p: CollaborativeParams = recipe.kind.params
+        self.rates = Rates.of(recipe.physics.timestep_s, self.p.control_hz)
+        self.controllers = [
+            (c.key, parts.CONTROLLERS.get(c.name).load()(c.params, models)) for c in controllers
+        ]
+        self.scenes: dict[str, tuple] = {}
+
+    def _scene(self, name: str):
+        if name in self.scenes:
+            return self.scenes[name]
+        from insertctl.scene.arm_scene import PegOnArm
+        from insertctl.scene.client import BulletClient
+        from insertctl.scene.scene import configure_physics
+
+        r, spec = self.recipe, self.objects[name]
+        hole = r.scene.hole
+        clearance_mm = hole.clearance_mm if hole.clearance_mm is not None else spec.sim_clearance_mm
+        client = BulletClient()
+        try:
+            configure_physics(client, r.physics, r.physics.timestep_s)
+            scene = PegOnArm(
+                client, r.scene.robot.params, diameter_m=spec.shape.diameter_mm * 1e-3,
+                length_m=spec.height_mm * 1e-3, mass_kg=spec.mass_g * 1e-3,
+                friction=spec.friction, clearance_m=clearance_mm * 1e-3,
+                construction=hole.construction, ring_boxes=hole.ring_boxes, board_size_m=hole.board_size_mm * 1e-3,
+                board_thickness_m=hole.thickness_mm * 1e-3, board_friction=hole.friction,
+                max_speed_m_s=r.physics.max_speed_m_s,
+            )  # fmt: skip
+            state = client.saveState()
+        except BaseException:
+            client.close()
+            raise
+        self.scenes[name] = (scene, state)
+        return scene, state
+
+    def run(self, task) -> tuple[dict, list[dict]]:
+        from insertctl.scene.scene import InvalidEpisode
+
+        p, rates = self.p, self.rates
+        scene, state = self._scene(task.object_name)
+        scene.reset(state)
+        init_rng, run_rng = task.rngs(self.recipe.seed)
+        # the start depends on the trial alone, so that every scheme meets the same starts
+        offset = init_rng.uniform(-1.0, 1.0, size=2) * p.hole_offset_mm * 1e-3
+        if task.stage == "collect":
+            tilt = init_rng.uniform(-p.perturbation_deg, p.perturbation_deg, size=2)
+        else:
+            tilt = np.array(grid_tilt(task.trial, p.eval_grid, p.eval_range_deg))
+        scene.place_hole(offset)
+        orn = perturbed_by(scene, *np.radians(tilt))
+        name, policy = self.controllers[task.controller_index]
+        reason = ""
+        try:
+            if task.stage == "collect":
+                out = demonstration(scene, orn, policy, run_rng, p, rates)
+            else:
+                out = insertion(scene, policy, orn, run_rng, p, rates)
+        except InvalidEpisode as exc:
+            out, reason = Outcome(scene.found, False, p.trial_s, []), str(exc)
+        force, torque = out.norms()
+        tilt_left = math.degrees(float(np.linalg.norm(axis_error(peg_axis(scene)))))
+        record = {
+            "stage": task.stage,
+            "episode_id": task.episode_id,
+            "object_name": task.object_name,
+            "object_index": task.object_index,
+            "trial": task.trial,
+            "controller_index": task.controller_index,
+            "controller": name,
+            "init_tilt_x_deg": float(tilt[0]),
+            "init_tilt_y_deg": float(tilt[1]),
+            "hole_dx_mm": float(offset[0] * 1e3),
+            "hole_dy_mm": float(offset[1] * 1e3),
+            "found": out.found,
+            "success": out.inserted and not reason,
+            "invalid": bool(reason),
+            "invalid_reason": reason,
+            "time_s": out.time_s,
+            "depth_mm": float(scene.depth() * 1e3),
+            "final_tilt_deg": tilt_left,
+            "force_norm_n": force,
+            "torque_norm_nm": torque,
+            "sim_time_s": scene.time_s,
+        }
+        rows = [
+            {
+                "episode_id": task.episode_id,
+                "object_name": task.object_name,
+                "controller": name,
+                "step": i,
+                **dict(zip(SAMPLE_COLUMNS[4:], row, strict=True)),
+            }
+            for i, row in enumerate(out.rows)
+        ]
+        return record, rows
+
+    def close(self) -> None:
+        for scene, _ in self.scenes.values():
+            scene.client.close()
+        self.scenes.clear()
+
+
+class Collaborative(EpisodeKind):
+    name = "collaborative"
+    unused = ("uncertainty", "episode", "glance")
+    rows = "samples"
+    columns = SAMPLE_COLUMNS
+    row_order = ("episode_id", "step")
+    shapes = ("cylinder",)
+
+    def worker(self, recipe, objects, controllers, models) -> CollaborativeWorker:
+        return CollaborativeWorker(recipe, objects, controllers, models)
+
+    def table_name(self, recipe) -> str:
+        ref = recipe.report.reference
+        return ref if ref != "none" else "collaborative"
+
+    def report(self, ctx, episodes):
+        from insertctl.report.collaborative import report
+
+        return report(ctx, episodes)
+
+    def problems(self, recipe, objects) -> list[str]:
+        out = super().problems(recipe, objects)
+        try:
+            Rates.of(recipe.physics.timestep_s, recipe.kind.params.control_hz)
+        except ValueError as exc:
+            out.append(str(exc))
+        return out
+
+
+COLLABORATIVE = Collaborative()

@@ -109,3 +109,40 @@ class ConditionalGMM:
         )
         m = self.regress[j] @ phi + self.offset[j]
         return m + self.chol_cond[j] @ rng.standard_normal(self.q)
+
+
+PHI = ["f_x_n", "f_y_n", "f_z_n", "t_x_nm", "t_y_nm", "t_z_nm"]
+OMEGA = ["w_x_rad_s", "w_y_rad_s", "w_z_rad_s"]
+
+
+def fit_gmm(samples, params) -> dict:
+    """The train stage's `gmm` model: a GMM over (φ, ω) of the collected demonstrations (the
+    collaborative kind's samples), K by BIC; with the ω statistics schemes B and C draw on.
+    Plain JSON: weights, means, covariances, the BIC sweep."""
+    from insertctl.controller.orientation import omega_stats
+
+    rows = samples
+    if params.objects:
+        rows = rows[rows["object_name"].isin(params.objects)]
+    missing = sorted(set(params.objects) - set(samples["object_name"]))
+    if missing:
+        raise ValueError(
+            f"train.models: gmm: no demonstrations of {', '.join(missing)} were collected"
+        )
+    data = rows[PHI + OMEGA].to_numpy(dtype=float)
+    if len(data) < 10:
+        raise ValueError(
+            f"train.models: gmm: {len(data)} demonstration samples; collect more (the hole found and the teacher guiding)"
+        )
+    gmm, sweep = fit_gmm_bic(data, params.k_max, params.seed, params.n_init)
+    return {
+        "k": sweep.best_k,
+        "weights": gmm.weights_.tolist(),
+        "means": gmm.means_.tolist(),
+        "covariances": gmm.covariances_.tolist(),
+        "bic": {"k": sweep.ks, "bic": sweep.bic},
+        "n_samples": len(data),
+        "n_demonstrations": int(rows["episode_id"].nunique()),
+        "objects": sorted(set(rows["object_name"])),
+        **omega_stats(data[:, 6:]),
+    }

@@ -171,9 +171,9 @@ class EvalConfig(Strict):
 
 
 class ReportConfig(Strict):
-    reference: Literal["none", "compliant_hand_table_iii"] = Field(
-        "none", description="Paper table printed beside the simulated one."
-    )
+    reference: Literal[
+        "none", "compliant_hand_table_iii", "collaborative_table_i", "collaborative_table_ii"
+    ] = Field("none", description="Paper table printed beside the simulated one, and its claims.")
     figures: bool = Field(True, description="Write PNG figures.")
 
 

@@ -15,3 +15,45 @@ COMPLIANT_HAND_TABLE_III = {
 REFERENCES = {
     "compliant_hand_table_iii": ("compliant-hand paper, Table III", COMPLIANT_HAND_TABLE_III)
 }
+# (the collaborative tables are added below)
+
+# collaborative paper, Table I (50 real trials per scheme, steel pair) and Table II (20 trials
+# of scheme D on the wooden peg / rubber hole): label -> values
+COLLABORATIVE_TABLE_I = {
+    # success %, avg completion time s, force norm N mean (std), torque norm N·m mean (std)
+    "A": {"success_%": 8, "time_s": 17.3, "force_n": (1.4, 0.7), "torque_nm": (0.19, 0.15)},
+    "B": {"success_%": 12, "time_s": 16.1, "force_n": (2.9, 1.4), "torque_nm": (0.35, 0.24)},
+    "C": {"success_%": 22, "time_s": 15.5, "force_n": (2.7, 1.5), "torque_nm": (0.35, 0.21)},
+    "D": {"success_%": 85, "time_s": 8.8, "force_n": (4.4, 2.6), "torque_nm": (0.55, 0.36)},
+    "E": {"success_%": 36, "time_s": 14.8, "force_n": (4.2, 1.9), "torque_nm": (0.50, 0.23)},
+}
+COLLABORATIVE_TABLE_II = {
+    # completion time mean (std) here
+    "D1": {"success_%": 56, "time_s": 8.68, "force_n": (4.79, 3.03), "torque_nm": (0.46, 0.28)},
+    "D2": {"success_%": 89, "time_s": 6.42, "force_n": (5.21, 4.56), "torque_nm": (0.59, 0.31)},
+}
+
+REFERENCES |= {
+    "collaborative_table_i": ("collaborative paper, Table I", COLLABORATIVE_TABLE_I),
+    "collaborative_table_ii": ("collaborative paper, Table II", COLLABORATIVE_TABLE_II),
+}
+
+
+def _claims():
+    from insertctl.report.claims import Beats, Best
+
+    return {
+        "collaborative_table_i": [
+            Best("success_%", "D", higher=True),
+            Best("time_s", "D", higher=False),
+            Beats("success_%", "C", "B"),
+            Beats("success_%", "B", "A"),
+            Beats("success_%", "D", "E"),
+        ],
+        "collaborative_table_ii": [Beats("success_%", "D2", "D1")],
+    }
+
+
+def claims(reference: str) -> list:
+    """The paper's claims that a table of `reference` can check."""
+    return _claims().get(reference, [])

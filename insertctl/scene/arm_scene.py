@@ -33,10 +33,13 @@ class PegOnArm:
         friction: float,
         clearance_m: float,
         construction: str = "box_ring",
+        ring_boxes: int = 96,
         hole_offset_m: tuple[float, float] = (0.0, 0.0),
         top_z: float = 0.30,
         board_size_m: float = 0.12,
         board_thickness_m: float = 0.03,
+        board_friction: float = 1.0,
+        max_speed_m_s: float = 2.0,
     ) -> None:
         from insertctl.objects.spec import Cylinder
 
@@ -49,9 +52,13 @@ class PegOnArm:
         self.top_z = top_z
         shape = Cylinder(type="cylinder", diameter_mm=diameter_m * 1e3)
         hole = HoleGeometry.for_shape(
-            shape, clearance_m, board_size_m, board_thickness_m, construction
+            shape, clearance_m, board_size_m, board_thickness_m, construction, ring_boxes
         )
-        self.board = create_board(client, hole)
+        self.board = create_board(client, hole, board_friction)
+        self.max_speed = max_speed_m_s
+        self.steps = 0
+        self.holder_torque: list[float] | None = None  # on the peg, below the sensor (world)
+        self.found = False  # the last search found the hole
         for body in self.board:
             c.resetBasePositionAndOrientation(body, [*self.hole_xy, top_z], [0, 0, 0, 1])
         centre = c.multiplyTransforms(flange, self.down, [0, 0, length_m / 2], [0, 0, 0, 1])[0]
@@ -68,6 +75,38 @@ class PegOnArm:
             for body in self.board:
                 c.setCollisionFilterPair(self.arm.body, body, link, -1, 0)
         self.arm.payload = (mass_kg, length_m / 2)
+
+    def place_hole(self, offset_m) -> None:
+        """Move the board so that the hole's centre is `offset_m` (x, y) off the start."""
+        self.hole_xy = self.start_xy + np.asarray(offset_m, dtype=float)
+        for body in self.board:
+            self.client.resetBasePositionAndOrientation(
+                body, [*self.hole_xy, self.top_z], [0, 0, 0, 1]
+            )
+
+    def reset(self, state_id: int) -> None:
+        """Back to the state saved right after building (`client.saveState()`): bodies,
+        velocities and contacts from Bullet, the law's settings here."""
+        self.client.restoreState(stateId=state_id)
+        self.arm.reset()
+        self.holder_torque = None
+        self.found = False
+        self.place_hole((0.0, 0.0))
+        self.steps = 0
+
+    @property
+    def time_s(self) -> float:
+        return self.steps * self.client.getPhysicsEngineParameters()["fixedTimeStep"]
+
+    def check_speed(self) -> None:
+        """An exploding state (the peg faster than the recipe's limit, or NaN) ends the
+        episode as invalid."""
+        from insertctl.scene.scene import InvalidEpisode
+
+        v = np.asarray(self.client.getBaseVelocity(self.peg)[0])
+        speed = float(np.linalg.norm(v))
+        if not speed <= self.max_speed:
+            raise InvalidEpisode(f"peg speed {speed:.3g} m/s over {self.max_speed:g}")
 
     # ---- reference and state, in terms of the peg tip (centre of its bottom face) -----------
     def set_tip_reference(self, tip, orn) -> None:
@@ -93,10 +132,28 @@ class PegOnArm:
         raw = c.getConstraintState(self.weld)
         pos, q = c.getBasePositionAndOrientation(self.peg)
         rot = np.array(c.getMatrixFromQuaternion(q)).reshape(3, 3)
-        force = np.array(raw[:3])
-        lever = np.array(pos) - self.arm.flange_pose()[0]  # flange → peg centre of mass
-        return np.concatenate([force, rot @ np.array(raw[3:]) + np.cross(lever, force)])
+        fx, fy, fz = raw[:3]
+        lx, ly, lz = np.array(pos) - self.arm.flange_pose()[0]  # flange → peg centre of mass
+        out = np.empty(6)
+        out[:3] = raw[:3]
+        out[3:] = rot @ np.array(raw[3:])
+        out[3] += ly * fz - lz * fy  # + lever × force
+        out[4] += lz * fx - lx * fz
+        out[5] += lx * fy - ly * fx
+        return out
 
     def step(self) -> None:
-        self.arm.step()
-        self.client.stepSimulation()
+        self.advance(1)
+
+    def advance(self, steps: int) -> None:
+        """`steps` physics steps, the law run at each, the reference and any external torque
+        on the holder held (Bullet clears external loads after each step)."""
+        arm_step, sim_step = self.arm.step, self.client.stepSimulation
+        torque = self.holder_torque
+        apply = self.client.applyExternalTorque
+        for _ in range(steps):
+            arm_step()
+            if torque is not None:
+                apply(self.peg, -1, torque, self.client.WORLD_FRAME)
+            sim_step()
+        self.steps += steps

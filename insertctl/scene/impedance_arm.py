@@ -84,12 +84,24 @@ class ImpedanceArm:
         )
         self.q0 = np.array(q0, dtype=float)
         self.zeros = [0.0] * 7
-        self.set_gains(params.stiffness_n_m, params.stiffness_nm_rad)
+        self.payload: tuple[float, float] | None = None  # tool (mass kg, COM m along flange z)
+        # the Jacobian's point is relative to the link's centre of mass: the flange there
+        ls = client.getLinkState(self.body, FLANGE_LINK)
+        inv_pos, inv_orn = client.invertTransform(ls[2], ls[3])
+        self._jacobian_point = list(
+            client.multiplyTransforms(inv_pos, inv_orn, FLANGE_OFFSET_M, [0, 0, 0, 1])[0]
+        )
+        self._offset = np.array(FLANGE_OFFSET_M)
+        self.reset()
+
+    def reset(self) -> None:
+        """The law's settings as built: recipe gains, reference at the flange, no external
+        wrench. (The joints are reset by the caller, with Bullet's state.)"""
+        self.set_gains(self.params.stiffness_n_m, self.params.stiffness_nm_rad)
         pos, orn = self.flange_pose()
         self.set_reference(pos, orn)
         # (force, torque) at the flange, world frame: a test's push, the simulated teacher
         self.external: tuple | None = None
-        self.payload: tuple[float, float] | None = None  # tool (mass kg, COM m along flange z)
 
     # ---- settings ------------------------------------------------------------------------
     def set_gains(self, k_trans: float, k_rot: float) -> None:
@@ -100,7 +112,6 @@ class ImpedanceArm:
     def set_reference(self, pos, orn) -> None:
         self.ref_pos = np.asarray(pos, dtype=float)
         self.ref_orn = tuple(float(v) for v in orn)
-        self._ref_inv = self.client.invertTransform([0, 0, 0], self.ref_orn)[1]
 
     # ---- state ---------------------------------------------------------------------------
     def joint_state(self) -> tuple[list[float], list[float]]:
@@ -119,41 +130,51 @@ class ImpedanceArm:
 
     # ---- the law -------------------------------------------------------------------------
     def wrench_error(self, pos, orn) -> np.ndarray:
-        """x̃ of eq. (6): position error and the rotation vector of R_rᵀR, in the base frame."""
-        c = self.client
-        rel = c.multiplyTransforms([0, 0, 0], self._ref_inv, [0, 0, 0], orn)[1]  # R_rᵀ R
-        rot_ref = np.array(c.getMatrixFromQuaternion(self.ref_orn)).reshape(3, 3)
-        return np.concatenate([pos - self.ref_pos, rot_ref @ angle_axis(rel)])
+        """x̃ of eq. (6): position error and the rotation vector of R_rᵀR, in the base frame.
+        R_r angleaxis(R_rᵀR) = angleaxis(R R_rᵀ), so the rotation part is taken from the
+        quaternion q ⊗ q_r⁻¹ directly (plain-Python quaternion maths: no calls, no arrays)."""
+        x, y, z, w = orn
+        a, b, c, d = self.ref_orn
+        a, b, c = -a, -b, -c  # q_r⁻¹ (unit quaternion)
+        rel = (
+            w * a + x * d + y * c - z * b,
+            w * b - x * c + y * d + z * a,
+            w * c + x * b - y * a + z * d,
+            w * d - x * a - y * b - z * c,
+        )
+        err = np.empty(6)
+        err[:3] = np.asarray(pos) - self.ref_pos
+        err[3:] = angle_axis(rel)
+        return err
 
     def torques(self) -> np.ndarray:
         c = self.client
-        q, qd = self.joint_state()
-        ls = self._link()
-        com_pos, com_orn = ls[0], ls[1]
-        pos, orn = c.multiplyTransforms(ls[4], ls[5], FLANGE_OFFSET_M, [0, 0, 0, 1])
+        states = c.getJointStates(self.body, JOINTS)
+        q = [s[0] for s in states]
+        qd = np.array([s[1] for s in states])
+        ls = c.getLinkState(self.body, FLANGE_LINK, computeForwardKinematics=1)
+        rot = np.array(c.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        pos = np.asarray(ls[4]) + rot @ self._offset
         self._flange_pos = pos  # where `step` applies an external wrench, this same state
-        inv_pos, inv_orn = c.invertTransform(com_pos, com_orn)
-        local = c.multiplyTransforms(inv_pos, inv_orn, pos, [0, 0, 0, 1])[0]  # flange from COM
         j_lin, j_ang = c.calculateJacobian(
-            self.body, FLANGE_LINK, list(local), q, self.zeros, self.zeros
+            self.body, FLANGE_LINK, self._jacobian_point, q, self.zeros, self.zeros
         )
-        jac = np.vstack([np.array(j_lin), np.array(j_ang)])
-        qd_v = np.asarray(qd)
-        xdot = jac @ qd_v
-        x_err = self.wrench_error(np.array(pos), orn)
-        wrench = -self.K * x_err - self.D * xdot
+        jac = np.vstack([j_lin, j_ang])
+        wrench = -self.K * self.wrench_error(pos, ls[5]) - self.D * (jac @ qd)
         if self.payload is not None:  # carry the tool's weight: lift at its centre of mass
             mass, along = self.payload
-            lift = np.array([0.0, 0.0, mass * 9.81])
-            lever = np.array(c.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2] * along
-            wrench = wrench + np.concatenate([lift, np.cross(lever, lift)])
+            lift = mass * 9.81
+            lever = rot[:, 2] * along
+            wrench[2] += lift
+            wrench[3] += lever[1] * lift  # lever × (0, 0, lift)
+            wrench[4] -= lever[0] * lift
         tau = jac.T @ wrench
-        tau += np.array(c.calculateInverseDynamics(self.body, q, qd, self.zeros))
+        tau += c.calculateInverseDynamics(self.body, q, qd.tolist(), self.zeros)
         if self.params.null_space_gain_nm_rad > 0:
             k_n = self.params.null_space_gain_nm_rad
-            posture = k_n * (self.q0 - np.asarray(q)) - 2 * math.sqrt(k_n) * qd_v
-            projector = np.eye(7) - jac.T @ np.linalg.pinv(jac.T)
-            tau += projector @ posture
+            posture = k_n * (self.q0 - q) - 2 * math.sqrt(k_n) * qd
+            # (I − Jᵀ (J Jᵀ)⁻¹ J) posture: the part that moves no end-effector coordinate
+            tau += posture - jac.T @ np.linalg.solve(jac @ jac.T, jac @ posture)
         return tau
 
     def step(self) -> None:

@@ -1,0 +1,90 @@
+"""The claims check: a paper's qualitative claims, tested on our table.
+
+A claim compares rows of a table (indexed by controller label) on one column. It holds when
+the comparison holds for the point estimates; for success rates the check also says whether
+the 95 % Wilson intervals are apart (a claim that holds with overlapping intervals is not
+established by the simulation at this number of trials). A claim whose rows are missing from
+the table is not checked.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+from insertctl.report.stats import wilson
+
+WORDS = {"success_%": "success", "time_s": "completion time"}
+
+
+@dataclass(frozen=True)
+class Best:
+    """`label` has the highest (or, higher=False, the lowest) `column` of all rows."""
+
+    column: str
+    label: str
+    higher: bool = True
+
+    @property
+    def text(self) -> str:
+        adjective = {("success_%", True): "highest", ("time_s", False): "shortest"}.get(
+            (self.column, self.higher), "highest" if self.higher else "lowest"
+        )
+        return f"{self.label} has the {adjective} {WORDS.get(self.column, self.column)}"
+
+    def others(self, table: pd.DataFrame) -> list[str]:
+        return [x for x in table.index if x != self.label]
+
+
+@dataclass(frozen=True)
+class Beats:
+    """`a` has a higher (or, higher=False, lower) `column` than `b`."""
+
+    column: str
+    a: str
+    b: str
+    higher: bool = True
+
+    @property
+    def text(self) -> str:
+        word = "beats" if self.higher else "is lower than"
+        return f"{self.a} {word} {self.b} in {WORDS.get(self.column, self.column)}"
+
+    @property
+    def label(self) -> str:
+        return self.a
+
+    def others(self, table: pd.DataFrame) -> list[str]:
+        return [self.b]
+
+
+def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
+    """One row per claim: the claim, whether it holds here, and the numbers behind it.
+    `table` is indexed by label, with the claim's column, and `successes` and `trials` for
+    success rates."""
+    rows = []
+    for claim in claims:
+        others = claim.others(table) if claim.label in table.index else []
+        names = [claim.label, *others]
+        if claim.label not in table.index or not others or any(n not in table.index for n in names):
+            rows.append({"claim": claim.text, "holds": "not checked", "apart_95": "–",
+                         "evidence": "rows missing from the table"})  # fmt: skip
+            continue
+        col = table[claim.column]
+        mine = float(col[claim.label])
+        rivals = [float(col[n]) for n in others]
+        holds = all(mine > r if claim.higher else mine < r for r in rivals)
+        apart = "–"
+        if claim.column == "success_%":
+            lo, hi = wilson(int(table["successes"][claim.label]), int(table["trials"][claim.label]))
+            rival_ci = [wilson(int(table["successes"][n]), int(table["trials"][n])) for n in others]
+            if claim.higher:
+                separate = all(lo > r_hi for _, r_hi in rival_ci)
+            else:
+                separate = all(hi < r_lo for r_lo, _ in rival_ci)
+            apart = "yes" if separate else "no"
+        evidence = ", ".join(f"{n} {float(col[n]):g}" for n in names)
+        rows.append({"claim": claim.text, "holds": "yes" if holds else "no", "apart_95": apart,
+                     "evidence": f"{WORDS.get(claim.column, claim.column)}: {evidence}"})  # fmt: skip
+    return pd.DataFrame(rows, columns=["claim", "holds", "apart_95", "evidence"])

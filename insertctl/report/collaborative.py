@@ -1,0 +1,195 @@
+"""The collaborative kind's report: the table of Table I / II (success with its 95 % interval,
+completion time with failures counted as the trial's time, contact force and torque norms
+during insertion, mean (std) over the samples), the paper's values beside ours, the claims
+check, and the figures: x-y force over time of a successful D and E insertion (Fig. 7), the
+wrench states visited in training against those of the first controller's trials (Fig. 8),
+and the BIC curve of every GMM."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from insertctl.atomic import write_atomic, write_text
+from insertctl.report.insertion import header
+from insertctl.report.stats import interval_text
+from insertctl.report.tables import to_markdown
+
+
+def summary(episodes: pd.DataFrame, samples: pd.DataFrame, trial_s: float) -> pd.DataFrame:
+    """One row per controller label (eval order), with `successes` and `trials`. An invalid
+    trial (the peg flung off at an exploding speed, as a wild reference rotation does) counts
+    as a failure; its samples are left out of the force and torque norms."""
+    rows = []
+    for label, g in episodes.groupby("controller", sort=False):
+        valid = g[~g["invalid"]]
+        ok = int(valid["success"].sum())
+        n = len(g)
+        time = np.where(g["success"] & ~g["invalid"], g["time_s"], trial_s)
+        w = samples[samples["episode_id"].isin(valid["episode_id"])]
+        force = np.linalg.norm(w[["f_x_n", "f_y_n", "f_z_n"]].to_numpy(float), axis=1)
+        torque = np.linalg.norm(w[["t_x_nm", "t_y_nm", "t_z_nm"]].to_numpy(float), axis=1)
+        rows.append({
+            "scheme": label,
+            "trials": n,
+            "invalid": n - len(valid),
+            "found_%": round(100.0 * g["found"].mean(), 1) if n else np.nan,
+            "successes": ok,
+            "success_%": round(100.0 * ok / n, 1) if n else np.nan,
+            "success_95ci_%": interval_text(ok, n),
+            "time_s": round(float(time.mean()), 2) if n else np.nan,
+            "time_std_s": round(float(time.std()), 2) if n else np.nan,
+            "force_n": _mean_std(force),
+            "torque_nm": _mean_std(torque, 3),
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def _mean_std(values: np.ndarray, digits: int = 2) -> str:
+    if not len(values):
+        return "–"
+    return f"{values.mean():.{digits}f} ({values.std():.{digits}f})"
+
+
+def _pair(v) -> str:
+    return f"{v[0]:g} ({v[1]:g})" if isinstance(v, tuple) else f"{v:g}"
+
+
+def with_paper(table: pd.DataFrame, reference: str) -> pd.DataFrame:
+    from insertctl.report.references import REFERENCES
+
+    if reference == "none":
+        return table
+    paper = REFERENCES[reference][1]
+    out = table.copy()
+    for col in ("success_%", "time_s", "force_n", "torque_nm"):
+        out[f"paper_{col}"] = [_pair(paper[s][col]) if s in paper else "–" for s in table["scheme"]]
+    return out
+
+
+def report(ctx, episodes: pd.DataFrame) -> pd.DataFrame:
+    from insertctl.report.claims import check
+    from insertctl.report.references import REFERENCES, claims
+    from insertctl.rundir import read_table
+
+    r = ctx.recipe
+    reference = r.report.reference
+    remedy = "run `eval --resume` to rebuild it"
+    samples = read_table(ctx.rows_path("eval"), remedy)
+    table = with_paper(summary(episodes, samples, r.kind.params.trial_s), reference)
+    name = ctx.kind.table_name(r)
+    tables = ctx.run.tables
+    write_text(tables / f"{name}.csv", table.to_csv(index=False))
+    verdicts = check(claims(reference), table.set_index("scheme"))
+    write_text(tables / "claims.csv", verdicts.to_csv(index=False))
+    text = header(ctx, REFERENCES[reference][0] if reference != "none" else "insertion")
+    text += to_markdown(table) + _legend(reference, r.kind.params.trial_s)
+    if len(verdicts):
+        text += "\n## Claims\n\n" + to_markdown(verdicts)
+    write_text(tables / f"{name}.md", text)
+    figures = [ctx.run.figures / f for f in ("forces.png", "wrench_states.png", "bic.png")]
+    if r.report.figures:
+        from insertctl.stages import load_models
+
+        collected = read_table(ctx.rows_path("collect"), "run `collect --resume` to rebuild it")
+        models = load_models(ctx)
+        _forces_figure(episodes, samples, figures[0])
+        _wrench_states_figure(episodes, samples, collected, models, r, figures[1])
+        _bic_figure(models, figures[2])
+    else:
+        for f in figures:
+            f.unlink(missing_ok=True)  # a figure of an older table would mislead
+    return table
+
+
+def _legend(reference: str, trial_s: float) -> str:
+    from insertctl.report.references import REFERENCES
+
+    lines = [
+        "",
+        f"success_%: fully inserted within {trial_s:g} s after the search, over all trials (an invalid one, the peg flung off at an exploding speed, is a failure); 95ci: Wilson interval; "
+        f"found_%: the spiral search found the hole; time_s: completion time, failures counted as "
+        f"{trial_s:g} s; force_n, torque_nm: norms of the wrist wrench during insertion, mean (std) "
+        "over the 100 Hz samples of the valid trials.",
+    ]
+    if reference != "none":
+        lines.append(
+            f"paper_*: {REFERENCES[reference][0]} (real Barrett WAM, human demonstrations), for comparison only."
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path) -> None:
+    fig.tight_layout()
+    write_atomic(path, lambda p: fig.savefig(p, format="png"))
+    _plt().close(fig)
+
+
+def _forces_figure(episodes, samples, path) -> None:
+    """Fig. 7: x and y force over time of one successful insertion per scheme D and E (the
+    first two labels with a success where there is no D or E)."""
+    plt = _plt()
+    ok = episodes[episodes["success"]]
+    labels = [x for x in ("D", "E") if x in set(ok["controller"])]
+    labels = labels or list(dict.fromkeys(ok["controller"]))[:2]
+    fig, axes = plt.subplots(1, max(1, len(labels)), figsize=(4.2 * max(1, len(labels)), 3), dpi=120, squeeze=False)  # fmt: skip
+    for ax, label in zip(axes[0], labels, strict=False):  # one empty axis when none
+        eid = int(ok[ok["controller"] == label]["episode_id"].iloc[0])
+        w = samples[samples["episode_id"] == eid]
+        t = w["t_s"] - w["t_s"].iloc[0]
+        ax.plot(t, w["f_x_n"], label="force x")
+        ax.plot(t, w["f_y_n"], label="force y")
+        ax.set_title(f"{label}: successful insertion (episode {eid})", fontsize=9)
+        ax.set_xlabel("time after the search (s)")
+        ax.set_ylabel("force (N)")
+        ax.legend(fontsize=8)
+    if not labels:
+        axes[0][0].text(0.5, 0.5, "no successful insertion", ha="center", va="center")
+    _save(fig, path)
+
+
+def _wrench_states_figure(episodes, samples, collected, models, recipe, path) -> None:
+    """Fig. 8: force x-y and torque x-y visited in training (the first controller's model's
+    demonstrations) against those of the first controller's successful trials (all trials
+    where none succeeded)."""
+    plt = _plt()
+    first = recipe.controller
+    model = models.get(getattr(first.params, "model", ""), {})
+    train = collected[
+        collected["object_name"].isin(model.get("objects", collected["object_name"].unique()))
+    ]
+    mine = episodes[episodes["controller"] == first.key]
+    chosen = mine[mine["success"]] if mine["success"].any() else mine
+    trials = samples[samples["episode_id"].isin(chosen["episode_id"].head(2))]
+    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.6), dpi=120)
+    for ax, (x, y, what) in zip(axes, [("f_x_n", "f_y_n", "force (N)"), ("t_x_nm", "t_y_nm", "torque (N·m)")], strict=True):  # fmt: skip
+        ax.scatter(train[x], train[y], s=2, color="0.7", label="training (demonstrations)")
+        for eid, g in trials.groupby("episode_id"):
+            ax.plot(g[x], g[y], lw=1, label=f"{first.key} trial (episode {eid})")
+        ax.set_xlabel(f"{what}, x")
+        ax.set_ylabel(f"{what}, y")
+    axes[0].legend(fontsize=7)
+    _save(fig, path)
+
+
+def _bic_figure(models: dict, path) -> None:
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(4.6, 3.2), dpi=120)
+    for name, m in models.items():
+        if "bic" not in m:
+            continue
+        ax.plot(m["bic"]["k"], m["bic"]["bic"], marker="o", ms=3, label=f"{name} (K = {m['k']})")
+        ax.axvline(m["k"], color="0.6", lw=0.8, ls="--")
+    ax.set_xlabel("components K")
+    ax.set_ylabel("BIC")
+    ax.legend(fontsize=8)
+    _save(fig, path)

@@ -1,0 +1,59 @@
+# Collaborative paper, Table I: schemes A-E on the steel pair (Sec. V-C), from a GMM learned
+# on 15 simulated teacher demonstrations (V-B).
+name: collaborative_table_i
+description: >-
+  KUKA iiwa under Cartesian impedance (K = 400 N/m, 2 N·m/rad; D = 2√K), steel peg in a
+  steel hole (0.04 mm total clearance) on a ring of box primitives. Collect: 15
+  demonstrations, reference tilted ~ U[-20, 20] deg about x and y, spiral search, then a
+  simulated teacher at 100 N/m and 0.5 N·m/rad. Train: GMM over (wrench, omega), K = 1…20 by
+  BIC. Eval: 50 trials per scheme, tilts on a 5 x 10 grid over [-20, 20] deg, 20 s each.
+seed: 0
+
+kind:
+  name: collaborative
+  params:
+    control_hz: 100
+    perturbation_deg: 20
+    eval_grid: [5, 10]
+    eval_range_deg: 20
+    hole_offset_mm: 2
+    demo_stiffness_n_m: 100
+    demo_stiffness_nm_rad: 0.5
+    push_force_n: 2
+    settle_s: 8
+    full_depth_mm: 20
+    trial_s: 20
+    spiral: {pitch_mm: 1.2, speed_mm_s: 5, contact_force_n: 2, push_force_n: 2}
+
+scene:
+  robot:
+    name: kuka_iiwa
+    params: {stiffness_n_m: 400, stiffness_nm_rad: 2, damping_factor: 2}
+  hand: {name: rigid_holder}
+  objects: [steel_peg]
+  hole: {construction: box_ring, ring_boxes: 32, board_size_mm: 120, thickness_mm: 30}
+
+physics: {timestep_s: 0.0033333333333333335, solver_iterations: 50, contact_threshold_mm: 1}
+
+controller: {name: gmm_sample, label: D, params: {model: gmm}}
+
+collect:
+  episodes_per_object: 15
+  policy:
+    name: teacher
+    params: {gain_nm_rad: 6, integral_nm_rad_s: 6, delay_s: 0.2, noise_nm: 0.02, limit_nm: 1}
+
+train:
+  models:
+    - {name: gmm, params: {k_max: 20, seed: 0}}
+
+eval:
+  episodes_per_object: 50
+  baselines:
+    - {name: no_correction, label: A}
+    - {name: gaussian, label: B, params: {model: gmm}}
+    - {name: uniform, label: C, params: {model: gmm}}
+    - {name: gmr, label: E, params: {model: gmm}}
+
+report:
+  reference: collaborative_table_i

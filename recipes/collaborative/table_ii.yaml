@@ -1,0 +1,52 @@
+# Collaborative paper, Table II: scheme D on the wooden peg / rubber hole, with the GMM
+# learned on the steel pair (D1) and with one learned on the wooden pair (D2).
+name: collaborative_table_ii
+description: >-
+  As Table I's recipe; 15 demonstrations on each pair, one GMM per pair; eval on the wooden
+  pair only (1.5 mm clearance, higher friction): 20 trials of D with each model, tilts on a
+  4 x 5 grid over [-20, 20] deg.
+seed: 0
+
+kind:
+  name: collaborative
+  params:
+    control_hz: 100
+    perturbation_deg: 20
+    eval_grid: [4, 5]
+    eval_range_deg: 20
+    hole_offset_mm: 2
+    demo_stiffness_n_m: 100
+    demo_stiffness_nm_rad: 0.5
+    push_force_n: 2
+    settle_s: 8
+    full_depth_mm: 20
+    trial_s: 20
+
+scene:
+  robot:
+    name: kuka_iiwa
+    params: {stiffness_n_m: 400, stiffness_nm_rad: 2, damping_factor: 2}
+  objects: [steel_peg, wooden_peg]
+  hole: {construction: box_ring, ring_boxes: 32, board_size_mm: 120, thickness_mm: 30}
+
+physics: {timestep_s: 0.0033333333333333335, solver_iterations: 50, contact_threshold_mm: 1}
+
+controller: {name: gmm_sample, label: D1, params: {model: gmm_steel}}
+
+collect:
+  episodes_per_object: 15
+  policy: {name: teacher}
+
+train:
+  models:
+    - {name: gmm, label: gmm_steel, params: {objects: [steel_peg]}}
+    - {name: gmm, label: gmm_wood, params: {objects: [wooden_peg]}}
+
+eval:
+  objects: [wooden_peg]
+  episodes_per_object: 20
+  baselines:
+    - {name: gmm_sample, label: D2, params: {model: gmm_wood}}
+
+report:
+  reference: collaborative_table_ii

@@ -1,0 +1,213 @@
+"""The collaborative paper as an episode kind: its recipes run every stage, bad recipes are
+refused, episodes are reset by seed, and the report's intervals and claims check."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from insertctl.cli import app
+from tests.conftest import ROOT, run_cli, write_recipe
+
+runner = CliRunner()
+TABLES = {
+    "table_i": ROOT / "recipes" / "collaborative" / "table_i.yaml",
+    "table_ii": ROOT / "recipes" / "collaborative" / "table_ii.yaml",
+}
+
+
+def tiny_of(table: str, trials: int = 1) -> dict:
+    """The committed recipe of a table, cut down: 2 demonstrations per pair, `trials` eval
+    trials per scheme, 2.5 s per trial, tilts of at most 4°."""
+    data = yaml.safe_load(TABLES[table].read_text())
+    data["name"] = f"tiny_{table}"
+    p = data["kind"]["params"]
+    p.update(trial_s=2.5, eval_grid=[trials, 1])
+    p["perturbation_deg"] = p["eval_range_deg"] = 4
+    p["spiral"] = {"max_time_s": 10}
+    data["collect"]["episodes_per_object"] = 2
+    data["eval"]["episodes_per_object"] = trials
+    for m in data["train"]["models"]:
+        m.setdefault("params", {})["k_max"] = 2
+    return data
+
+
+@pytest.mark.parametrize("table", ["table_i", "table_ii"])
+def test_a_tiny_recipe_of_each_table_runs_every_stage(tmp_path, table):
+    data = tiny_of(table)
+    recipe = write_recipe(tmp_path / f"{table}.yaml", data)
+    run_cli("run", str(recipe), "--out", str(tmp_path / "out"), "--quiet")
+    root = tmp_path / "out" / data["name"]
+    reference = data["report"]["reference"]
+    demos = pd.read_parquet(root / "data" / "collect" / "samples.parquet")
+    assert list(demos.columns[4:]) == [
+        "t_s", "f_x_n", "f_y_n", "f_z_n", "t_x_nm", "t_y_nm", "t_z_nm",
+        "w_x_rad_s", "w_y_rad_s", "w_z_rad_s",
+    ]  # fmt: skip
+    assert np.allclose(np.diff(demos[demos["episode_id"] == 0]["t_s"]), 0.01)  # 100 Hz
+    episodes = pd.read_parquet(root / "data" / "eval" / "episodes.parquet")
+    labels = [data["controller"]["label"], *(b["label"] for b in data["eval"]["baselines"])]
+    assert list(dict.fromkeys(episodes["controller"])) == labels
+    assert set(episodes["object_name"]) == set(
+        data["eval"].get("objects", data["scene"]["objects"])
+    )
+    out = pd.read_csv(root / "tables" / f"{reference}.csv")
+    assert list(out["scheme"]) == labels
+    assert {"success_95ci_%", "paper_success_%", "time_s", "force_n", "torque_nm"} <= set(
+        out.columns
+    )
+    claims = pd.read_csv(root / "tables" / "claims.csv")
+    assert len(claims) == {"table_i": 5, "table_ii": 1}[table]
+    assert set(claims["holds"]) <= {"yes", "no"}
+    assert "## Claims" in (root / "tables" / f"{reference}.md").read_text()
+    for figure in ("forces.png", "wrench_states.png", "bic.png"):
+        assert (root / "figures" / figure).stat().st_size > 1000
+    for m in data["train"]["models"]:
+        model = json.loads((root / "models" / f"{m.get('label', m['name'])}.json").read_text())
+        assert model["k"] in (1, 2) and len(model["bic"]["bic"]) == 2
+        assert model["objects"] == sorted(m["params"].get("objects", data["scene"]["objects"]))
+
+
+BAD = [
+    ("scheme in a glance recipe", None, {"controller": {"name": "gmr"}},
+     "controller.name: controller 'gmr' does not fit episode kind 'glance_loop'"),
+    ("glance robot", "table_i", {"scene.robot": {"name": "floating"}},
+     "scene.robot.name: robot 'floating' does not fit episode kind 'collaborative'"),
+    ("unknown scheme", "table_i", {"controller": {"name": "F"}},
+     "controller.name: unknown controller 'F'; valid for episode kind 'collaborative': gaussian, gmm_sample, gmr, no_correction, teacher, uniform"),
+    ("square peg", "table_i", {"scene.objects": ["cuboid"], "scene.hole": {}},
+     "scene.objects.0: 'cuboid' is a box; episode kind 'collaborative' holds cylinder pegs"),
+    ("teacher in eval", "table_i", {"controller": {"name": "teacher"}},
+     "controller.name: controller 'teacher' drives the collect stage only"),
+    ("scheme collecting", "table_i", {"collect.policy": {"name": "gmr"}},
+     "collect.policy.name: controller 'gmr' drives the eval stage only"),
+    ("glance section", "table_i", {"glance": {"name": "vertical_press"}},
+     "glance: not read by episode kind 'collaborative'; remove it"),
+    ("eval object not in the scene", "table_i", {"eval.objects": ["wooden_peg"]},
+     "eval.objects.0: 'wooden_peg' is not among scene.objects"),
+    ("control rate", "table_i", {"kind.params.control_hz": 70},
+     "kind.params.control_hz: the physics rate (1 / physics.timestep_s) must be a whole multiple of it"),
+    ("two schemes one label", "table_i", {"eval.baselines": [{"name": "gmr", "label": "D"}]},
+     "eval.baselines.0.name: 'D' is already evaluated"),
+    ("model of no one", "table_i", {"controller": {"name": "gmr", "params": {"model": "gmm_x"}}},
+     "controller.params: needs model 'gmm_x'"),
+    ("unknown kind", "table_i", {"kind": {"name": "fluid"}},
+     "kind.name: unknown episode kind 'fluid'; valid: collaborative, glance_loop"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("label,table,changes,expected", BAD, ids=[b[0] for b in BAD])
+def test_a_part_that_does_not_fit_the_kind_is_refused(tmp_path, label, table, changes, expected):
+    from tests.conftest import TINY
+
+    data = copy.deepcopy(TINY) if table is None else yaml.safe_load(TABLES[table].read_text())
+    for dotted, value in changes.items():
+        node, keys = data, dotted.split(".")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+    path = write_recipe(tmp_path / "bad.yaml", data)
+    result = runner.invoke(app, ["run", str(path), "--out", str(tmp_path / "out"), "--quiet"])
+    assert result.exit_code == 2, result.output
+    assert expected in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_episodes_are_reset_by_seed_in_a_reused_worker():
+    """A worker that ran other episodes first gives the numbers of a fresh one."""
+    import tempfile
+    from pathlib import Path
+
+    from insertctl.episodes.episode import EpisodeTask
+    from insertctl.recipe.loader import load_recipe
+    from insertctl.runner.worker import Worker, WorkerSpec
+
+    data = tiny_of("table_i")
+    data["kind"]["params"].update(trial_s=1.0)
+    with tempfile.TemporaryDirectory() as d:
+        loaded = load_recipe(write_recipe(Path(d) / "r.yaml", data))
+    spec = WorkerSpec.of(loaded, [loaded.recipe.collect.policy], {})
+    first = EpisodeTask("collect", 0, "steel_peg", 0, 0, 0)
+    second = EpisodeTask("collect", 1, "steel_peg", 0, 1, 0)
+    reused = Worker(spec)
+    try:
+        a1 = reused.run(first)
+        reused.run(second)
+        a2 = reused.run(first)
+    finally:
+        reused.close()
+    assert a1[0] == a2[0]
+    pd.testing.assert_frame_equal(pd.DataFrame(a1[1]), pd.DataFrame(a2[1]))
+    assert a1[0]["sim_time_s"] > 2 and len(a1[1]) > 10
+
+
+def test_eval_tilts_lie_on_an_equally_spaced_grid():
+    from insertctl.episodes.collaborative import grid_tilt
+
+    points = [grid_tilt(k, (5, 10), 20.0) for k in range(50)]
+    assert len(set(points)) == 50
+    xs, ys = sorted({p[0] for p in points}), sorted({p[1] for p in points})
+    np.testing.assert_allclose(xs, np.linspace(-20, 20, 5))
+    np.testing.assert_allclose(ys, np.linspace(-20, 20, 10))
+    assert grid_tilt(50, (5, 10), 20.0) == points[0]
+    assert grid_tilt(3, (1, 1), 20.0) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize(
+    "k,n,lo,hi",
+    [
+        (0, 10, 0.0, 0.2775),
+        (5, 10, 0.2366, 0.7634),
+        (10, 10, 0.7225, 1.0),
+        (85, 100, 0.7672, 0.9069),
+    ],
+)
+def test_wilson_interval_matches_the_published_formula(k, n, lo, hi):
+    from insertctl.report.stats import wilson
+
+    got = wilson(k, n)
+    assert got == pytest.approx((lo, hi), abs=1e-4)
+    assert math.isnan(wilson(0, 0)[0])
+
+
+def test_claims_check_says_holds_not_and_whether_intervals_are_apart():
+    from insertctl.report.claims import Beats, Best, check
+
+    table = pd.DataFrame(
+        {"successes": [45, 10, 12], "trials": [50] * 3, "time_s": [8.0, 17.0, 9.5]},
+        index=["D", "A", "E"],
+    )
+    table["success_%"] = 100 * table["successes"] / table["trials"]
+    out = check(
+        [Best("success_%", "D"), Best("time_s", "D", higher=False), Beats("success_%", "A", "E"),
+         Beats("success_%", "E", "A"), Beats("success_%", "C", "A")],
+        table,
+    )  # fmt: skip
+    assert list(out["holds"]) == ["yes", "yes", "no", "yes", "not checked"]
+    assert list(out["apart_95"]) == ["yes", "–", "no", "no", "–"]
+    assert out["claim"][0] == "D has the highest success"
+    assert out["claim"][1] == "D has the shortest completion time"
+
+
+def test_gmm_model_fits_the_chosen_pairs_demonstrations():
+    from insertctl.model.gmm import OMEGA, PHI, fit_gmm
+    from insertctl.model.params import GMMParams
+
+    rng = np.random.default_rng(0)
+    n = 400
+    frame = pd.DataFrame(rng.normal(size=(n, 9)), columns=PHI + OMEGA)
+    frame["object_name"] = np.where(np.arange(n) < 300, "steel_peg", "wooden_peg")
+    frame["episode_id"] = np.arange(n) // 100
+    steel = fit_gmm(frame, GMMParams(k_max=3, objects=["steel_peg"]))
+    assert steel["n_samples"] == 300 and steel["n_demonstrations"] == 3
+    assert steel["objects"] == ["steel_peg"] and steel["k"] == 1  # one Gaussian made them
+    assert np.allclose(np.array(steel["omega_cov"]), np.cov(frame[OMEGA][:300].to_numpy().T))
+    with pytest.raises(ValueError, match="no demonstrations of tactile_peg_s"):
+        fit_gmm(frame, GMMParams(objects=["tactile_peg_s"]))
