@@ -133,13 +133,15 @@ class RunDir:
 
     def record_stage(self, stage: str, started: float, **info) -> None:
         m = self.manifest()
+        code = git_commit()
         m.setdefault("stages", {})[stage] = {
             "command": self.command,
             "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "wall_s": round(time.time() - started, 3),
+            "code": code,  # the code that made this stage's outputs
             **info,
         }
-        m["code"] = git_commit()
+        m["code"] = code
         write_json(self.manifest_path, m)
 
 

@@ -71,12 +71,20 @@ def report(ctx, episodes: pd.DataFrame) -> pd.DataFrame:
     from insertctl.report.claims import check
     from insertctl.report.references import REFERENCES, claims
     from insertctl.rundir import read_table
+    from insertctl.stages import load_models
 
     r = ctx.recipe
     reference = r.report.reference
     remedy = "run `eval --resume` to rebuild it"
     samples = read_table(ctx.rows_path("eval"), remedy)
-    table = with_paper(summary(episodes, samples, r.kind.params.trial_s), reference)
+    table = summary(episodes, samples, r.kind.params.trial_s)
+    models = load_models(ctx)
+    uses = {c.key: getattr(c.params, "model", None) for c in r.controllers()}
+    # K chosen by BIC for the GMM each scheme draws on (A draws on none)
+    table.insert(
+        1, "model_k", [models[uses[s]]["k"] if uses.get(s) else "–" for s in table["scheme"]]
+    )
+    table = with_paper(table, reference)
     name = ctx.kind.table_name(r)
     tables = ctx.run.tables
     write_text(tables / f"{name}.csv", table.to_csv(index=False))
@@ -89,10 +97,7 @@ def report(ctx, episodes: pd.DataFrame) -> pd.DataFrame:
     write_text(tables / f"{name}.md", text)
     figures = [ctx.run.figures / f for f in ("forces.png", "wrench_states.png", "bic.png")]
     if r.report.figures:
-        from insertctl.stages import load_models
-
         collected = read_table(ctx.rows_path("collect"), "run `collect --resume` to rebuild it")
-        models = load_models(ctx)
         _forces_figure(episodes, samples, figures[0])
         _wrench_states_figure(episodes, samples, collected, models, r, figures[1])
         _bic_figure(models, figures[2])
@@ -108,7 +113,7 @@ def _legend(reference: str, trial_s: float) -> str:
     lines = [
         "",
         f"success_%: fully inserted within {trial_s:g} s after the search, over all trials (an invalid one, the peg flung off at an exploding speed, is a failure); 95ci: Wilson interval; "
-        f"found_%: the spiral search found the hole; time_s: completion time, failures counted as "
+        f"model_k: components of the scheme's GMM, chosen by BIC; found_%: the spiral search found the hole; time_s: completion time, failures counted as "
         f"{trial_s:g} s; force_n, torque_nm: norms of the wrist wrench during insertion, mean (std) "
         "over the 100 Hz samples of the valid trials.",
     ]
