@@ -49,6 +49,11 @@ def axis_error(axis: np.ndarray) -> np.ndarray:
     return cross * (angle / s) if s > 1e-12 else np.zeros(3)
 
 
+def tilt_deg(scene) -> float:
+    """The angle between the peg's axis and the hole's (ground truth)."""
+    return math.degrees(float(np.linalg.norm(axis_error(peg_axis(scene)))))
+
+
 def perturbed_by(scene, ax: float, ay: float) -> tuple:
     """R_r = R_f R_h: the hole's orientation turned by ax about x and ay about y (rad)."""
     c = scene.client
@@ -157,7 +162,7 @@ def demonstration(
             t = (k + 1) * rates.control_dt
             rows.append([t, *phi, *omega])  # sensed after the control step
             scene.check_speed()
-            if scene.depth() * 1e3 >= p.full_depth_mm:
+            if scene.in_hole(p.full_depth_mm * 1e-3):
                 return Outcome(True, True, t, rows)
         return Outcome(True, False, p.trial_s, rows)
     finally:
@@ -170,6 +175,7 @@ class Outcome:
     inserted: bool
     time_s: float  # after the search, until fully in (the trial's time when not)
     rows: list[list[float]]  # (t_s, φ ×6, ω ×3) at the control rate
+    collapsed: bool = False  # ended early: the peg turned `collapse_deg` off the hole axis
 
     def norms(self) -> tuple[float, float]:
         """Mean norms of the contact force and torque over the rows."""
@@ -203,8 +209,10 @@ def insertion(scene, scheme, orn, rng: np.random.Generator, p: CollaborativePara
         _push_reference(scene, orn, ref_xy, k_trans, p.push_force_n)
         scene.advance(rates.per_control)
         scene.check_speed()
-        if scene.depth() * 1e3 >= p.full_depth_mm:
+        if scene.in_hole(p.full_depth_mm * 1e-3):
             return Outcome(True, True, (k + 1) * dt_control, rows)
+        if tilt_deg(scene) > p.collapse_deg:
+            return Outcome(True, False, p.trial_s, rows, collapsed=True)
     return Outcome(True, False, p.trial_s, rows)
 
 
@@ -306,7 +314,7 @@ class CollaborativeWorker:
         except InvalidEpisode as exc:
             out, reason = Outcome(scene.found, False, p.trial_s, []), str(exc)
         force, torque = out.norms()
-        tilt_left = math.degrees(float(np.linalg.norm(axis_error(peg_axis(scene)))))
+        tilt_left = tilt_deg(scene)
         record = {
             "stage": task.stage,
             "episode_id": task.episode_id,
@@ -321,6 +329,7 @@ class CollaborativeWorker:
             "hole_dy_mm": float(offset[1] * 1e3),
             "found": out.found,
             "success": out.inserted and not reason,
+            "collapsed": out.collapsed,
             "invalid": bool(reason),
             "invalid_reason": reason,
             "time_s": out.time_s,

@@ -48,6 +48,12 @@ class CollaborativeParams(BaseModel):
     start_height_mm: float = Field(
         5.0, gt=0, le=100, description="Tip above the board at the start."
     )
+    collapse_deg: float = Field(
+        60.0,
+        gt=0,
+        le=180,
+        description="A trial ends as a failure once the peg's axis is this far off the hole's: it has collapsed sideways out of the hole (as the paper reports for B and C), and orientation adaptation cannot bring it back.",
+    )
     full_depth_mm: float = Field(
         20.0, gt=0, description="Fully inserted: tip this far below the top."
     )

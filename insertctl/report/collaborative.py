@@ -34,6 +34,7 @@ def summary(episodes: pd.DataFrame, samples: pd.DataFrame, trial_s: float) -> pd
             "trials": n,
             "invalid": n - len(valid),
             "found_%": round(100.0 * g["found"].mean(), 1) if n else np.nan,
+            "collapsed_%": round(100.0 * g["collapsed"].mean(), 1) if n else np.nan,
             "successes": ok,
             "success_%": round(100.0 * ok / n, 1) if n else np.nan,
             "success_95ci_%": interval_text(ok, n),
@@ -91,7 +92,9 @@ def report(ctx, episodes: pd.DataFrame) -> pd.DataFrame:
     verdicts = check(claims(reference), table.set_index("scheme"))
     write_text(tables / "claims.csv", verdicts.to_csv(index=False))
     text = header(ctx, REFERENCES[reference][0] if reference != "none" else "insertion")
-    text += to_markdown(table) + _legend(reference, r.kind.params.trial_s)
+    text += to_markdown(table) + _legend(
+        reference, r.kind.params.trial_s, r.kind.params.collapse_deg
+    )
     if len(verdicts):
         text += "\n## Claims\n\n" + to_markdown(verdicts)
     write_text(tables / f"{name}.md", text)
@@ -107,13 +110,13 @@ def report(ctx, episodes: pd.DataFrame) -> pd.DataFrame:
     return table
 
 
-def _legend(reference: str, trial_s: float) -> str:
+def _legend(reference: str, trial_s: float, collapse: float) -> str:
     from insertctl.report.references import REFERENCES
 
     lines = [
         "",
         f"success_%: fully inserted within {trial_s:g} s after the search, over all trials (an invalid one, the peg flung off at an exploding speed, is a failure); 95ci: Wilson interval; "
-        f"model_k: components of the scheme's GMM, chosen by BIC; found_%: the spiral search found the hole; time_s: completion time, failures counted as "
+        f"model_k: components of the scheme's GMM, chosen by BIC; found_%: the spiral search found the hole; collapsed_%: the trial ended with the peg turned over {collapse:g}° off the hole axis (fallen sideways out of the hole); time_s: completion time, failures counted as "
         f"{trial_s:g} s; force_n, torque_nm: norms of the wrist wrench during insertion, mean (std) "
         "over the 100 Hz samples of the valid trials.",
     ]

@@ -55,6 +55,7 @@ class PegOnArm:
             shape, clearance_m, board_size_m, board_thickness_m, construction, ring_boxes
         )
         self.board = create_board(client, hole, board_friction)
+        self.hole_radius = diameter_m / 2 + clearance_m / 2
         self.max_speed = max_speed_m_s
         self.steps = 0
         self.holder_torque: list[float] | None = None  # on the peg, below the sensor (world)
@@ -117,6 +118,13 @@ class PegOnArm:
         pos, q = self.client.getBasePositionAndOrientation(self.peg)
         axis = np.array(self.client.getMatrixFromQuaternion(q)).reshape(3, 3)[:, 2]
         return np.array(pos) + axis * (self.length / 2)
+
+    def in_hole(self, depth_m: float) -> bool:
+        """Ground truth: the tip at least `depth_m` below the board's top face and inside the
+        hole's circle (a peg flung past the board's edge can be as low)."""
+        tip = self.tip()
+        off = np.hypot(tip[0] - self.hole_xy[0], tip[1] - self.hole_xy[1])
+        return self.top_z - tip[2] >= depth_m and off < self.hole_radius
 
     def depth(self) -> float:
         """How far the tip is below the board's top face (m); negative above it."""
