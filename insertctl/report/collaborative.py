@@ -63,8 +63,10 @@ def with_paper(table: pd.DataFrame, reference: str) -> pd.DataFrame:
         return table
     paper = REFERENCES[reference][1]
     out = table.copy()
-    for col in ("success_%", "time_s", "force_n", "torque_nm"):
-        out[f"paper_{col}"] = [_pair(paper[s][col]) if s in paper else "–" for s in table["scheme"]]
+    for col in ("model_k", "success_%", "time_s", "force_n", "torque_nm"):
+        out[f"paper_{col}"] = [
+            _pair(paper[s][col]) if col in paper.get(s, {}) else "–" for s in table["scheme"]
+        ]
     return out
 
 
