@@ -98,6 +98,8 @@ BAD = [
      "eval.baselines.0.name: 'D' is already evaluated"),
     ("model of no one", "table_i", {"controller": {"name": "gmr", "params": {"model": "gmm_x"}}},
      "controller.params: needs model 'gmm_x'"),
+    ("sensor rate", "table_i", {"scene.ft_sensor": {"rate_hz": 50}},
+     "scene.ft_sensor.rate_hz: the collaborative kind samples the wrist sensor at kind.params.control_hz (100)"),
     ("unknown kind", "table_i", {"kind": {"name": "fluid"}},
      "kind.name: unknown episode kind 'fluid'; valid: collaborative, glance_loop"),
 ]  # fmt: skip
@@ -146,6 +148,33 @@ def test_episodes_are_reset_by_seed_in_a_reused_worker():
     assert a1[0] == a2[0]
     pd.testing.assert_frame_equal(pd.DataFrame(a1[1]), pd.DataFrame(a2[1]))
     assert a1[0]["sim_time_s"] > 2 and len(a1[1]) > 10
+
+
+def test_the_wrist_sensor_averages_the_steps_of_a_sample_and_adds_the_recipes_noise():
+    """At rest the reading is the peg's weight; noise as the recipe sets it, seeded."""
+    from insertctl.episodes.collaborative import CollaborativeWorker
+    from insertctl.recipe.loader import load_recipe, typed
+
+    loaded = load_recipe(TABLES["table_i"])
+    typed(loaded.recipe)
+    worker = CollaborativeWorker(loaded.recipe, loaded.objects, [], {})
+    try:
+        scene, state = worker._scene("steel_peg")
+        readings = []
+        for seed in (1, 1, 2):
+            scene.reset(state)
+            scene.sensor_rng = np.random.default_rng(seed)
+            scene.advance(900)  # 3 s to settle
+            scene.wrench()
+            readings.append(np.array([(scene.advance(3), scene.wrench())[1] for _ in range(300)]))
+    finally:
+        worker.close()
+    weight = 9.81 * loaded.objects["steel_peg"].mass_g * 1e-3
+    noise = loaded.recipe.scene.ft_sensor
+    assert readings[0][:, 2].mean() == pytest.approx(-weight, abs=0.01)
+    assert readings[0][:, :3].std(axis=0) == pytest.approx([noise.force_noise_n] * 3, rel=0.2)
+    np.testing.assert_array_equal(readings[0], readings[1])  # same seed, same noise
+    assert not np.array_equal(readings[0], readings[2])
 
 
 def test_eval_tilts_lie_on_an_equally_spaced_grid():

@@ -8,9 +8,11 @@ above the board to 25 mm below it at 20 mm/s and the orientation turned back at 
 both updated at the control rate (100 Hz), the wrist wrench read at each control step, the
 Cartesian impedance law of eqs. (5)–(6) at every physics step (300 Hz).
 
-* ``insertctl``: `PegOnArm` and `ImpedanceArm` (`set_tip_reference`, `advance`, `wrench`,
-  `rotate_by`), as the episodes run them.
-* ``raw``: the same scene from plain pybullet calls, and the law written out inline with numpy.
+* ``insertctl``: `PegOnArm` and `ImpedanceArm` (`set_tip_reference`, `advance`, `wrench` with
+  the recipe's F/T sensor: the mean of every step's reading, bias and noise), as the episodes
+  run them.
+* ``raw``: plain pybullet calls and the law written out inline with numpy, reading the weld
+  every step as the sensor does, on a second world built the same way.
 * ``physics``: the raw side's time inside `stepSimulation` alone: what no code above Bullet
   can go below.
 
@@ -111,6 +113,7 @@ class Raw:
         zeros, joints = [0.0] * 7, list(range(7))
         mass, along = self.payload
         in_physics = 0.0
+        acc = [0.0] * 6
         t0 = time.perf_counter()
         for tip, orn in commands:
             axis = np.array(pb.getMatrixFromQuaternion(orn, **k))[[2, 5, 8]]
@@ -145,8 +148,14 @@ class Raw:
                 s0 = time.perf_counter()
                 pb.stepSimulation(**k)
                 in_physics += time.perf_counter() - s0
-            pb.getConstraintState(self.weld, **k)
-            pb.getBasePositionAndOrientation(self.peg, **k)
+                r = pb.getConstraintState(self.weld, **k)  # the sensor averages every step
+                for i in range(6):
+                    acc[i] += r[i]
+            mean = [v / per_control for v in acc]
+            acc = [0.0] * 6
+            pos, q = pb.getBasePositionAndOrientation(self.peg, **k)
+            rot = np.array(pb.getMatrixFromQuaternion(q, **k)).reshape(3, 3)
+            self.reading = np.concatenate([mean[:3], rot @ np.array(mean[3:])])
         wall = time.perf_counter() - t0
         pos, q = pb.getBasePositionAndOrientation(self.peg, **k)
         axis = np.array(pb.getMatrixFromQuaternion(q, **k))[[2, 5, 8]]

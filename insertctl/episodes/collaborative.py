@@ -282,6 +282,9 @@ class CollaborativeWorker:
                 board_thickness_m=hole.thickness_mm * 1e-3, board_friction=hole.friction,
                 max_speed_m_s=r.physics.max_speed_m_s,
             )  # fmt: skip
+            from insertctl.scene.ft_sensor import FTSensor
+
+            scene.sensor = FTSensor(r.scene.ft_sensor)
             state = client.saveState()
         except BaseException:
             client.close()
@@ -302,6 +305,7 @@ class CollaborativeWorker:
             tilt = init_rng.uniform(-p.perturbation_deg, p.perturbation_deg, size=2)
         else:
             tilt = np.array(grid_tilt(task.trial, p.eval_grid, p.eval_range_deg))
+        scene.sensor_rng = np.random.default_rng(init_rng.integers(2**63))  # same for every scheme
         scene.place_hole(offset)
         orn = perturbed_by(scene, *np.radians(tilt))
         name, policy = self.controllers[task.controller_index]
@@ -383,6 +387,10 @@ class Collaborative(EpisodeKind):
             Rates.of(recipe.physics.timestep_s, recipe.kind.params.control_hz)
         except ValueError as exc:
             out.append(str(exc))
+        if recipe.scene.ft_sensor.rate_hz != recipe.kind.params.control_hz:
+            out.append(
+                f"scene.ft_sensor.rate_hz: the collaborative kind samples the wrist sensor at kind.params.control_hz ({recipe.kind.params.control_hz:g})"
+            )
         return out
 
 

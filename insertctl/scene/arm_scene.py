@@ -60,6 +60,12 @@ class PegOnArm:
         self.steps = 0
         self.holder_torque: list[float] | None = None  # on the peg, below the sensor (world)
         self.found = False  # the last search found the hole
+        # the wrist sensor: the mean of the weld's per-step readings since the last sample,
+        # then bias and noise (`insertctl.scene.ft_sensor`); None reads the last step alone
+        self.sensor = None
+        self.sensor_rng: np.random.Generator | None = None
+        self._sum = [0.0] * 6
+        self._count = 0
         for body in self.board:
             c.resetBasePositionAndOrientation(body, [*self.hole_xy, top_z], [0, 0, 0, 1])
         centre = c.multiplyTransforms(flange, self.down, [0, 0, length_m / 2], [0, 0, 0, 1])[0]
@@ -92,6 +98,7 @@ class PegOnArm:
         self.arm.reset()
         self.holder_torque = None
         self.found = False
+        self._sum, self._count = [0.0] * 6, 0
         self.place_hole((0.0, 0.0))
         self.steps = 0
 
@@ -135,9 +142,15 @@ class PegOnArm:
         reads it, in the base frame: force (N; at rest −m·g along z, the weight included) and
         torque about the flange (N·m). Bullet gives the weld's force in the world frame but its
         torque in the peg's frame about the peg's centre of mass: both are brought to the base
-        frame and the flange here."""
+        frame and the flange here. With a `sensor`, the reading is the mean over the physics
+        steps since the previous one (the sensor's anti-alias filter), plus its bias and noise;
+        the pose is the current one (it changes by micrometres within a sample)."""
         c = self.client
-        raw = c.getConstraintState(self.weld)
+        if self._count:
+            raw = [v / self._count for v in self._sum]
+            self._sum, self._count = [0.0] * 6, 0
+        else:
+            raw = c.getConstraintState(self.weld)
         pos, q = c.getBasePositionAndOrientation(self.peg)
         rot = np.array(c.getMatrixFromQuaternion(q)).reshape(3, 3)
         fx, fy, fz = raw[:3]
@@ -148,6 +161,8 @@ class PegOnArm:
         out[3] += ly * fz - lz * fy  # + lever × force
         out[4] += lz * fx - lx * fz
         out[5] += lx * fy - ly * fx
+        if self.sensor is not None:
+            return self.sensor.corrupt(out, self.sensor_rng)
         return out
 
     def step(self) -> None:
@@ -159,9 +174,18 @@ class PegOnArm:
         arm_step, sim_step = self.arm.step, self.client.stepSimulation
         torque = self.holder_torque
         apply = self.client.applyExternalTorque
+        read, weld, acc = self.client.getConstraintState, self.weld, self._sum
         for _ in range(steps):
             arm_step()
             if torque is not None:
                 apply(self.peg, -1, torque, self.client.WORLD_FRAME)
             sim_step()
+            r = read(weld)
+            acc[0] += r[0]
+            acc[1] += r[1]
+            acc[2] += r[2]
+            acc[3] += r[3]
+            acc[4] += r[4]
+            acc[5] += r[5]
+        self._count += steps
         self.steps += steps
