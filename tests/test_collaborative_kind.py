@@ -240,3 +240,15 @@ def test_gmm_model_fits_the_chosen_pairs_demonstrations():
     assert np.allclose(np.array(steel["omega_cov"]), np.cov(frame[OMEGA][:300].to_numpy().T))
     with pytest.raises(ValueError, match="no demonstrations of tactile_peg_s"):
         fit_gmm(frame, GMMParams(objects=["tactile_peg_s"]))
+
+
+def test_the_bench_loops_integrate_the_same_trajectory(monkeypatch):
+    """`make bench`'s collaborative sides: insertctl and the bare loop, one round."""
+    from insertctl.bench import collaborative as bench
+
+    monkeypatch.chdir(ROOT)
+    monkeypatch.setattr(bench, "SECONDS", 1.0)
+    res = bench.measure(bench.RECIPE, rounds=1)
+    assert res["replay_max_abs_diff_m"] < 1e-9  # same physics on both sides
+    assert 0 < res["ratio_vs_raw"] < 2 and res["sim_s"] == pytest.approx(1.0)
+    assert set(bench.gmm_step_us(queries=50, rounds=1)) == {"gmr_step_us", "sample_step_us"}

@@ -72,6 +72,7 @@ def _commands(scene, rates) -> list[tuple[list[float], tuple]]:
 
 def run_insertctl(scene, state, commands, per_control: int) -> tuple[float, np.ndarray]:
     scene.reset(state)
+    scene.sensor_rng = np.random.default_rng(0)
     t = time.perf_counter()
     for tip, orn in commands:
         scene.set_tip_reference(tip, orn)
