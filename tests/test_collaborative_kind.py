@@ -252,3 +252,24 @@ def test_the_bench_loops_integrate_the_same_trajectory(monkeypatch):
     assert res["replay_max_abs_diff_m"] < 1e-9  # same physics on both sides
     assert 0 < res["ratio_vs_raw"] < 2 and res["sim_s"] == pytest.approx(1.0)
     assert set(bench.gmm_step_us(queries=50, rounds=1)) == {"gmr_step_us", "sample_step_us"}
+
+
+def test_same_seed_same_samples_for_one_and_two_workers_and_after_a_resume(tmp_path):
+    import pandas.testing as pdt
+
+    data = tiny_of("table_i")
+    recipe = write_recipe(tmp_path / "r.yaml", data)
+    for workers in ("1", "2"):
+        run_cli("collect", str(recipe), "--out", str(tmp_path / workers), "--quiet", "--workers", workers)  # fmt: skip
+    # an episode lost (its record never written): --resume runs it again, the rest is kept
+    shards = tmp_path / "2" / data["name"] / "data" / "collect" / "shards"
+    (shards / "000001.episode.json").unlink()
+    kept = (shards / "000000.samples.parquet").stat().st_mtime_ns
+    run_cli("collect", str(recipe), "--out", str(tmp_path / "2"), "--quiet", "--resume")
+    assert (shards / "000000.samples.parquet").stat().st_mtime_ns == kept
+    for table in ("episodes", "samples"):
+        a, b = (
+            pd.read_parquet(tmp_path / w / data["name"] / "data" / "collect" / f"{table}.parquet")
+            for w in ("1", "2")
+        )
+        pdt.assert_frame_equal(a, b)

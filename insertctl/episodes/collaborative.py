@@ -163,10 +163,21 @@ def demonstration(
             rows.append([t, *phi, *omega])  # sensed after the control step
             scene.check_speed()
             if scene.in_hole(p.full_depth_mm * 1e-3):
+                _check_aligned(scene, p)
                 return Outcome(True, True, t, rows)
         return Outcome(True, False, p.trial_s, rows)
     finally:
         scene.arm.external = scene.holder_torque = None
+
+
+def _check_aligned(scene, p: CollaborativeParams) -> None:
+    from insertctl.scene.scene import InvalidEpisode
+
+    tilt = tilt_deg(scene)
+    if tilt > p.aligned_deg:
+        raise InvalidEpisode(
+            f"peg {p.full_depth_mm:g} mm in but {tilt:.1f} deg off the hole axis: through the wall"
+        )
 
 
 @dataclass
@@ -210,6 +221,7 @@ def insertion(scene, scheme, orn, rng: np.random.Generator, p: CollaborativePara
         scene.advance(rates.per_control)
         scene.check_speed()
         if scene.in_hole(p.full_depth_mm * 1e-3):
+            _check_aligned(scene, p)
             return Outcome(True, True, (k + 1) * dt_control, rows)
         if tilt_deg(scene) > p.collapse_deg:
             return Outcome(True, False, p.trial_s, rows, collapsed=True)

@@ -54,6 +54,12 @@ class CollaborativeParams(BaseModel):
         le=180,
         description="A trial ends as a failure once the peg's axis is this far off the hole's: it has collapsed sideways out of the hole (as the paper reports for B and C), and orientation adaptation cannot bring it back.",
     )
+    aligned_deg: float = Field(
+        5.0,
+        gt=0,
+        le=45,
+        description="A peg counted in must also be this close to the hole's axis: one that is full depth but more tilted than the clearance allows has gone through the wall (a solver artefact) and the trial is invalid.",
+    )
     full_depth_mm: float = Field(
         20.0, gt=0, description="Fully inserted: tip this far below the top."
     )

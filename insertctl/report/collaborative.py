@@ -117,7 +117,7 @@ def _legend(reference: str, trial_s: float, collapse: float) -> str:
 
     lines = [
         "",
-        f"success_%: fully inserted within {trial_s:g} s after the search, over all trials (an invalid one, the peg flung off at an exploding speed, is a failure); 95ci: Wilson interval; "
+        f"success_%: fully inserted within {trial_s:g} s after the search, over all trials (an invalid one, the peg flung off at an exploding speed or full depth through the wall, is a failure); 95ci: Wilson interval; "
         f"model_k: components of the scheme's GMM, chosen by BIC; found_%: the spiral search found the hole; collapsed_%: the trial ended with the peg turned over {collapse:g}° off the hole axis (fallen sideways out of the hole); time_s: completion time, failures counted as "
         f"{trial_s:g} s; force_n, torque_nm: norms of the wrist wrench during insertion, mean (std) "
         "over the 100 Hz samples of the valid trials.",
