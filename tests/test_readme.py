@@ -34,6 +34,40 @@ def test_readme_tables_are_the_committed_results(name):
     assert (ROOT / "recipes" / f"{name}.yaml").exists()
 
 
+@pytest.mark.parametrize("table", ["table_i", "table_ii"])
+def test_readme_shows_the_committed_collaborative_tables_and_claims(table):
+    name = f"collaborative_{table}"
+    # the table and its claims check (the .md holds both; claims.csv is the same check)
+    text = committed(f"results/{name}/tables/{name}.md")
+    rows = [line for line in text.splitlines() if line.startswith("|")]
+    assert "| claim | holds | apart_95 | evidence |" in rows
+    assert rows and all(row in README for row in rows)
+    claims = committed(f"results/{name}/tables/claims.csv").splitlines()[1:]
+    assert claims and all(f"| {c.split(',')[0]} | {c.split(',')[1]} |" in README for c in claims)
+    manifest = json.loads(committed(f"results/{name}/manifest.json"))
+    assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
+    assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False
+    assert all(
+        stage["command"].startswith(f"insertctl run recipes/collaborative/{table}.yaml")
+        and stage["code"]["dirty"] is False
+        for stage in manifest["stages"].values()
+    )
+    tracked = subprocess.run(
+        ["git", "ls-files", f"results/{name}/figures"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.split()
+    for figure in ("forces.png", "wrench_states.png", "bic.png"):
+        assert f"results/{name}/figures/{figure}" in tracked
+
+
+def test_readme_quotes_the_collaborative_bench():
+    bench = json.loads(committed("results/bench/collaborative.json"))
+    lines = README.splitlines()
+    for key in ("ratio_vs_raw", "realtime_factor", "gmr_step_us", "sample_step_us"):
+        assert any(
+            line.startswith(f"| `{key}` ") and f" | {bench[key]:g} | " in line for line in lines
+        ), key
+
+
 def test_readme_quotes_the_bench_figures():
     bench = json.loads(committed("results/bench/core.json"))
     assert f"| {bench['ratio_vs_raw']:.2f} | ≥ 0.8 |" in README
