@@ -105,6 +105,15 @@ class Head(BaseModel):
     height_mm: Pos = Field(description="Height of the head, on top of the shaft.")
 
 
+class Groove(BaseModel):
+    """A cross-shaped groove at the centre of every side face: tactile geometry only (what a
+    vision-based tactile sensor images), the collision shape stays plain."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    width_mm: Pos = Field(description="Width of each bar of the cross.")
+    depth_mm: Pos = Field(description="How deep the groove is cut into the face.")
+
+
 class ObjectSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
@@ -126,6 +135,9 @@ class ObjectSpec(BaseModel):
         default_factory=list, description="Further clearances the paper tests with this object."
     )
     head: Head | None = Field(default=None, description="Optional wider top part.")
+    groove: Groove | None = Field(
+        default=None, description="Optional cross groove on the side faces (tactile only)."
+    )
     simulated_clearance_mm: float | None = Field(
         default=None,
         gt=0,
