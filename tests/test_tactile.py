@@ -91,3 +91,56 @@ def test_same_seed_same_image():
     b = sensor.image(d, np.random.default_rng(3))
     np.testing.assert_array_equal(a, b)
     assert a.dtype == np.uint8 and a.shape == (240, 320, 3)
+
+
+def _camera_deformation(
+    sensor: GelSight, face: Face, u0: float, v0: float, theta: float, indent: float
+):
+    """The gel's deformation as pybullet's CPU camera behind the pad sees the face: the face
+    built from visual boxes (a base slab under the groove and four corner blocks around it),
+    a perspective camera 100 mm behind the pad looking through it."""
+    from insertctl.scene.client import BulletClient
+
+    mm, p = 1e-3, sensor.p
+    t, d, w = 5.0, face.groove_depth, face.groove_width
+    qx, qy = (face.width / 2 + w / 2) / 2, (face.height / 2 + w / 2) / 2  # corner centres
+    hx, hy = (face.width / 2 - w / 2) / 2, (face.height / 2 - w / 2) / 2
+    boxes = [((0, 0, -indent + (d + t) / 2), (face.width / 2, face.height / 2, (t - d) / 2))]
+    boxes += [((sx * qx, sy * qy, -indent + d / 2), (hx, hy, d / 2)) for sx in (-1, 1) for sy in (-1, 1)]  # fmt: skip
+    with BulletClient() as c:
+        orn = c.getQuaternionFromEuler([0, 0, theta])
+        vis = c.createVisualShapeArray(
+            [c.GEOM_BOX] * len(boxes),
+            halfExtents=[[h * mm for h in half] for _, half in boxes],
+            visualFramePositions=[[x * mm for x in pos] for pos, _ in boxes],
+        )
+        c.createMultiBody(0, -1, vis, basePosition=[u0 * mm, v0 * mm, 0], baseOrientation=orn)
+        near, far, back = 95.0, 105.0, 100.0
+        view = c.computeViewMatrix([0, 0, -back * mm], [0, 0, 0], [0, -1, 0])
+        fov = math.degrees(2 * math.atan(p.pad_height_mm / 2 / back))
+        proj = c.computeProjectionMatrixFOV(
+            fov, p.pad_width_mm / p.pad_height_mm, near * mm, far * mm
+        )
+        _, _, _, zbuf, _ = c.getCameraImage(
+            p.width_px, p.height_px, view, proj, renderer=c.ER_TINY_RENDERER
+        )
+    z_eye = far * near / (far - (far - near) * np.asarray(zbuf).reshape(p.height_px, p.width_px))
+    return np.clip(back - z_eye, 0.0, p.gel_thickness_mm)  # how far in front of the pad
+
+
+@pytest.mark.parametrize(
+    "face,u0,v0,deg", [(PEG_M, 0.0, 0.0, 0.0), (PEG_M, 3.0, -1.0, 20.0), (PEG_L, -1.5, 2.0, -35.0)]
+)
+def test_the_analytic_raster_agrees_with_pybullets_camera_behind_the_pad(face, u0, v0, deg):
+    """The contact and groove masks of the two agree on all but 2 % of the pixels (the
+    camera's perspective and its edge sampling)."""
+    sensor = GelSight()
+    indent = 1.0
+    raster = sensor.depth(face, u0, v0, math.radians(deg), indent)
+    camera = _camera_deformation(sensor, face, u0, v0, math.radians(deg), indent)
+    shifted = sensor.depth(face, u0 + 0.5, v0, math.radians(deg), indent)
+    for level in (0.25, 0.75):  # outside the face / in the groove, against pressed
+        seen = camera > level * indent
+        assert ((raster > level * indent) != seen).mean() < 0.02
+        assert ((shifted > level * indent) != seen).mean() > 0.03  # 0.5 mm off is caught
+    assert (camera > 0.75).mean() > 0.5  # the face was seen pressed
