@@ -13,8 +13,8 @@ from insertctl.scene.gripper import ParallelGripper, ParallelGripperParams
 PEG_M = load_library(PACKAGE_OBJECTS)["tactile_peg_m"]
 
 
-def grasp(dx_mm: float, dz_mm: float, dtheta_deg: float, params=None):
-    """Peg M placed at an in-hand displacement between the open fingers (weightless while they
+def grasp(dx_mm: float, dz_mm: float, dtheta_deg: float, params=None, peg_spec=PEG_M):
+    """A peg (M by default) placed at an in-hand displacement between the open fingers (weightless while they
     close), then held under gravity for 1 s: (its fall in mm, the pads' views, the peg's true
     displacement (dx, dz mm, dθ deg) from the centred grasp)."""
     params = params or ParallelGripperParams()
@@ -23,14 +23,16 @@ def grasp(dx_mm: float, dz_mm: float, dtheta_deg: float, params=None):
         c.setTimeStep(1 / 240)
         c.setPhysicsEngineParameter(numSolverIterations=150)
         gripper = ParallelGripper(c, params, [0, 0, 0.3])
-        half = PEG_M.shape.width_mm / 2e3
-        shape = c.createCollisionShape(c.GEOM_BOX, halfExtents=[half, half, PEG_M.height_mm / 2e3])
+        half = peg_spec.shape.width_mm / 2e3
+        shape = c.createCollisionShape(
+            c.GEOM_BOX, halfExtents=[half, half, peg_spec.height_mm / 2e3]
+        )
         centre = [0, dx_mm * 1e-3, 0.3 - gripper.pad_depth_m + dz_mm * 1e-3]
         orn = c.getQuaternionFromEuler([math.radians(dtheta_deg), 0, 0])
         peg = c.createMultiBody(
-            PEG_M.mass_g * 1e-3, shape, basePosition=centre, baseOrientation=orn
+            peg_spec.mass_g * 1e-3, shape, basePosition=centre, baseOrientation=orn
         )
-        c.changeDynamics(peg, -1, lateralFriction=PEG_M.friction)
+        c.changeDynamics(peg, -1, lateralFriction=peg_spec.friction)
         gripper.close()
         for _ in range(240):
             c.stepSimulation()
@@ -65,3 +67,29 @@ def test_a_grasp_holds_the_peg_and_the_pads_see_its_displacement(dx, dz, dtheta)
 def test_a_weak_grip_drops_the_peg():
     fall, _, _ = grasp(0, 0, 0, ParallelGripperParams(grip_force_n=0.1))
     assert fall > 5.0
+
+
+def test_a_grasp_gives_pad_images_whose_groove_follows_the_peg_and_a_figure(tmp_path):
+    import numpy as np
+
+    from insertctl.report.tactile import sensor_images_figure
+    from insertctl.scene.tactile import Face, GelSight, GelSightParams, pad_images
+    from tests.test_tactile import _bar_centre
+
+    sensor = GelSight(GelSightParams(noise_std=0.0))
+    peg_l = load_library(PACKAGE_OBJECTS)["tactile_peg_l"]  # its face fills the pads
+    face = Face.of(peg_l)
+    rows, centres = [], []
+    for dx in (-3.0, 3.0):
+        _, views, _ = grasp(dx, 0.0, 0.0, peg_spec=peg_l)
+        images = pad_images(sensor, face, views, None)
+        assert all(not np.array_equal(im, sensor.background) for im in images)  # pressed
+        centres.append(
+            [_bar_centre(im, sensor.background, 0, sensor.u[0]) for im in images]
+        )  # fmt: skip
+        rows.append((views[0], *images))
+    (l_minus, r_minus), (l_plus, r_plus) = centres
+    assert l_plus - l_minus == pytest.approx(6.0, abs=0.5)  # pad 0 sees the peg move by +6 mm
+    assert r_plus - r_minus == pytest.approx(-6.0, abs=0.5)  # pad 1, facing it, sees −6 mm
+    sensor_images_figure(rows, tmp_path / "sensor_images.png")
+    assert (tmp_path / "sensor_images.png").stat().st_size > 10_000

@@ -164,3 +164,15 @@ class GelSight:
             base[..., k] = (120.0 + 40.0 * toward) * vignette
         base += rng.normal(0.0, 1.5, base.shape)
         return np.clip(np.rint(base), 0, 255).astype(np.uint8)
+
+
+def pad_images(sensor: GelSight, face: Face, views, rng: np.random.Generator | None) -> list:
+    """Each pad's image of the face from its view (`insertctl.scene.gripper.PadView`): the
+    offset, rotation and normal force the physics reported after a grasp."""
+    return [
+        sensor.image(
+            sensor.depth(face, v.u_mm, v.v_mm, v.theta_rad, sensor.indentation(v.normal_force_n)),
+            rng,
+        )
+        for v in views
+    ]
