@@ -85,12 +85,13 @@ def show_episode(
 
     recipe = loaded.recipe
     comp = recipe.controllers()[controller_index]
+    from insertctl.episodes.kind import build_controllers
     from insertctl.stages import Context, load_models, stage_tasks
 
     ctx = Context(loaded, out, 1, False, True)
     # the same check as the eval stage: models trained with the current settings only
     models = load_models(ctx, [comp])
-    controller = parts.CONTROLLERS.get(comp.name).load()(comp.params, models)
+    ((_, controller),) = build_controllers([comp], models)
     glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
     # the eval stage's own task: same id, same seeds, same episode
     (task,) = [
@@ -99,7 +100,7 @@ def show_episode(
         if (t.object_name, t.controller_index, t.trial) == (object_name, controller_index, trial)
     ]
     print(
-        f"eval episode {task.episode_id}: {object_name}, trial {trial}, controller {comp.name}"
+        f"eval episode {task.episode_id}: {object_name}, trial {trial}, controller {comp.key}"
         + (f" ({controller.describe()})" if hasattr(controller, "describe") else "")
     )
     with InsertionScene(recipe, {object_name: loaded.objects[object_name]}, gui=gui) as scene:
@@ -112,7 +113,7 @@ def show_episode(
             f"glance {g['glance'] + 1:2d}: error x {g['err_x_mm']:6.2f} mm  y {g['err_y_mm']:6.2f} mm  yaw {g['err_yaw_deg']:6.2f} deg  f_t ({g['f_x_n']:+.2f}, {g['f_y_n']:+.2f}) N  {'inserted' if g['inserted'] else ''}"
         )
     print(
-        f"{object_name} with {comp.name}: {episode['outcome']} after {episode['n_glances']} glance(s), {episode['sim_time_s']:.1f} s simulated"
+        f"{object_name} with {comp.key}: {episode['outcome']} after {episode['n_glances']} glance(s), {episode['sim_time_s']:.1f} s simulated"
     )
     if recorder is not None:
         from insertctl.atomic import write_atomic

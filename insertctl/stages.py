@@ -332,9 +332,10 @@ def report(ctx: Context) -> pd.DataFrame:
     data = ctx.run.stage_dir("eval") / "episodes.parquet"
     if not data.exists():
         raise RunFailure(f"{data}: missing; run the eval stage first")
-    _require(data, _eval_settings(ctx, load_models(ctx)), "eval")
+    models = load_models(ctx)
+    _require(data, _eval_settings(ctx, models), "eval")
     ctx.start()
-    table = ctx.kind.report(ctx, read_table(data, "run `eval --resume` to rebuild it"))
+    table = ctx.kind.report(ctx, read_table(data, "run `eval --resume` to rebuild it"), models)
     ctx.run.record_stage("report", started)
     return table
 

@@ -30,7 +30,7 @@ import numpy as np
 from insertctl.controller.orientation import rotate_by
 from insertctl.controller.params import TeacherParams
 from insertctl.controller.spiral import SpiralSearch
-from insertctl.episodes.kind import EpisodeKind
+from insertctl.episodes.kind import EpisodeKind, build_controllers
 from insertctl.episodes.params import CollaborativeParams
 
 HOLE_AXIS = np.array([0.0, 0.0, -1.0])  # the peg's axis points down, tip first
@@ -263,14 +263,10 @@ class CollaborativeWorker:
     """One arm scene per object, built at first use and reset from its saved state."""
 
     def __init__(self, recipe, objects: dict, controllers: list, models: dict) -> None:
-        from insertctl import parts
-
         self.recipe, self.objects = recipe, objects
         self.p: CollaborativeParams = recipe.kind.params
         self.rates = Rates.of(recipe.physics.timestep_s, self.p.control_hz)
-        self.controllers = [
-            (c.key, parts.CONTROLLERS.get(c.name).load()(c.params, models)) for c in controllers
-        ]
+        self.controllers = build_controllers(controllers, models)
         self.scenes: dict[str, tuple] = {}
 
     def _scene(self, name: str):
@@ -282,7 +278,7 @@ class CollaborativeWorker:
 
         r, spec = self.recipe, self.objects[name]
         hole = r.scene.hole
-        clearance_mm = hole.clearance_mm if hole.clearance_mm is not None else spec.sim_clearance_mm
+        clearance_mm = hole.clearance_for(spec)
         client = BulletClient()
         try:
             configure_physics(client, r.physics, r.physics.timestep_s)
@@ -388,10 +384,10 @@ class Collaborative(EpisodeKind):
         ref = recipe.report.reference
         return ref if ref != "none" else "collaborative"
 
-    def report(self, ctx, episodes):
+    def report(self, ctx, episodes, models):
         from insertctl.report.collaborative import report
 
-        return report(ctx, episodes)
+        return report(ctx, episodes, models)
 
     def problems(self, recipe, objects) -> list[str]:
         out = super().problems(recipe, objects)

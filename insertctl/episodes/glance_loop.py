@@ -3,7 +3,7 @@ object is in, has drifted away, or the glances are used up (`episodes.episode.ru
 
 from __future__ import annotations
 
-from insertctl.episodes.kind import EpisodeKind
+from insertctl.episodes.kind import EpisodeKind, build_controllers
 
 GLANCE_COLUMNS = [
     "episode_id",
@@ -37,9 +37,7 @@ class GlanceWorker:
         self.scene = InsertionScene(recipe, objects)
         try:
             self.glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
-            self.controllers = [
-                (c.key, parts.CONTROLLERS.get(c.name).load()(c.params, models)) for c in controllers
-            ]
+            self.controllers = build_controllers(controllers, models)
         except BaseException:
             self.scene.close()
             raise
@@ -68,7 +66,7 @@ class GlanceLoop(EpisodeKind):
     def worker(self, recipe, objects, controllers, models) -> GlanceWorker:
         return GlanceWorker(recipe, objects, controllers, models)
 
-    def report(self, ctx, episodes):
+    def report(self, ctx, episodes, models):
         from insertctl.report.insertion import report
 
         return report(ctx, episodes)

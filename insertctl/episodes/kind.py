@@ -42,8 +42,9 @@ class EpisodeKind:
     def worker(self, recipe, objects: dict, controllers: list, models: dict) -> KindWorker:
         raise NotImplementedError
 
-    def report(self, ctx, episodes: pd.DataFrame) -> pd.DataFrame:
-        """Tables and figures from the eval episodes; the main table."""
+    def report(self, ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
+        """Tables and figures from the eval episodes (and the trained models the eval stage
+        used, checked by the stage); the main table."""
         raise NotImplementedError
 
     def table_name(self, recipe) -> str:
@@ -63,6 +64,13 @@ class EpisodeKind:
                         f"scene.objects.{i}: {name!r} is a {spec.shape.type}; episode kind {self.name!r} holds {', '.join(self.shapes)} pegs"
                     )
         return out
+
+
+def build_controllers(controllers: list, models: dict) -> list[tuple[str, object]]:
+    """(table name, built controller) per recipe component, in the stage's order."""
+    from insertctl import parts
+
+    return [(c.key, parts.CONTROLLERS.get(c.name).load()(c.params, models)) for c in controllers]
 
 
 def kind_of(recipe) -> EpisodeKind:

@@ -274,7 +274,7 @@ def _board_problems(recipe: Recipe, objects: dict[str, ObjectSpec]) -> list[str]
             problems.append(
                 f"scene.hole.construction: box_ring holds round holes only; {name!r} is a {spec.shape.type}"
             )
-        clearance = hole.clearance_mm if hole.clearance_mm is not None else spec.sim_clearance_mm
+        clearance = hole.clearance_for(spec)
         b = geometry.grow(geometry.outline(spec.shape), clearance * 5e-4).bounds
         need = 2 * (max(abs(v) for v in b) * 1e3 + RIM_MM)
         if hole.board_size_mm < need:

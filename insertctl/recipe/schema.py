@@ -69,6 +69,10 @@ class HoleConfig(Strict):
         description="box_ring: boxes around the hole (inner faces tangent to its circle); each one a peg inside touches costs contact points.",
     )
 
+    def clearance_for(self, spec) -> float:
+        """Total clearance (mm) of the hole for an object: the override, else the object's own."""
+        return self.clearance_mm if self.clearance_mm is not None else spec.sim_clearance_mm
+
 
 class SceneConfig(Strict):
     robot: Component = Field(

@@ -70,18 +70,16 @@ def with_paper(table: pd.DataFrame, reference: str) -> pd.DataFrame:
     return out
 
 
-def report(ctx, episodes: pd.DataFrame) -> pd.DataFrame:
+def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     from insertctl.report.claims import check
     from insertctl.report.references import REFERENCES, claims
     from insertctl.rundir import read_table
-    from insertctl.stages import load_models
 
     r = ctx.recipe
     reference = r.report.reference
     remedy = "run `eval --resume` to rebuild it"
     samples = read_table(ctx.rows_path("eval"), remedy)
     table = summary(episodes, samples, r.kind.params.trial_s)
-    models = load_models(ctx)
     uses = {c.key: getattr(c.params, "model", None) for c in r.controllers()}
     # K chosen by BIC for the GMM each scheme draws on (A draws on none)
     table.insert(

@@ -65,11 +65,7 @@ class InsertionScene:
         self.holes = {
             name: HoleGeometry.for_shape(
                 g.spec.shape,
-                mm_to_m(
-                    sc.hole.clearance_mm
-                    if sc.hole.clearance_mm is not None
-                    else g.spec.sim_clearance_mm
-                ),
+                mm_to_m(sc.hole.clearance_for(g.spec)),
                 mm_to_m(sc.hole.board_size_mm),
                 mm_to_m(sc.hole.thickness_mm),
                 sc.hole.construction,
