@@ -228,7 +228,7 @@ def _print_table(table, name: str, path: Path) -> None:
 
     from insertctl.report.tables import fmt
 
-    t = Table(title=f"{name}: insertion", caption=str(path))
+    t = Table(title=name if path.stem == name else f"{name}: {path.stem}", caption=str(path))
     for col in table.columns:
         t.add_column(
             str(col),

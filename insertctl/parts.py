@@ -8,19 +8,23 @@ from __future__ import annotations
 from insertctl.controller.params import (
     DFCParams,
     NoCorrectionParams,
+    PoseEstimateParams,
     RandomParams,
     SchemeParams,
     TeacherParams,
 )
-from insertctl.episodes.params import CollaborativeParams
+from insertctl.episodes.params import CollaborativeParams, TactilePoseParams
 from insertctl.glance.params import VerticalPressParams
-from insertctl.model.params import DFCGainParams, GMMParams
+from insertctl.model.params import DFCGainParams, GMMParams, PoseViTParams
 from insertctl.registry import NoParams, Registry
+from insertctl.scene.gripper import ParallelGripperParams
 from insertctl.scene.hand import RigidHolderParams
 from insertctl.scene.impedance_arm import ImpedanceParams
 from insertctl.scene.robot import FloatingParams
+from insertctl.scene.tactile import GelSightParams
 
 GLANCE_LOOP, COLLABORATIVE = ("glance_loop",), ("collaborative",)
+TACTILE = ("tactile_pose",)
 
 # `kinds` (meta): the episode kinds a part fits; `stages`: where a controller may drive
 EPISODE_KINDS = Registry("episode kind")
@@ -36,6 +40,12 @@ EPISODE_KINDS.add(
     CollaborativeParams,
     "collaborative paper V: impedance control at 100 Hz, teacher demonstrations, schemes A-E",
 )
+EPISODE_KINDS.add(
+    "tactile_pose",
+    "insertctl.episodes.tactile_pose:TACTILE_POSE",
+    TactilePoseParams,
+    "tactile paper V-B: displaced grasps, two GelSight images each, in-hand pose estimation",
+)
 
 ROBOTS = Registry("robot")
 ROBOTS.add(
@@ -43,7 +53,7 @@ ROBOTS.add(
     "insertctl.scene.robot:FloatingWrist",
     FloatingParams,
     "Cartesian wrist on a force-limited constraint",
-    kinds=GLANCE_LOOP,
+    kinds=GLANCE_LOOP + TACTILE,
 )
 ROBOTS.add(
     "kuka_iiwa",
@@ -66,6 +76,23 @@ HANDS.add(
     "insertctl.scene.hand:RigidHolder",
     RigidHolderParams,
     "object fixed to the palm",
+    kinds=GLANCE_LOOP + COLLABORATIVE,
+)
+HANDS.add(
+    "parallel_gripper",
+    "insertctl.scene.gripper:ParallelGripper",
+    ParallelGripperParams,
+    "WSG-32-like two-finger gripper, coupled prismatic fingers under a force limit (tactile paper)",
+    kinds=TACTILE,
+)
+
+TACTILE_SENSORS = Registry("tactile sensor")
+TACTILE_SENSORS.add(
+    "gelsight_mini",
+    "insertctl.scene.tactile:GelSight",
+    GelSightParams,
+    "GelSight-Mini-like gel pad, 18.6 x 14.3 mm, images from the contact (tactile paper III-B)",
+    kinds=TACTILE,
 )
 
 GLANCES = Registry("glance primitive")
@@ -116,6 +143,23 @@ for _name, _letter, _params, _what in (
         stages=("eval",),
     )
 
+CONTROLLERS.add(
+    "displacements",
+    "insertctl.controller.tactile:displacements",
+    NoParams,
+    "tactile paper V-B: grasps at random SE(2) in-hand displacements (data collection)",
+    kinds=TACTILE,
+    stages=("collect",),
+)
+CONTROLLERS.add(
+    "tactile_estimate",
+    "insertctl.controller.tactile:tactile_estimate",
+    PoseEstimateParams,
+    "tactile paper V-B: in-hand pose (dx, dz, dtheta) from both pads' images, a pose_vit model",
+    kinds=TACTILE,
+    stages=("eval",),
+)
+
 MODELS = Registry("model")
 MODELS.add(
     "dfc_gain",
@@ -130,4 +174,11 @@ MODELS.add(
     GMMParams,
     "collaborative paper III-B: GMM over (wrench, omega), K by BIC, from demonstrations",
     kinds=COLLABORATIVE,
+)
+MODELS.add(
+    "pose_vit",
+    "insertctl.model.pose_vit:fit_pose_vit",
+    PoseViTParams,
+    "tactile paper V-B: Vision-Transformer on both pads' images, regression or contrastive",
+    kinds=TACTILE,
 )

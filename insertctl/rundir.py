@@ -174,8 +174,35 @@ def read_table(path: Path, remedy: str):
         raise DamagedFile(path, f"not a parquet table: {reason}", remedy) from None
 
 
+def write_model(models_dir: Path, name: str, record: dict, arrays: dict | None) -> None:
+    """A fitted model: `<name>.json` (settings, fingerprint, small parameters) and, for a model
+    with weights, `<name>.npz` beside it, written first; the record holds the npz's SHA-256, so
+    a record never names weights it was not written with."""
+    import hashlib
+    import io
+
+    import numpy as np
+
+    from insertctl.atomic import write_atomic, write_json
+
+    record = dict(record)
+    if arrays:
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        data = buf.getvalue()
+        write_atomic(models_dir / f"{name}.npz", lambda p: p.write_bytes(data))
+        record["arrays_sha256"] = hashlib.sha256(data).hexdigest()
+    write_json(models_dir / f"{name}.json", record)
+
+
 def read_models(models_dir: Path, names: list[str]) -> dict:
-    """The fitted models by name; a missing one is a run failure naming the stage to run."""
+    """The fitted models by name, with their weights under "arrays" where they have any; a
+    missing one is a run failure naming the stage to run."""
+    import hashlib
+    import io
+
+    import numpy as np
+
     from insertctl.errors import RunFailure
 
     models = {}
@@ -186,6 +213,16 @@ def read_models(models_dir: Path, names: list[str]) -> dict:
         model = read_json(path, "run the train stage again")
         if not isinstance(model, dict) or "fingerprint" not in model:
             raise DamagedFile(path, "not a model record", "run the train stage again")
+        if "arrays_sha256" in model:
+            weights = path.with_suffix(".npz")
+            if not weights.exists():
+                raise RunFailure(f"{weights}: model weights missing; run the train stage again")
+            data = weights.read_bytes()
+            if hashlib.sha256(data).hexdigest() != model["arrays_sha256"]:
+                raise DamagedFile(weights, "not the weights its record was written with",
+                                  "run the train stage again")  # fmt: skip
+            with np.load(io.BytesIO(data)) as npz:
+                model = model | {"arrays": {k: npz[k] for k in npz.files}}
         models[name] = model
     return models
 

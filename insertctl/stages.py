@@ -26,7 +26,7 @@ from insertctl.episodes.episode import EpisodeTask
 from insertctl.episodes.kind import kind_of
 from insertctl.errors import DamagedFile, InvalidInput, RunFailure
 from insertctl.recipe.loader import Loaded, resolved_yaml
-from insertctl.rundir import RunDir, read_json, read_models, read_table
+from insertctl.rundir import RunDir, read_json, read_models, read_table, write_model
 from insertctl.runner.backend import Backend, make_backend
 from insertctl.runner.worker import WorkerSpec
 
@@ -125,7 +125,7 @@ def stage_tasks(loaded: Loaded, stage: str) -> tuple[list[EpisodeTask], list]:
     r = loaded.recipe
     if stage == "collect":
         controllers, per_object = [r.collect.policy], r.collect.episodes_per_object
-        objects = list(loaded.objects)
+        objects = r.collect_objects()
     else:
         controllers, per_object = r.controllers(), r.eval.episodes_per_object
         objects = r.eval_objects()
@@ -229,14 +229,15 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     with progress_bar(label, len(tasks), len(tasks) - len(todo), ctx.quiet) as advance:
         for task, record, rows in ctx.backend.run(spec, todo) if todo else ():
             record_path, rows_path = _shard_paths(shards, task.key, kind.rows)
-            write_parquet(rows_path, pd.DataFrame(rows, columns=kind.columns))
+            write_parquet(rows_path, pd.DataFrame(rows, columns=kind.columns_for(stage)))
             write_json(record_path, {"fingerprint": fingerprint, "record": record})
             advance()
     remedy = f"run `{stage} --resume` to run its episode again"
     paths = [_shard_paths(shards, t.key, kind.rows) for t in tasks]
     episodes = pd.DataFrame([read_json(p[0], remedy)["record"] for p in paths])
     parts = [p for p in (read_table(p[1], remedy) for p in paths) if len(p)]
-    rows = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=kind.columns)
+    columns = kind.columns_for(stage)
+    rows = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
     write_parquet(data / "episodes.parquet", episodes.sort_values("episode_id", kind="stable"))
     write_parquet(ctx.rows_path(stage), rows.sort_values(list(kind.row_order), kind="stable"))
     ctx.run.record_stage(
@@ -276,7 +277,7 @@ def train(ctx: Context) -> None:
     if ctx.recipe.train.models:
         _require(data, collected, "collect")
     settings = ctx.settings("train", _hash(collected))
-    summary = {}
+    summary, arrays = {}, {}
     for comp in ctx.recipe.train.models:  # fit all before writing any
         fit = parts.MODELS.get(comp.name).load()
         try:
@@ -284,9 +285,10 @@ def train(ctx: Context) -> None:
         except ValueError as exc:
             raise RunFailure(str(exc)) from None
         summary[comp.key] = model | {"fingerprint": _hash(settings), "parts": settings}
+        arrays[comp.key] = summary[comp.key].pop("arrays", None)
     ctx.start()
     for name, model in summary.items():
-        write_json(ctx.run.models / f"{name}.json", model)
+        write_model(ctx.run.models, name, model, arrays[name])
     ctx.run.record_stage("train", started, models=summary)
 
 

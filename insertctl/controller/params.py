@@ -53,3 +53,13 @@ class SchemeParams(BaseModel):
 
 class NoCorrectionParams(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+class PoseEstimateParams(BaseModel):
+    """A tactile pose estimator (tactile paper V-B): a trained pose_vit model."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model: str = Field(description="The trained pose_vit model (its key in train.models).")
+
+    def required_models(self) -> list[str]:
+        return [self.model]

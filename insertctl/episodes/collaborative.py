@@ -327,14 +327,7 @@ class CollaborativeWorker:
             out, reason = Outcome(scene.found, False, p.trial_s, []), str(exc)
         force, torque = out.norms()
         tilt_left = tilt_deg(scene)
-        record = {
-            "stage": task.stage,
-            "episode_id": task.episode_id,
-            "object_name": task.object_name,
-            "object_index": task.object_index,
-            "trial": task.trial,
-            "controller_index": task.controller_index,
-            "controller": name,
+        record = task.record(name) | {
             "init_tilt_x_deg": float(tilt[0]),
             "init_tilt_y_deg": float(tilt[1]),
             "hole_dx_mm": float(offset[0] * 1e3),
@@ -377,17 +370,9 @@ class Collaborative(EpisodeKind):
     row_order = ("episode_id", "step")
     shapes = ("cylinder",)
 
-    def worker(self, recipe, objects, controllers, models) -> CollaborativeWorker:
-        return CollaborativeWorker(recipe, objects, controllers, models)
-
-    def table_name(self, recipe) -> str:
-        ref = recipe.report.reference
-        return ref if ref != "none" else "collaborative"
-
-    def report(self, ctx, episodes, models):
-        from insertctl.report.collaborative import report
-
-        return report(ctx, episodes, models)
+    worker_class = CollaborativeWorker
+    report_target = "insertctl.report.collaborative:report"
+    default_table = "collaborative"
 
     def problems(self, recipe, objects) -> list[str]:
         out = super().problems(recipe, objects)

@@ -28,6 +28,18 @@ class EpisodeTask:
     def key(self) -> str:
         return f"{self.episode_id:06d}"
 
+    def record(self, controller: str) -> dict:
+        """The fields every episode record starts with: which episode this was."""
+        return {
+            "stage": self.stage,
+            "episode_id": self.episode_id,
+            "object_name": self.object_name,
+            "object_index": self.object_index,
+            "trial": self.trial,
+            "controller_index": self.controller_index,
+            "controller": controller,
+        }
+
     def rngs(self, seed: int) -> tuple[np.random.Generator, np.random.Generator]:
         """(initial-error generator, run generator). The initial error does not depend on the
         controller, so controllers are compared on the same starts."""

@@ -62,14 +62,9 @@ class GlanceLoop(EpisodeKind):
     rows = "glances"
     columns = GLANCE_COLUMNS
     row_order = ("episode_id", "glance")
-
-    def worker(self, recipe, objects, controllers, models) -> GlanceWorker:
-        return GlanceWorker(recipe, objects, controllers, models)
-
-    def report(self, ctx, episodes, models):
-        from insertctl.report.insertion import report
-
-        return report(ctx, episodes)
+    worker_class = GlanceWorker
+    report_target = "insertctl.report.insertion:report"
+    named_by_reference = False
 
 
 GLANCE_LOOP = GlanceLoop()

@@ -38,18 +38,31 @@ class EpisodeKind:
     columns: list[str] = []
     row_order: tuple[str, ...] = ("episode_id",)
     shapes: tuple[str, ...] | None = None  # object shapes it can hold (None: any)
+    worker_class: type | None = None  # built as worker_class(recipe, objects, controllers, models)
+    report_target = ""  # "module:function(ctx, episodes, models)", imported when reporting
+    default_table = "insertion"  # the main table's name when the recipe names no reference
+    named_by_reference = True  # else the main table is always `default_table`
+
+    def columns_for(self, stage: str) -> list[str]:
+        """The columns of a stage's rows (a kind whose eval rows differ from its collected
+        ones overrides this)."""
+        return self.columns
 
     def worker(self, recipe, objects: dict, controllers: list, models: dict) -> KindWorker:
-        raise NotImplementedError
+        return self.worker_class(recipe, objects, controllers, models)
 
     def report(self, ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
         """Tables and figures from the eval episodes (and the trained models the eval stage
         used, checked by the stage); the main table."""
-        raise NotImplementedError
+        import importlib
+
+        module, function = self.report_target.split(":")
+        return getattr(importlib.import_module(module), function)(ctx, episodes, models)
 
     def table_name(self, recipe) -> str:
-        """The report's main table: tables/<name>.{csv,md}."""
-        return "insertion"
+        """The report's main table: tables/<name>.{csv,md}: the paper table it mirrors."""
+        ref = recipe.report.reference
+        return ref if ref != "none" and self.named_by_reference else self.default_table
 
     def problems(self, recipe, objects: dict) -> list[str]:
         """What in a recipe does not fit this kind, as `dotted.path: message` lines."""

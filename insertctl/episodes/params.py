@@ -78,3 +78,33 @@ class CollaborativeParams(BaseModel):
         if min(self.eval_grid) < 1:
             raise ValueError("eval_grid: both sizes must be at least 1")
         return self
+
+
+class TactilePoseParams(BaseModel):
+    """In-hand pose data of the tactile paper (Sec. V-B): grasps of a peg at random SE(2)
+    displacements from the centred grasp, each giving one image per pad."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    pairs_per_episode: int = Field(
+        50, ge=1, le=10000, description="Grasps (image pairs) per episode, one shard each."
+    )
+    dx_range_mm: float = Field(5.0, ge=0, le=20, description="dx ~ U[-r, r] along the pads.")
+    dz_range_mm: float = Field(5.0, ge=0, le=20, description="dz ~ U[-r, r] along the peg's axis.")
+    dtheta_range_deg: float = Field(
+        45.0, ge=0, le=90, description="dθ ~ U[-r, r], a turn about the closing axis."
+    )
+    open_gap_mm: float = Field(
+        0.5, ge=0, le=10, description="Gap between each pad and the peg before the squeeze."
+    )
+    squeeze_steps: int = Field(
+        40, ge=1, le=10000, description="Physics steps of closing, without gravity."
+    )
+    hold_steps: int = Field(
+        24, ge=0, le=10000, description="Physics steps of holding under gravity before the images."
+    )
+    store_downsample: int = Field(
+        4,
+        ge=1,
+        le=16,
+        description="Stored images are the sensor's averaged over k × k pixel blocks (what the model sees); k divides both image sides.",
+    )

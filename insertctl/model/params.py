@@ -1,6 +1,8 @@
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class DFCGainParams(BaseModel):
@@ -23,3 +25,51 @@ class GMMParams(BaseModel):
         default_factory=list,
         description="Demonstrations of these objects only (default: all collected).",
     )
+
+
+class PoseViTParams(BaseModel):
+    """The tactile paper's pose estimator (Sec. V-B): one Vision-Transformer backbone over both
+    pads' images, with a regression head or a contrastive embedding."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    head: Literal["regression", "contrastive"] = Field(
+        "regression",
+        description="regression: (dx, dz, dθ), MSE on normalised targets; contrastive: an embedding whose nearest training neighbour gives the estimate.",
+    )
+    patch_px: int = Field(10, ge=2, le=64, description="Square patch side (stored pixels).")
+    dim: int = Field(64, ge=8, le=1024, description="Token width.")
+    depth: int = Field(4, ge=1, le=24, description="Transformer layers.")
+    heads: int = Field(4, ge=1, le=16, description="Attention heads (divide dim).")
+    mlp_ratio: int = Field(2, ge=1, le=8, description="Feed-forward width / token width.")
+    embedding_dim: int = Field(16, ge=2, le=512, description="contrastive: embedding size.")
+    temperature: float = Field(0.1, gt=0, le=10, description="contrastive: InfoNCE temperature.")
+    neighbours: int = Field(
+        4,
+        ge=1,
+        le=100,
+        description="contrastive: a positive is one of an anchor's k nearest training poses.",
+    )
+    epochs: int = Field(40, ge=1, le=10000, description="Most passes over the training pairs.")
+    patience: int = Field(
+        6,
+        ge=1,
+        le=1000,
+        description="Early stop after this many epochs without a better validation error.",
+    )
+    batch_size: int = Field(64, ge=2, le=4096, description="Pairs per step.")
+    lr: float = Field(1e-3, gt=0, le=1, description="AdamW learning rate (cosine decay).")
+    weight_decay: float = Field(1e-4, ge=0, le=1, description="AdamW weight decay.")
+    validation_episodes: int = Field(
+        20, ge=1, description="The last collected episodes (by id) are the validation set."
+    )
+    seed: int = Field(0, ge=0, description="Initialisation and batch order.")
+    threads: int = Field(0, ge=0, le=256, description="torch threads (0: one per core).")
+    objects: list[str] = Field(
+        default_factory=list, description="Pairs of these objects only (default: all collected)."
+    )
+
+    @model_validator(mode="after")
+    def _heads_divide_dim(self):
+        if self.dim % self.heads:
+            raise ValueError(f"dim: {self.dim} is not a multiple of heads ({self.heads})")
+        return self

@@ -85,6 +85,7 @@ def _slots():
         (("kind",), parts.EPISODE_KINDS, False),
         (("scene", "robot"), parts.ROBOTS, False),
         (("scene", "hand"), parts.HANDS, False),
+        (("scene", "tactile"), parts.TACTILE_SENSORS, False),
         (("glance",), parts.GLANCES, False),
         (("controller",), parts.CONTROLLERS, False),
         (("collect", "policy"), parts.CONTROLLERS, False),
@@ -177,7 +178,7 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
             problems.append(f"scene.objects.{i}: {name!r} is listed twice")
         else:
             chosen[name] = library[name]
-    problems += _board_problems(recipe, chosen) + _eval_object_problems(recipe)
+    problems += _board_problems(recipe, chosen) + _stage_object_problems(recipe)
     if kind is not None and not problems:
         problems += kind.problems(recipe, chosen)
     if problems:
@@ -208,14 +209,17 @@ def _unknown_object(i: int, name: str, library: dict) -> str:
     return f"scene.objects.{i}: unknown object {name!r}; valid: {', '.join(sorted(library))}"
 
 
-def _eval_object_problems(recipe: Recipe) -> list[str]:
-    problems, seen = [], set()
-    for i, name in enumerate(recipe.eval.objects or []):
-        if name not in recipe.scene.objects:
-            problems.append(f"eval.objects.{i}: {name!r} is not among scene.objects")
-        elif name in seen:
-            problems.append(f"eval.objects.{i}: {name!r} is listed twice")
-        seen.add(name)
+def _stage_object_problems(recipe: Recipe) -> list[str]:
+    """eval.objects and collect.objects: subsets of scene.objects."""
+    problems = []
+    for stage in ("collect", "eval"):
+        seen = set()
+        for i, name in enumerate(getattr(recipe, stage).objects or []):
+            if name not in recipe.scene.objects:
+                problems.append(f"{stage}.objects.{i}: {name!r} is not among scene.objects")
+            elif name in seen:
+                problems.append(f"{stage}.objects.{i}: {name!r} is listed twice")
+            seen.add(name)
     return problems
 
 

@@ -90,6 +90,10 @@ class SceneConfig(Strict):
         None, description="Extra folder of object YAML files, relative to the recipe file."
     )
     hole: HoleConfig = Field(default_factory=HoleConfig, description="Hole board.")
+    tactile: Component | None = Field(
+        None,
+        description="Tactile sensor on each finger (a registered sensor), where the hand has pads.",
+    )
 
 
 class PhysicsConfig(Strict):
@@ -152,6 +156,11 @@ class CollectConfig(Strict):
         default_factory=lambda: Component(name="random"),
         description="Controller that drives data collection.",
     )
+    objects: list[str] | None = Field(
+        None,
+        min_length=1,
+        description="Objects collected on, a subset of scene.objects (default: all of them; the others are only evaluated).",
+    )
 
 
 class TrainConfig(Strict):
@@ -176,7 +185,11 @@ class EvalConfig(Strict):
 
 class ReportConfig(Strict):
     reference: Literal[
-        "none", "compliant_hand_table_iii", "collaborative_table_i", "collaborative_table_ii"
+        "none",
+        "compliant_hand_table_iii",
+        "collaborative_table_i",
+        "collaborative_table_ii",
+        "tactile_table_i",
     ] = Field("none", description="Paper table printed beside the simulated one, and its claims.")
     figures: bool = Field(True, description="Write PNG figures.")
 
@@ -224,3 +237,6 @@ class Recipe(Strict):
 
     def eval_objects(self) -> list[str]:
         return list(self.eval.objects or self.scene.objects)
+
+    def collect_objects(self) -> list[str]:
+        return list(self.collect.objects or self.scene.objects)

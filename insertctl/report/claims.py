@@ -1,8 +1,9 @@
 """The claims check: a paper's qualitative claims, tested on our table.
 
 A claim compares rows of a table (indexed by controller label) on one column. It holds when
-the comparison holds for the point estimates; for success rates the check also says whether
-the 95 % Wilson intervals are apart (a claim that holds with overlapping intervals is not
+the comparison holds for the point estimates; the check also says whether the 95 % intervals
+are apart: the Wilson intervals for success rates, or those a table gives as `<column>_lo` and
+`<column>_hi` (a claim that holds with overlapping intervals is not
 established by the simulation at this number of trials). A claim whose rows are missing from
 the table is not checked.
 """
@@ -59,6 +60,15 @@ class Beats:
         return [self.b]
 
 
+def _intervals(table: pd.DataFrame, column: str):
+    """label → (lo, hi) of `column`'s 95 % interval, or None where the table has none."""
+    if column == "success_%":
+        return lambda n: wilson(int(table["successes"][n]), int(table["trials"][n]))
+    if f"{column}_lo" in table.columns and f"{column}_hi" in table.columns:
+        return lambda n: (float(table[f"{column}_lo"][n]), float(table[f"{column}_hi"][n]))
+    return None
+
+
 def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
     """One row per claim: the claim, whether it holds here, and the numbers behind it.
     `table` is indexed by label, with the claim's column, and `successes` and `trials` for
@@ -76,9 +86,10 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
         rivals = [float(col[n]) for n in others]
         holds = all(mine > r if claim.higher else mine < r for r in rivals)
         apart = "–"
-        if claim.column == "success_%":
-            lo, hi = wilson(int(table["successes"][claim.label]), int(table["trials"][claim.label]))
-            rival_ci = [wilson(int(table["successes"][n]), int(table["trials"][n])) for n in others]
+        intervals = _intervals(table, claim.column)
+        if intervals is not None:
+            lo, hi = intervals(claim.label)
+            rival_ci = [intervals(n) for n in others]
             if claim.higher:
                 separate = all(lo > r_hi for _, r_hi in rival_ci)
             else:

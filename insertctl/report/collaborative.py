@@ -10,8 +10,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from insertctl.atomic import write_atomic, write_text
+from insertctl.atomic import write_text
 from insertctl.report.insertion import header
+from insertctl.report.plotting import plt as pyplot
+from insertctl.report.plotting import save
 from insertctl.report.stats import interval_text
 from insertctl.report.tables import to_markdown
 
@@ -127,25 +129,10 @@ def _legend(reference: str, trial_s: float, collapse: float) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path) -> None:
-    fig.tight_layout()
-    write_atomic(path, lambda p: fig.savefig(p, format="png"))
-    _plt().close(fig)
-
-
 def _forces_figure(episodes, samples, path) -> None:
     """Fig. 7: x and y force over time of one successful insertion per scheme D and E (the
     first two labels with a success where there is no D or E)."""
-    plt = _plt()
+    plt = pyplot()
     ok = episodes[episodes["success"]]
     labels = [x for x in ("D", "E") if x in set(ok["controller"])]
     labels = labels or list(dict.fromkeys(ok["controller"]))[:2]
@@ -162,14 +149,14 @@ def _forces_figure(episodes, samples, path) -> None:
         ax.legend(fontsize=8)
     if not labels:
         axes[0][0].text(0.5, 0.5, "no successful insertion", ha="center", va="center")
-    _save(fig, path)
+    save(fig, path)
 
 
 def _wrench_states_figure(episodes, samples, collected, models, recipe, path) -> None:
     """Fig. 8: force x-y and torque x-y visited in training (the first controller's model's
     demonstrations) against those of the first controller's successful trials (all trials
     where none succeeded)."""
-    plt = _plt()
+    plt = pyplot()
     first = recipe.controller
     model = models.get(getattr(first.params, "model", ""), {})
     train = collected[
@@ -186,11 +173,11 @@ def _wrench_states_figure(episodes, samples, collected, models, recipe, path) ->
         ax.set_xlabel(f"{what}, x")
         ax.set_ylabel(f"{what}, y")
     axes[0].legend(fontsize=7)
-    _save(fig, path)
+    save(fig, path)
 
 
 def _bic_figure(models: dict, path) -> None:
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(4.6, 3.2), dpi=120)
     for name, m in models.items():
         if "bic" not in m:
@@ -200,4 +187,4 @@ def _bic_figure(models: dict, path) -> None:
     ax.set_xlabel("components K")
     ax.set_ylabel("BIC")
     ax.legend(fontsize=8)
-    _save(fig, path)
+    save(fig, path)

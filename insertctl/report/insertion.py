@@ -7,7 +7,7 @@ from insertctl.atomic import write_text
 from insertctl.report.tables import insertion_table, to_markdown
 
 
-def report(ctx, episodes):
+def report(ctx, episodes, models=None):
     table = insertion_table(episodes, ctx.recipe.report.reference)
     tables = ctx.run.tables
     write_text(tables / "insertion.csv", table.to_csv(index=False))

@@ -70,6 +70,22 @@ REFERENCES |= {
 }
 
 
+# tactile paper, Table I (1,000 real test image pairs per peg): peg -> coordinate -> mean
+# absolute error (mm for dx, dz; deg for dθ) per estimator
+TACTILE_TABLE_I = {
+    "M": {"dx": {"regression": 0.01, "contrastive": 0.46},
+          "dz": {"regression": 0.01, "contrastive": 0.27},
+          "dθ": {"regression": 0.05, "contrastive": 1.38}},
+    "S": {"dx": {"regression": 0.32, "contrastive": 3.21},
+          "dz": {"regression": 0.15, "contrastive": 2.65},
+          "dθ": {"regression": 0.73, "contrastive": 12.00}},
+    "L": {"dx": {"regression": 0.10, "contrastive": 0.73},
+          "dz": {"regression": 0.03, "contrastive": 2.24},
+          "dθ": {"regression": 0.40, "contrastive": 2.87}},
+}  # fmt: skip
+REFERENCES["tactile_table_i"] = ("tactile paper, Table I", TACTILE_TABLE_I)
+
+
 def _claims():
     from insertctl.report.claims import Beats, Best
 
@@ -82,6 +98,12 @@ def _claims():
             Beats("success_%", "D", "E"),
         ],
         "collaborative_table_ii": [Beats("success_%", "D2", "D1")],
+        # regression beats contrastive on every peg and coordinate (lower error)
+        "tactile_table_i": [
+            Beats(f"{peg} {coord}", "regression", "contrastive", higher=False)
+            for peg in ("S", "M", "L")
+            for coord in ("dx", "dz", "dθ")
+        ],
     }
 
 

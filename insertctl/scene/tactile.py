@@ -98,13 +98,15 @@ class GelSight:
         self.row_mm = p.pad_height_mm / p.height_px  # along v (rows)
         u = (np.arange(p.width_px) + 0.5) * self.pixel_mm - p.pad_width_mm / 2
         v = (np.arange(p.height_px) + 0.5) * self.row_mm - p.pad_height_mm / 2
-        self.u, self.v = np.meshgrid(u, v)  # pixel centres, mm, (rows, cols)
+        # pixel centres, mm, (rows, cols); float32 like the image pipeline
+        self.u, self.v = (a.astype(np.float32) for a in np.meshgrid(u, v))
         el = math.radians(p.light_elevation_deg)
         self.lights = np.array(
             [[math.cos(el) * math.cos(a), math.cos(el) * math.sin(a), math.sin(el)]
              for a in np.radians([90.0, 210.0, 330.0])]
         )  # fmt: skip
         self.background = self._background()
+        self._background_f32 = self.background.astype(np.float32)
 
     def indentation(self, normal_force_n: float) -> float:
         p = self.p
@@ -130,26 +132,31 @@ class GelSight:
         return on_face * (press - in_groove * (press - groove_press))
 
     def image(self, deformation: np.ndarray, rng: np.random.Generator | None) -> np.ndarray:
-        """The sensor's RGB image (rows × cols × 3, uint8) of a deformation map."""
+        """The sensor's RGB image (rows × cols × 3, uint8) of a deformation map. Computed in
+        float32 with the three lights fused per channel: no (rows × cols × 3) temporaries
+        beyond the image itself."""
         from scipy.ndimage import gaussian_filter
 
         p = self.p
-        if not deformation.any():
-            shaded = self.background.astype(float)
-        else:
+        shaded = self._background_f32.copy()
+        if deformation.any():
+            deformation = deformation.astype(np.float32, copy=False)
             sigma = (p.blur_mm / self.row_mm, p.blur_mm / self.pixel_mm)
-            smooth = gaussian_filter(deformation, sigma, mode="nearest")
+            smooth = gaussian_filter(deformation, sigma, mode="nearest", truncate=3.0)
             contact = deformation > 0.5 * deformation.max()
             smooth[contact] = np.maximum(smooth[contact], deformation[contact])
             gy, gx = np.gradient(smooth, self.row_mm, self.pixel_mm)
-            norm = np.sqrt(gx * gx + gy * gy + 1.0)
-            normals = np.stack([-gx / norm, -gy / norm, 1.0 / norm], axis=-1)
-            # Lambertian change against the flat gel: zero where the gel is not deformed
-            change = normals @ self.lights.T - self.lights[:, 2]
-            shaded = self.background + p.shading_gain * change
+            inv = 1.0 / np.sqrt(gx * gx + gy * gy + 1.0)
+            # Lambertian change against the flat gel, per light: n·l − l_z with the gel's
+            # normal n = (−gx, −gy, 1) / |·|; zero where the gel is not deformed
+            for k, (lx, ly, lz) in enumerate(self.lights.astype(np.float32)):
+                change = (lz - lx * gx - ly * gy) * inv - lz
+                shaded[..., k] += np.float32(p.shading_gain) * change
         if rng is not None and p.noise_std > 0:
-            shaded = shaded + rng.normal(0.0, p.noise_std, shaded.shape)
-        return np.clip(np.rint(shaded), 0, 255).astype(np.uint8)
+            noise = rng.standard_normal(shaded.shape, dtype=np.float32)
+            shaded += np.float32(p.noise_std) * noise
+        np.rint(shaded, out=shaded)
+        return np.clip(shaded, 0, 255, out=shaded).astype(np.uint8)
 
     def _background(self) -> np.ndarray:
         """The unpressed sensor: a soft colour gradient from the lights and a vignette, with a

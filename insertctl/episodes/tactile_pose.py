@@ -1,0 +1,172 @@
+"""The `tactile_pose` kind: in-hand pose data and estimation of the tactile paper (Sec. V-B).
+
+An episode is a batch of grasps of one peg, each at a random SE(2) displacement (dx, dz, dθ)
+from the centred grasp: the rig squeezes the peg and holds it under gravity, the pads report
+its pose, and the two GelSight images are made from that contact (`insertctl.scene.tactile`).
+The labels are the physics-reported displacement, not the commanded one (both are kept).
+
+- collect: the image pairs, stored as uint8 arrays (the sensor's image averaged over
+  `store_downsample`² pixel blocks) with their labels: `data/collect/pairs.parquet`.
+- eval: the same grasps on the eval objects with another seed stream; the controller is a
+  pose estimator (`tactile_estimate`), whose estimate per pair is stored beside the truth.
+
+The displacements and the images depend only on (seed, stage, object, trial), so every
+estimator of an eval stage sees the same images.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from insertctl.episodes.kind import EpisodeKind, build_controllers
+
+PAIR_COLUMNS = [
+    "episode_id",
+    "pair",
+    "object_name",
+    "dx_mm",
+    "dz_mm",
+    "dtheta_deg",
+    "cmd_dx_mm",
+    "cmd_dz_mm",
+    "cmd_dtheta_deg",
+    "force_0_n",
+    "force_1_n",
+]
+IMAGE_COLUMNS = ["image_h", "image_w", "images"]
+ESTIMATE_COLUMNS = ["controller", "est_dx_mm", "est_dz_mm", "est_dtheta_deg"]
+TACTILE = ("tactile_pose",)
+
+
+def downsample(image: np.ndarray, k: int) -> np.ndarray:
+    """Mean over k × k pixel blocks (uint8 in, uint8 out)."""
+    if k == 1:
+        return image
+    h, w, ch = image.shape
+    blocks = image.reshape(h // k, k, w // k, k, ch).mean(axis=(1, 3), dtype=np.float32)
+    return np.rint(blocks).astype(np.uint8)
+
+
+def decode_images(rows) -> np.ndarray:
+    """(N, 2, h, w, 3) uint8 from a pairs table's image columns."""
+    h, w = int(rows["image_h"].iloc[0]), int(rows["image_w"].iloc[0])
+    flat = np.frombuffer(b"".join(rows["images"]), dtype=np.uint8)
+    return flat.reshape(len(rows), 2, h, w, 3)
+
+
+class TactilePoseWorker:
+    def __init__(self, recipe, objects, controllers, models) -> None:
+        from insertctl import parts
+        from insertctl.recipe.loader import typed
+        from insertctl.scene.client import BulletClient
+        from insertctl.scene.grasp_rig import GraspRig
+        from insertctl.scene.tactile import Face
+
+        self.recipe = typed(recipe)
+        self.p = recipe.kind.params
+        self.client = BulletClient()
+        self.rig = GraspRig(recipe, objects, self.client)
+        sensor = recipe.scene.tactile
+        self.sensor = parts.TACTILE_SENSORS.get(sensor.name).load()(sensor.params)
+        self.faces = {name: Face.of(spec) for name, spec in objects.items()}
+        self.controllers = build_controllers(controllers, models)
+
+    def pairs(self, task, rng: np.random.Generator):
+        """(labels per pair, images (N, 2, h, w, 3) uint8) of one episode's grasps."""
+        from insertctl.scene.tactile import pad_images
+
+        p, k = self.p, self.p.store_downsample
+        half = np.array([p.dx_range_mm, p.dz_range_mm, p.dtheta_range_deg])
+        commands = rng.uniform(-1.0, 1.0, size=(p.pairs_per_episode, 3)) * half
+        noise = np.random.default_rng(rng.integers(2**63))
+        face = self.faces[task.object_name]
+        labels, images = [], []
+        for cmd in commands:
+            views = self.rig.grasp(task.object_name, *cmd, p)
+            pair = pad_images(self.sensor, face, views, noise)
+            images.append([downsample(im, k) for im in pair])
+            v0 = views[0]
+            labels.append((v0.u_mm, v0.v_mm, math.degrees(v0.theta_rad), *cmd,
+                           v0.normal_force_n, views[1].normal_force_n))  # fmt: skip
+        return np.array(labels), np.array(images, dtype=np.uint8)
+
+    def run(self, task) -> tuple[dict, list[dict]]:
+        init_rng, _ = task.rngs(self.recipe.seed)  # images independent of the estimator
+        labels, images = self.pairs(task, init_rng)
+        name, estimator = self.controllers[task.controller_index]
+        base = [
+            {"episode_id": task.episode_id, "pair": i, "object_name": task.object_name,
+             **dict(zip(PAIR_COLUMNS[3:], map(float, row), strict=True))}
+            for i, row in enumerate(labels)
+        ]  # fmt: skip
+        record = task.record(name) | {
+            "pairs": len(labels),
+            "invalid": False,
+            "invalid_reason": "",
+            "sim_time_s": self.rig.sim_time_s(len(labels), self.p),
+        }
+        if task.stage == "collect":
+            _, _, h, w, _ = images.shape
+            for row, pair in zip(base, images, strict=True):
+                row |= {"image_h": h, "image_w": w, "images": pair.tobytes()}
+            return record, base
+        estimate = estimator.estimate(images)
+        errors = np.abs(estimate - labels[:, :3])
+        record |= {f"mae_{c}": float(e) for c, e in zip(("dx_mm", "dz_mm", "dtheta_deg"),
+                                                         errors.mean(axis=0), strict=True)}  # fmt: skip
+        for row, est in zip(base, estimate, strict=True):
+            row |= {
+                "controller": name,
+                **dict(zip(ESTIMATE_COLUMNS[1:], map(float, est), strict=True)),
+            }
+        return record, base
+
+    def close(self) -> None:
+        self.client.close()
+
+
+class TactilePose(EpisodeKind):
+    name = "tactile_pose"
+    unused = ("uncertainty", "episode", "glance")
+    rows = "pairs"
+    columns = PAIR_COLUMNS + IMAGE_COLUMNS
+    row_order = ("episode_id", "pair")
+    shapes = ("box",)
+
+    def columns_for(self, stage: str) -> list[str]:
+        return PAIR_COLUMNS + (IMAGE_COLUMNS if stage == "collect" else ESTIMATE_COLUMNS)
+
+    worker_class = TactilePoseWorker
+    report_target = "insertctl.report.tactile:pose_report"
+    default_table = "tactile_pose"
+
+    def problems(self, recipe, objects) -> list[str]:
+        out = super().problems(recipe, objects)
+        gripper = recipe.scene.hand.name == "parallel_gripper"  # else the hand's fit says so
+        sensor = recipe.scene.tactile
+        if sensor is None:
+            out.append(
+                "scene.tactile: episode kind 'tactile_pose' needs a tactile sensor (e.g. {name: gelsight_mini})"
+            )
+        else:
+            k = recipe.kind.params.store_downsample
+            for side in ("width_px", "height_px"):
+                if getattr(sensor.params, side, 0) % k:
+                    out.append(
+                        f"kind.params.store_downsample: {k} does not divide scene.tactile.params.{side} ({getattr(sensor.params, side)})"
+                    )
+        for i, (name, spec) in enumerate(objects.items()):
+            if (
+                gripper
+                and spec.shape.type == "box"
+                and spec.shape.width_mm >= recipe.scene.hand.params.stroke_mm
+            ):
+                out.append(
+                    f"scene.objects.{i}: {name!r} ({spec.shape.width_mm:g} mm) does not fit the gripper's stroke"
+                )
+        return out
+
+
+TACTILE_POSE = TactilePose()
