@@ -1,13 +1,18 @@
-"""python -m insertctl.bench [--only core|scale|collaborative]: every bench, in one run."""
+"""python -m insertctl.bench [--only core|scale|collaborative|tactile]: every bench, in one run."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from insertctl.bench import collaborative, core, scale
+from insertctl.bench import collaborative, core, scale, tactile
 
-BENCHES = {"core": core.main, "scale": scale.main, "collaborative": collaborative.main}
+BENCHES = {
+    "core": core.main,
+    "scale": scale.main,
+    "collaborative": collaborative.main,
+    "tactile": tactile.main,
+}
 
 
 def main(argv: list[str] | None = None) -> int:

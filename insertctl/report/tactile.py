@@ -199,3 +199,38 @@ def estimates_figure(estimates: pd.DataFrame, sizes: dict, path) -> None:
             ax.set_ylabel(f"estimate ({unit})")
         row[0].legend(fontsize=7, markerscale=3)
     save(fig, path)
+
+
+def pivot_figure(plan, run, path) -> None:
+    """The paper's Fig. 4: the planned pivot (the peg's outline and the finger's contact at
+    every few knots), its force trajectory, and the executed turn beside the planned one."""
+    plt = pyplot()
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(12.0, 3.6), dpi=120)
+    L, W = plan.length_m * 1e3, plan.width_m * 1e3
+    corners = np.array([[0, 0], [L, 0], [L, W], [0, W], [0, 0]])
+    finger = plan.finger_world() * 1e3
+    colours = plt.cm.viridis(np.linspace(0, 1, len(plan.theta)))
+    for i in range(0, len(plan.theta), max(1, len(plan.theta) // 8)):
+        cs, sn = math.cos(plan.theta[i]), math.sin(plan.theta[i])
+        outline = corners @ np.array([[cs, sn], [-sn, cs]])
+        a.plot(outline[:, 0], outline[:, 1], color=colours[i], lw=0.8)
+        a.add_patch(plt.Circle(finger[i], 2.0, color=colours[i]))
+    a.axhline(0, color="0.3", lw=1)
+    a.set_aspect("equal")
+    a.set_xlabel("x (mm)")
+    a.set_ylabel("z (mm)")
+    a.set_title("planned pivot: peg and finger contact", fontsize=9)
+    b.plot(plan.t_s, plan.f_n, label="finger normal f_n")
+    b.plot(plan.t_s, plan.f_t, label="finger friction f_t")
+    b.plot(plan.t_s, plan.lam_z, label="table normal λz", ls="--")
+    b.set_xlabel("time (s)")
+    b.set_ylabel("force (N)")
+    b.legend(fontsize=7)
+    b.set_title("planned forces", fontsize=9)
+    c.plot(run.t_s, np.degrees(run.theta_planned), label="planned θ")
+    c.plot(run.t_s, np.degrees(run.theta), label="executed θ (pybullet)")
+    c.set_xlabel("time (s)")
+    c.set_ylabel("peg turn θ (deg)")
+    c.legend(fontsize=7)
+    c.set_title(f"executed: ends {run.final_tilt_deg:.1f}° from upright", fontsize=9)
+    save(fig, path)
