@@ -111,6 +111,16 @@ def _unexpected(exc: BaseException, what: str) -> None:
     raise typer.Exit(1)
 
 
+def _load_variants(recipe: Path, overrides: list[str] | None):
+    from insertctl.errors import InvalidInput
+    from insertctl.recipe.loader import load_variants
+
+    try:
+        return load_variants(recipe, overrides or [])
+    except InvalidInput as exc:
+        _fail(exc)
+
+
 def _load(recipe: Path, overrides: list[str] | None):
     from insertctl.errors import InvalidInput
     from insertctl.recipe.loader import load_recipe
@@ -186,7 +196,8 @@ def _stages(
 ) -> None:
     from insertctl.errors import InvalidInput
 
-    loaded = _load(recipe, overrides)
+    variants = _load_variants(recipe, overrides)
+    loaded = variants[0][1]
     problems = _backend_problems(opts.backend, opts.address)
     if opts.out.exists() and not opts.out.is_dir():
         problems.append(f"--out: {opts.out} is not a folder")
@@ -194,7 +205,7 @@ def _stages(
         _fail(InvalidInput(problems))
     from insertctl.rundir import RunLock
     from insertctl.runner.backend import local_cpus, make_backend
-    from insertctl.stages import Context, run_stage
+    from insertctl.stages import Context, join_variants, run_stage
 
     backend = None
     try:
@@ -205,15 +216,24 @@ def _stages(
             # default: the cores this process may run on (a container's limit); Ray: the cluster's
             workers = opts.workers or (0 if opts.backend == "ray" else local_cpus())
             backend = make_backend(opts.backend, workers, opts.retries, opts.address)
-            ctx = Context(loaded, opts.out, workers, opts.resume, opts.quiet, command, backend)
-            for stage in stages:
-                result = run_stage(ctx, stage)
-                if stage == "report":
-                    _print_table(
-                        result,
-                        loaded.recipe.name,
-                        ctx.run.tables / f"{ctx.kind.table_name(loaded.recipe)}.md",
-                    )
+            done: list = []
+            for variant, loaded_v in variants:
+                if variant and not opts.quiet:
+                    typer.echo(f"variant {variant}", err=True)
+                ctx = Context(loaded_v, opts.out, workers, opts.resume, opts.quiet, command,
+                              backend, variant=variant, siblings=tuple(done))  # fmt: skip
+                for stage in stages:
+                    result = run_stage(ctx, stage)
+                    if stage == "report" and variant is None:
+                        _print_table(
+                            result,
+                            loaded.recipe.name,
+                            ctx.run.tables / f"{ctx.kind.table_name(loaded.recipe)}.md",
+                        )
+                done.append(ctx)
+            if variants[0][0] is not None and "report" in stages:
+                table, path = join_variants(_load(recipe, overrides), done, opts.out, command)
+                _print_table(table, loaded.recipe.name, path)
     finally:
         if backend is not None:
             try:

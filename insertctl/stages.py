@@ -46,10 +46,18 @@ class Context:
         quiet: bool,
         command: str = "",
         backend: Backend | None = None,
+        variant: str | None = None,
+        siblings: tuple = (),
     ) -> None:
         self.loaded = loaded
         self.recipe = loaded.recipe
-        self.run = RunDir(out, self.recipe.name, command)
+        self.variant = variant
+        # a variant's run folder is <out>/<recipe>/<variant>/; `siblings` are the contexts of
+        # the variants before it, whose collected data and models it may reuse
+        self.run = RunDir(
+            out / self.recipe.name if variant else out, variant or self.recipe.name, command
+        )
+        self.siblings = siblings
         self.workers = workers
         self.resume = resume
         self.quiet = quiet
@@ -57,9 +65,12 @@ class Context:
         self.kind = kind_of(self.recipe)
 
     def sections(self, stage: str) -> tuple[str, ...]:
-        """The recipe sections a stage's outputs depend on."""
+        """The recipe sections (dotted paths) a stage's outputs depend on."""
         if stage == "train":
             return STAGE_SECTIONS[stage]
+        narrowed = self.kind.stage_sections(stage)
+        if narrowed is not None:
+            return (*narrowed, *STAGE_SECTIONS[stage])
         return (*WORLD, *self.kind.sections, *STAGE_SECTIONS[stage])
 
     def rows_path(self, stage: str) -> Path:
@@ -75,7 +86,7 @@ class Context:
         """Hash per recipe section the stage depends on, per object (the fields that reach the
         simulation, not its notes), and of its inputs."""
         dump = self.recipe.model_dump(mode="json")
-        parts = {k: dump[k] for k in self.sections(stage)}
+        parts = {k: _section(dump, k) for k in self.sections(stage)}
         if stage != "train":
             parts |= {
                 f"objects/{k}": v.model_dump(mode="json", exclude=DESCRIPTIVE)
@@ -86,6 +97,13 @@ class Context:
 
     def fingerprint(self, stage: str, *inputs: str) -> str:
         return _hash(self.settings(stage, *inputs))
+
+
+def _section(dump: dict, dotted: str):
+    node = dump
+    for key in dotted.split("."):
+        node = node[key]
+    return node
 
 
 def _hash(value) -> str:
@@ -264,8 +282,75 @@ def _require(path: Path, settings: dict, stage: str) -> None:
         )
 
 
+def _link_tree(src: Path, dst: Path) -> None:
+    """dst becomes a copy of src made of hard links (a plain copy where links fail), whole or
+    not at all."""
+    import os
+
+    tmp = dst.with_name(f".tmp-{dst.name}")
+    shutil.rmtree(tmp, ignore_errors=True)
+
+    def link(a, b):
+        try:
+            os.link(a, b)
+        except OSError:
+            shutil.copy2(a, b)
+
+    shutil.copytree(src, tmp, copy_function=link)
+    shutil.rmtree(dst, ignore_errors=True)
+    os.replace(tmp, dst)
+
+
+def _reuse(ctx: Context, stage: str, fingerprint: str) -> bool:
+    """An earlier variant of this run that finished `stage` with the same settings lends its
+    output (hard links): variants that differ only in what a later stage reads collect and
+    train once."""
+    started = time.time()
+    for sib in ctx.siblings:
+        record = sib.run.manifest().get("stages", {}).get(stage)
+        if not record or record.get("fingerprint") != fingerprint:
+            continue
+        ctx.start()
+        if stage == "train":
+            for comp in ctx.recipe.train.models:
+                for suffix in (".json", ".npz"):
+                    src = sib.run.models / f"{comp.key}{suffix}"
+                    if src.exists():
+                        ctx.run.models.mkdir(parents=True, exist_ok=True)
+                        dst = ctx.run.models / src.name
+                        dst.unlink(missing_ok=True)
+                        _link_tree_file(src, dst)
+        else:
+            _link_tree(sib.run.stage_dir(stage), ctx.run.stage_dir(stage))
+        info = {
+            k: v
+            for k, v in record.items()
+            if k not in ("command", "finished_utc", "wall_s", "code")
+        }
+        ctx.run.record_stage(stage, started, **(info | {"reused_from": sib.variant}))
+        if not ctx.quiet:
+            print(
+                f"{stage}: the same settings as variant {sib.variant!r}; its output is reused",
+                file=sys.stderr,
+            )
+        return True
+    return False
+
+
+def _link_tree_file(src: Path, dst: Path) -> None:
+    import os
+
+    try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copy2(src, dst)
+
+
 def collect(ctx: Context) -> None:
-    run_episodes(ctx, "collect", models={}, settings=ctx.settings("collect"))
+    settings = ctx.settings("collect")
+    if _reuse(ctx, "collect", _hash(settings)):
+        return
+    run_episodes(ctx, "collect", models={}, settings=settings)
 
 
 def train(ctx: Context) -> None:
@@ -277,6 +362,8 @@ def train(ctx: Context) -> None:
     if ctx.recipe.train.models:
         _require(data, collected, "collect")
     settings = ctx.settings("train", _hash(collected))
+    if ctx.recipe.train.models and _reuse(ctx, "train", _hash(settings)):
+        return
     summary, arrays = {}, {}
     for comp in ctx.recipe.train.models:  # fit all before writing any
         fit = parts.MODELS.get(comp.name).load()
@@ -289,7 +376,7 @@ def train(ctx: Context) -> None:
     ctx.start()
     for name, model in summary.items():
         write_model(ctx.run.models, name, model, arrays[name])
-    ctx.run.record_stage("train", started, models=summary)
+    ctx.run.record_stage("train", started, models=summary, fingerprint=_hash(settings))
 
 
 def required_models(controllers) -> list[str]:
@@ -344,3 +431,17 @@ def report(ctx: Context) -> pd.DataFrame:
 
 def run_stage(ctx: Context, stage: str):
     return {"collect": collect, "train": train, "eval": evaluate, "report": report}[stage](ctx)
+
+
+def join_variants(base: Loaded, variants: list[Context], out: Path, command: str):
+    """The report of a recipe with variants: the kind joins the variants' tables into the
+    paper's layout under <out>/<recipe>/tables/; the recipe's own manifest lists them.
+    Returns (table, path of its markdown)."""
+    started = time.time()
+    parent = Context(base, out, 1, False, True, command)
+    parent.start()
+    table = parent.kind.join(parent, variants)
+    parent.run.record_stage(
+        "report", started, variants={c.variant: str(c.run.root.relative_to(out)) for c in variants}
+    )
+    return table, parent.run.tables / f"{parent.kind.table_name(base.recipe)}.md"

@@ -43,6 +43,13 @@ class EpisodeKind:
     default_table = "insertion"  # the main table's name when the recipe names no reference
     named_by_reference = True  # else the main table is always `default_table`
 
+    def stage_sections(self, stage: str) -> tuple[str, ...] | None:
+        """The recipe sections (dotted paths, beside the stage's own) that a stage's episodes
+        read, where they are fewer than the world and the kind's sections (None): a kind
+        whose data collection ignores its insertion settings says so here, so that variants
+        differing only in those share the collected data."""
+        return None
+
     def columns_for(self, stage: str) -> list[str]:
         """The columns of a stage's rows (a kind whose eval rows differ from its collected
         ones overrides this)."""
@@ -58,6 +65,30 @@ class EpisodeKind:
 
         module, function = self.report_target.split(":")
         return getattr(importlib.import_module(module), function)(ctx, episodes, models)
+
+    def join(self, parent, variants: list) -> pd.DataFrame:
+        """The table of a recipe with variants (`parent`: its context, `variants`: theirs, in
+        the recipe's order): by default the variants' main tables one under another, with a
+        `variant` column first. A kind whose paper lays the settings out otherwise overrides
+        this."""
+        import pandas as pd
+
+        from insertctl.atomic import write_text
+        from insertctl.report.tables import to_markdown
+
+        frames = []
+        for ctx in variants:
+            name = self.table_name(ctx.recipe)
+            frame = pd.read_csv(ctx.run.tables / f"{name}.csv")
+            frame.insert(0, "variant", ctx.variant)
+            frames.append(frame)
+        table = pd.concat(frames, ignore_index=True)
+        name = self.table_name(parent.recipe)
+        write_text(parent.run.tables / f"{name}.csv", table.to_csv(index=False))
+        r = parent.recipe
+        head = f"# {r.name}\n\n{r.description.strip()}\n\n" if r.description else f"# {r.name}\n\n"
+        write_text(parent.run.tables / f"{name}.md", head + to_markdown(table))
+        return table
 
     def table_name(self, recipe) -> str:
         """The report's main table: tables/<name>.{csv,md}: the paper table it mirrors."""

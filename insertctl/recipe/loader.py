@@ -6,6 +6,7 @@ nothing is written before this succeeds.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,7 +22,7 @@ from insertctl.objects.library import (
     load_yaml,
 )
 from insertctl.objects.spec import ObjectSpec
-from insertctl.recipe.schema import Component, Recipe
+from insertctl.recipe.schema import LABEL, Component, Recipe
 
 
 @dataclass
@@ -288,7 +289,39 @@ def _board_problems(recipe: Recipe, objects: dict[str, ObjectSpec]) -> list[str]
     return problems
 
 
-def load_recipe(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Loaded:
+RESERVED_VARIANTS = {"data", "models", "tables", "figures"}  # folders of the run itself
+
+
+def load_variants(
+    path: str | Path, overrides: list[str] | tuple[str, ...] = ()
+) -> list[tuple[str | None, Loaded]]:
+    """The recipe's variants, each loaded with its overrides applied after the file's and
+    before the command line's, in the recipe's order; [(None, the recipe)] without variants.
+    A variant's problems are named `variants.<name>: dotted.key: message`."""
+    base = load_recipe(path, overrides)
+    names = list(base.recipe.variants)
+    problems = []
+    for name in names:
+        if not re.fullmatch(LABEL, name) or name in RESERVED_VARIANTS:
+            problems.append(f"variants.{name}: not a usable folder name (letters, digits, _ . -; not {', '.join(sorted(RESERVED_VARIANTS))})")  # fmt: skip
+    if problems:
+        raise InvalidInput(problems)
+    out: list[tuple[str | None, Loaded]] = []
+    for name in names:
+        sets = [f"{k}={yaml.safe_dump(v, default_flow_style=True).strip().removesuffix('...').strip()}"
+                for k, v in base.recipe.variants[name].items()]  # fmt: skip
+        try:
+            out.append((name, load_recipe(path, [*sets, *overrides], _variant=True)))
+        except InvalidInput as exc:
+            problems += [f"variants.{name}: {p}" for p in exc.problems]
+    if problems:
+        raise InvalidInput(problems)
+    return out or [(None, base)]
+
+
+def load_recipe(
+    path: str | Path, overrides: list[str] | tuple[str, ...] = (), _variant: bool = False
+) -> Loaded:
     path = Path(path)
     data = load_yaml(path)
     if data is None:
@@ -318,6 +351,8 @@ def load_recipe(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
         except ValidationError as err2:
             lines = format_validation_error(err2)
             raise InvalidInput(lines + _raw_name_problems(data, path.parent, lines)) from None
+    if _variant:
+        recipe.variants = {}  # a variant is one setting
     objects = resolve(recipe, path.parent)
     return Loaded(recipe, objects, path)
 

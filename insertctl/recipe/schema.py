@@ -222,6 +222,10 @@ class Recipe(Strict):
     report: ReportConfig = Field(
         default_factory=ReportConfig, description="Tables and figures stage."
     )
+    variants: dict[str, dict[str, Any]] = Field(
+        default_factory=dict,
+        description="Named settings of one table, each a set of overrides written like --set (dotted.key: value). Each variant runs every stage under <out>/<name>/<variant>/, reusing an earlier variant's collected data and models where the settings they depend on are the same; report joins them.",
+    )
 
     @model_validator(mode="after")
     def _sensor_slower_than_physics(self) -> Recipe:
