@@ -13,7 +13,11 @@ from insertctl.controller.params import (
     SchemeParams,
     TeacherParams,
 )
-from insertctl.episodes.params import CollaborativeParams, TactilePoseParams
+from insertctl.episodes.params import (
+    CollaborativeParams,
+    TactileInsertionParams,
+    TactilePoseParams,
+)
 from insertctl.glance.params import VerticalPressParams
 from insertctl.model.params import DFCGainParams, GMMParams, PoseViTParams
 from insertctl.registry import NoParams, Registry
@@ -24,7 +28,8 @@ from insertctl.scene.robot import FloatingParams
 from insertctl.scene.tactile import GelSightParams
 
 GLANCE_LOOP, COLLABORATIVE = ("glance_loop",), ("collaborative",)
-TACTILE = ("tactile_pose",)
+TACTILE = ("tactile_pose", "tactile_insertion")
+TACTILE_INSERTION = ("tactile_insertion",)
 
 # `kinds` (meta): the episode kinds a part fits; `stages`: where a controller may drive
 EPISODE_KINDS = Registry("episode kind")
@@ -45,6 +50,12 @@ EPISODE_KINDS.add(
     "insertctl.episodes.tactile_pose:TACTILE_POSE",
     TactilePoseParams,
     "tactile paper V-B: displaced grasps, two GelSight images each, in-hand pose estimation",
+)
+EPISODE_KINDS.add(
+    "tactile_insertion",
+    "insertctl.episodes.tactile_insertion:TACTILE_INSERTION",
+    TactileInsertionParams,
+    "tactile paper V-C: pivot, grasp at a vision estimate, push, tactile correction, insertion",
 )
 
 ROBOTS = Registry("robot")
@@ -156,9 +167,29 @@ CONTROLLERS.add(
     "insertctl.controller.tactile:tactile_estimate",
     PoseEstimateParams,
     "tactile paper V-B: in-hand pose (dx, dz, dtheta) from both pads' images, a pose_vit model",
-    kinds=TACTILE,
+    kinds=("tactile_pose",),
     stages=("eval",),
 )
+CONTROLLERS.add(
+    "vis",
+    "insertctl.controller.tactile:vis",
+    NoParams,
+    "tactile paper V-C Vis: insert at the vision estimate's grasp",
+    kinds=TACTILE_INSERTION,
+    stages=("eval",),
+)
+for _name, _what in (
+    ("vis_tac", "Vis + Tac: correct the wrist by the in-hand pose from the pads' images"),
+    ("regrasp", "Regrasp: place the peg, grasp it again, then correct as Vis + Tac"),
+):
+    CONTROLLERS.add(
+        _name,
+        f"insertctl.controller.tactile:{_name}",
+        PoseEstimateParams,
+        f"tactile paper V-C {_what}",
+        kinds=TACTILE_INSERTION,
+        stages=("eval",),
+    )
 
 MODELS = Registry("model")
 MODELS.add(

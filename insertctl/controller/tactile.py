@@ -20,3 +20,27 @@ def tactile_estimate(params, models):
     from insertctl.model.pose_vit import PoseEstimator
 
     return PoseEstimator(models[params.model], threads=1)
+
+
+class InsertionMethod:
+    """A method of the tactile paper's Table II: whether it reads the pads (`tactile`, with
+    the regression model) and whether it places and grasps the peg again first."""
+
+    def __init__(self, method: str, estimator=None, regrasp: bool = False) -> None:
+        self.method, self.estimator, self.regrasp = method, estimator, regrasp
+        self.tactile = estimator is not None
+
+    def estimate(self, images):
+        return self.estimator.estimate(images)
+
+
+def vis(params, models) -> InsertionMethod:
+    return InsertionMethod("vis")
+
+
+def vis_tac(params, models) -> InsertionMethod:
+    return InsertionMethod("vis_tac", tactile_estimate(params, models))
+
+
+def regrasp(params, models) -> InsertionMethod:
+    return InsertionMethod("regrasp", tactile_estimate(params, models), regrasp=True)

@@ -7,6 +7,8 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from insertctl.controller.spiral import SpiralParams
+from insertctl.planner.pivot import PivotParams
+from insertctl.scene.pivot_rig import PivotRigParams
 
 
 class CollaborativeParams(BaseModel):
@@ -41,7 +43,7 @@ class CollaborativeParams(BaseModel):
         "holder",
         description="Where the teacher's torque acts: on the holder below the wrist sensor (the sensed wrench includes it, as when a hand grasps the tool) or on the flange above it (the sensor reads contact only).",
     )
-    push_force_n: float = Field(2.0, gt=0, description="Gentle downward push after the search.")
+    push_force_n: float = Field(3.0, gt=0, description="Gentle downward push after the search.")
     settle_s: float = Field(
         8.0, ge=0, le=60, description="Settling above the start, reference tilted."
     )
@@ -108,3 +110,63 @@ class TactilePoseParams(BaseModel):
         le=16,
         description="Stored images are the sensor's averaged over k × k pixel blocks (what the model sees); k divides both image sides.",
     )
+
+
+class TactileInsertionParams(BaseModel):
+    """The tactile paper's insertion trials (Sec. III, IV-A, V-C): pivot, grasp at a vision
+    estimate, the setting's disturbance, the method's correction, insertion under force
+    control. `data` is the in-hand pose data of the collect stage (as `tactile_pose`)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    data: TactilePoseParams = Field(
+        default_factory=TactilePoseParams,
+        description="Collect: the displaced grasps of the pose model's data.",
+    )
+    setting: Literal["vertical", "tilted"] = Field(
+        "vertical",
+        description="vertical: no disturbance; tilted: after the grasp a push turns the peg in the hand (the paper's human hand).",
+    )
+    pivot: PivotParams = Field(default_factory=PivotParams, description="The pivot plan.")
+    pivot_rig: PivotRigParams = Field(
+        default_factory=PivotRigParams, description="The pivot's finger."
+    )
+    vision_pos_std_mm: float = Field(
+        1.0,
+        ge=0,
+        le=20,
+        description="Vision (AprilTag-like) error of the peg's position, per axis, std.",
+    )
+    vision_angle_std_deg: float = Field(
+        1.5, ge=0, le=20, description="Vision error of the peg's tilt in the grasp plane, std."
+    )
+    push_deg: tuple[float, float] = Field(
+        (8.0, 20.0),
+        description="tilted: the push turns the peg in the hand by U[a, b] deg, either way.",
+    )
+    push_force_n: float = Field(
+        8.0,
+        gt=0,
+        description="tilted: the push's force on the peg's bottom, ramped up to this over push_s.",
+    )
+    push_s: float = Field(1.5, gt=0, description="tilted: the longest push.")
+    hole_x_mm: float = Field(250.0, description="The hole's centre from the pivot edge, along x.")
+    move_speed_mm_s: float = Field(100.0, gt=0, description="Wrist speed in free space.")
+    approach_speed_mm_s: float = Field(30.0, gt=0, description="Wrist speed near contact.")
+    squeeze_s: float = Field(0.4, gt=0, description="Closing time of the grasp.")
+    place_force_n: float = Field(10.0, gt=0, description="Regrasp: the wrist's push while placing.")
+    place_grip_force_n: float = Field(
+        2.0, gt=0, description="Regrasp: the loosened grip that lets the press turn the peg flat."
+    )
+    hover_mm: float = Field(
+        5.0, gt=0, description="The believed peg bottom above the board before descending."
+    )
+    insert_speed_mm_s: float = Field(10.0, gt=0, description="Descent of the wrist's reference.")
+    insert_force_n: float = Field(
+        10.0, gt=0, description="The wrist's force limit while inserting (force control)."
+    )
+    full_depth_mm: float = Field(
+        15.0,
+        gt=0,
+        description="Success: the peg's bottom this deep in the hole (the pads hold the 50 mm shaft at its middle, so the fingers reach the board below about 17 mm).",
+    )
+    trial_s: float = Field(6.0, gt=0, description="Time limit of the descent.")

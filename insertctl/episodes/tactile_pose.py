@@ -40,6 +40,12 @@ ESTIMATE_COLUMNS = ["controller", "est_dx_mm", "est_dz_mm", "est_dtheta_deg"]
 TACTILE = ("tactile_pose",)
 
 
+def pose_params(recipe):
+    """The displaced grasps' parameters: the kind's own, or its `data` (tactile_insertion)."""
+    params = recipe.kind.params
+    return getattr(params, "data", params)
+
+
 def downsample(image: np.ndarray, k: int) -> np.ndarray:
     """Mean over k × k pixel blocks (uint8 in, uint8 out)."""
     if k == 1:
@@ -65,7 +71,7 @@ class TactilePoseWorker:
         from insertctl.scene.tactile import Face
 
         self.recipe = typed(recipe)
-        self.p = recipe.kind.params
+        self.p = pose_params(recipe)
         self.client = BulletClient()
         self.rig = GraspRig(recipe, objects, self.client)
         sensor = recipe.scene.tactile
@@ -148,14 +154,15 @@ class TactilePose(EpisodeKind):
         sensor = recipe.scene.tactile
         if sensor is None:
             out.append(
-                "scene.tactile: episode kind 'tactile_pose' needs a tactile sensor (e.g. {name: gelsight_mini})"
+                f"scene.tactile: episode kind {self.name!r} needs a tactile sensor (e.g. {{name: gelsight_mini}})"
             )
         else:
-            k = recipe.kind.params.store_downsample
+            k = pose_params(recipe).store_downsample
+            where = "kind.params.data" if hasattr(recipe.kind.params, "data") else "kind.params"
             for side in ("width_px", "height_px"):
                 if getattr(sensor.params, side, 0) % k:
                     out.append(
-                        f"kind.params.store_downsample: {k} does not divide scene.tactile.params.{side} ({getattr(sensor.params, side)})"
+                        f"{where}.store_downsample: {k} does not divide scene.tactile.params.{side} ({getattr(sensor.params, side)})"
                     )
         for i, (name, spec) in enumerate(objects.items()):
             if (

@@ -190,6 +190,7 @@ class ReportConfig(Strict):
         "collaborative_table_i",
         "collaborative_table_ii",
         "tactile_table_i",
+        "tactile_table_ii",
     ] = Field("none", description="Paper table printed beside the simulated one, and its claims.")
     figures: bool = Field(True, description="Write PNG figures.")
 

@@ -26,6 +26,7 @@ class Best:
     column: str
     label: str
     higher: bool = True
+    among: tuple[str, ...] = ()  # the rows compared (default: every row)
 
     @property
     def text(self) -> str:
@@ -35,7 +36,7 @@ class Best:
         return f"{self.label} has the {adjective} {WORDS.get(self.column, self.column)}"
 
     def others(self, table: pd.DataFrame) -> list[str]:
-        return [x for x in table.index if x != self.label]
+        return [x for x in (self.among or table.index) if x != self.label]
 
 
 @dataclass(frozen=True)
@@ -46,9 +47,13 @@ class Beats:
     a: str
     b: str
     higher: bool = True
+    or_equal: bool = False  # "at least as high (low) as"
 
     @property
     def text(self) -> str:
+        if self.or_equal:
+            word = "is at least" if self.higher else "is at most"
+            return f"{self.a} {word} {self.b} in {WORDS.get(self.column, self.column)}"
         word = "beats" if self.higher else "is lower than"
         return f"{self.a} {word} {self.b} in {WORDS.get(self.column, self.column)}"
 
@@ -77,14 +82,28 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
     for claim in claims:
         others = claim.others(table) if claim.label in table.index else []
         names = [claim.label, *others]
-        if claim.label not in table.index or not others or any(n not in table.index for n in names):
+        missing = claim.column not in table.columns or any(
+            n in table.index and pd.isna(table[claim.column][n]) for n in names
+        )
+        if (
+            missing
+            or claim.label not in table.index
+            or not others
+            or any(n not in table.index for n in names)
+        ):
             rows.append({"claim": claim.text, "holds": "not checked", "apart_95": "–",
                          "evidence": "rows missing from the table"})  # fmt: skip
             continue
         col = table[claim.column]
         mine = float(col[claim.label])
         rivals = [float(col[n]) for n in others]
-        holds = all(mine > r if claim.higher else mine < r for r in rivals)
+        equal = getattr(claim, "or_equal", False)
+        holds = all(
+            (mine >= r if equal else mine > r)
+            if claim.higher
+            else (mine <= r if equal else mine < r)
+            for r in rivals
+        )
         apart = "–"
         intervals = _intervals(table, claim.column)
         if intervals is not None:

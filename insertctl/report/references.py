@@ -85,6 +85,20 @@ TACTILE_TABLE_I = {
 }  # fmt: skip
 REFERENCES["tactile_table_i"] = ("tactile paper, Table I", TACTILE_TABLE_I)
 
+# tactile paper, Table II: task completions out of 10 real trials, peg -> clearance (mm) ->
+# "<setting> <method>"
+_T2_COLUMNS = ("vertical vis", "vertical vis_tac", "tilted vis", "tilted vis_tac", "tilted regrasp")
+_T2_ROWS = {
+    "S": {0.5: (0, 10, 0, 8, 10), 1.0: (2, 10, 0, 9, 10), 2.0: (4, 10, 0, 10, 10)},
+    "M": {0.5: (0, 10, 0, 9, 10), 1.0: (3, 10, 0, 10, 10), 2.0: (5, 10, 0, 10, 10)},
+    "L": {0.5: (0, 9, 0, 7, 10), 1.0: (2, 10, 0, 8, 10), 2.0: (3, 10, 0, 10, 10)},
+}
+TACTILE_TABLE_II = {
+    peg: {cl: dict(zip(_T2_COLUMNS, ks, strict=True)) for cl, ks in rows.items()}
+    for peg, rows in _T2_ROWS.items()
+}
+REFERENCES["tactile_table_ii"] = ("tactile paper, Table II", TACTILE_TABLE_II)
+
 
 def _claims():
     from insertctl.report.claims import Beats, Best
@@ -104,6 +118,20 @@ def _claims():
             for peg in ("S", "M", "L")
             for coord in ("dx", "dz", "dθ")
         ],
+        # Vis + Tac beats Vis in every cell; Regrasp is at least Vis + Tac under Tilted; the
+        # large peg is the hardest under Tilted (Vis + Tac, over the clearances)
+        "tactile_table_ii": [
+            Beats(f"{setting} {peg} {cl:g}", "vis_tac", "vis")
+            for setting in ("vertical", "tilted")
+            for peg in ("S", "M", "L")
+            for cl in (0.5, 1.0, 2.0)
+        ]
+        + [
+            Beats(f"tilted {peg} {cl:g}", "regrasp", "vis_tac", or_equal=True)
+            for peg in ("S", "M", "L")
+            for cl in (0.5, 1.0, 2.0)
+        ]
+        + [Best("tilted vis_tac", "L", higher=False, among=("S", "M", "L"))],
     }
 
 

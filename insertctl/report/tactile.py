@@ -234,3 +234,113 @@ def pivot_figure(plan, run, path) -> None:
     c.legend(fontsize=7)
     c.set_title(f"executed: ends {run.final_tilt_deg:.1f}° from upright", fontsize=9)
     save(fig, path)
+
+
+# ---- Table II ---------------------------------------------------------------------------
+def _trials_table(episodes: pd.DataFrame, sizes: dict) -> pd.DataFrame:
+    """One row per (peg, method): completions k/n with the Wilson interval, and what went on
+    in the trials (pivot, the in-hand error after the grasp and the push, the estimate's)."""
+    from insertctl.report.stats import interval_text
+
+    rows = []
+    for (obj, label), g in episodes.groupby(["object_name", "controller"], sort=False):
+        ok, n = int(g["success"].sum()), len(g)
+        row = {"peg": sizes[obj], "clearance_mm": float(g["clearance_mm"].iloc[0]),
+               "setting": g["setting"].iloc[0], "method": label, "successes": ok, "trials": n,
+               "completion": f"{ok}/{n}", "completion_95ci_%": interval_text(ok, n),
+               "pivot_upright_%": round(100.0 * g["pivot_upright"].mean(), 1),
+               "invalid": int(g["invalid"].sum())}  # fmt: skip
+        for col in ("in_hand_dx_mm", "in_hand_dz_mm", "in_hand_dtheta_deg"):
+            if col in g:
+                row[f"mean_abs_{col}"] = round(float(g[col].abs().mean()), 3)
+        if "est_dx_mm" in g and label != "vis":
+            for c in ("dx_mm", "dz_mm", "dtheta_deg"):
+                row[f"est_err_{c}"] = round(
+                    float((g[f"est_{c}"] - g[f"in_hand_{c}"]).abs().mean()), 3
+                )
+        if "failure" in g:
+            row["failures"] = ", ".join(f"{k} {v}" for k, v in g["failure"].replace("", np.nan).dropna().value_counts().items()) or "–"  # fmt: skip
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def insertion_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
+    """One setting and clearance (a variant of Table II): completions per peg and method."""
+    sizes = {name: size_of(spec) for name, spec in ctx.loaded.objects.items()}
+    table = _trials_table(episodes, sizes)
+    name = ctx.kind.table_name(ctx.recipe)
+    write_text(ctx.run.tables / f"{name}.csv", table.to_csv(index=False))
+    p = ctx.recipe.kind.params
+    text = header(
+        ctx, f"{p.setting}, {table['clearance_mm'].iloc[0]:g} mm clearance"
+    ) + to_markdown(table)
+    text += (
+        f"\ncompletion: the peg {p.full_depth_mm:g} mm deep within {p.trial_s:g} s of descent; 95ci: Wilson interval; "
+        "mean_abs_in_hand_*: the true in-hand error before insertion (after the grasp, the push and the regrasp); "
+        "est_err_*: the tactile estimate's error on it; failures: where the failed trials ended.\n"
+    )
+    write_text(ctx.run.tables / f"{name}.md", text)
+    return table
+
+
+def table_ii_join(parent, variants: list) -> pd.DataFrame:
+    """The paper's Table II from the variants (each one setting and clearance): rows peg ×
+    clearance, a column per setting and method with k/n, the paper's value beside it; the
+    CSV also has the 95 % intervals. Then the claims check."""
+    from insertctl.report.claims import check
+    from insertctl.report.references import REFERENCES, claims
+    from insertctl.report.stats import wilson
+
+    reference = parent.recipe.report.reference
+    paper = REFERENCES[reference][1] if reference != "none" else {}
+    parts = [pd.read_csv(v.run.tables / f"{v.kind.table_name(v.recipe)}.csv") for v in variants]
+    long = pd.concat(parts, ignore_index=True)
+    long["column"] = long["setting"] + " " + long["method"]
+    cells, wide = [], {}
+    for (peg, cl), g in long.groupby(["peg", "clearance_mm"], sort=False):
+        row = {"peg": peg, "clearance_mm": cl}
+        for _, e in g.iterrows():
+            row[e["column"]] = e["completion"]
+            row[f"{e['column']}_95ci_%"] = e["completion_95ci_%"]
+            if reference != "none":
+                ref = paper.get(peg, {}).get(cl, {}).get(e["column"])
+                row[f"paper {e['column']}"] = f"{ref}/10" if ref is not None else "–"
+            lo, hi = wilson(int(e["successes"]), int(e["trials"]))
+            key = f"{e['setting']} {peg} {cl:g}"
+            rate = 100.0 * e["successes"] / e["trials"]
+            wide.setdefault(e["method"], {}).update(
+                {key: rate, f"{key}_lo": 100 * lo, f"{key}_hi": 100 * hi}
+            )
+            if e["setting"] == "tilted" and e["method"] == "vis_tac":
+                wide.setdefault(peg, {}).setdefault("_k", []).append((e["successes"], e["trials"]))
+        cells.append(row)
+    table = pd.DataFrame(cells)
+    order = [c for c in ("vertical vis", "vertical vis_tac", "tilted vis", "tilted vis_tac", "tilted regrasp") if c in table]  # fmt: skip
+    shown = ["peg", "clearance_mm"] + [x for c in order for x in (c, f"paper {c}") if x in table]
+    for peg in ("S", "M", "L"):
+        ks = wide.get(peg, {}).pop("_k", None)
+        if ks:
+            k, n = sum(a for a, _ in ks), sum(b for _, b in ks)
+            lo, hi = wilson(int(k), int(n))
+            wide[peg] |= {"tilted vis_tac": 100.0 * k / n, "tilted vis_tac_lo": 100 * lo, "tilted vis_tac_hi": 100 * hi}  # fmt: skip
+    frame = pd.DataFrame.from_dict(wide, orient="index")
+    verdicts = check(claims(reference), frame)
+    tables = parent.run.tables
+    name = parent.kind.table_name(parent.recipe)
+    write_text(tables / f"{name}.csv", table.to_csv(index=False))
+    write_text(tables / "claims.csv", verdicts.to_csv(index=False))
+    text = header(
+        parent, REFERENCES[reference][0] if reference != "none" else "insertion"
+    ) + to_markdown(table[shown])
+    text += (
+        "\nTask completion (k/10 trials) per peg and total clearance; columns: setting and method "
+        "(vis: insert at the vision estimate's grasp; vis_tac: corrected by the tactile pose estimate; "
+        "regrasp: placed, grasped again, then corrected). The CSV has the Wilson 95 % interval of each cell; "
+        "each variant's own table (under its folder) says where the failed trials ended.\n"
+    )
+    if reference != "none":
+        text += f"paper *: {REFERENCES[reference][0]} (real robot), for comparison only.\n"
+    if len(verdicts):
+        text += "\n## Claims\n\n" + to_markdown(verdicts)
+    write_text(tables / f"{name}.md", text)
+    return table[shown]

@@ -15,7 +15,9 @@ displacement (dx, dz, dθ) of the paper is the peg's centre moved by dx along y 
 from the centred grasp, turned by dθ about x.
 
 Pitfall (measured): at 50 solver iterations a 20 N squeeze ejects a 25 g box peg from box
-fingers at 240 Hz; 150 iterations (or 1 kHz) hold it within 0.05 mm. Keep the palm clear of the
+fingers at 240 Hz; 150 iterations (or 1 kHz) hold it within 0.05 mm with a fixed palm. A palm
+carried by the wrist's constraint needs 300: at 150 the peg creeps round the closing axis
+(9° during a 100 mm/s lift, out of the hand at 10 mm/s). Keep the palm clear of the
 peg's top: an overlap there pushes the peg out of the grasp.
 """
 
@@ -54,10 +56,12 @@ class PadView:
 
 
 class ParallelGripper:
-    """Palm and two fingers as one multibody with a fixed palm here; the arm or floating wrist
-    that carries it comes with the tactile episodes."""
+    """Palm and two fingers as one multibody: a fixed palm (`palm_mass` 0), or one that a
+    floating wrist carries (`insertctl.scene.robot.FloatingWrist`)."""
 
-    def __init__(self, client, params: ParallelGripperParams, palm_pos, palm_orn=(0, 0, 0, 1)):
+    def __init__(
+        self, client, params: ParallelGripperParams, palm_pos, palm_orn=(0, 0, 0, 1), palm_mass=0.0
+    ):
         self.c, self.p = client, params
         mm = 1e-3
         half = [params.finger_thickness_mm / 2 * mm, params.pad_width_mm / 2 * mm,
@@ -68,7 +72,7 @@ class ParallelGripper:
         drop = -(PALM_HALF_M[2] + params.finger_length_mm * mm)
         self.pad_depth_m = -drop  # palm centre to the pads' centres
         self.body = client.createMultiBody(
-            baseMass=0, baseCollisionShapeIndex=palm, basePosition=list(palm_pos),
+            baseMass=palm_mass, baseCollisionShapeIndex=palm, basePosition=list(palm_pos),
             baseOrientation=list(palm_orn),
             linkMasses=[params.finger_mass_g * mm] * 2,
             linkCollisionShapeIndices=[finger, finger], linkVisualShapeIndices=[-1, -1],
@@ -88,18 +92,19 @@ class ParallelGripper:
         client.changeConstraint(gear, gearRatio=-1, maxForce=5 * params.grip_force_n, erp=0.2)
         self.drive(0.0)
 
-    def drive(self, closed_m: float) -> None:
-        """Each finger towards `closed_m` closed (0: open), pushing with at most the grip force."""
+    def drive(self, closed_m: float, force_n: float | None = None) -> None:
+        """Each finger towards `closed_m` closed (0: open), pushing with at most `force_n`
+        (default: the grip force)."""
         for joint in (0, 1):
             self.c.setJointMotorControl2(
                 self.body, joint, self.c.POSITION_CONTROL, targetPosition=closed_m,
-                force=self.p.grip_force_n, maxVelocity=self.p.finger_speed_mm_s * 1e-3,
+                force=force_n or self.p.grip_force_n, maxVelocity=self.p.finger_speed_mm_s * 1e-3,
             )  # fmt: skip
 
-    def close(self) -> None:
+    def close(self, force_n: float | None = None) -> None:
         """Squeeze: the target is fully closed, so the fingers stop on the peg and press it with
-        the grip force."""
-        self.drive(self.p.stroke_mm / 2 * 1e-3)
+        the grip force (or `force_n`)."""
+        self.drive(self.p.stroke_mm / 2 * 1e-3, force_n)
 
     def open(self) -> None:
         self.drive(0.0)

@@ -54,7 +54,7 @@ def peg_turn(client, peg: int) -> tuple[float, float]:
     """(θ about −y, tilt of the peg's axis from vertical, deg)."""
     _, q = client.getBasePositionAndOrientation(peg)
     m = client.getMatrixFromQuaternion(q)
-    axis = np.array([m[0], m[3], m[6]])  # the peg's x axis (its length) in the world
+    axis = np.array([m[2], m[5], m[8]])  # the peg's z axis (its length) in the world
     return math.atan2(axis[2], axis[0]), math.degrees(math.acos(min(1.0, max(-1.0, axis[2]))))
 
 
@@ -68,8 +68,12 @@ class PivotRig:
         self.L, self.W = L, W
         table = c.createCollisionShape(c.GEOM_BOX, halfExtents=[0.3, 0.3, 0.02])
         self.table = c.createMultiBody(0, table, basePosition=[0.1, 0, -0.02])
-        peg = c.createCollisionShape(c.GEOM_BOX, halfExtents=[L / 2, W / 2, W / 2])
-        self.peg = c.createMultiBody(spec.mass_g * 1e-3, peg, basePosition=[L / 2, 0, W / 2])
+        # the peg's length along its z axis (as the gripper's pads expect), lying along x
+        peg = c.createCollisionShape(c.GEOM_BOX, halfExtents=[W / 2, W / 2, L / 2])
+        lying = c.getQuaternionFromEuler([0, math.pi / 2, 0])
+        self.peg = c.createMultiBody(
+            spec.mass_g * 1e-3, peg, basePosition=[L / 2, 0, W / 2], baseOrientation=lying
+        )
         r = params.finger_radius_mm * 1e-3
         finger = c.createCollisionShape(c.GEOM_SPHERE, radius=r)
         self.finger = c.createMultiBody(params.finger_mass_g * 1e-3, finger, basePosition=[L + r + 0.002, 0, W / 2])  # fmt: skip
@@ -79,15 +83,16 @@ class PivotRig:
         c.changeDynamics(self.finger, -1, localInertiaDiagonal=[1e3] * 3)
         for body, mu in ((self.table, friction["table"]), (self.finger, friction["finger"])):
             c.changeDynamics(body, -1, lateralFriction=mu)
-        self.state = c.saveState()
+        self.state = c.saveState()  # the rig's world as built
 
-    def run(self, plan, timestep_s: float) -> PivotRun:
+    def run(self, plan, timestep_s: float, restore: bool = True) -> PivotRun:
         """Play `plan`: each step the finger's reference is the planned contact on the peg's
         far end face at the planned pose, with the planned force added as a spring offset,
         F_plan / K (indirect force control), open loop in time. Then the finger presses
         the standing peg down with `hold_force_n` and lifts away."""
         c, p = self.c, self.p
-        c.restoreState(self.state)
+        if restore:  # (a world with more bodies than the rig's restores its own state)
+            c.restoreState(self.state)
         r = p.finger_radius_mm * 1e-3
         m = p.finger_mass_g * 1e-3
         k, d = p.stiffness_n_m, 2 * p.damping_ratio * math.sqrt(p.stiffness_n_m * m)

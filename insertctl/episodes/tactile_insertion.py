@@ -1,0 +1,202 @@
+"""The `tactile_insertion` kind: the tactile paper's Table II (Sec. V-C).
+
+- collect: the in-hand pose data of `tactile_pose` (`kind.params.data`), for the pose model.
+  Its fingerprint reads only the data's settings, so variants that differ in the setting or
+  the hole's clearance collect and train once.
+- eval: one trial per episode. The peg lies on the table; the finger pivots it upright along
+  the CITO plan; the gripper grasps it at a pose from a vision estimate (the peg's true pose
+  plus Gaussian position and angle errors, AprilTag-like); in the Tilted setting a push turns
+  it in the grasp; then the method (the controller):
+  - `vis`: inserts as if the peg sat where vision and the grasp put it (centred, as aligned);
+  - `vis_tac`: estimates the in-hand pose from both pads' images with the regression model
+    and corrects the wrist;
+  - `regrasp`: places the peg on the table, grasps it again, then corrects as `vis_tac`.
+  The peg is carried over the hole and pushed down under force control; success is the
+  peg's bottom `full_depth_mm` deep within `trial_s`.
+
+The trial's draws (vision errors, push) depend only on (seed, object, trial): every method
+meets the same errors.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from insertctl.episodes.kind import build_controllers
+from insertctl.episodes.tactile_pose import TactilePose, TactilePoseWorker
+
+TRIAL_COLUMNS = [  # one row per image pair a trial reads (the one before insertion)
+    "episode_id",
+    "pair",
+    "object_name",
+    "controller",
+    "phase",
+    "true_dx_mm",
+    "true_dz_mm",
+    "true_dtheta_deg",
+    "est_dx_mm",
+    "est_dz_mm",
+    "est_dtheta_deg",
+]
+
+
+class TactileInsertionWorker:
+    def __init__(self, recipe, objects, controllers, models) -> None:
+        from insertctl.recipe.loader import typed
+
+        self.recipe = typed(recipe)
+        self.objects = objects
+        self.controller_comps, self.models = controllers, models
+        self.pose: TactilePoseWorker | None = None
+        self.rigs: dict = {}
+        self.built = None
+
+    def _pose_worker(self) -> TactilePoseWorker:
+        if self.pose is None:
+            self.pose = TactilePoseWorker(
+                self.recipe, self.objects, self.controller_comps, self.models
+            )
+        return self.pose
+
+    def _rig(self, name: str):
+        from insertctl.scene.client import BulletClient
+        from insertctl.scene.insertion_rig import InsertionRig
+
+        if name not in self.rigs:
+            client = BulletClient()
+            self.rigs[name] = (client, InsertionRig(self.recipe, self.objects[name], client))
+        return self.rigs[name][1]
+
+    def run(self, task) -> tuple[dict, list[dict]]:
+        if task.stage == "collect":
+            return self._pose_worker().run(task)
+        return self.trial(task)
+
+    def _images(self, rig, name: str, rng) -> np.ndarray:
+        """Both pads' stored images of the peg as it sits now: (1, 2, h, w, 3) uint8."""
+        from insertctl.episodes.tactile_pose import downsample
+        from insertctl.scene.tactile import pad_images
+
+        pose = self._pose_worker()
+        views = rig.gripper.pad_views(rig.peg)
+        images = pad_images(pose.sensor, pose.faces[name], views, rng)
+        k = pose.p.store_downsample
+        return np.array([[downsample(im, k) for im in images]], dtype=np.uint8), views
+
+    def trial(self, task) -> tuple[dict, list[dict]]:
+        from insertctl.scene.scene import InvalidEpisode
+
+        if self.built is None:
+            self.built = build_controllers(self.controller_comps, self.models)
+        name, method = self.built[task.controller_index]
+        p = self.recipe.kind.params
+        rig = self._rig(task.object_name)
+        rig.reset()
+        init_rng, _ = task.rngs(self.recipe.seed)
+        vision = init_rng.normal(0.0, 1.0, size=4) * [p.vision_pos_std_mm * 1e-3] * 3 + [0.0]
+        vision[3] = init_rng.normal(0.0, math.radians(p.vision_angle_std_deg))
+        push_deg = init_rng.uniform(*p.push_deg)
+        push_sign = 1.0 if init_rng.random() < 0.5 else -1.0
+        noise = np.random.default_rng(init_rng.integers(2**63))
+        record = task.record(name) | {"setting": p.setting, "method": getattr(method, "method", name),
+                                      "clearance_mm": float(self.recipe.scene.hole.clearance_for(self.objects[task.object_name]))}  # fmt: skip
+        rows, reason, outcome = [], "", {}
+        try:
+            outcome = self._play(rig, task, method, vision, push_deg, push_sign, noise, rows, name)
+        except InvalidEpisode as exc:
+            reason = str(exc)
+        record |= {
+            "success": bool(outcome.get("inserted", False)) and not reason,
+            "invalid": bool(reason),
+            "invalid_reason": reason,
+            "sim_time_s": round(rig.time_s, 4),
+        } | {k: v for k, v in outcome.items() if k != "inserted"}
+        return record, rows
+
+    def _play(self, rig, task, method, vision, push_deg, push_sign, noise, rows, name) -> dict:
+        run = rig.pivot.run(rig.plan, rig.dt, restore=False)
+        rig.time_s += len(run.t_s) * rig.dt
+        rig.c.resetBasePositionAndOrientation(rig.pivot.finger, [0.35, 0.25, 0.01], [0, 0, 0, 1])
+        out = {"pivot_tilt_deg": round(run.final_tilt_deg, 3), "pivot_upright": run.upright}
+        if not run.upright:
+            return out | {"inserted": False, "failure": "pivot"}
+        peg = rig.peg_state()
+        est_centre = peg.centre + np.array([vision[0], vision[1], vision[2]])
+        est_tilt = peg.tilt + vision[3]
+        rig.grasp_at(est_centre, est_tilt)
+        true = self._in_hand(rig)
+        out |= {"grasp_dx_mm": true[0], "grasp_dz_mm": true[1], "grasp_dtheta_deg": true[2]}
+        if not self._held(rig):  # e.g. the first finger's touch tipped the standing peg over
+            return out | {"inserted": False, "failure": "grasp"}
+        if self.recipe.kind.params.setting == "tilted":
+            out["push_deg"] = round(rig.push(push_deg, push_sign), 3)
+        if getattr(method, "regrasp", False):
+            height = float(rig.target[0][2] - rig.gripper.pad_depth_m - 0.08)
+            rig.place_and_regrasp(height, est_centre[:2])
+        true = self._in_hand(rig)
+        if not self._held(rig):
+            return out | {"inserted": False, "failure": "dropped"}
+        if getattr(method, "tactile", False):
+            images, _ = self._images(rig, task.object_name, noise)
+            estimate = method.estimate(images)[0]
+        else:
+            estimate = np.zeros(3)
+        rows.append({"episode_id": task.episode_id, "pair": 0, "object_name": task.object_name, "controller": name,
+                     "phase": "insert", **dict(zip(TRIAL_COLUMNS[5:8], map(float, true), strict=True)),
+                     **dict(zip(TRIAL_COLUMNS[8:], map(float, estimate), strict=True))})  # fmt: skip
+        # the wrist turns the peg upright as it believes it sits in the hand
+        inserted, depth, t = rig.insert(tuple(float(x) for x in estimate))
+        out |= {"in_hand_dx_mm": true[0], "in_hand_dz_mm": true[1], "in_hand_dtheta_deg": true[2],
+                "est_dx_mm": float(estimate[0]), "est_dz_mm": float(estimate[1]),
+                "est_dtheta_deg": float(estimate[2]), "depth_mm": round(depth, 3),
+                "insert_time_s": round(t, 3), "failure": "" if inserted else "insertion"}  # fmt: skip
+        return out | {"inserted": inserted}
+
+    @staticmethod
+    def _held(rig) -> bool:
+        """Both pads press the peg, and it is between them (not hanging off an edge)."""
+        views = rig.gripper.pad_views(rig.peg)
+        return (
+            all(v.normal_force_n > 1.0 for v in views)
+            and abs(views[0].v_mm) < rig.gripper.p.pad_height_mm
+        )
+
+    @staticmethod
+    def _in_hand(rig) -> tuple[float, float, float]:
+        """The peg's in-hand pose as pad 0 reports it (dx, dz mm, dθ deg about the closing
+        axis, relative to the palm)."""
+        v = rig.gripper.pad_views(rig.peg)[0]
+        return round(v.u_mm, 4), round(v.v_mm, 4), round(math.degrees(v.theta_rad), 4)
+
+    def close(self) -> None:
+        if self.pose is not None:
+            self.pose.close()
+        for client, _ in self.rigs.values():
+            client.close()
+        self.rigs.clear()
+
+
+class TactileInsertion(TactilePose):
+    name = "tactile_insertion"
+    worker_class = TactileInsertionWorker
+    report_target = "insertctl.report.tactile:insertion_report"
+    default_table = "tactile_insertion"
+
+    def columns_for(self, stage: str) -> list[str]:
+        return super().columns_for("collect") if stage == "collect" else TRIAL_COLUMNS
+
+    def stage_sections(self, stage: str):
+        if stage == "collect":  # the pose data reads neither the hole nor the setting
+            return ("seed", "kind.name", "kind.params.data", "scene.robot", "scene.hand",
+                    "scene.tactile", "scene.objects", "scene.objects_dir", "physics")  # fmt: skip
+        return None
+
+    def join(self, parent, variants):
+        from insertctl.report.tactile import table_ii_join
+
+        return table_ii_join(parent, variants)
+
+
+TACTILE_INSERTION = TactileInsertion()

@@ -1,0 +1,215 @@
+"""The tactile paper's insertion pipeline in one pybullet world (Sec. III, IV, V-C): the peg
+lying on the table is pivoted upright by the finger (`PivotRig`), grasped by the parallel
+gripper on a floating wrist at a pose from a noisy vision estimate, optionally pushed in the
+grasp (Tilted) and placed and grasped again (Regrasp), then carried over the hole and pushed
+down under force control.
+
+Frames: the wrist holds the palm with a force-limited JOINT_FIXED constraint (the core's
+`FloatingWrist`); the palm is yawed 90° so that the fingers close along the world's y axis,
+across the pivot's x–z plane. Its orientation is R_z(90°) R_x(φ): φ tilts the gripper in the
+x–z plane. An upright peg tilted by ψ in that plane, grasped with φ, sits in the hand turned
+by dθ = ψ − φ about the closing axis, the coordinate the pads report (`pad_views`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from insertctl.scene.gripper import ParallelGripper
+from insertctl.scene.scene import configure_physics
+
+PARK = (0.1, 0.0, 0.3)
+PALM_MASS_KG = 0.3
+
+
+def palm_orn(c, phi: float):
+    return c.multiplyTransforms([0, 0, 0], c.getQuaternionFromEuler([0, 0, math.pi / 2]),
+                                [0, 0, 0], c.getQuaternionFromEuler([phi, 0, 0]))[1]  # fmt: skip
+
+
+def rot_x_palm(phi: float) -> np.ndarray:
+    """R_z(90°) R_x(φ) as a matrix."""
+    c, s = math.cos(phi), math.sin(phi)
+    rz = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    return rz @ rx
+
+
+@dataclass
+class PegState:
+    centre: np.ndarray  # world, m
+    tilt: float  # ψ: the peg's axis turned in the x–z plane from vertical, rad (+ towards +x)
+    axis: np.ndarray
+
+
+class InsertionRig:
+    def __init__(self, recipe, spec, client) -> None:
+        from insertctl.planner.pivot import plan_pivot
+        from insertctl.scene.hole import HoleGeometry, create_board
+        from insertctl.scene.pivot_rig import PivotRig
+        from insertctl.scene.robot import FloatingWrist
+
+        self.c = c = client
+        self.recipe, self.spec = recipe, spec
+        p = self.p = recipe.kind.params
+        configure_physics(c, recipe.physics, recipe.physics.timestep_s)
+        self.dt = recipe.physics.timestep_s
+        friction = {"table": p.pivot.table_friction, "finger": p.pivot.finger_friction}
+        self.pivot = PivotRig(c, spec, p.pivot_rig, friction)
+        self.plan = plan_pivot(spec, p.pivot)
+        self.L, self.W = spec.height_mm * 1e-3, spec.shape.width_mm * 1e-3
+        hole = recipe.scene.hole
+        geo = HoleGeometry.for_shape(spec.shape, hole.clearance_for(spec) * 1e-3,
+                                     hole.board_size_mm * 1e-3, hole.thickness_mm * 1e-3)  # fmt: skip
+        self.hole_xy = np.array([p.hole_x_mm * 1e-3, 0.0])
+        self.board_top = hole.thickness_mm * 1e-3
+        for body in create_board(c, geo, hole.friction):
+            c.resetBasePositionAndOrientation(body, [*self.hole_xy, self.board_top], [0, 0, 0, 1])
+        self.gripper = ParallelGripper(c, recipe.scene.hand.params, PARK, palm_orn(c, 0.0),
+                                       palm_mass=PALM_MASS_KG)  # fmt: skip
+        self.wrist = FloatingWrist(recipe.scene.robot.params)
+        self.wrist.attach(c, self.gripper.body, [0, 0, 0], PARK, palm_orn(c, 0.0))
+        self.peg = self.pivot.peg
+        self.target = (np.array(PARK), 0.0)  # the wrist's commanded palm position and φ
+        self.time_s = 0.0
+        self.state = c.saveState()
+
+    # ---- state -------------------------------------------------------------------------
+    def reset(self) -> None:
+        self.c.restoreState(self.state)
+        self.target = (np.array(PARK), 0.0)
+        self.wrist.command(
+            PARK, palm_orn(self.c, 0.0), self.recipe.scene.robot.params.free_space_force_n
+        )
+        self.gripper.open()
+        self.time_s = 0.0
+
+    def peg_state(self) -> PegState:
+        pos, q = self.c.getBasePositionAndOrientation(self.peg)
+        m = self.c.getMatrixFromQuaternion(q)
+        axis = np.array([m[2], m[5], m[8]])  # the peg's length axis (its body z)
+        if axis[2] < 0:
+            axis = -axis
+        return PegState(np.array(pos), math.atan2(axis[0], axis[2]), axis)
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self.c.stepSimulation()
+        self.time_s += n * self.dt
+        v, _ = self.c.getBaseVelocity(self.peg)
+        if (
+            not all(math.isfinite(x) for x in v)
+            or max(abs(x) for x in v) > self.recipe.physics.max_speed_m_s
+        ):
+            from insertctl.scene.scene import InvalidEpisode
+
+            raise InvalidEpisode("the peg moved at an exploding speed")
+
+    # ---- wrist ---------------------------------------------------------------------------
+    def palm_for(self, pads_centre, phi: float) -> np.ndarray:
+        """The palm position that puts the pads' centre at `pads_centre` with tilt φ."""
+        return np.asarray(pads_centre) + rot_x_palm(phi) @ np.array(
+            [0, 0, self.gripper.pad_depth_m]
+        )
+
+    def move(self, palm, phi: float, speed_mm_s: float, max_force: float | None = None, settle_s: float = 0.1) -> None:  # fmt: skip
+        """The wrist's reference from its last target to (palm, φ) at `speed_mm_s`, then
+        `settle_s` still; `max_force` limits the wrist's push (force control)."""
+        c = self.c
+        force = max_force or self.recipe.scene.robot.params.free_space_force_n
+        start, phi0 = self.target
+        palm = np.asarray(palm, dtype=float)
+        dist = float(np.linalg.norm(palm - start)) + abs(phi - phi0) * 0.05
+        n = max(1, int(math.ceil(dist / (speed_mm_s * 1e-3) / self.dt)))
+        for i in range(1, n + 1):
+            a = i / n
+            self.wrist.command(
+                list(start + a * (palm - start)), palm_orn(c, phi0 + a * (phi - phi0)), force
+            )
+            self.step()
+        self.target = (palm, phi)
+        self.step(int(round(settle_s / self.dt)))
+
+    def grasp_at(self, pads_centre, phi: float) -> None:
+        """Open, come down from above to `pads_centre` with tilt φ, squeeze, lift 80 mm."""
+        p = self.p
+        above = np.asarray(pads_centre) + np.array([0, 0, 0.06])
+        self.gripper.open()
+        self.move(self.palm_for(above, phi), phi, p.move_speed_mm_s, settle_s=0.2)
+        self.move(self.palm_for(pads_centre, phi), phi, p.approach_speed_mm_s, settle_s=0.1)
+        self.gripper.close()
+        self.step(int(round(p.squeeze_s / self.dt)))
+        self.move(self.palm_for(np.asarray(pads_centre) + [0, 0, 0.08], phi), phi, p.move_speed_mm_s, settle_s=0.2)  # fmt: skip
+
+    def push(self, degrees: float, sign: float) -> float:
+        """The Tilted setting's disturbance (the human hand of the paper's Fig. 1c), imposed
+        as its outcome: the peg is turned in the closed grasp by `degrees` about the closing
+        axis through the pads' centre, then the grasp settles on it (a pushed peg's
+        stick-slip turn in Bullet overshoots any target by tens of degrees). The turn the
+        pads then report, deg."""
+        c = self.c
+        before = self.gripper.pad_views(self.peg)[0].theta_rad
+        pos, q = c.getBasePositionAndOrientation(self.peg)
+        ls = c.getLinkState(self.gripper.body, 0, computeForwardKinematics=1)
+        ls1 = c.getLinkState(self.gripper.body, 1, computeForwardKinematics=1)
+        centre = (np.array(ls[4]) + np.array(ls1[4])) / 2
+        _, palm_q = c.getBasePositionAndOrientation(self.gripper.body)
+        axis = np.array(c.getMatrixFromQuaternion(palm_q)).reshape(3, 3)[:, 0]  # palm x
+        turn = c.getQuaternionFromAxisAngle(list(axis), math.radians(sign * degrees))
+        new_pos = np.array(c.rotateVector(turn, list(np.array(pos) - centre))) + centre
+        c.resetBasePositionAndOrientation(
+            self.peg, list(new_pos), c.multiplyTransforms([0, 0, 0], turn, [0, 0, 0], q)[1]
+        )
+        c.resetBaseVelocity(self.peg, [0, 0, 0], [0, 0, 0])
+        self.step(int(round(0.3 / self.dt)))
+        return math.degrees(self.gripper.pad_views(self.peg)[0].theta_rad - before)
+
+    def place_and_regrasp(self, pads_height: float, xy) -> None:
+        """Regrasp: lower the peg onto the table under a force limit, loosen the grip so that
+        the press turns it flat onto its base in the hand, open, grasp it again with the
+        gripper vertical at the height it was held."""
+        p = self.p
+        palm, _ = self.target
+        down = palm.copy()
+        down[2] -= 0.08 + 0.01  # below where it was grasped: it stops on the table
+        self.move(down, 0.0, p.approach_speed_mm_s, max_force=p.place_force_n, settle_s=0.2)
+        self.gripper.close(p.place_grip_force_n)
+        self.step(int(round(0.4 / self.dt)))
+        self.gripper.open()
+        self.step(int(round(0.4 / self.dt)))
+        palm_now, _ = self.target
+        self.move(palm_now + [0, 0, 0.03], 0.0, p.move_speed_mm_s, settle_s=0.3)
+        self.grasp_at([xy[0], xy[1], pads_height], 0.0)
+
+    def insert(self, belief) -> tuple[bool, float, float]:
+        """Carry the peg over the hole so that, if it sits in the hand as `belief` (dx, dz mm,
+        dθ deg) says, it is upright and centred `hover_mm` above the board; then go down
+        under force control. (inserted, depth reached in mm, time to insert in s)."""
+        p = self.p
+        dx, dz, dth = belief[0] * 1e-3, belief[1] * 1e-3, math.radians(belief[2])
+        phi = -dth
+        r = rot_x_palm(phi)
+        peg_centre = np.array([*self.hole_xy, self.board_top + p.hover_mm * 1e-3 + self.L / 2])
+        pads = peg_centre - r @ np.array([0.0, dx, dz])
+        high = pads + [0, 0, 0.05]
+        self.move(self.palm_for(high, phi), phi, p.move_speed_mm_s, settle_s=0.2)
+        self.move(self.palm_for(pads, phi), phi, p.approach_speed_mm_s, settle_s=0.3)
+        start = self.time_s
+        goal = self.palm_for(pads - [0, 0, (p.hover_mm + p.full_depth_mm + 5) * 1e-3], phi)
+        c = self.c
+        palm0, _ = self.target
+        n = int(round(p.trial_s / self.dt))
+        speed = p.insert_speed_mm_s * 1e-3 * self.dt
+        depth = 0.0
+        for i in range(n):
+            a = min(1.0, (i + 1) * speed / max(1e-9, float(np.linalg.norm(goal - palm0))))
+            self.wrist.command(list(palm0 + a * (goal - palm0)), palm_orn(c, phi), p.insert_force_n)
+            self.step()
+            s = self.peg_state()
+            depth = self.board_top - (s.centre[2] - s.axis[2] * self.L / 2)
+            if depth * 1e3 >= p.full_depth_mm:
+                return True, depth * 1e3, self.time_s - start
+        return False, depth * 1e3, self.time_s - start

@@ -1,0 +1,104 @@
+"""The tactile_insertion kind (tactile paper V-C, Table II): pivot, grasp at a vision estimate,
+push, regrasp, tactile correction, insertion; variants per setting and clearance."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pandas as pd
+import pytest
+import yaml
+
+from tests.conftest import ROOT, run_cli, write_recipe
+
+TABLE_II = ROOT / "recipes" / "tactile" / "table_ii.yaml"
+
+
+def tiny_table_ii(variants=("vertical_1.0", "tilted_2.0"), trials: int = 1) -> dict:
+    """The committed Table II recipe, cut down: two variants, a one-layer pose model trained
+    two epochs on 3 × 6 pairs, `trials` trials per peg and method."""
+    data = yaml.safe_load(TABLE_II.read_text())
+    data["name"] = "tiny_t2"
+    data["kind"]["params"]["data"]["pairs_per_episode"] = 6
+    data["collect"]["episodes_per_object"] = 3
+    data["eval"]["episodes_per_object"] = trials
+    data["train"]["models"][0]["params"].update(validation_episodes=1, epochs=2, dim=16, depth=1, heads=2)  # fmt: skip
+    data["variants"] = {k: v for k, v in data["variants"].items() if k in variants}
+    return data
+
+
+def test_a_tiny_table_ii_runs_every_stage_and_joins_its_variants(tmp_path):
+    data = tiny_table_ii()
+    recipe = write_recipe(tmp_path / "t2.yaml", data)
+    run_cli("run", str(recipe), "--out", str(tmp_path / "out"), "--quiet")
+    root = tmp_path / "out" / "tiny_t2"
+    # the pose data and model are made once: the tilted variant reuses them
+    stages = json.loads((root / "tilted_2.0" / "manifest.json").read_text())["stages"]
+    assert stages["collect"]["reused_from"] == "vertical_1.0"
+    assert stages["train"]["reused_from"] == "vertical_1.0"
+    vertical = pd.read_parquet(root / "vertical_1.0" / "data" / "eval" / "episodes.parquet")
+    tilted = pd.read_parquet(root / "tilted_2.0" / "data" / "eval" / "episodes.parquet")
+    assert list(vertical["controller"].unique()) == ["vis", "vis_tac"]
+    assert list(tilted["controller"].unique()) == ["vis", "vis_tac", "regrasp"]
+    assert set(vertical["clearance_mm"]) == {1.0} and set(tilted["clearance_mm"]) == {2.0}
+    assert vertical["pivot_upright"].all()  # every trial starts with the pivot
+    ok = tilted[~tilted["invalid"] & (tilted["failure"] != "grasp")]
+    assert len(ok) >= 6 and (ok["push_deg"].abs() > 5).all()  # the push turned the peg in hand
+    regrasped = ok[ok["controller"] == "regrasp"].dropna(subset=["in_hand_dtheta_deg"])
+    assert (regrasped["in_hand_dtheta_deg"].abs() < 3).all()  # placed and grasped upright
+    # Vis believes the peg sits centred; Vis + Tac reads an estimate from the pads
+    held = vertical[vertical["failure"] != "grasp"]
+    assert len(held) >= 4
+    assert (held[held["controller"] == "vis"]["est_dx_mm"] == 0).all()
+    assert (held[held["controller"] == "vis_tac"]["est_dx_mm"] != 0).all()
+    table = pd.read_csv(root / "tables" / "tactile_table_ii.csv")
+    assert list(table["peg"]) == ["S", "M", "L"] * 2
+    assert "tilted regrasp" in table.columns and "paper tilted regrasp" in table.columns
+    assert table.loc[0, "paper vertical vis_tac"] == "10/10"
+    assert set(table["vertical vis"].dropna()) <= {"0/1", "1/1"}
+    claims = pd.read_csv(root / "tables" / "claims.csv")
+    assert len(claims) == 18 + 9 + 1
+    checked = claims[claims["holds"] != "not checked"]
+    assert len(checked) == 3 + 3 + 3 + 1  # the cells of the two variants run, and the L claim
+    assert (root / "tables" / "tactile_table_ii.md").read_text().count("/10") >= 6
+
+
+def test_trials_are_the_same_for_every_method(tmp_path):
+    """Vision errors and the push depend on the trial, not the method: each method meets the
+    same in-hand error after the grasp."""
+    data = tiny_table_ii(variants=("tilted_2.0",), trials=1)
+    data["scene"]["objects"] = ["tactile_peg_m"]
+    data["collect"]["objects"] = ["tactile_peg_m"]
+    recipe = write_recipe(tmp_path / "t2.yaml", data)
+    run_cli("run", str(recipe), "--out", str(tmp_path / "out"), "--quiet", "--workers", "1")
+    ev = pd.read_parquet(tmp_path / "out" / "tiny_t2" / "tilted_2.0" / "data" / "eval" / "episodes.parquet")  # fmt: skip
+    for col in ("grasp_dx_mm", "grasp_dz_mm", "grasp_dtheta_deg", "push_deg"):
+        assert ev[col].nunique() == 1, col
+
+
+def test_a_vision_error_becomes_the_in_hand_error_and_the_estimate_corrects_it():
+    """On the rig alone: a grasp with the gripper turned 6° from the peg leaves the peg turned
+    about 6° in the hand; inserting with the true in-hand pose as the belief goes in at 1 mm
+    clearance, with a belief 8° off it does not."""
+    from insertctl.recipe.loader import load_variants, typed
+    from insertctl.scene.client import BulletClient
+    from insertctl.scene.insertion_rig import InsertionRig
+
+    loaded = dict(load_variants(TABLE_II))["vertical_1.0"]
+    recipe = typed(loaded.recipe)
+    with BulletClient() as c:
+        rig = InsertionRig(recipe, loaded.objects["tactile_peg_m"], c)
+        results = []
+        for belief_off in (0.0, 8.0):
+            rig.reset()
+            run = rig.pivot.run(rig.plan, rig.dt, restore=False)
+            assert run.upright
+            c.resetBasePositionAndOrientation(rig.pivot.finger, [0.35, 0.25, 0.01], [0, 0, 0, 1])
+            peg = rig.peg_state()
+            rig.grasp_at(peg.centre, peg.tilt + math.radians(6.0))
+            v = rig.gripper.pad_views(rig.peg)[0]
+            assert math.degrees(v.theta_rad) == pytest.approx(-6.0, abs=1.5)
+            belief = (v.u_mm, v.v_mm, math.degrees(v.theta_rad) + belief_off)
+            results.append(rig.insert(belief)[0])
+    assert results == [True, False]
