@@ -106,3 +106,48 @@ def test_readme_objects_table_is_the_objects_command():
     nominal = to_markdown(COLUMNS, object_rows(load_library())).splitlines()[2:]
     for row in nominal:  # every row, minus the felt column the probe adds
         assert row.removesuffix(" |") + " | " in README
+
+
+@pytest.mark.parametrize("table", ["table_i", "table_ii"])
+def test_readme_shows_the_committed_tactile_tables_and_claims(table):
+    name = f"tactile_{table}"
+    text = committed(f"results/{name}/tables/{name}.md")
+    rows = [line for line in text.splitlines() if line.startswith("|")]
+    assert "| claim | holds | apart_95 | evidence |" in rows
+    assert rows and all(row in README for row in rows)
+    claims = committed(f"results/{name}/tables/claims.csv").splitlines()[1:]
+    assert claims and all(f"| {c.split(',')[0]} | {c.split(',')[1]} |" in README for c in claims)
+    manifest = json.loads(committed(f"results/{name}/manifest.json"))
+    assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False
+    assert all(
+        stage["command"].startswith(f"insertctl run recipes/tactile/{table}.yaml")
+        and stage["code"]["dirty"] is False
+        for stage in manifest["stages"].values()
+    )
+    if table == "table_i":
+        assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
+        figures = ("sensor_images.png", "training.png", "estimates.png")
+    else:  # the joined report; each variant has its own run folder and manifest
+        assert list(manifest["stages"]["report"]["variants"]) == [
+            f"{s}_{c}" for s in ("vertical", "tilted") for c in ("0.5", "1.0", "2.0")
+        ]
+        figures = ("pivot.png",)
+        for variant in manifest["stages"]["report"]["variants"]:
+            sub = json.loads(committed(f"results/{name}/{variant}/manifest.json"))
+            assert set(sub["stages"]) == {"collect", "train", "eval", "report"}
+            assert sub["code"]["dirty"] is False
+    tracked = subprocess.run(
+        ["git", "ls-files", f"results/{name}/figures"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.split()
+    for figure in figures:
+        assert f"results/{name}/figures/{figure}" in tracked
+
+
+def test_readme_quotes_the_tactile_bench():
+    bench = json.loads(committed("results/bench/tactile.json"))
+    lines = README.splitlines()
+    for key in ("images_per_s", "ratio_vs_raw", "pivot_solve_s", "infer_ms"):
+        assert any(
+            line.startswith(f"| `{key}` ") and f" | {bench[key]:g} | " in line for line in lines
+        ), key
+    assert bench["max_abs_diff"] == 0

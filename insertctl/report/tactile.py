@@ -343,4 +343,35 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     if len(verdicts):
         text += "\n## Claims\n\n" + to_markdown(verdicts)
     write_text(tables / f"{name}.md", text)
+    figure = parent.run.figures / "pivot.png"
+    if parent.recipe.report.figures:
+        _pivot_of(parent, figure)
+    else:
+        figure.unlink(missing_ok=True)
     return table[shown]
+
+
+def _pivot_of(parent, path) -> None:
+    """The paper's Fig. 4 for the middle peg of the recipe: its plan, played in a fresh
+    pivot rig with the recipe's physics."""
+    from insertctl.planner.pivot import plan_pivot
+    from insertctl.recipe.loader import typed
+    from insertctl.scene.client import BulletClient
+    from insertctl.scene.pivot_rig import PivotRig
+    from insertctl.scene.scene import configure_physics
+
+    recipe = typed(parent.recipe)
+    specs = list(parent.loaded.objects.values())
+    spec = specs[len(specs) // 2]
+    p = recipe.kind.params
+    plan = plan_pivot(spec, p.pivot)
+    with BulletClient() as c:
+        configure_physics(c, recipe.physics, recipe.physics.timestep_s)
+        rig = PivotRig(
+            c,
+            spec,
+            p.pivot_rig,
+            {"table": p.pivot.table_friction, "finger": p.pivot.finger_friction},
+        )
+        run = rig.run(plan, recipe.physics.timestep_s)
+    pivot_figure(plan, run, path)
