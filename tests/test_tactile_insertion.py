@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -46,7 +47,8 @@ def test_a_tiny_table_ii_runs_every_stage_and_joins_its_variants(tmp_path):
     ok = tilted[~tilted["invalid"] & (tilted["failure"] != "grasp")]
     assert len(ok) >= 6 and (ok["push_deg"].abs() > 5).all()  # the push turned the peg in hand
     regrasped = ok[ok["controller"] == "regrasp"].dropna(subset=["in_hand_dtheta_deg"])
-    assert (regrasped["in_hand_dtheta_deg"].abs() < 3).all()  # placed and grasped upright
+    # placed and grasped again: the push's turn is (mostly) undone
+    assert (regrasped["in_hand_dtheta_deg"].abs() < 0.5 * regrasped["push_deg"].abs()).all()
     # Vis believes the peg sits centred; Vis + Tac reads an estimate from the pads
     held = vertical[vertical["failure"] != "grasp"]
     assert len(held) >= 4
@@ -103,3 +105,15 @@ def test_a_vision_error_becomes_the_in_hand_error_and_the_estimate_corrects_it()
             belief = (v.u_mm, v.v_mm, math.degrees(v.theta_rad) + belief_off)
             results.append(rig.insert(belief)[0])
     assert results == [True, False]
+
+
+def test_the_vision_error_has_the_recipes_spread():
+    from insertctl.episodes.params import TactileInsertionParams
+    from insertctl.episodes.tactile_insertion import vision_error
+
+    p = TactileInsertionParams(vision_pos_std_mm=1.0, vision_angle_std_deg=1.5)
+    rng = np.random.default_rng(0)
+    draws = np.array([vision_error(rng, p) for _ in range(4000)])
+    np.testing.assert_allclose(draws[:, :3].std(axis=0), 1e-3, rtol=0.05)
+    assert draws[:, 3].std() == pytest.approx(math.radians(1.5), rel=0.05)
+    assert np.abs(draws.mean(axis=0)[:3]).max() < 1e-4

@@ -165,8 +165,8 @@ class TactileInsertionParams(BaseModel):
         10.0, gt=0, description="The wrist's force limit while inserting (force control)."
     )
     full_depth_mm: float = Field(
-        15.0,
+        10.0,
         gt=0,
-        description="Success: the peg's bottom this deep in the hole (the pads hold the 50 mm shaft at its middle, so the fingers reach the board below about 17 mm).",
+        description="Success: the peg's bottom this deep in the hole (the pads hold the 50 mm shaft at its middle and dz moves them by up to 5 mm: the fingers' lower edges reach the board from about 13 mm).",
     )
     trial_s: float = Field(6.0, gt=0, description="Time limit of the descent.")

@@ -42,6 +42,14 @@ TRIAL_COLUMNS = [  # one row per image pair a trial reads (the one before insert
 ]
 
 
+def vision_error(rng: np.random.Generator, params) -> np.ndarray:
+    """The AprilTag-like estimate's error: position (x, y, z in m) and tilt (rad), Gaussian."""
+    out = np.empty(4)
+    out[:3] = rng.normal(0.0, params.vision_pos_std_mm * 1e-3, size=3)
+    out[3] = rng.normal(0.0, math.radians(params.vision_angle_std_deg))
+    return out
+
+
 class TactileInsertionWorker:
     def __init__(self, recipe, objects, controllers, models) -> None:
         from insertctl.recipe.loader import typed
@@ -95,8 +103,7 @@ class TactileInsertionWorker:
         rig = self._rig(task.object_name)
         rig.reset()
         init_rng, _ = task.rngs(self.recipe.seed)
-        vision = init_rng.normal(0.0, 1.0, size=4) * [p.vision_pos_std_mm * 1e-3] * 3 + [0.0]
-        vision[3] = init_rng.normal(0.0, math.radians(p.vision_angle_std_deg))
+        vision = vision_error(init_rng, p)
         push_deg = init_rng.uniform(*p.push_deg)
         push_sign = 1.0 if init_rng.random() < 0.5 else -1.0
         noise = np.random.default_rng(init_rng.integers(2**63))
