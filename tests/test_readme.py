@@ -128,9 +128,9 @@ def test_readme_shows_the_committed_tactile_tables_and_claims(table):
         assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
         figures = ("sensor_images.png", "training.png", "estimates.png")
     else:  # the joined report; each variant has its own run folder and manifest
-        assert list(manifest["stages"]["report"]["variants"]) == [
+        assert set(manifest["stages"]["report"]["variants"]) == {
             f"{s}_{c}" for s in ("vertical", "tilted") for c in ("0.5", "1.0", "2.0")
-        ]
+        }
         figures = ("pivot.png",)
         for variant in manifest["stages"]["report"]["variants"]:
             sub = json.loads(committed(f"results/{name}/{variant}/manifest.json"))

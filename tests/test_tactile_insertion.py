@@ -117,3 +117,34 @@ def test_the_vision_error_has_the_recipes_spread():
     np.testing.assert_allclose(draws[:, :3].std(axis=0), 1e-3, rtol=0.05)
     assert draws[:, 3].std() == pytest.approx(math.radians(1.5), rel=0.05)
     assert np.abs(draws.mean(axis=0)[:3]).max() < 1e-4
+
+
+def test_a_trial_does_not_depend_on_the_trials_its_worker_ran_before():
+    """Workers run different trials before a given one (1 worker or many): each trial starts
+    from a world built anew (Bullet's restoreState keeps contact caches), so it is the same."""
+    from insertctl.controller.tactile import InsertionMethod
+    from insertctl.episodes.episode import EpisodeTask
+    from insertctl.episodes.tactile_insertion import TactileInsertionWorker
+    from insertctl.recipe.loader import load_variants, typed
+
+    class Centred:
+        def estimate(self, images):
+            return np.zeros((len(images), 3))
+
+    loaded = dict(load_variants(TABLE_II))["tilted_1.0"]
+    recipe = typed(loaded.recipe)
+    methods = [("vis", InsertionMethod("vis")),
+               ("regrasp", InsertionMethod("regrasp", Centred(), regrasp=True))]  # fmt: skip
+
+    def run(order):
+        worker = TactileInsertionWorker(recipe, loaded.objects, [], {})
+        worker.built = methods
+        try:
+            return [worker.run(EpisodeTask("eval", t, "tactile_peg_m", 1, t, ci))[0] for t, ci in order][-1]  # fmt: skip
+        finally:
+            worker.close()
+
+    alone = run([(1, 0)])
+    after = run([(0, 1), (1, 0)])  # a regrasp trial first: the longest, with a release
+    keys = ("pivot_tilt_deg", "grasp_dx_mm", "grasp_dtheta_deg", "push_deg", "in_hand_dx_mm", "depth_mm", "success")  # fmt: skip
+    assert {k: alone.get(k) for k in keys} == {k: after.get(k) for k in keys}

@@ -103,7 +103,7 @@ class TactileInsertionWorker:
         rig = self._rig(task.object_name)
         rig.reset()
         init_rng, _ = task.rngs(self.recipe.seed)
-        vision = vision_error(init_rng, p)
+        vision, regrasp_vision = vision_error(init_rng, p), vision_error(init_rng, p)
         push_deg = init_rng.uniform(*p.push_deg)
         push_sign = 1.0 if init_rng.random() < 0.5 else -1.0
         noise = np.random.default_rng(init_rng.integers(2**63))
@@ -111,7 +111,9 @@ class TactileInsertionWorker:
                                       "clearance_mm": float(self.recipe.scene.hole.clearance_for(self.objects[task.object_name]))}  # fmt: skip
         rows, reason, outcome = [], "", {}
         try:
-            outcome = self._play(rig, task, method, vision, push_deg, push_sign, noise, rows, name)
+            outcome = self._play(
+                rig, task, method, (vision, regrasp_vision), push_deg, push_sign, noise, rows, name
+            )
         except InvalidEpisode as exc:
             reason = str(exc)
         record |= {
@@ -122,7 +124,8 @@ class TactileInsertionWorker:
         } | {k: v for k, v in outcome.items() if k != "inserted"}
         return record, rows
 
-    def _play(self, rig, task, method, vision, push_deg, push_sign, noise, rows, name) -> dict:
+    def _play(self, rig, task, method, visions, push_deg, push_sign, noise, rows, name) -> dict:
+        vision, regrasp_vision = visions
         run = rig.pivot.run(rig.plan, rig.dt, restore=False)
         rig.time_s += len(run.t_s) * rig.dt
         rig.c.resetBasePositionAndOrientation(rig.pivot.finger, [0.35, 0.25, 0.01], [0, 0, 0, 1])
@@ -139,9 +142,12 @@ class TactileInsertionWorker:
             return out | {"inserted": False, "failure": "grasp"}
         if self.recipe.kind.params.setting == "tilted":
             out["push_deg"] = round(rig.push(push_deg, push_sign), 3)
-        if getattr(method, "regrasp", False):
-            height = float(rig.target[0][2] - rig.gripper.pad_depth_m - 0.08)
-            rig.place_and_regrasp(height, est_centre[:2])
+        if getattr(method, "regrasp", False):  # place it, look again, grasp it again
+            rig.place()
+            peg = rig.peg_state()
+            if abs(math.degrees(peg.tilt)) > 30:
+                return out | {"inserted": False, "failure": "fell"}
+            rig.grasp_at(peg.centre + regrasp_vision[:3], peg.tilt + regrasp_vision[3])
         true = self._in_hand(rig)
         if not self._held(rig):
             return out | {"inserted": False, "failure": "dropped"}

@@ -46,45 +46,51 @@ class PegState:
 
 
 class InsertionRig:
+    """Built once per worker and peg (the pivot plan, the board's geometry); `reset` rebuilds
+    the world for every trial. Bullet's `restoreState` leaves contact caches behind, so a
+    trial after another one would not be the same trial: a seeded trial must not depend on
+    which trials its worker ran before."""
+
     def __init__(self, recipe, spec, client) -> None:
         from insertctl.planner.pivot import plan_pivot
-        from insertctl.scene.hole import HoleGeometry, create_board
-        from insertctl.scene.pivot_rig import PivotRig
-        from insertctl.scene.robot import FloatingWrist
+        from insertctl.scene.hole import HoleGeometry
 
-        self.c = c = client
+        self.c = client
         self.recipe, self.spec = recipe, spec
         p = self.p = recipe.kind.params
-        configure_physics(c, recipe.physics, recipe.physics.timestep_s)
         self.dt = recipe.physics.timestep_s
-        friction = {"table": p.pivot.table_friction, "finger": p.pivot.finger_friction}
-        self.pivot = PivotRig(c, spec, p.pivot_rig, friction)
         self.plan = plan_pivot(spec, p.pivot)
         self.L, self.W = spec.height_mm * 1e-3, spec.shape.width_mm * 1e-3
         hole = recipe.scene.hole
-        geo = HoleGeometry.for_shape(spec.shape, hole.clearance_for(spec) * 1e-3,
-                                     hole.board_size_mm * 1e-3, hole.thickness_mm * 1e-3)  # fmt: skip
+        self.hole_geo = HoleGeometry.for_shape(spec.shape, hole.clearance_for(spec) * 1e-3,
+                                               hole.board_size_mm * 1e-3, hole.thickness_mm * 1e-3)  # fmt: skip
         self.hole_xy = np.array([p.hole_x_mm * 1e-3, 0.0])
         self.board_top = hole.thickness_mm * 1e-3
-        for body in create_board(c, geo, hole.friction):
+        self.reset()
+
+    def _build(self) -> None:
+        from insertctl.scene.hole import create_board
+        from insertctl.scene.pivot_rig import PivotRig
+        from insertctl.scene.robot import FloatingWrist
+
+        c, p, recipe = self.c, self.p, self.recipe
+        c.resetSimulation()
+        configure_physics(c, recipe.physics, recipe.physics.timestep_s)
+        friction = {"table": p.pivot.table_friction, "finger": p.pivot.finger_friction}
+        self.pivot = PivotRig(c, self.spec, p.pivot_rig, friction)
+        for body in create_board(c, self.hole_geo, recipe.scene.hole.friction):
             c.resetBasePositionAndOrientation(body, [*self.hole_xy, self.board_top], [0, 0, 0, 1])
         self.gripper = ParallelGripper(c, recipe.scene.hand.params, PARK, palm_orn(c, 0.0),
                                        palm_mass=PALM_MASS_KG)  # fmt: skip
         self.wrist = FloatingWrist(recipe.scene.robot.params)
         self.wrist.attach(c, self.gripper.body, [0, 0, 0], PARK, palm_orn(c, 0.0))
         self.peg = self.pivot.peg
-        self.target = (np.array(PARK), 0.0)  # the wrist's commanded palm position and φ
-        self.time_s = 0.0
-        self.state = c.saveState()
 
     # ---- state -------------------------------------------------------------------------
     def reset(self) -> None:
-        self.c.restoreState(self.state)
-        self.target = (np.array(PARK), 0.0)
-        self.wrist.command(
-            PARK, palm_orn(self.c, 0.0), self.recipe.scene.robot.params.free_space_force_n
-        )
-        self.gripper.open()
+        """A new world, as built: every trial starts the same."""
+        self._build()
+        self.target = (np.array(PARK), 0.0)  # the wrist's commanded palm position and φ
         self.time_s = 0.0
 
     def peg_state(self) -> PegState:
@@ -167,10 +173,11 @@ class InsertionRig:
         self.step(int(round(0.3 / self.dt)))
         return math.degrees(self.gripper.pad_views(self.peg)[0].theta_rad - before)
 
-    def place_and_regrasp(self, pads_height: float, xy) -> None:
-        """Regrasp: lower the peg onto the table under a force limit, loosen the grip so that
-        the press turns it flat onto its base in the hand, open, grasp it again with the
-        gripper vertical at the height it was held."""
+    def place(self) -> None:
+        """Regrasp, first half: lower the peg onto the table under a force limit, loosen the
+        grip so that the press turns it flat onto its base in the hand, open, and lift the
+        gripper away. The peg stands where it was let go; the second half is a grasp at a
+        new vision estimate."""
         p = self.p
         palm, _ = self.target
         down = palm.copy()
@@ -181,8 +188,7 @@ class InsertionRig:
         self.gripper.open()
         self.step(int(round(0.4 / self.dt)))
         palm_now, _ = self.target
-        self.move(palm_now + [0, 0, 0.03], 0.0, p.move_speed_mm_s, settle_s=0.3)
-        self.grasp_at([xy[0], xy[1], pads_height], 0.0)
+        self.move(palm_now + [0, 0, 0.05], 0.0, p.move_speed_mm_s, settle_s=0.3)
 
     def insert(self, belief) -> tuple[bool, float, float]:
         """Carry the peg over the hole so that, if it sits in the hand as `belief` (dx, dz mm,

@@ -81,6 +81,10 @@ class PivotRig:
         c.changeDynamics(self.peg, -1, lateralFriction=1.0)
         # a finger on a wrist does not roll: an inertia that no contact can spin
         c.changeDynamics(self.finger, -1, localInertiaDiagonal=[1e3] * 3)
+        # no sleeping: `restoreState` does not wake a body, and an external force on a
+        # sleeping one (the finger parked after a long trial) does nothing
+        for body in (self.peg, self.finger):
+            c.changeDynamics(body, -1, activationState=c.ACTIVATION_STATE_DISABLE_SLEEPING)
         for body, mu in ((self.table, friction["table"]), (self.finger, friction["finger"])):
             c.changeDynamics(body, -1, lateralFriction=mu)
         self.state = c.saveState()  # the rig's world as built
