@@ -32,12 +32,8 @@ from insertctl.atomic import write_json
 RECIPE = Path("recipes/tactile/table_i.yaml")
 
 
-def raw_pair(views, face, sp, k: int, noise) -> np.ndarray:
-    """Both pads' stored images with numpy and scipy only: the same raster, gel and shading
-    as `insertctl.scene.tactile`, written out (face = (width, height, groove width, groove
-    depth) mm; sp = the sensor's parameters as plain numbers)."""
-    from scipy.ndimage import gaussian_filter
-
+def raw_grid(sp) -> dict:
+    """What a bare script computes once: the pixel centres (mm) and the lights."""
     w_px, h_px = sp["width_px"], sp["height_px"]
     col_mm, row_mm = sp["pad_width_mm"] / w_px, sp["pad_height_mm"] / h_px
     u = ((np.arange(w_px) + 0.5) * col_mm - sp["pad_width_mm"] / 2).astype(np.float32)
@@ -46,6 +42,19 @@ def raw_pair(views, face, sp, k: int, noise) -> np.ndarray:
     el = math.radians(sp["light_elevation_deg"])
     lights = [(math.cos(el) * math.cos(a), math.cos(el) * math.sin(a), math.sin(el))
               for a in np.radians([90.0, 210.0, 330.0])]  # fmt: skip
+    return {"uu": uu, "vv": vv, "lights": lights, "col_mm": col_mm, "row_mm": row_mm,
+            "background": sp["background"].astype(np.float32)}  # fmt: skip
+
+
+def raw_pair(views, face, sp, k: int, noise, grid: dict) -> np.ndarray:
+    """Both pads' stored images with numpy and scipy only: the same raster, gel and shading
+    as `insertctl.scene.tactile`, written out (face = (width, height, groove width, groove
+    depth) mm; sp = the sensor's parameters as plain numbers; grid from `raw_grid`)."""
+    from scipy.ndimage import gaussian_filter
+
+    w_px, h_px = sp["width_px"], sp["height_px"]
+    uu, vv, lights = grid["uu"], grid["vv"], grid["lights"]
+    col_mm, row_mm = grid["col_mm"], grid["row_mm"]
     width, height, gw, gd = face
     out = []
     for u0, v0, theta, force in views:
@@ -58,7 +67,7 @@ def raw_pair(views, face, sp, k: int, noise) -> np.ndarray:
         press = min(sp["max_indent_mm"], max(0.0, force) * sp["indent_mm_per_n"])
         press = min(press, sp["gel_thickness_mm"])
         d = on * (press - groove * (press - max(0.0, press - gd)))
-        img = sp["background"].astype(np.float32)
+        img = grid["background"].copy()
         if d.any():
             d = d.astype(np.float32)
             sm = gaussian_filter(d, (sp["blur_mm"] / row_mm, sp["blur_mm"] / col_mm),
@@ -110,7 +119,8 @@ def images_and_ratio(recipe_path: Path, pairs: int, rounds: int) -> dict[str, An
         k = worker.p.store_downsample
         # the two pipelines agree without noise
         a = np.array([downsample(im, k) for im in pad_images(sensor, face, views[0], None)])
-        diff = int(np.abs(a.astype(int) - raw_pair(plain[0], face_t, sp, k, None)).max())
+        grid = raw_grid(sp)
+        diff = int(np.abs(a.astype(int) - raw_pair(plain[0], face_t, sp, k, None, grid)).max())
         best = {"pipeline": math.inf, "raw": math.inf, "images": math.inf}
         for r in range(rounds):
             order = ("pipeline", "raw", "images") if r % 2 == 0 else ("images", "raw", "pipeline")
@@ -122,7 +132,7 @@ def images_and_ratio(recipe_path: Path, pairs: int, rounds: int) -> dict[str, An
                         [downsample(im, k) for im in pad_images(sensor, face, pair, noise)]
                 elif side == "raw":
                     for pair in plain:
-                        raw_pair(pair, face_t, sp, k, noise)
+                        raw_pair(pair, face_t, sp, k, noise, grid)
                 else:
                     worker.pairs(task, np.random.default_rng(r))
                 best[side] = min(best[side], time.perf_counter() - t)
