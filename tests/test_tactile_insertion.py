@@ -92,7 +92,7 @@ def test_a_vision_error_becomes_the_in_hand_error_and_the_estimate_corrects_it()
     recipe = typed(loaded.recipe)
     with BulletClient() as c:
         rig = InsertionRig(recipe, loaded.objects["tactile_peg_m"], c)
-        results = []
+        results, forces = [], []
         for belief_off in (0.0, 8.0):
             rig.reset()
             run = rig.pivot.run(rig.plan, rig.dt, restore=False)
@@ -103,8 +103,15 @@ def test_a_vision_error_becomes_the_in_hand_error_and_the_estimate_corrects_it()
             v = rig.gripper.pad_views(rig.peg)[0]
             assert math.degrees(v.theta_rad) == pytest.approx(-6.0, abs=1.5)
             belief = (v.u_mm, v.v_mm, math.degrees(v.theta_rad) + belief_off)
-            results.append(rig.insert(belief)[0])
+            inserted, _, _, ft = rig.insert(belief, np.random.default_rng(0))
+            results.append(inserted)
+            # the wrist's F/T sensor feels the rim: a jammed peg presses with at most the force
+            # limit plus the weight the wrist no longer carries (palm, fingers, peg)
+            weight = (0.3 + 2 * 0.06 + 0.025) * 9.81
+            assert 0 < ft["contact_force_peak_n"] <= recipe.kind.params.insert_force_n + weight + 0.5
+            forces.append(ft["contact_force_peak_n"])
     assert results == [True, False]
+    assert forces[1] > forces[0]  # the jammed one pushed harder
 
 
 def test_the_vision_error_has_the_recipes_spread():

@@ -160,11 +160,11 @@ class TactileInsertionWorker:
                      "phase": "insert", **dict(zip(TRIAL_COLUMNS[5:8], map(float, true), strict=True)),
                      **dict(zip(TRIAL_COLUMNS[8:], map(float, estimate), strict=True))})  # fmt: skip
         # the wrist turns the peg upright as it believes it sits in the hand
-        inserted, depth, t = rig.insert(tuple(float(x) for x in estimate))
+        inserted, depth, t, ft = rig.insert(tuple(float(x) for x in estimate), noise)
         out |= {"in_hand_dx_mm": true[0], "in_hand_dz_mm": true[1], "in_hand_dtheta_deg": true[2],
                 "est_dx_mm": float(estimate[0]), "est_dz_mm": float(estimate[1]),
                 "est_dtheta_deg": float(estimate[2]), "depth_mm": round(depth, 3),
-                "insert_time_s": round(t, 3), "failure": "" if inserted else "insertion"}  # fmt: skip
+                "insert_time_s": round(t, 3), "failure": "" if inserted else "insertion"} | ft  # fmt: skip
         return out | {"inserted": inserted}
 
     @staticmethod

@@ -258,6 +258,8 @@ def _trials_table(episodes: pd.DataFrame, sizes: dict) -> pd.DataFrame:
                 row[f"est_err_{c}"] = round(
                     float((g[f"est_{c}"] - g[f"in_hand_{c}"]).abs().mean()), 3
                 )
+        if "contact_force_peak_n" in g and g["contact_force_peak_n"].notna().any():
+            row["contact_force_peak_n"] = round(float(g["contact_force_peak_n"].mean()), 2)
         if "failure" in g:
             row["failures"] = ", ".join(f"{k} {v}" for k, v in g["failure"].replace("", np.nan).dropna().value_counts().items()) or "–"  # fmt: skip
         rows.append(row)
@@ -277,7 +279,8 @@ def insertion_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     text += (
         f"\ncompletion: the peg {p.full_depth_mm:g} mm deep within {p.trial_s:g} s of descent; 95ci: Wilson interval; "
         "mean_abs_in_hand_*: the true in-hand error before insertion (after the grasp, the push and the regrasp); "
-        "est_err_*: the tactile estimate's error on it; failures: where the failed trials ended.\n"
+        "est_err_*: the tactile estimate's error on it; contact_force_peak_n: the peak contact force along the wrist axis that the wrist's F/T sensor read during the descent, mean over the trials; "
+        "failures: where the failed trials ended.\n"
     )
     write_text(ctx.run.tables / f"{name}.md", text)
     return table

@@ -190,10 +190,15 @@ class InsertionRig:
         palm_now, _ = self.target
         self.move(palm_now + [0, 0, 0.05], 0.0, p.move_speed_mm_s, settle_s=0.3)
 
-    def insert(self, belief) -> tuple[bool, float, float]:
+    def insert(self, belief, rng: np.random.Generator) -> tuple[bool, float, float, dict]:
         """Carry the peg over the hole so that, if it sits in the hand as `belief` (dx, dz mm,
         dθ deg) says, it is upright and centred `hover_mm` above the board; then go down
-        under force control. (inserted, depth reached in mm, time to insert in s)."""
+        under force control. The wrist's F/T sensor (the core's: each sample the mean of the
+        physics steps, plus bias and noise, at `scene.ft_sensor.rate_hz`) is read through
+        the descent, tared on the hovering hand. (inserted, depth reached in mm, time to
+        insert in s, the contact force's peak and mean along the wrist axis in N)."""
+        from insertctl.scene.ft_sensor import FTSensor, to_sensor_frame
+
         p = self.p
         dx, dz, dth = belief[0] * 1e-3, belief[1] * 1e-3, math.radians(belief[2])
         phi = -dth
@@ -206,16 +211,35 @@ class InsertionRig:
         start = self.time_s
         goal = self.palm_for(pads - [0, 0, (p.hover_mm + p.full_depth_mm + 5) * 1e-3], phi)
         c = self.c
+        sensor = FTSensor(self.recipe.scene.ft_sensor)
+        per_sample = max(1, int(round(1.0 / (self.recipe.scene.ft_sensor.rate_hz * self.dt))))
+        state, cid = c.getConstraintState, self.wrist.constraint
+        orn = palm_orn(c, phi)
+        acc, k, forces = np.zeros(6), 0, []
+        tare = None
         palm0, _ = self.target
         n = int(round(p.trial_s / self.dt))
         speed = p.insert_speed_mm_s * 1e-3 * self.dt
-        depth = 0.0
+        depth, inserted = 0.0, False
         for i in range(n):
             a = min(1.0, (i + 1) * speed / max(1e-9, float(np.linalg.norm(goal - palm0))))
-            self.wrist.command(list(palm0 + a * (goal - palm0)), palm_orn(c, phi), p.insert_force_n)
+            self.wrist.command(list(palm0 + a * (goal - palm0)), orn, p.insert_force_n)
             self.step()
+            acc += state(cid)
+            k += 1
+            if k == per_sample:
+                sample = sensor.corrupt(to_sensor_frame(c, list(acc / k), orn), rng)
+                tare = sample[2] if tare is None else tare
+                forces.append(sample[2] - tare)
+                acc[:], k = 0.0, 0
             s = self.peg_state()
             depth = self.board_top - (s.centre[2] - s.axis[2] * self.L / 2)
             if depth * 1e3 >= p.full_depth_mm:
-                return True, depth * 1e3, self.time_s - start
-        return False, depth * 1e3, self.time_s - start
+                inserted = True
+                break
+        f = np.abs(forces) if forces else np.zeros(1)
+        ft = {
+            "contact_force_peak_n": round(float(f.max()), 3),
+            "contact_force_mean_n": round(float(f.mean()), 3),
+        }
+        return inserted, depth * 1e3, self.time_s - start, ft
