@@ -34,10 +34,10 @@ def test_readme_tables_are_the_committed_results(name):
     assert (ROOT / "recipes" / f"{name}.yaml").exists()
 
 
-@pytest.mark.parametrize("table", ["table_i", "table_ii"])
-def test_readme_shows_the_committed_collaborative_tables_and_claims(table):
-    name = f"collaborative_{table}"
-    # the table and its claims check (the .md holds both; claims.csv is the same check)
+def _quoted_table_and_clean_manifest(name: str, recipe: str) -> dict:
+    """The README quotes the committed table and its claims check (the .md holds both;
+    claims.csv is the same check); the manifest says clean code and the recipe's command.
+    The manifest."""
     text = committed(f"results/{name}/tables/{name}.md")
     rows = [line for line in text.splitlines() if line.startswith("|")]
     assert "| claim | holds | apart_95 | evidence |" in rows
@@ -45,13 +45,19 @@ def test_readme_shows_the_committed_collaborative_tables_and_claims(table):
     claims = committed(f"results/{name}/tables/claims.csv").splitlines()[1:]
     assert claims and all(f"| {c.split(',')[0]} | {c.split(',')[1]} |" in README for c in claims)
     manifest = json.loads(committed(f"results/{name}/manifest.json"))
-    assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
     assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False
     assert all(
-        stage["command"].startswith(f"insertctl run recipes/collaborative/{table}.yaml")
-        and stage["code"]["dirty"] is False
+        stage["command"].startswith(f"insertctl run {recipe}") and stage["code"]["dirty"] is False
         for stage in manifest["stages"].values()
     )
+    return manifest
+
+
+@pytest.mark.parametrize("table", ["table_i", "table_ii"])
+def test_readme_shows_the_committed_collaborative_tables_and_claims(table):
+    name = f"collaborative_{table}"
+    manifest = _quoted_table_and_clean_manifest(name, f"recipes/collaborative/{table}.yaml")
+    assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
     tracked = subprocess.run(
         ["git", "ls-files", f"results/{name}/figures"], cwd=ROOT, capture_output=True, text=True
     ).stdout.split()
@@ -111,19 +117,7 @@ def test_readme_objects_table_is_the_objects_command():
 @pytest.mark.parametrize("table", ["table_i", "table_ii"])
 def test_readme_shows_the_committed_tactile_tables_and_claims(table):
     name = f"tactile_{table}"
-    text = committed(f"results/{name}/tables/{name}.md")
-    rows = [line for line in text.splitlines() if line.startswith("|")]
-    assert "| claim | holds | apart_95 | evidence |" in rows
-    assert rows and all(row in README for row in rows)
-    claims = committed(f"results/{name}/tables/claims.csv").splitlines()[1:]
-    assert claims and all(f"| {c.split(',')[0]} | {c.split(',')[1]} |" in README for c in claims)
-    manifest = json.loads(committed(f"results/{name}/manifest.json"))
-    assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False
-    assert all(
-        stage["command"].startswith(f"insertctl run recipes/tactile/{table}.yaml")
-        and stage["code"]["dirty"] is False
-        for stage in manifest["stages"].values()
-    )
+    manifest = _quoted_table_and_clean_manifest(name, f"recipes/tactile/{table}.yaml")
     if table == "table_i":
         assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
         figures = ("sensor_images.png", "training.png", "estimates.png")
