@@ -108,7 +108,9 @@ def test_a_vision_error_becomes_the_in_hand_error_and_the_estimate_corrects_it()
             # the wrist's F/T sensor feels the rim: a jammed peg presses with at most the force
             # limit plus the weight the wrist no longer carries (palm, fingers, peg)
             weight = (0.3 + 2 * 0.06 + 0.025) * 9.81
-            assert 0 < ft["contact_force_peak_n"] <= recipe.kind.params.insert_force_n + weight + 0.5
+            assert (
+                0 < ft["contact_force_peak_n"] <= recipe.kind.params.insert_force_n + weight + 0.5
+            )
             forces.append(ft["contact_force_peak_n"])
     assert results == [True, False]
     assert forces[1] > forces[0]  # the jammed one pushed harder
