@@ -11,6 +11,7 @@ cylinder:
   clearance_mm: 1.5
   other_clearances_mm: []
   head: null
+  groove: null
   simulated_clearance_mm: null
   notes: 'Training object (Sec. IV-A), 3D printed, hole clearance 1.5 mm. The paper
     gives no dimensions: diameter, height, mass (PLA print) and friction are chosen.'
@@ -28,6 +29,7 @@ cuboid:
   clearance_mm: 1.5
   other_clearances_mm: []
   head: null
+  groove: null
   simulated_clearance_mm: null
   notes: Training object (Sec. IV-A), 3D printed, clearance 1.5 mm. Cross-section,
     height, mass and friction are chosen (not given in the paper).

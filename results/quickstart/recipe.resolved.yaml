@@ -3,14 +3,20 @@ description: Vertical press + DFC (eq. 1, K_p fitted by the train stage) against
   actions, rigid holder on a floating wrist, x, y ~ U[-15, 15] mm and yaw ~ U[-12,
   12] deg.
 seed: 0
+kind:
+  name: glance_loop
+  label: null
+  params: {}
 scene:
   robot:
     name: floating
+    label: null
     params:
       free_space_force_n: 200.0
       move_speed_mm_s: 50.0
   hand:
     name: rigid_holder
+    label: null
     params:
       mass_g: 300.0
       palm_size_mm: 60.0
@@ -37,9 +43,12 @@ scene:
     thickness_mm: 30.0
     friction: 1.0
     construction: trimesh
+    ring_boxes: 96
+  tactile: null
 physics:
   timestep_s: 0.004166666666666667
   solver_iterations: 50
+  contact_threshold_mm: null
   max_speed_m_s: 2.0
 uncertainty:
   x_range_mm: 15.0
@@ -54,6 +63,7 @@ episode:
   insertion_depth_mm: 5.0
 glance:
   name: vertical_press
+  label: null
   params:
     descent_speed_mm_s: 20.0
     pushdown_force_n: 8.0
@@ -67,6 +77,7 @@ glance:
     n_bins: 10
 controller:
   name: dfc
+  label: null
   params:
     kp_mm_per_n:
     - 1.0
@@ -77,21 +88,27 @@ collect:
   episodes_per_object: 3
   policy:
     name: random
+    label: null
     params:
       max_step_mm: 5.0
       max_yaw_step_deg: 3.0
+  objects: null
 train:
   models:
   - name: dfc_gain
+    label: null
     params:
       min_kp_mm_per_n: 0.05
 eval:
   episodes_per_object: 4
+  objects: null
   baselines:
   - name: random
+    label: null
     params:
       max_step_mm: 5.0
       max_yaw_step_deg: 3.0
 report:
   reference: compliant_hand_table_iii
   figures: true
+variants: {}
