@@ -133,3 +133,21 @@ def test_with_no_node_left_the_stage_fails_and_resume_continues(tiny_recipe, tmp
     finally:
         c.stop()
         assert not c.processes(), "Ray processes were left behind"
+
+
+def test_a_recipe_with_variants_on_ray_gives_the_local_joined_table(tmp_path):
+    """Every variant's stages run on the one Ray backend of the command (a local instance);
+    the joined table and each variant's data are the local backend's."""
+    from tests.conftest import TINY, write_recipe
+
+    data = TINY | {"name": "tinyv", "variants": {"few": {"eval.episodes_per_object": 1},
+                                                 "short": {"episode.max_glances": 2}}}  # fmt: skip
+    recipe = write_recipe(tmp_path / "v.yaml", data)
+    run_cli("run", str(recipe), "--out", str(tmp_path / "local"), "--quiet", "--workers", "2")
+    ray = _run(recipe, tmp_path / "ray", "--backend", "ray", "--workers", "2")
+    assert ray.returncode == 0, ray.stderr
+    for rel in ("tables/insertion.csv", "few/tables/insertion.csv", "short/tables/insertion.csv"):
+        assert (tmp_path / "local" / "tinyv" / rel).read_bytes() == (tmp_path / "ray" / "tinyv" / rel).read_bytes(), rel  # fmt: skip
+    for variant in ("few", "short"):
+        assert _backend(tmp_path / "ray" / "tinyv", variant)["name"] == "ray"
+        assert_same_data(tmp_path / "local" / "tinyv", tmp_path / "ray" / "tinyv", "eval", variant)
