@@ -111,12 +111,12 @@ def _unexpected(exc: BaseException, what: str) -> None:
     raise typer.Exit(1)
 
 
-def _load_variants(recipe: Path, overrides: list[str] | None):
+def _load_variants(recipe: Path, overrides: list[str] | None, base):
     from insertctl.errors import InvalidInput
     from insertctl.recipe.loader import load_variants
 
     try:
-        return load_variants(recipe, overrides or [])
+        return load_variants(recipe, overrides or [], base)
     except InvalidInput as exc:
         _fail(exc)
 
@@ -196,7 +196,8 @@ def _stages(
 ) -> None:
     from insertctl.errors import InvalidInput
 
-    variants = _load_variants(recipe, overrides)
+    base = _load(recipe, overrides)  # with its variants, for the joined report
+    variants = _load_variants(recipe, overrides, base)
     loaded = variants[0][1]
     problems = _backend_problems(opts.backend, opts.address)
     if opts.out.exists() and not opts.out.is_dir():
@@ -232,7 +233,7 @@ def _stages(
                         )
                 done.append(ctx)
             if variants[0][0] is not None and "report" in stages:
-                table, path = join_variants(_load(recipe, overrides), done, opts.out, command)
+                table, path = join_variants(base, done, opts.out, command)
                 _print_table(table, loaded.recipe.name, path)
     finally:
         if backend is not None:

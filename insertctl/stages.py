@@ -289,14 +289,7 @@ def _link_tree(src: Path, dst: Path) -> None:
 
     tmp = dst.with_name(f".tmp-{dst.name}")
     shutil.rmtree(tmp, ignore_errors=True)
-
-    def link(a, b):
-        try:
-            os.link(a, b)
-        except OSError:
-            shutil.copy2(a, b)
-
-    shutil.copytree(src, tmp, copy_function=link)
+    shutil.copytree(src, tmp, copy_function=_link_tree_file)
     shutil.rmtree(dst, ignore_errors=True)
     os.replace(tmp, dst)
 

@@ -56,8 +56,7 @@ def test_the_executed_pivot_ends_upright_in_simulation(peg, tmp_path):
         c.setGravity(0, 0, -9.81)
         c.setTimeStep(1 / 240)
         c.setPhysicsEngineParameter(numSolverIterations=150)
-        friction = {"table": params.table_friction, "finger": params.finger_friction}
-        rig = PivotRig(c, LIBRARY[peg], PivotRigParams(), friction)
+        rig = PivotRig(c, LIBRARY[peg], PivotRigParams(), params)
         run = rig.run(plan, 1 / 240)
     assert run.upright and run.final_tilt_deg < 2.0
     # it follows the plan until gravity takes over past the tipping angle
@@ -83,6 +82,11 @@ def test_without_the_finger_the_peg_stays_lying():
     with BulletClient() as c:
         c.setGravity(0, 0, -9.81)
         c.setTimeStep(1 / 240)
-        rig = PivotRig(c, LIBRARY["tactile_peg_m"], PivotRigParams(), {"table": 1.0, "finger": 1.0})
+        rig = PivotRig(
+            c,
+            LIBRARY["tactile_peg_m"],
+            PivotRigParams(),
+            PivotParams(table_friction=1.0, finger_friction=1.0),
+        )
         run = rig.run(plan, 1 / 240)
     assert run.final_tilt_deg > 85.0

@@ -101,9 +101,8 @@ def _grasps(worker, n: int, seed: int = 0):
 
 def images_and_ratio(recipe_path: Path, pairs: int, rounds: int) -> dict[str, Any]:
     from insertctl.episodes.episode import EpisodeTask
-    from insertctl.episodes.tactile_pose import TactilePoseWorker, downsample
+    from insertctl.episodes.tactile_pose import TactilePoseWorker
     from insertctl.recipe.loader import load_recipe, typed
-    from insertctl.scene.tactile import pad_images
 
     loaded = load_recipe(recipe_path, overrides=[f"kind.params.pairs_per_episode={pairs}"])
     recipe = typed(loaded.recipe)
@@ -112,13 +111,13 @@ def images_and_ratio(recipe_path: Path, pairs: int, rounds: int) -> dict[str, An
         task = EpisodeTask("collect", 0, "tactile_peg_m", 1, 0, 0)
         views = _grasps(worker, pairs)
         plain = [[(v.u_mm, v.v_mm, v.theta_rad, v.normal_force_n) for v in pair] for pair in views]
-        face = worker.faces["tactile_peg_m"]
+        face = worker.imager.faces["tactile_peg_m"]
         face_t = (face.width, face.height, face.groove_width, face.groove_depth)
-        sensor = worker.sensor
+        sensor = worker.imager.sensor
         sp = sensor.p.model_dump() | {"background": sensor.background}
         k = worker.p.store_downsample
         # the two pipelines agree without noise
-        a = np.array([downsample(im, k) for im in pad_images(sensor, face, views[0], None)])
+        a = np.array(worker.imager.pair("tactile_peg_m", views[0], None))
         grid = raw_grid(sp)
         diff = int(np.abs(a.astype(int) - raw_pair(plain[0], face_t, sp, k, None, grid)).max())
         best = {"pipeline": math.inf, "raw": math.inf, "images": math.inf}
@@ -129,7 +128,7 @@ def images_and_ratio(recipe_path: Path, pairs: int, rounds: int) -> dict[str, An
                 t = time.perf_counter()
                 if side == "pipeline":
                     for pair in views:
-                        [downsample(im, k) for im in pad_images(sensor, face, pair, noise)]
+                        worker.imager.pair("tactile_peg_m", pair, noise)
                 elif side == "raw":
                     for pair in plain:
                         raw_pair(pair, face_t, sp, k, noise, grid)

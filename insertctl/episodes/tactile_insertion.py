@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from insertctl.episodes.kind import build_controllers
-from insertctl.episodes.tactile_pose import TactilePose, TactilePoseWorker
+from insertctl.episodes.tactile_pose import PairImager, TactilePose, TactilePoseWorker
 
 TRIAL_COLUMNS = [  # one row per image pair a trial reads (the one before insertion)
     "episode_id",
@@ -57,7 +57,8 @@ class TactileInsertionWorker:
         self.recipe = typed(recipe)
         self.objects = objects
         self.controller_comps, self.models = controllers, models
-        self.pose: TactilePoseWorker | None = None
+        self.pose: TactilePoseWorker | None = None  # the collect stage's displaced grasps
+        self.imager: PairImager | None = None  # the eval stage's pad images
         self.rigs: dict = {}
         self.built = None
 
@@ -84,14 +85,10 @@ class TactileInsertionWorker:
 
     def _images(self, rig, name: str, rng) -> np.ndarray:
         """Both pads' stored images of the peg as it sits now: (1, 2, h, w, 3) uint8."""
-        from insertctl.episodes.tactile_pose import downsample
-        from insertctl.scene.tactile import pad_images
-
-        pose = self._pose_worker()
-        views = rig.gripper.pad_views(rig.peg)
-        images = pad_images(pose.sensor, pose.faces[name], views, rng)
-        k = pose.p.store_downsample
-        return np.array([[downsample(im, k) for im in images]], dtype=np.uint8), views
+        if self.imager is None:
+            self.imager = PairImager(self.recipe, self.objects)
+        pair = self.imager.pair(name, rig.gripper.pad_views(rig.peg), rng)
+        return np.array([pair], dtype=np.uint8)
 
     def trial(self, task) -> tuple[dict, list[dict]]:
         from insertctl.scene.scene import InvalidEpisode
@@ -133,9 +130,7 @@ class TactileInsertionWorker:
         if not run.upright:
             return out | {"inserted": False, "failure": "pivot"}
         peg = rig.peg_state()
-        est_centre = peg.centre + np.array([vision[0], vision[1], vision[2]])
-        est_tilt = peg.tilt + vision[3]
-        rig.grasp_at(est_centre, est_tilt)
+        rig.grasp_at(peg.centre + vision[:3], peg.tilt + vision[3])
         true = self._in_hand(rig)
         out |= {"grasp_dx_mm": true[0], "grasp_dz_mm": true[1], "grasp_dtheta_deg": true[2]}
         if not self._held(rig):  # e.g. the first finger's touch tipped the standing peg over
@@ -152,7 +147,7 @@ class TactileInsertionWorker:
         if not self._held(rig):
             return out | {"inserted": False, "failure": "dropped"}
         if getattr(method, "tactile", False):
-            images, _ = self._images(rig, task.object_name, noise)
+            images = self._images(rig, task.object_name, noise)
             estimate = method.estimate(images)[0]
         else:
             estimate = np.zeros(3)

@@ -37,7 +37,6 @@ PAIR_COLUMNS = [
 ]
 IMAGE_COLUMNS = ["image_h", "image_w", "images"]
 ESTIMATE_COLUMNS = ["controller", "est_dx_mm", "est_dz_mm", "est_dtheta_deg"]
-TACTILE = ("tactile_pose",)
 
 
 def pose_params(recipe):
@@ -62,37 +61,50 @@ def decode_images(rows) -> np.ndarray:
     return flat.reshape(len(rows), 2, h, w, 3)
 
 
+class PairImager:
+    """Both pads' stored images of an object from the pads' views: the recipe's sensor, each
+    object's face, averaged over `store_downsample`² blocks. No physics of its own."""
+
+    def __init__(self, recipe, objects) -> None:
+        from insertctl import parts
+        from insertctl.scene.tactile import Face
+
+        sensor = recipe.scene.tactile
+        self.sensor = parts.TACTILE_SENSORS.get(sensor.name).load()(sensor.params)
+        self.faces = {name: Face.of(spec) for name, spec in objects.items()}
+        self.k = pose_params(recipe).store_downsample
+
+    def pair(self, name: str, views, rng: np.random.Generator | None) -> list[np.ndarray]:
+        """[pad 0's image, pad 1's image], each (h, w, 3) uint8 at the stored resolution."""
+        from insertctl.scene.tactile import pad_images
+
+        images = pad_images(self.sensor, self.faces[name], views, rng)
+        return [downsample(im, self.k) for im in images]
+
+
 class TactilePoseWorker:
     def __init__(self, recipe, objects, controllers, models) -> None:
-        from insertctl import parts
         from insertctl.recipe.loader import typed
         from insertctl.scene.client import BulletClient
         from insertctl.scene.grasp_rig import GraspRig
-        from insertctl.scene.tactile import Face
 
         self.recipe = typed(recipe)
         self.p = pose_params(recipe)
         self.client = BulletClient()
         self.rig = GraspRig(recipe, objects, self.client)
-        sensor = recipe.scene.tactile
-        self.sensor = parts.TACTILE_SENSORS.get(sensor.name).load()(sensor.params)
-        self.faces = {name: Face.of(spec) for name, spec in objects.items()}
+        self.imager = PairImager(recipe, objects)
         self.controllers = build_controllers(controllers, models)
 
     def pairs(self, task, rng: np.random.Generator):
         """(labels per pair, images (N, 2, h, w, 3) uint8) of one episode's grasps."""
-        from insertctl.scene.tactile import pad_images
-
-        p, k = self.p, self.p.store_downsample
+        p = self.p
         half = np.array([p.dx_range_mm, p.dz_range_mm, p.dtheta_range_deg])
         commands = rng.uniform(-1.0, 1.0, size=(p.pairs_per_episode, 3)) * half
         noise = np.random.default_rng(rng.integers(2**63))
-        face = self.faces[task.object_name]
         labels, images = [], []
         for cmd in commands:
             views = self.rig.grasp(task.object_name, *cmd, p)
-            pair = pad_images(self.sensor, face, views, noise)
-            images.append([downsample(im, k) for im in pair])
+            images.append(self.imager.pair(task.object_name, views, noise))
             v0 = views[0]
             labels.append((v0.u_mm, v0.v_mm, math.degrees(v0.theta_rad), *cmd,
                            v0.normal_force_n, views[1].normal_force_n))  # fmt: skip

@@ -293,12 +293,13 @@ RESERVED_VARIANTS = {"data", "models", "tables", "figures"}  # folders of the ru
 
 
 def load_variants(
-    path: str | Path, overrides: list[str] | tuple[str, ...] = ()
+    path: str | Path, overrides: list[str] | tuple[str, ...] = (), base: Loaded | None = None
 ) -> list[tuple[str | None, Loaded]]:
     """The recipe's variants, each loaded with its overrides applied after the file's and
     before the command line's, in the recipe's order; [(None, the recipe)] without variants.
-    A variant's problems are named `variants.<name>: dotted.key: message`."""
-    base = load_recipe(path, overrides)
+    A variant's problems are named `variants.<name>: dotted.key: message`. `base`: the recipe
+    already loaded with `overrides`, where the caller has it."""
+    base = base or load_recipe(path, overrides)
     names = list(base.recipe.variants)
     problems = []
     for name in names:

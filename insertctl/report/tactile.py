@@ -314,18 +314,15 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
             wide.setdefault(e["method"], {}).update(
                 {key: rate, f"{key}_lo": 100 * lo, f"{key}_hi": 100 * hi}
             )
-            if e["setting"] == "tilted" and e["method"] == "vis_tac":
-                wide.setdefault(peg, {}).setdefault("_k", []).append((e["successes"], e["trials"]))
         cells.append(row)
     table = pd.DataFrame(cells)
     order = [c for c in ("vertical vis", "vertical vis_tac", "tilted vis", "tilted vis_tac", "tilted regrasp") if c in table]  # fmt: skip
     shown = ["peg", "clearance_mm"] + [x for c in order for x in (c, f"paper {c}") if x in table]
-    for peg in ("S", "M", "L"):
-        ks = wide.get(peg, {}).pop("_k", None)
-        if ks:
-            k, n = sum(a for a, _ in ks), sum(b for _, b in ks)
-            lo, hi = wilson(int(k), int(n))
-            wide[peg] |= {"tilted vis_tac": 100.0 * k / n, "tilted vis_tac_lo": 100 * lo, "tilted vis_tac_hi": 100 * hi}  # fmt: skip
+    # each peg's Tilted Vis + Tac over its clearances (the "hardest peg" claim)
+    pooled = long[long["column"] == "tilted vis_tac"].groupby("peg", sort=False)
+    for peg, (k, n) in pooled[["successes", "trials"]].sum().iterrows():
+        lo, hi = wilson(int(k), int(n))
+        wide[peg] = {"tilted vis_tac": 100.0 * k / n, "tilted vis_tac_lo": 100 * lo, "tilted vis_tac_hi": 100 * hi}  # fmt: skip
     frame = pd.DataFrame.from_dict(wide, orient="index")
     verdicts = check(claims(reference), frame)
     tables = parent.run.tables
@@ -370,11 +367,6 @@ def _pivot_of(parent, path) -> None:
     plan = plan_pivot(spec, p.pivot)
     with BulletClient() as c:
         configure_physics(c, recipe.physics, recipe.physics.timestep_s)
-        rig = PivotRig(
-            c,
-            spec,
-            p.pivot_rig,
-            {"table": p.pivot.table_friction, "finger": p.pivot.finger_friction},
-        )
+        rig = PivotRig(c, spec, p.pivot_rig, p.pivot)
         run = rig.run(plan, recipe.physics.timestep_s)
     pivot_figure(plan, run, path)

@@ -76,8 +76,7 @@ class InsertionRig:
         c, p, recipe = self.c, self.p, self.recipe
         c.resetSimulation()
         configure_physics(c, recipe.physics, recipe.physics.timestep_s)
-        friction = {"table": p.pivot.table_friction, "finger": p.pivot.finger_friction}
-        self.pivot = PivotRig(c, self.spec, p.pivot_rig, friction)
+        self.pivot = PivotRig(c, self.spec, p.pivot_rig, p.pivot)
         for body in create_board(c, self.hole_geo, recipe.scene.hole.friction):
             c.resetBasePositionAndOrientation(body, [*self.hole_xy, self.board_top], [0, 0, 0, 1])
         self.gripper = ParallelGripper(c, recipe.scene.hand.params, PARK, palm_orn(c, 0.0),

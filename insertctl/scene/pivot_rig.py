@@ -61,7 +61,9 @@ def peg_turn(client, peg: int) -> tuple[float, float]:
 class PivotRig:
     """Table, the lying peg and the finger, in one client; `run` plays a plan."""
 
-    def __init__(self, client, spec, params: PivotRigParams, friction: dict) -> None:
+    def __init__(self, client, spec, params: PivotRigParams, pivot) -> None:
+        """`pivot`: the plan's `PivotParams`, whose real friction coefficients (the table's,
+        the finger's) the rig's bodies take."""
         self.c, self.p, self.spec = client, params, spec
         c = client
         L, W = spec.height_mm * 1e-3, spec.shape.width_mm * 1e-3
@@ -85,7 +87,7 @@ class PivotRig:
         # sleeping one (the finger parked after a long trial) does nothing
         for body in (self.peg, self.finger):
             c.changeDynamics(body, -1, activationState=c.ACTIVATION_STATE_DISABLE_SLEEPING)
-        for body, mu in ((self.table, friction["table"]), (self.finger, friction["finger"])):
+        for body, mu in ((self.table, pivot.table_friction), (self.finger, pivot.finger_friction)):
             c.changeDynamics(body, -1, lateralFriction=mu)
         self.state = c.saveState()  # the rig's world as built
 
