@@ -10,7 +10,9 @@ from insertctl.controller.params import (
     NoCorrectionParams,
     PoseEstimateParams,
     RandomParams,
+    ResampleParams,
     SchemeParams,
+    SLParams,
     TeacherParams,
 )
 from insertctl.episodes.params import (
@@ -18,12 +20,17 @@ from insertctl.episodes.params import (
     TactileInsertionParams,
     TactilePoseParams,
 )
-from insertctl.glance.params import VerticalPressParams
-from insertctl.model.params import DFCGainParams, GMMParams, PoseViTParams
+from insertctl.glance.params import (
+    ArmTiltsParams,
+    FingerPerturbationsParams,
+    VerticalPressParams,
+)
+from insertctl.model.params import DFCGainParams, GMMParams, PoseViTParams, TCNParams
 from insertctl.registry import NoParams, Registry
 from insertctl.scene.gripper import ParallelGripperParams
 from insertctl.scene.hand import RigidHolderParams
 from insertctl.scene.impedance_arm import ImpedanceParams
+from insertctl.scene.model_o import ModelOParams
 from insertctl.scene.robot import FloatingParams
 from insertctl.scene.tactile import GelSightParams
 
@@ -90,6 +97,13 @@ HANDS.add(
     kinds=GLANCE_LOOP + COLLABORATIVE,
 )
 HANDS.add(
+    "model_o",
+    "insertctl.scene.model_o:ModelO",
+    ModelOParams,
+    "Model-O-like underactuated three-finger hand: tendon-driven spring-loaded fingers (compliant-hand paper)",
+    kinds=GLANCE_LOOP,
+)
+HANDS.add(
     "parallel_gripper",
     "insertctl.scene.gripper:ParallelGripper",
     ParallelGripperParams,
@@ -114,6 +128,20 @@ GLANCES.add(
     "compliant-hand paper III-B: push down, then press harder and softer",
     kinds=GLANCE_LOOP,
 )
+GLANCES.add(
+    "arm_tilts",
+    "insertctl.glance.arm_tilts:ArmTilts",
+    ArmTiltsParams,
+    "compliant-hand paper III-B: push down, then tilt the wrist about the contact, three ways",
+    kinds=GLANCE_LOOP,
+)
+GLANCES.add(
+    "finger_perturbations",
+    "insertctl.glance.finger_perturbations:FingerPerturbations",
+    FingerPerturbationsParams,
+    "compliant-hand paper III-B: push down, then each finger in turn pulls harder and lets go",
+    kinds=GLANCE_LOOP,
+)
 
 CONTROLLERS = Registry("controller")
 CONTROLLERS.add(
@@ -122,6 +150,22 @@ CONTROLLERS.add(
     RandomParams,
     "uniform random planar actions (baseline)",
     kinds=GLANCE_LOOP,
+)
+CONTROLLERS.add(
+    "resample",
+    "insertctl.controller.resample:ResampleController",
+    ResampleParams,
+    "compliant-hand paper IV-B: each glance at a fresh error from the recipe's ranges (data)",
+    kinds=GLANCE_LOOP,
+    stages=("collect",),
+)
+CONTROLLERS.add(
+    "sl",
+    "insertctl.controller.sl:SupervisedController",
+    SLParams,
+    "compliant-hand paper eq. (2): a = -f_sl(o), the TCN's error estimate; the classifier ends episodes",
+    kinds=GLANCE_LOOP,
+    stages=("eval",),
 )
 CONTROLLERS.add(
     "dfc",
@@ -197,6 +241,13 @@ MODELS.add(
     "insertctl.model.dfc_gain:fit_dfc_gain",
     DFCGainParams,
     "least-squares K_p of eq. (1) from collected glances",
+    kinds=GLANCE_LOOP,
+)
+MODELS.add(
+    "tcn",
+    "insertctl.model.tcn:fit_tcn",
+    TCNParams,
+    "compliant-hand paper III-D/F: TCN over one encoded glance, f_sl (localisation) or the insertion classifier",
     kinds=GLANCE_LOOP,
 )
 MODELS.add(

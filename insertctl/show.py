@@ -107,7 +107,8 @@ def show_episode(
         recorder = _Recorder(scene) if record else None
         if gui:
             _pace_to_real_time(scene)
-        episode, glances = run_episode(scene, task, glance, controller, recipe)
+        classifier = getattr(controller, "classifier", None)
+        episode, glances = run_episode(scene, task, glance, controller, recipe, classifier)
     for g in glances:
         print(
             f"glance {g['glance'] + 1:2d}: error x {g['err_x_mm']:6.2f} mm  y {g['err_y_mm']:6.2f} mm  yaw {g['err_yaw_deg']:6.2f} deg  f_t ({g['f_x_n']:+.2f}, {g['f_y_n']:+.2f}) N  {'inserted' if g['inserted'] else ''}"

@@ -144,15 +144,18 @@ def stage_tasks(loaded: Loaded, stage: str) -> tuple[list[EpisodeTask], list]:
     if stage == "collect":
         controllers, per_object = [r.collect.policy], r.collect.episodes_per_object
         objects = r.collect_objects()
+        held_out = r.collect.test_episodes_per_object
     else:
         controllers, per_object = r.controllers(), r.eval.episodes_per_object
         objects = r.eval_objects()
+        held_out = 0
     tasks, eid = [], 0
     for ci in range(len(controllers)):
         for oi, name in enumerate(loaded.objects):
             if name not in objects:
                 continue
-            for trial in range(per_object):
+            first = per_object if stage == "collect" and name in r.collect.test_objects else 0
+            for trial in range(first, per_object + held_out):
                 tasks.append(EpisodeTask(stage, eid, name, oi, trial, ci))
                 eid += 1
     return tasks, controllers
@@ -357,6 +360,9 @@ def train(ctx: Context) -> None:
     settings = ctx.settings("train", _hash(collected))
     if ctx.recipe.train.models and _reuse(ctx, "train", _hash(settings)):
         return
+    from insertctl.runner.worker import set_thread_budget
+
+    set_thread_budget(ctx.workers)
     summary, arrays = {}, {}
     for comp in ctx.recipe.train.models:  # fit all before writing any
         fit = parts.MODELS.get(comp.name).load()

@@ -11,6 +11,37 @@ class RandomParams(BaseModel):
     max_yaw_step_deg: float = Field(3.0, ge=0, description="dyaw ~ U[-max, max].")
 
 
+class ResampleParams(BaseModel):
+    """Data collection of the compliant-hand paper (IV-B): after each glance the wrist moves so
+    that the object's error is a fresh draw from the recipe's uncertainty ranges, or (with
+    probability `inside_fraction`) one small enough that the object goes into the hole."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    inside_fraction: float = Field(
+        0.0, ge=0, le=1, description="Share of targets drawn inside the hole (classifier data)."
+    )
+    inside_mm: float = Field(
+        0.4, ge=0, le=5, description="Inside targets: x, y ~ U[-r, r] mm (under the clearance)."
+    )
+    inside_deg: float = Field(0.5, ge=0, le=10, description="Inside targets: yaw ~ U[-r, r] deg.")
+
+
+class SLParams(BaseModel):
+    """a_t = -f_sl(o_t), eq. (2): the TCN's estimate of the error, negated."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model: str = Field("tcn", description="The localisation model (train.models label).")
+    classifier: str | None = Field(
+        "insertion_classifier",
+        description="The insertion classifier that ends the episode (train.models label); null: ground truth ends it.",
+    )
+    max_step_mm: float = Field(15.0, gt=0, description="Planar step bound.")
+    max_yaw_step_deg: float = Field(12.0, gt=0, description="Yaw step bound.")
+
+    def required_models(self) -> list[str]:
+        return [self.model] + ([self.classifier] if self.classifier else [])
+
+
 class DFCParams(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     kp_mm_per_n: tuple[float, float] = Field(

@@ -63,39 +63,100 @@ def planar_error(err6: np.ndarray) -> tuple[float, float, float]:
     return m_to_mm(err6[0]), m_to_mm(err6[1]), rad_to_deg(err6[5])
 
 
+class GlanceEpisode:
+    """One glance-loop episode as steps (compliant-hand paper III, IV-A): `begin` resets the
+    scene at the drawn error and takes the first glance; each `advance` lifts the object,
+    moves the wrist by the action and glances again. The insertion classifier, where one is
+    given, decides when the episode ends; ground truth is kept beside it. Both the eval stage
+    and `insertctl/GlanceInsertion-v0` drive episodes through this.
+    """
+
+    def __init__(self, scene, glance_primitive, recipe, classifier=None) -> None:
+        self.scene, self.primitive, self.recipe = scene, glance_primitive, recipe
+        self.classifier = classifier
+
+    def begin(self, object_name: str, error0: np.ndarray, rng: np.random.Generator):
+        self.scene.reset(object_name, error0, rng)
+        self.n_glances = 0
+        self.outcome, self.reason = "", ""
+        self.false_positives = self.false_negatives = 0
+        return self._glance()
+
+    def _glance(self):
+        """Glance; set the flags. The outcome is decided here unless the episode goes on."""
+        scene = self.scene
+        self.before = planar_error(scene.error())
+        glance = self.primitive.run(scene)
+        self.n_glances += 1
+        self.glance = glance
+        self.inserted = glance.inserted  # ground truth
+        self.predicted = (
+            self.classifier.inserted(glance) if self.classifier is not None else self.inserted
+        )
+        if self.predicted and not self.inserted:
+            self.false_positives += 1
+        if self.inserted and not self.predicted:
+            self.false_negatives += 1
+        dropped = scene.dropped()
+        if dropped:
+            self.outcome, self.reason = "invalid", dropped
+        elif self.predicted:
+            self.outcome = "success" if self.inserted else "false_positive"
+        elif self.n_glances >= self.recipe.episode.max_glances:
+            self.outcome = "failed"
+        return glance
+
+    @property
+    def done(self) -> bool:
+        return bool(self.outcome)
+
+    def advance(self, action: np.ndarray):
+        """Lift, move by the action (m, m, rad, hole frame), glance; None when the move drifted
+        out of bounds (the episode ends there)."""
+        scene = self.scene
+        pos, yaw = scene.flange()
+        hover = scene.hover_height()
+        scene.move_to([pos[0], pos[1], hover], yaw)
+        scene.move_to([pos[0] + action[0], pos[1] + action[1], hover], yaw + action[2])
+        if scene.evaluate()["drifted"]:
+            self.outcome = "drifted"
+            return None
+        return self._glance()
+
+
 def run_episode(
-    scene, task: EpisodeTask, glance_primitive, controller, recipe
+    scene, task: EpisodeTask, glance_primitive, controller, recipe, classifier=None
 ) -> tuple[dict, list[dict]]:
     init_rng, run_rng = task.rngs(recipe.seed)
     error0 = sample_error(init_rng, recipe.uncertainty)
-    scene.reset(task.object_name, error0, run_rng)
-    ep = recipe.episode
+    episode = GlanceEpisode(scene, glance_primitive, recipe, classifier)
+    goes_on = getattr(controller, "continues_after_insertion", False)
     glances: list[dict] = []
-    outcome, reason = "failed", ""
+    split = (
+        "test"
+        if task.stage == "collect" and task.trial >= recipe.collect.episodes_per_object
+        else "train"
+    )
     try:
-        for g in range(ep.max_glances):
-            before = planar_error(scene.error())
-            glance = glance_primitive.run(scene)
-            result = scene.evaluate()
-            glances.append(_glance_row(task, g, before, glance, result["success"]))
-            if result["success"]:
-                outcome = "success"
+        glance = episode.begin(task.object_name, error0, run_rng)
+        while True:
+            glances.append(_glance_row(task, episode, split))
+            if goes_on and episode.outcome in ("success", "false_positive"):
+                episode.outcome = "" if episode.n_glances < recipe.episode.max_glances else "failed"
+            if episode.done:
                 break
-            pos, yaw = scene.flange()
             action = controller.act(glance, run_rng)
             glances[-1].update(
                 action_dx_mm=m_to_mm(action[0]),
                 action_dy_mm=m_to_mm(action[1]),
                 action_dyaw_deg=rad_to_deg(action[2]),
             )
-            hover = scene.hover_height()
-            scene.move_to([pos[0], pos[1], hover], yaw)
-            scene.move_to([pos[0] + action[0], pos[1] + action[1], hover], yaw + action[2])
-            if scene.evaluate()["drifted"]:
-                outcome = "drifted"
+            glance = episode.advance(action)
+            if glance is None:
                 break
     except InvalidEpisode as exc:
-        outcome, reason = "invalid", str(exc)
+        episode.outcome, episode.reason = "invalid", str(exc)
+    outcome = episode.outcome
     final = planar_error(scene.error()) if outcome != "invalid" else (float("nan"),) * 3
     record = {
         **asdict(task),
@@ -103,8 +164,10 @@ def run_episode(
         "outcome": outcome,
         "success": outcome == "success",
         "invalid": outcome == "invalid",
-        "invalid_reason": reason,
+        "invalid_reason": episode.reason,
         "n_glances": len(glances),
+        "false_positives": episode.false_positives,
+        "false_negatives": episode.false_negatives,
         "init_x_mm": m_to_mm(error0[0]),
         "init_y_mm": m_to_mm(error0[1]),
         "init_yaw_deg": rad_to_deg(error0[2]),
@@ -118,17 +181,30 @@ def run_episode(
     return record, glances
 
 
-def _glance_row(task: EpisodeTask, index: int, before, glance, inserted: bool) -> dict:
-    """Errors are the object's pose in the hole frame (object minus hole), before the glance."""
+def _glance_row(task: EpisodeTask, episode: GlanceEpisode, split: str) -> dict:
+    """Errors are the object's pose in the hole frame (object minus hole), before the glance;
+    the in-grasp pose is the object's in the palm frame under the push-down."""
+    glance, before = episode.glance, episode.before
+    ig = glance.in_grasp
     return {
         "episode_id": task.episode_id,
         "object_name": task.object_name,
-        "glance": index,
+        "glance": episode.n_glances - 1,
+        "split": split,
         "err_x_mm": before[0],
         "err_y_mm": before[1],
         "err_yaw_deg": before[2],
+        "tilt_roll_deg": rad_to_deg(glance.tilt[0]),
+        "tilt_pitch_deg": rad_to_deg(glance.tilt[1]),
+        "grasp_x_mm": m_to_mm(ig[0]),
+        "grasp_y_mm": m_to_mm(ig[1]),
+        "grasp_z_mm": m_to_mm(ig[2]),
+        "grasp_roll_deg": rad_to_deg(ig[3]),
+        "grasp_pitch_deg": rad_to_deg(ig[4]),
+        "grasp_yaw_deg": rad_to_deg(ig[5]),
         "contact": glance.contact,
-        "inserted": inserted,
+        "inserted": episode.inserted,
+        "predicted_inserted": episode.predicted,
         # the action taken after this glance (none after the glance that inserted)
         "action_dx_mm": float("nan"),
         "action_dy_mm": float("nan"),

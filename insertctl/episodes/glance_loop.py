@@ -10,11 +10,21 @@ GLANCE_COLUMNS = [
     "object_name",
     "controller",
     "glance",
+    "split",
     "err_x_mm",
     "err_y_mm",
     "err_yaw_deg",
+    "tilt_roll_deg",
+    "tilt_pitch_deg",
+    "grasp_x_mm",
+    "grasp_y_mm",
+    "grasp_z_mm",
+    "grasp_roll_deg",
+    "grasp_pitch_deg",
+    "grasp_yaw_deg",
     "contact",
     "inserted",
+    "predicted_inserted",
     "action_dx_mm",
     "action_dy_mm",
     "action_dyaw_deg",
@@ -38,6 +48,9 @@ class GlanceWorker:
         try:
             self.glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
             self.controllers = build_controllers(controllers, models)
+            for _, controller in self.controllers:
+                if hasattr(controller, "bind"):
+                    controller.bind(recipe)
         except BaseException:
             self.scene.close()
             raise
@@ -46,7 +59,10 @@ class GlanceWorker:
         from insertctl.episodes.episode import run_episode
 
         name, controller = self.controllers[task.controller_index]
-        record, glances = run_episode(self.scene, task, self.glance, controller, self.recipe)
+        classifier = getattr(controller, "classifier", None)
+        record, glances = run_episode(
+            self.scene, task, self.glance, controller, self.recipe, classifier
+        )
         record["controller"] = name
         for row in glances:
             row["controller"] = name

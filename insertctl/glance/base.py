@@ -18,6 +18,11 @@ class Glance:
     flange_yaw: float  # rad, wrist yaw when the glance was taken
     contact: bool  # False: the object went down without meeting the surface
     duration_s: float
+    # ground truth, for labels and logs (controllers do not read it)
+    error: tuple[float, float, float] = (0.0, 0.0, 0.0)  # e = (x_m, y_m, theta_rad) before
+    tilt: tuple[float, float] = (0.0, 0.0)  # (alpha, gamma) rad, roll and pitch before
+    in_grasp: tuple[float, ...] = (0.0,) * 6  # object in the palm frame under the push-down
+    inserted: bool = False  # after the glance
 
 
 def encode_bins(samples: np.ndarray, k: int) -> np.ndarray:

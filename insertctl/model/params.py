@@ -73,3 +73,39 @@ class PoseViTParams(BaseModel):
         if self.dim % self.heads:
             raise ValueError(f"dim: {self.dim} is not a multiple of heads ({self.heads})")
         return self
+
+
+class TCNParams(BaseModel):
+    """The compliant-hand paper's TCN (Sec. IV-A, after Bai et al.): residual blocks of dilated
+    causal 1-D convolutions over the K encoded F/T samples, then FC and tanh (f_sl, regressing
+    e = (x, y, theta)) or a sigmoid (the insertion classifier)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    task: Literal["localisation", "classifier"] = Field(
+        "localisation",
+        description="localisation: e from a glance on the surface (MSE); classifier: inside the hole or not (BCE), on balanced classes.",
+    )
+    channels: int = Field(128, ge=4, le=1024, description="Channels of every residual block.")
+    blocks: int = Field(3, ge=1, le=8, description="Residual blocks; block i dilates by 2**i.")
+    kernel_size: int = Field(3, ge=2, le=9, description="Convolution kernel (time steps).")
+    dropout: float = Field(0.1, ge=0, lt=1, description="Dropout inside the blocks.")
+    epochs: int = Field(200, ge=1, le=100000, description="Most passes over the training glances.")
+    patience: int = Field(
+        20,
+        ge=1,
+        le=10000,
+        description="Early stop after this many epochs without a better validation loss.",
+    )
+    batch_size: int = Field(64, ge=2, le=8192, description="Glances per step.")
+    lr: float = Field(1e-3, gt=0, le=1, description="Adam learning rate.")
+    validation_fraction: float = Field(
+        0.15, gt=0, lt=1, description="Share of the training episodes held out for early stopping."
+    )
+    max_glances_per_object: int | None = Field(
+        None, ge=1, description="Training glances per object, the first collected (default: all)."
+    )
+    test_glances: int | None = Field(
+        None, ge=1, description="Held-out test glances used, the first collected (default: all)."
+    )
+    seed: int = Field(0, ge=0, description="Initialisation, split and batch order.")
+    threads: int = Field(0, ge=0, le=256, description="torch threads (0: the worker budget).")

@@ -29,6 +29,8 @@ import time
 
 import numpy as np
 
+from insertctl.model.training import EarlyStopping
+
 TARGETS = ("dx_mm", "dz_mm", "dtheta_deg")
 ARCH = ("head", "patch_px", "dim", "depth", "heads", "mlp_ratio", "embedding_dim")
 
@@ -141,7 +143,7 @@ def fit_pose_vit(rows, params) -> dict:
         k = min(params.neighbours + 1, len(z_train))
         near = NearestNeighbors(n_neighbors=k).fit(z_train).kneighbors(z_train)[1][:, 1:]
     targets = torch.from_numpy(z_train)
-    best, best_state, curve, stale = math.inf, None, [], 0
+    stopper, curve = EarlyStopping(params.patience, 1e-6), []
     for epoch in range(params.epochs):
         net.train()
         order = rng.permutation(len(x_train))
@@ -167,14 +169,9 @@ def fit_pose_vit(rows, params) -> dict:
             z_hat = predict(net, inputs, x_val)
         val = float(np.abs(z_hat - z_val).mean())
         curve.append({"epoch": epoch + 1, "train_loss": float(np.mean(losses)), "val_mae": val})
-        if val < best - 1e-6:
-            best, stale = val, 0
-            best_state = {k: v.detach().clone() for k, v in net.state_dict().items()}
-        else:
-            stale += 1
-            if stale >= params.patience:
-                break
-    net.load_state_dict(best_state)
+        if stopper.update(val, net):
+            break
+    stopper.restore(net)
     arrays = {f"w.{k}": v.numpy() for k, v in net.state_dict().items()}
     arrays |= {"x_mean": x_mean, "x_std": x_std, "y_mean": y_mean, "y_std": y_std}
     if contrastive:
@@ -186,7 +183,7 @@ def fit_pose_vit(rows, params) -> dict:
         "train_pairs": len(x_train),
         "validation_pairs": len(x_val),
         "epochs_run": len(curve),
-        "best_val_mae": best,
+        "best_val_mae": stopper.best,
         "curve": curve,
         "fit_s": round(time.perf_counter() - started, 1),
         "parameters": int(sum(p.numel() for p in net.parameters())),

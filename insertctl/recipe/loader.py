@@ -221,6 +221,16 @@ def _stage_object_problems(recipe: Recipe) -> list[str]:
             elif name in seen:
                 problems.append(f"{stage}.objects.{i}: {name!r} is listed twice")
             seen.add(name)
+    collected = recipe.collect_objects()
+    for i, name in enumerate(recipe.collect.test_objects):
+        if name not in collected:
+            problems.append(
+                f"collect.test_objects.{i}: {name!r} is not among the collected objects"
+            )
+    if recipe.collect.test_objects and not recipe.collect.test_episodes_per_object:
+        problems.append(
+            "collect.test_objects: set collect.test_episodes_per_object, the held-out episodes they get"
+        )
     return problems
 
 

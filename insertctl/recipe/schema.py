@@ -161,6 +161,16 @@ class CollectConfig(Strict):
         min_length=1,
         description="Objects collected on, a subset of scene.objects (default: all of them; the others are only evaluated).",
     )
+    test_episodes_per_object: int = Field(
+        0,
+        ge=0,
+        le=100000,
+        description="Held-out episodes per object after the training ones (seeded by their own trial numbers; their rows say split: test): models report their test figures on them.",
+    )
+    test_objects: list[str] = Field(
+        default_factory=list,
+        description="Collected objects that get only the held-out episodes (novel objects, for test figures).",
+    )
 
 
 class TrainConfig(Strict):

@@ -118,15 +118,24 @@ class InsertionScene:
         self._link_compensation = self._in_palm_frame(self._compensation, flange_orn)
         self.target_pos, self.target_orn = list(flange_pos), list(flange_orn)
         self.force_limit = self.robot.params.free_space_force_n
+        self._actuate = getattr(self.hand, "actuate", None)
+        self._grasped = self.in_grasp()  # where the grasp puts the object
+        if hasattr(self.hand, "close"):  # a hand whose fingers close on the object
+            self.hand.close(self)
         self.time_s = 0.0
         self._tick_index = 0
         self._step_index = 0
 
     # ---- stepping ---------------------------------------------------------------------
-    def command(self, pos, yaw: float | None = None, max_force: float | None = None) -> None:
+    def command(
+        self, pos, yaw: float | None = None, max_force: float | None = None, orn=None
+    ) -> None:
+        """The wrist's target: position, and yaw (or a whole orientation `orn`, a quaternion)."""
         self.target_pos = list(pos)
         if yaw is not None:
             self.target_orn = list(self.client.getQuaternionFromEuler([0, 0, yaw]))
+        elif orn is not None:
+            self.target_orn = list(orn)
         if max_force is not None:
             self.force_limit = max_force
         self.robot.command(self.target_pos, self.target_orn, self.force_limit)
@@ -144,10 +153,18 @@ class InsertionScene:
         # limit acts on contact forces alone. Bullet clears external forces every step; the
         # palm's orientation is refreshed once per sample (it only yaws between samples).
         comp = self._link_compensation
-        for i in range(n):
-            push(palm, -1, comp, _ORIGIN, frame)
-            step()
-            buf[i] = state(cid)
+        actuate = self._actuate
+        if actuate is None:
+            for i in range(n):
+                push(palm, -1, comp, _ORIGIN, frame)
+                step()
+                buf[i] = state(cid)
+        else:
+            for i in range(n):
+                push(palm, -1, comp, _ORIGIN, frame)
+                actuate(c)
+                step()
+                buf[i] = state(cid)
         self._step_index = end
         self.time_s = end * self.dt
         lin = c.getBaseVelocity(self.obj)[0]
@@ -164,6 +181,15 @@ class InsertionScene:
         orn = c.getBasePositionAndOrientation(self.palm)[1]
         self._link_compensation = self._in_palm_frame(self._compensation, orn)
         return self.sensor.corrupt(to_sensor_frame(c, mean, orn), self.rng)
+
+    def step_hand(self) -> None:
+        """One physics step outside the sampled clock (a hand's grasp before the episode):
+        payload compensation and the hand's actuation as in `tick`, nothing recorded."""
+        c = self.client
+        c.applyExternalForce(self.palm, -1, self._link_compensation, _ORIGIN, c.LINK_FRAME)
+        if self._actuate is not None:
+            self._actuate(c)
+        c.stepSimulation()
 
     def _in_palm_frame(self, vector, palm_orn):
         """A world vector in the palm's frame (external forces are applied in LINK_FRAME)."""
@@ -186,6 +212,40 @@ class InsertionScene:
         """Ground-truth object error in the hole frame: (x, y, z, roll, pitch, yaw), m and rad."""
         pos, orn = self.object_pose()
         return np.array([*pos, *self.client.getEulerFromQuaternion(orn)])
+
+    def truth(self) -> dict:
+        """Ground truth of the compliant-hand paper's state: planar error e = (x, y, theta)
+        and tilt (alpha, gamma), m and rad."""
+        x, y, _, roll, pitch, yaw = self.error()
+        return {"error": (float(x), float(y), float(yaw)), "tilt": (float(roll), float(pitch))}
+
+    def in_grasp(self) -> tuple[float, ...]:
+        """The object's frame in the palm's grasp frame (palm underside centre, palm axes):
+        (x, y, z, roll, pitch, yaw), m and rad. For a rigid holder it stays where the grasp
+        put it; in a compliant hand contact moves it."""
+        c = self.client
+        palm_pos, palm_orn = c.getBasePositionAndOrientation(self.palm)
+        grasp = c.multiplyTransforms(
+            palm_pos,
+            palm_orn,
+            [0, 0, -self.hand.flange_to_grasp + self.hand.flange_in_palm[2]],
+            [0, 0, 0, 1],
+        )
+        inv = c.invertTransform(*grasp)
+        pos, orn = c.multiplyTransforms(*inv, *self.object_pose())
+        return (*pos, *c.getEulerFromQuaternion(orn))
+
+    def dropped(self) -> str:
+        """Why the hand no longer holds the object ('' while it does): it has moved farther
+        from where the grasp put it than the hand's `drop_mm`."""
+        limit = getattr(self.hand, "drop_distance", None)
+        if limit is None:
+            return ""
+        now = self.in_grasp()
+        moved = math.dist(now[:3], self._grasped[:3])
+        if moved > limit:
+            return f"dropped: the object moved {moved * 1e3:.0f} mm in the grasp (limit {limit * 1e3:.0f} mm)"
+        return ""
 
     def evaluate(self) -> dict:
         """The one definition of success, used by episodes and tables alike."""

@@ -1,0 +1,284 @@
+"""The TCN of the compliant-hand paper (Sec. III-D, III-F, IV-A), in torch.
+
+f_sl: o_t (K encoded F/T samples × 6 axes) → ẽ_t = (x, y, theta), eq. (2)'s model; and the
+insertion classifier: o_t → P(inside the hole). Three residual blocks of dilated causal 1-D
+convolutions (128 channels, dilations 1, 2, 4), the last time step, then FC and tanh
+(regression) or a sigmoid (classifier). Inputs are standardised per axis, regression targets
+scaled into tanh's range; the statistics are saved with the weights.
+
+Data: the collect stage's glances. Localisation trains on glances that met the surface and did
+not go in; the classifier on balanced inside / outside glances. Episodes of the held-out split
+(`collect.test_episodes_per_object`, seeded apart) give the test figures; a share of the
+training episodes is the validation set of early stopping.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from insertctl.model.params import TCNParams
+from insertctl.model.training import EarlyStopping
+
+TARGETS = ("err_x_mm", "err_y_mm", "err_yaw_deg")
+
+
+def _torch():
+    import torch
+    from torch import nn
+
+    return torch, nn
+
+
+def build_tcn(arch: dict):
+    """The network from its settings (saved in the model record)."""
+    torch, nn = _torch()
+
+    class CausalConv(nn.Module):
+        def __init__(self, c_in, c_out, k, dilation):
+            super().__init__()
+            self.pad = (k - 1) * dilation
+            self.conv = nn.Conv1d(c_in, c_out, k, dilation=dilation)
+
+        def forward(self, x):
+            return self.conv(nn.functional.pad(x, (self.pad, 0)))
+
+    class Block(nn.Module):
+        def __init__(self, c_in, c_out, k, dilation, dropout):
+            super().__init__()
+            self.net = nn.Sequential(
+                CausalConv(c_in, c_out, k, dilation),
+                nn.ReLU(),
+                nn.Dropout(dropout),
+                CausalConv(c_out, c_out, k, dilation),
+                nn.ReLU(),
+                nn.Dropout(dropout),
+            )
+            self.skip = nn.Conv1d(c_in, c_out, 1) if c_in != c_out else nn.Identity()
+
+        def forward(self, x):
+            return torch.relu(self.net(x) + self.skip(x))
+
+    class TCN(nn.Module):
+        def __init__(self):
+            super().__init__()
+            c = arch["channels"]
+            blocks, c_in = [], arch["inputs"]
+            for i in range(arch["blocks"]):
+                blocks.append(Block(c_in, c, arch["kernel_size"], 2**i, arch["dropout"]))
+                c_in = c
+            self.blocks = nn.Sequential(*blocks)
+            self.head = nn.Linear(c, arch["outputs"])
+            self.classifier = arch["task"] == "classifier"
+
+        def forward(self, x):  # x: (B, K, 6)
+            h = self.blocks(x.transpose(1, 2))[:, :, -1]
+            out = self.head(h)
+            return out if self.classifier else torch.tanh(out)  # classifier: logits
+
+    return TCN()
+
+
+def _observations(rows) -> np.ndarray:
+    k = int(rows["obs_bins"].iloc[0])
+    return np.stack([np.asarray(o, dtype=np.float32).reshape(k, -1) for o in rows["obs"]])
+
+
+def _select(glances, params: TCNParams):
+    g = glances
+    if params.task == "localisation":
+        g = g[g["contact"] & ~g["inserted"]]
+    return g
+
+
+def _balanced(g, rng: np.random.Generator):
+    """Equal inside and outside glances: the smaller class whole, the larger sampled down."""
+    inside, outside = g[g["inserted"]], g[~g["inserted"]]
+    n = min(len(inside), len(outside))
+    pick = lambda d: d.iloc[np.sort(rng.choice(len(d), n, replace=False))] if len(d) > n else d  # noqa: E731
+    return pick(inside), pick(outside)
+
+
+def _cap_per_object(g, cap):
+    if cap is None:
+        return g
+    return g.groupby("object_name", sort=False, group_keys=False).head(cap)
+
+
+def fit_tcn(glances, params: TCNParams) -> dict:
+    import pandas as pd
+
+    torch, nn = _torch()
+    from insertctl.runner.worker import torch_threads
+
+    torch.set_num_threads(params.threads or torch_threads())
+    torch.manual_seed(params.seed)
+    rng = np.random.default_rng(params.seed)
+    split = glances["split"] if "split" in glances else pd.Series("train", index=glances.index)
+    train_all = _select(glances[split == "train"], params)
+    test_all = _select(glances[split == "test"], params)
+    if params.task == "classifier":
+        parts = _balanced(train_all, rng)
+        train_all = pd.concat(parts).sort_index()
+        if min(len(p) for p in parts) < 2:
+            raise ValueError(
+                "tcn classifier: fewer than 2 glances inside the hole collected; raise collect.policy.params.inside_fraction"
+            )
+    else:
+        train_all = _cap_per_object(train_all, params.max_glances_per_object)
+    if len(train_all) < 4:
+        raise ValueError(f"tcn {params.task}: fewer than 4 training glances collected")
+    # validation: whole episodes, so that glances of one episode are not on both sides
+    episodes = np.unique(train_all["episode_id"].to_numpy())
+    n_val = max(1, int(round(params.validation_fraction * len(episodes))))
+    val_eps = (
+        set(rng.choice(episodes, n_val, replace=False).tolist()) if len(episodes) > 1 else set()
+    )
+    is_val = train_all["episode_id"].isin(val_eps).to_numpy()
+    if is_val.all() or not is_val.any():
+        is_val = np.zeros(len(train_all), bool)
+        is_val[rng.choice(len(train_all), max(1, len(train_all) // 7), replace=False)] = True
+    x_all = _observations(train_all)
+    mean = x_all[~is_val].reshape(-1, x_all.shape[2]).mean(axis=0)
+    std = x_all[~is_val].reshape(-1, x_all.shape[2]).std(axis=0) + 1e-6
+    if params.task == "localisation":
+        y_all = train_all[list(TARGETS)].to_numpy(np.float32)
+        y_mid = (y_all.max(axis=0) + y_all.min(axis=0)) / 2
+        y_half = (y_all.max(axis=0) - y_all.min(axis=0)) / 2 * 1.1 + 1e-6
+        y_norm = (y_all - y_mid) / y_half
+    else:
+        y_mid, y_half = np.zeros(1, np.float32), np.ones(1, np.float32)
+        y_norm = train_all["inserted"].to_numpy(np.float32)[:, None]
+    arch = {
+        "task": params.task,
+        "inputs": int(x_all.shape[2]),
+        "outputs": int(y_norm.shape[1]),
+        "bins": int(x_all.shape[1]),
+        "channels": params.channels,
+        "blocks": params.blocks,
+        "kernel_size": params.kernel_size,
+        "dropout": params.dropout,
+    }
+    net = build_tcn(arch)
+    x = torch.from_numpy(np.ascontiguousarray((x_all - mean) / std, dtype=np.float32))
+    y = torch.from_numpy(np.ascontiguousarray(y_norm, dtype=np.float32))
+    xt, yt, xv, yv = x[~is_val], y[~is_val], x[is_val], y[is_val]
+    loss_fn = nn.BCEWithLogitsLoss() if params.task == "classifier" else nn.MSELoss()
+    opt = torch.optim.Adam(net.parameters(), lr=params.lr)
+    gen = torch.Generator().manual_seed(params.seed)
+    stopper, curve = EarlyStopping(params.patience, 1e-9), []
+    for epoch in range(params.epochs):
+        net.train()
+        order = torch.randperm(len(xt), generator=gen)
+        losses = []
+        for i in range(0, len(xt), params.batch_size):
+            idx = order[i : i + params.batch_size]
+            opt.zero_grad()
+            loss = loss_fn(net(xt[idx]), yt[idx])
+            loss.backward()
+            opt.step()
+            losses.append(float(loss.detach()))
+        net.eval()
+        with torch.no_grad():
+            val = float(loss_fn(net(xv), yv))
+        curve.append({"epoch": epoch + 1, "train_loss": float(np.mean(losses)), "val_loss": val})
+        if stopper.update(val, net):
+            break
+    stopper.restore(net)
+    model = {
+        "task": params.task,
+        "arch": arch,
+        "epochs": len(curve),
+        "best_val_loss": stopper.best,
+        "curve": curve,
+        "n_train": int((~is_val).sum()),
+        "n_val": int(is_val.sum()),
+        "validation_episodes": sorted(int(e) for e in val_eps),
+        "objects": sorted(train_all["object_name"].unique().tolist()),
+    }
+    est = TCNEstimator(net, mean, std, y_mid, y_half, arch)
+    if len(test_all):
+        test = test_all
+        if params.test_glances is not None:
+            test = test.iloc[: params.test_glances] if params.task == "localisation" else test
+        model["test"] = _test_figures(est, test, params, model["objects"])
+    arrays = {k: v.numpy() for k, v in net.state_dict().items()}
+    arrays |= {"x_mean": mean, "x_std": std, "y_mid": y_mid, "y_half": y_half}
+    model["arrays"] = arrays
+    return model
+
+
+def _test_figures(est, test, params: TCNParams, train_objects: list[str]) -> dict:
+    x = _observations(test)
+    if params.task == "localisation":
+        e = est.predict(x) - test[list(TARGETS)].to_numpy()
+        pos, orn = np.hypot(e[:, 0], e[:, 1]), np.abs(e[:, 2])
+        per = {}
+        for name, idx in test.groupby("object_name").indices.items():
+            per[name] = {"pos_mm": float(pos[idx].mean()), "orn_deg": float(orn[idx].mean())}
+        return {
+            "n": int(len(test)),
+            "pos_err_mm": float(pos.mean()),
+            "pos_err_std_mm": float(pos.std()),
+            "orn_err_deg": float(orn.mean()),
+            "orn_err_std_deg": float(orn.std()),
+            "per_object": per,
+        }
+    correct = est.probability(x) >= 0.5
+    truth = test["inserted"].to_numpy()
+    ok = correct == truth
+    known = test["object_name"].isin(train_objects).to_numpy()
+    out = {}
+    for name, mask in (("train_objects", known), ("test_objects", ~known)):
+        if mask.any():
+            sub = test[mask]
+            cap = params.test_glances
+            idx = np.arange(len(sub)) if cap is None else np.arange(min(cap, len(sub)))
+            okm = ok[mask][idx]
+            out[name] = {
+                "n": int(len(idx)),
+                "accuracy": float(okm.mean()),
+                "correct": int(okm.sum()),
+                "inside": int(truth[mask][idx].sum()),
+            }
+    return out
+
+
+class TCNEstimator:
+    """A trained TCN ready for inference on encoded glances."""
+
+    def __init__(self, net, mean, std, y_mid, y_half, arch) -> None:
+        self.net, self.arch = net, arch
+        self.mean, self.std = np.asarray(mean, np.float32), np.asarray(std, np.float32)
+        self.y_mid, self.y_half = np.asarray(y_mid), np.asarray(y_half)
+        self.net.eval()
+
+    @classmethod
+    def from_model(cls, model: dict) -> TCNEstimator:
+        torch, _ = _torch()
+        arrays = model["arrays"]
+        net = build_tcn(model["arch"])
+        state = {
+            k: torch.from_numpy(np.asarray(v))
+            for k, v in arrays.items()
+            if k not in ("x_mean", "x_std", "y_mid", "y_half")
+        }
+        net.load_state_dict(state)
+        return cls(
+            net, arrays["x_mean"], arrays["x_std"], arrays["y_mid"], arrays["y_half"], model["arch"]
+        )
+
+    def _forward(self, x: np.ndarray) -> np.ndarray:
+        torch, _ = _torch()
+        x = np.asarray(x, np.float32)
+        if x.ndim == 2:
+            x = x[None]
+        with torch.no_grad():
+            return self.net(torch.from_numpy((x - self.mean) / self.std)).numpy()
+
+    def predict(self, x: np.ndarray) -> np.ndarray:
+        """Error estimates (mm, mm, deg) for a batch of encoded glances (B, K, 6)."""
+        return self._forward(x) * self.y_half + self.y_mid
+
+    def probability(self, x: np.ndarray) -> np.ndarray:
+        """P(inside the hole) for a batch of encoded glances."""
+        return 1.0 / (1.0 + np.exp(-self._forward(x)[:, 0]))

@@ -1,0 +1,238 @@
+"""Compliant-hand paper parts: the Model-O-like hand, the glance primitives, the TCN and the
+SL controller."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from insertctl import parts
+from insertctl.glance.base import PHASE_PRESS, PHASE_PUSHDOWN
+from insertctl.recipe.loader import resolve, typed
+from insertctl.recipe.schema import Recipe
+from insertctl.scene.scene import InsertionScene
+
+
+def make_recipe(obj="cylinder", hand="model_o", glance="finger_perturbations", **hand_params):
+    return typed(
+        Recipe.model_validate(
+            {
+                "name": "h",
+                "scene": {"objects": [obj], "hand": {"name": hand, "params": hand_params}},
+                "glance": {"name": glance, "params": {"n_bins": 12}},
+                "controller": {"name": "random"},
+            }
+        )
+    )
+
+
+def make_scene(recipe) -> InsertionScene:
+    return InsertionScene(recipe, resolve(recipe, Path(".")))
+
+
+def test_tendon_torque_law_is_one_batched_call_per_step():
+    """tau_j = r_j T - k_j (q_j - q0_j) on all six finger joints, written in one call."""
+    recipe = make_recipe()
+    with make_scene(recipe) as scene:
+        scene.reset("cylinder", np.zeros(5), np.random.default_rng(0))
+        hand, c = scene.hand, scene.client
+        calls = []
+        real = c.setJointMotorControlArray
+
+        def spy(body, joints, mode, **kw):
+            calls.append((list(joints), mode, list(kw["forces"])))
+            return real(body, joints, mode, **kw)
+
+        c.setJointMotorControlArray = spy
+        q = hand.joint_angles(c)
+        hand.actuate(c)
+        c.setJointMotorControlArray = real
+        ((joints, mode, tau),) = calls
+        assert joints == hand.finger_joints and mode == c.TORQUE_CONTROL
+        p = hand.params
+        for j in range(6):
+            scale = p.thumb_tension_ratio if j < 2 else 1.0
+            expected = p.pulley_mm[j % 2] * 1e-3 * hand.tension[j // 2] - p.spring_nm_rad[
+                j % 2
+            ] * scale * (q[j] - math.radians(p.rest_deg[j % 2]))
+            assert tau[j] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("obj", ["cylinder", "cuboid"])
+def test_the_hand_holds_its_object_by_contact_alone(obj):
+    """After the grasp no constraint links object and hand (only the wrist's), the fingers
+    touch the object, and under gravity it is held for 2 s: not dropped, though it may creep
+    (the cuboid slides about 7 mm in the grasp, the cylinder 3)."""
+    with make_scene(make_recipe(obj)) as scene:
+        scene.reset(obj, np.zeros(5), np.random.default_rng(0))
+        c = scene.client
+        constraints = [
+            c.getConstraintInfo(c.getConstraintUniqueId(i)) for i in range(c.getNumConstraints())
+        ]
+        assert all(scene.obj not in (info[0], info[2]) for info in constraints)
+        touching = [j for j, n in scene.hand.contacts(c).items() if n]
+        assert len(touching) >= 3
+        before = np.array(scene.in_grasp())
+        for _ in range(200):
+            scene.tick()
+        after = np.array(scene.in_grasp())
+        assert np.linalg.norm(after[:3] - before[:3]) < 10e-3
+        assert scene.dropped() == ""
+
+
+def test_the_hand_drops_an_object_without_tension_and_says_so():
+    with make_scene(make_recipe("cylinder", tendon_force_n=0.0)) as scene:
+        scene.reset(
+            "cylinder", np.array([0.03, 0, 0, 0, 0]), np.random.default_rng(0)
+        )  # off the hole
+        pos, yaw = scene.flange()
+        scene.move_to([pos[0], pos[1], pos[2] + 0.04], yaw)
+        assert scene.dropped().startswith("dropped:")
+
+
+@pytest.mark.parametrize("glance", ["vertical_press", "arm_tilts", "finger_perturbations"])
+def test_every_primitive_pushes_down_then_explores_with_a_fixed_length(glance):
+    recipe = make_recipe("cuboid", glance=glance)
+    primitive = parts.GLANCES.get(glance).load()(recipe.glance.params)
+    p = recipe.glance.params
+    lengths = []
+    with make_scene(recipe) as scene:
+        for x in (0.012, -0.010):
+            scene.reset("cuboid", np.array([x, 0.004, 0.05, 0, 0]), np.random.default_rng(1))
+            g = primitive.run(scene)
+            assert g.contact and not g.inserted
+            contact = g.samples[g.phases >= PHASE_PUSHDOWN]
+            # the push-down reached the threshold's 80 % (the contact test), as Fz's drop
+            assert -g.samples[g.phases == PHASE_PUSHDOWN][:, 2].mean() >= 0.8 * p.pushdown_force_n
+            assert (g.phases == PHASE_PRESS).sum() > 0
+            assert g.encoded.shape == (12, 6)
+            assert g.error[0] == pytest.approx(x, abs=3e-3)
+            lengths.append(len(contact))
+    assert lengths[0] == lengths[1]
+
+
+def test_arm_tilts_turn_the_wrist_and_finger_perturbations_the_tendons():
+    recipe = make_recipe("cuboid", glance="arm_tilts")
+    primitive = parts.GLANCES.get("arm_tilts").load()(recipe.glance.params)
+    with make_scene(recipe) as scene:
+        scene.reset("cuboid", np.array([0.012, 0.0, 0.0, 0, 0]), np.random.default_rng(1))
+        seen = []
+        real = scene.command
+
+        def spy(pos, yaw=None, max_force=None, orn=None):
+            if orn is not None:
+                seen.append(scene.client.getEulerFromQuaternion(orn))
+            return real(pos, yaw, max_force, orn=orn)
+
+        scene.command = spy
+        primitive.run(scene)
+        tilt = np.degrees(np.abs(np.array(seen)[:, :2])).max()
+        assert tilt == pytest.approx(recipe.glance.params.tilt_deg, rel=0.05)
+    recipe = make_recipe("cuboid", glance="finger_perturbations")
+    primitive = parts.GLANCES.get("finger_perturbations").load()(recipe.glance.params)
+    with make_scene(recipe) as scene:
+        scene.reset("cuboid", np.array([0.012, 0.0, 0.0, 0, 0]), np.random.default_rng(1))
+        peaks = []
+        real = scene.hand.set_tension
+        scene.hand.set_tension = lambda t: (peaks.append(list(t)), real(t))
+        primitive.run(scene)
+        peaks = np.array(peaks)
+        grasp = np.array(scene.hand.grasp_tension())
+        # each finger in turn rises to (1 + gain) of its grasp tension, one at a time
+        for f in range(3):
+            assert peaks[:, f].max() == pytest.approx(grasp[f] * 2.0, rel=0.02)
+        assert ((peaks > grasp * 1.01).sum(axis=1) <= 1).all()
+        assert peaks[-1] == pytest.approx(grasp)
+
+
+def test_the_rigid_holder_keeps_its_object_where_the_grasp_put_it():
+    with make_scene(make_recipe("cylinder", hand="rigid_holder", glance="vertical_press")) as scene:
+        scene.reset("cylinder", np.array([0.01, 0, 0, 0, 0]), np.random.default_rng(0))
+        primitive = parts.GLANCES.get("vertical_press").load()(scene.recipe.glance.params)
+        g = primitive.run(scene)
+        assert np.abs(np.array(g.in_grasp[:3]) - np.array([0, 0, -0.06])).max() < 5e-4
+        assert scene.dropped() == ""
+
+
+# ---- TCN and SL ----------------------------------------------------------------------------
+def _glances(n, k, rng, inserted=None, signal=None):
+    obs = rng.normal(size=(n, k, 6)).astype(np.float32)
+    err = rng.uniform(-15, 15, size=(n, 3))
+    if signal == "linear":
+        obs[:, :, 0] += err[:, :1] / 5
+        obs[:, :, 1] += err[:, 1:2] / 5
+        obs[:, :, 5] += err[:, 2:3] / 4
+    ins = np.zeros(n, bool) if inserted is None else inserted
+    return pd.DataFrame(
+        {
+            "episode_id": np.arange(n) // 5,
+            "object_name": ["cylinder"] * n,
+            "split": ["train"] * n,
+            "contact": ~ins,
+            "inserted": ins,
+            "err_x_mm": err[:, 0],
+            "err_y_mm": err[:, 1],
+            "err_yaw_deg": err[:, 2],
+            "obs": [o.ravel().tolist() for o in obs],
+            "obs_bins": k,
+        }
+    )
+
+
+def test_the_tcn_overfits_a_tiny_batch():
+    from insertctl.model.params import TCNParams
+    from insertctl.model.tcn import TCNEstimator, _observations, fit_tcn
+
+    rows = _glances(40, 8, np.random.default_rng(0))
+    # each glance twice, in other episodes: the validation episodes hold copies of training
+    # glances, so early stopping keeps the memorising network
+    twin = rows.copy()
+    twin["episode_id"] += 100
+    rows = pd.concat([rows, twin], ignore_index=True)
+    params = TCNParams(
+        channels=32, epochs=400, patience=400, lr=3e-3, dropout=0.0, validation_fraction=0.1
+    )
+    model = fit_tcn(rows, params)
+    est = TCNEstimator.from_model(model)
+    train = rows[~rows["episode_id"].isin(model["validation_episodes"])]
+    err = (
+        est.predict(_observations(train))
+        - train[["err_x_mm", "err_y_mm", "err_yaw_deg"]].to_numpy()
+    )
+    # the training glances (noise, no signal) are memorised: far below the targets' spread
+    assert model["curve"][-1]["train_loss"] < 0.05 * model["curve"][0]["train_loss"]
+    assert np.abs(err).mean() < 2.0 and np.abs(train["err_x_mm"]).mean() > 5.0
+    assert model["arch"]["channels"] == 32 and model["arrays"]["x_mean"].shape == (6,)
+
+
+def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes_the_estimate():
+    from insertctl.controller.params import SLParams
+    from insertctl.controller.sl import SupervisedController
+    from insertctl.glance.base import Glance
+    from insertctl.model.params import TCNParams
+    from insertctl.model.tcn import fit_tcn
+
+    rng = np.random.default_rng(1)
+    inside = rng.uniform(size=200) < 0.5
+    rows = _glances(200, 8, rng, inserted=inside, signal="linear")
+    obs = np.stack([np.asarray(o).reshape(8, 6) for o in rows["obs"]])
+    obs[inside, :, 2] += 3.0  # inside the hole: no push-down force rise
+    rows["obs"] = [o.ravel().tolist() for o in obs]
+    test = rows.iloc[150:].copy()
+    test["split"] = "test"
+    rows = pd.concat([rows.iloc[:150], test])
+    clf = fit_tcn(rows, TCNParams(task="classifier", channels=16, epochs=60, patience=20))
+    assert clf["test"]["train_objects"]["accuracy"] >= 0.95
+    loc = fit_tcn(rows, TCNParams(channels=16, epochs=150, patience=30))
+    sl = SupervisedController(
+        SLParams(max_step_mm=50, max_yaw_step_deg=50), {"tcn": loc, "insertion_classifier": clf}
+    )
+    g = Glance(obs[160], np.zeros(8), obs[160], np.zeros(2), 0.0, True, 1.0)
+    a = sl.act(g, rng)
+    est = sl.estimate(g)
+    assert a == pytest.approx(-est)
+    assert isinstance(sl.classifier.inserted(g), bool)
