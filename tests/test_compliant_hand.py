@@ -25,6 +25,7 @@ def make_recipe(obj="cylinder", hand="model_o", glance="finger_perturbations", *
                 "scene": {"objects": [obj], "hand": {"name": hand, "params": hand_params}},
                 "glance": {"name": glance, "params": {"n_bins": 12}},
                 "controller": {"name": "random"},
+                "physics": {"timestep_s": 1 / 480},
             }
         )
     )
@@ -35,7 +36,8 @@ def make_scene(recipe) -> InsertionScene:
 
 
 def test_tendon_torque_law_is_one_batched_call_per_step():
-    """tau_j = r_j T - k_j (q_j - q0_j) on all six finger joints, written in one call."""
+    """tau_j = r_j T_f - k_j (q_j - q0_j) on all six finger joints, written in one call, with
+    the servo-held tendon's T_f = k_t (s_f - e_f(q)) within [0, the servo's limit]."""
     recipe = make_recipe()
     with make_scene(recipe) as scene:
         scene.reset("cylinder", np.zeros(5), np.random.default_rng(0))
@@ -54,6 +56,15 @@ def test_tendon_torque_law_is_one_batched_call_per_step():
         ((joints, mode, tau),) = calls
         assert joints == hand.finger_joints and mode == c.TORQUE_CONTROL
         p = hand.params
+        for f in range(3):
+            ratio = p.thumb_tension_ratio if f == 0 else 1.0
+            e = sum(
+                p.pulley_mm[i] * 1e-3 * (q[2 * f + i] - math.radians(p.rest_deg[i])) for i in (0, 1)
+            )
+            stretch = hand.servo[f] - e
+            t = min(max(p.tendon_stiffness_n_m * ratio * stretch, 0.0), p.max_tension_n * ratio)
+            assert hand.tension[f] == pytest.approx(t, rel=1e-9)
+        assert 0 < hand.tension[1] < p.max_tension_n  # holding, neither slack nor saturated
         for j in range(6):
             scale = p.thumb_tension_ratio if j < 2 else 1.0
             expected = p.pulley_mm[j % 2] * 1e-3 * hand.tension[j // 2] - p.spring_nm_rad[
@@ -137,16 +148,20 @@ def test_arm_tilts_turn_the_wrist_and_finger_perturbations_the_tendons():
     with make_scene(recipe) as scene:
         scene.reset("cuboid", np.array([0.012, 0.0, 0.0, 0, 0]), np.random.default_rng(1))
         peaks = []
-        real = scene.hand.set_tension
-        scene.hand.set_tension = lambda t: (peaks.append(list(t)), real(t))
+        hand = scene.hand
+        real = hand.perturb
+        hand.perturb = lambda extra: (peaks.append(list(extra)), real(extra))
+        held = list(hand.held)
         primitive.run(scene)
         peaks = np.array(peaks)
-        grasp = np.array(scene.hand.grasp_tension())
-        # each finger in turn rises to (1 + gain) of its grasp tension, one at a time
+        gain = recipe.glance.params.tension_gain
+        # each finger in turn reels in to (1 + gain) of its grasp tension at a still finger,
+        # one at a time, and back
         for f in range(3):
-            assert peaks[:, f].max() == pytest.approx(grasp[f] * 2.0, rel=0.02)
-        assert ((peaks > grasp * 1.01).sum(axis=1) <= 1).all()
-        assert peaks[-1] == pytest.approx(grasp)
+            assert peaks[:, f].max() == pytest.approx(gain, rel=0.02)
+        assert ((peaks > 1e-6).sum(axis=1) <= 1).all()
+        assert peaks[-1] == pytest.approx([0, 0, 0])
+        assert hand.servo == pytest.approx(held)
 
 
 def test_the_rigid_holder_keeps_its_object_where_the_grasp_put_it():

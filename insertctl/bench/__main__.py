@@ -1,17 +1,18 @@
-"""python -m insertctl.bench [--only core|scale|collaborative|tactile]: every bench, in one run."""
+"""python -m insertctl.bench [--only core|scale|collaborative|tactile|glances]: every bench, in one run."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from insertctl.bench import collaborative, core, scale, tactile
+from insertctl.bench import collaborative, core, glances, scale, tactile
 
 BENCHES = {
     "core": core.main,
     "scale": scale.main,
     "collaborative": collaborative.main,
     "tactile": tactile.main,
+    "glances": glances.main,
 }
 
 

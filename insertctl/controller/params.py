@@ -5,8 +5,21 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 
-class RandomParams(BaseModel):
+class JudgedParams(BaseModel):
+    """A glance-loop controller whose episodes an insertion classifier may end (the
+    compliant-hand paper's protocol); without one, ground truth ends them."""
+
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    classifier: str | None = Field(
+        None,
+        description="The insertion classifier that ends the episode (a train.models label); null: ground truth ends it.",
+    )
+
+    def required_models(self) -> list[str]:
+        return [self.classifier] if self.classifier else []
+
+
+class RandomParams(JudgedParams):
     max_step_mm: float = Field(5.0, gt=0, description="Each of dx, dy ~ U[-max, max].")
     max_yaw_step_deg: float = Field(3.0, ge=0, description="dyaw ~ U[-max, max].")
 
@@ -26,10 +39,9 @@ class ResampleParams(BaseModel):
     inside_deg: float = Field(0.5, ge=0, le=10, description="Inside targets: yaw ~ U[-r, r] deg.")
 
 
-class SLParams(BaseModel):
+class SLParams(JudgedParams):
     """a_t = -f_sl(o_t), eq. (2): the TCN's estimate of the error, negated."""
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     model: str = Field("tcn", description="The localisation model (train.models label).")
     classifier: str | None = Field(
         "insertion_classifier",
@@ -39,11 +51,10 @@ class SLParams(BaseModel):
     max_yaw_step_deg: float = Field(12.0, gt=0, description="Yaw step bound.")
 
     def required_models(self) -> list[str]:
-        return [self.model] + ([self.classifier] if self.classifier else [])
+        return [self.model, *super().required_models()]
 
 
-class DFCParams(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+class DFCParams(JudgedParams):
     kp_mm_per_n: tuple[float, float] = Field(
         (1.0, 1.0), description="Diagonal of K_p in eq. (1), used when kp_source is 'recipe'."
     )
@@ -53,7 +64,7 @@ class DFCParams(BaseModel):
     max_step_mm: float = Field(10.0, gt=0, description="Actions are clipped to this planar length.")
 
     def required_models(self) -> list[str]:
-        return ["dfc_gain"] if self.kp_source == "trained" else []
+        return (["dfc_gain"] if self.kp_source == "trained" else []) + super().required_models()
 
 
 class TeacherParams(BaseModel):

@@ -27,13 +27,17 @@ class InsertionClassifier:
         return bool(self.estimator.probability(glance.encoded)[0] >= self.threshold)
 
 
+def judge(params, models: dict | None):
+    """The controller's insertion classifier, where its params name one."""
+    name = getattr(params, "classifier", None)
+    return InsertionClassifier((models or {})[name]) if name else None
+
+
 class SupervisedController:
     def __init__(self, params: SLParams, models: dict | None = None) -> None:
         models = models or {}
         self.estimator = TCNEstimator.from_model(models[params.model])
-        self.classifier = (
-            InsertionClassifier(models[params.classifier]) if params.classifier else None
-        )
+        self.classifier = judge(params, models)
         self.max_step = mm_to_m(params.max_step_mm)
         self.max_yaw = deg_to_rad(params.max_yaw_step_deg)
 

@@ -127,9 +127,15 @@ class GlanceEpisode:
 def run_episode(
     scene, task: EpisodeTask, glance_primitive, controller, recipe, classifier=None
 ) -> tuple[dict, list[dict]]:
+    """One seeded episode of the stage, driven through `insertctl/GlanceInsertion-v0` (the
+    environment around this scene): its reset, then a step per glance with the controller's
+    action in metres and radians."""
+    from insertctl.envs.glance_insertion import GlanceInsertionEnv
+
     init_rng, run_rng = task.rngs(recipe.seed)
     error0 = sample_error(init_rng, recipe.uncertainty)
-    episode = GlanceEpisode(scene, glance_primitive, recipe, classifier)
+    env = GlanceInsertionEnv.around(scene, glance_primitive, recipe, classifier)
+    episode = env.episode
     goes_on = getattr(controller, "continues_after_insertion", False)
     glances: list[dict] = []
     split = (
@@ -138,7 +144,8 @@ def run_episode(
         else "train"
     )
     try:
-        glance = episode.begin(task.object_name, error0, run_rng)
+        env.begin(task.object_name, error0, run_rng)
+        glance = episode.glance
         while True:
             glances.append(_glance_row(task, episode, split))
             if goes_on and episode.outcome in ("success", "false_positive"):
@@ -151,9 +158,10 @@ def run_episode(
                 action_dy_mm=m_to_mm(action[1]),
                 action_dyaw_deg=rad_to_deg(action[2]),
             )
-            glance = episode.advance(action)
-            if glance is None:
+            env.step_metric(action, raise_invalid=True)
+            if episode.outcome == "drifted":
                 break
+            glance = episode.glance
     except InvalidEpisode as exc:
         episode.outcome, episode.reason = "invalid", str(exc)
     outcome = episode.outcome

@@ -81,6 +81,56 @@ class GlanceLoop(EpisodeKind):
     worker_class = GlanceWorker
     report_target = "insertctl.report.insertion:report"
     named_by_reference = False
+    blind_holes = True
+
+    # references whose main table is the paper's layout; Table III's main table stays the
+    # insertion table (its paper layout is written beside it, tables/compliant_hand_table_iii)
+    PAPER_LAYOUT = ("compliant_hand_table_ii", "compliant_hand_hand_study")
+
+    def table_name(self, recipe) -> str:
+        ref = recipe.report.reference
+        return ref if ref in self.PAPER_LAYOUT else self.default_table
+
+    def report(self, ctx, episodes, models):
+        ref = ctx.recipe.report.reference
+        if ref in self.PAPER_LAYOUT:
+            from insertctl.report.compliant_hand import report
+
+            return report(ctx, episodes, models)
+        table = super().report(ctx, episodes, models)
+        if ref == "compliant_hand_table_iii":
+            from insertctl.report.compliant_hand import report
+
+            report(ctx, episodes, models)
+        return table
+
+    def join(self, parent, variants):
+        ref = parent.recipe.report.reference
+        if ref == "compliant_hand_table_ii":
+            from insertctl.report.compliant_hand import table_ii_join
+
+            return table_ii_join(parent, variants)
+        if ref == "compliant_hand_hand_study":
+            from insertctl.report.compliant_hand import hand_study_join
+
+            return hand_study_join(parent, variants)
+        return super().join(parent, variants)
+
+    def problems(self, recipe, objects: dict) -> list[str]:
+        out = super().problems(recipe, objects)
+        if recipe.glance.name == "finger_perturbations" and recipe.scene.hand.name != "model_o":
+            out.append(
+                f"glance.name: finger_perturbations needs a hand with tendons (model_o), not {recipe.scene.hand.name!r}"
+            )
+        if recipe.scene.hand.name == "model_o":
+            from insertctl.scene.model_o import max_timestep
+
+            longest = max_timestep(recipe.scene.hand.params)
+            if longest is not None and recipe.physics.timestep_s > longest:
+                out.append(
+                    f"physics.timestep_s: {recipe.physics.timestep_s:.4g} s is too long for model_o's servo-held tendon (at most {longest:.4g} s; or soften scene.hand.params.tendon_stiffness_n_m)"
+                )
+        return out
 
 
 GLANCE_LOOP = GlanceLoop()

@@ -42,6 +42,7 @@ class EpisodeKind:
     report_target = ""  # "module:function(ctx, episodes, models)", imported when reporting
     default_table = "insertion"  # the main table's name when the recipe names no reference
     named_by_reference = True  # else the main table is always `default_table`
+    blind_holes = False  # whether its scene reads scene.hole.depth_mm
 
     def stage_sections(self, stage: str) -> tuple[str, ...] | None:
         """The recipe sections (dotted paths, beside the stage's own) that a stage's episodes
@@ -98,6 +99,8 @@ class EpisodeKind:
     def problems(self, recipe, objects: dict) -> list[str]:
         """What in a recipe does not fit this kind, as `dotted.path: message` lines."""
         out = []
+        if recipe.scene.hole.depth_mm is not None and not self.blind_holes:
+            out.append(f"scene.hole.depth_mm: not read by episode kind {self.name!r}; remove it")
         for section in self.unused:
             if section in recipe.model_fields_set:
                 out.append(f"{section}: not read by episode kind {self.name!r}; remove it")

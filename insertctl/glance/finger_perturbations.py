@@ -14,13 +14,13 @@ class FingerPerturbations(PressGlance):
     def explore(self, scene, target, record) -> None:
         p = self.p
         hand = scene.hand
-        grasp = hand.grasp_tension()
+        fingers = len(hand.grasp_tension())
         n = max(1, round(p.finger_period_s / scene.sample_dt))
-        for finger in range(len(grasp)):
+        for finger in range(fingers):
             for k in range(1, n + 1):
                 rise = 0.5 * (1.0 - math.cos(2 * math.pi * k / n))  # 0 → 1 → 0
-                tension = list(grasp)
-                tension[finger] = grasp[finger] * (1.0 + p.tension_gain * rise)
-                hand.set_tension(tension)
+                extra = [0.0] * fingers
+                extra[finger] = p.tension_gain * rise
+                hand.perturb(extra)
                 record(PHASE_PRESS)
-        hand.set_tension(grasp)
+        hand.perturb([0.0] * fingers)

@@ -159,9 +159,10 @@ def fit_tcn(glances, params: TCNParams) -> dict:
         "dropout": params.dropout,
     }
     net = build_tcn(arch)
-    x = torch.from_numpy(np.ascontiguousarray((x_all - mean) / std, dtype=np.float32))
-    y = torch.from_numpy(np.ascontiguousarray(y_norm, dtype=np.float32))
-    xt, yt, xv, yv = x[~is_val], y[~is_val], x[is_val], y[is_val]
+    x = torch.from_numpy(np.array((x_all - mean) / std, dtype=np.float32))
+    y = torch.from_numpy(np.array(y_norm, dtype=np.float32))
+    val = torch.from_numpy(np.array(is_val, dtype=bool))
+    xt, yt, xv, yv = x[~val], y[~val], x[val], y[val]
     loss_fn = nn.BCEWithLogitsLoss() if params.task == "classifier" else nn.MSELoss()
     opt = torch.optim.Adam(net.parameters(), lr=params.lr)
     gen = torch.Generator().manual_seed(params.seed)

@@ -309,6 +309,26 @@ def load_variants(
     before the command line's, in the recipe's order; [(None, the recipe)] without variants.
     A variant's problems are named `variants.<name>: dotted.key: message`. `base`: the recipe
     already loaded with `overrides`, where the caller has it."""
+    return _variants(path, overrides, base)
+
+
+def load_variant(
+    path: str | Path, name: str | None, overrides: list[str] | tuple[str, ...] = ()
+) -> Loaded:
+    """One variant of a recipe (None: the recipe itself, which must then have none, or its
+    first variant where it has some)."""
+    base = load_recipe(path, overrides)
+    names = list(base.recipe.variants)
+    if not names:
+        return base
+    if name is None:
+        name = names[0]
+    if name not in names:
+        raise InvalidInput([f"variants: {path} has no variant {name!r} ({', '.join(names)})"])
+    return dict(_variants(path, overrides, base, only=name))[name]
+
+
+def _variants(path, overrides, base, only: str | None = None):
     base = base or load_recipe(path, overrides)
     names = list(base.recipe.variants)
     problems = []
@@ -319,6 +339,8 @@ def load_variants(
         raise InvalidInput(problems)
     out: list[tuple[str | None, Loaded]] = []
     for name in names:
+        if only is not None and name != only:
+            continue
         sets = [f"{k}={yaml.safe_dump(v, default_flow_style=True).strip().removesuffix('...').strip()}"
                 for k, v in base.recipe.variants[name].items()]  # fmt: skip
         try:

@@ -52,6 +52,12 @@ class HoleConfig(Strict):
     thickness_mm: float = Field(
         30.0, gt=0, le=200, description="Board thickness (the hole goes through)."
     )
+    depth_mm: float | None = Field(
+        None,
+        gt=0,
+        le=200,
+        description="A blind hole this deep, its bottom a plug in the board (default: the hole goes through): an object that leaves the hand inside the hole rests on the bottom.",
+    )
     friction: float = Field(
         1.0,
         gt=0,
@@ -68,6 +74,14 @@ class HoleConfig(Strict):
         le=256,
         description="box_ring: boxes around the hole (inner faces tangent to its circle); each one a peg inside touches costs contact points.",
     )
+
+    @model_validator(mode="after")
+    def _depth_within_board(self) -> HoleConfig:
+        if self.depth_mm is not None and self.depth_mm >= self.thickness_mm:
+            raise ValueError(
+                "depth_mm: must be less than thickness_mm (the plug sits in the board)"
+            )
+        return self
 
     def clearance_for(self, spec) -> float:
         """Total clearance (mm) of the hole for an object: the override, else the object's own."""
@@ -196,7 +210,9 @@ class EvalConfig(Strict):
 class ReportConfig(Strict):
     reference: Literal[
         "none",
+        "compliant_hand_table_ii",
         "compliant_hand_table_iii",
+        "compliant_hand_hand_study",
         "collaborative_table_i",
         "collaborative_table_ii",
         "tactile_table_i",

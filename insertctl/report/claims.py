@@ -16,7 +16,12 @@ import pandas as pd
 
 from insertctl.report.stats import wilson
 
-WORDS = {"success_%": "success", "time_s": "completion time"}
+WORDS = {
+    "success_%": "success",
+    "time_s": "completion time",
+    "pos_err_mm": "localisation error (position)",
+    "accuracy_%": "classifier accuracy (%)",
+}
 
 
 @dataclass(frozen=True)
@@ -65,6 +70,22 @@ class Beats:
         return [self.b]
 
 
+@dataclass(frozen=True)
+class AtLeast:
+    """`label`'s `column` is at least `value` (a figure the paper reports reaching)."""
+
+    column: str
+    label: str
+    value: float
+
+    @property
+    def text(self) -> str:
+        return f"{self.label}: {WORDS.get(self.column, self.column)} at least {self.value:g}"
+
+    def others(self, table: pd.DataFrame) -> list[str]:
+        return []
+
+
 def _intervals(table: pd.DataFrame, column: str):
     """label → (lo, hi) of `column`'s 95 % interval, or None where the table has none."""
     if column == "success_%":
@@ -80,6 +101,9 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
     success rates."""
     rows = []
     for claim in claims:
+        if isinstance(claim, AtLeast):
+            rows.append(_at_least(claim, table))
+            continue
         others = claim.others(table) if claim.label in table.index else []
         names = [claim.label, *others]
         missing = claim.column not in table.columns or any(
@@ -118,3 +142,21 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
         rows.append({"claim": claim.text, "holds": "yes" if holds else "no", "apart_95": apart,
                      "evidence": f"{WORDS.get(claim.column, claim.column)}: {evidence}"})  # fmt: skip
     return pd.DataFrame(rows, columns=["claim", "holds", "apart_95", "evidence"])
+
+
+def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
+    if (
+        claim.label not in table.index
+        or claim.column not in table.columns
+        or pd.isna(table[claim.column][claim.label])
+    ):
+        return {"claim": claim.text, "holds": "not checked", "apart_95": "–",
+                "evidence": "rows missing from the table"}  # fmt: skip
+    value = float(table[claim.column][claim.label])
+    apart = "–"
+    intervals = _intervals(table, claim.column)
+    if intervals is not None:
+        lo, hi = intervals(claim.label)
+        apart = "yes" if lo >= claim.value or hi < claim.value else "no"
+    return {"claim": claim.text, "holds": "yes" if value >= claim.value else "no",
+            "apart_95": apart, "evidence": f"{WORDS.get(claim.column, claim.column)}: {claim.label} {value:g}"}  # fmt: skip

@@ -5,15 +5,35 @@ compliant-hand paper, Table III (insertion over 30 real episodes per training ob
 
 COMPLIANT_HAND_TABLE_III = {
     # object name -> controller -> (success %, mean glances)
-    "cylinder": {"random": (16, 7.1), "dfc": (83, 4.7)},
-    "hex_prism": {"random": (20, 5.3), "dfc": (73, 5.0)},
-    "elliptical_cylinder": {"random": (13, 7.9), "dfc": (47, 4.5)},
-    "square_prism": {"random": (10, 5.7), "dfc": (53, 6.3)},
-    "cuboid": {"random": (3, 6.4), "dfc": (50, 5.2)},
+    "cylinder": {"random": (16, 7.1), "dfc": (83, 4.7), "sl": (93, 4.5)},
+    "hex_prism": {"random": (20, 5.3), "dfc": (73, 5.0), "sl": (63, 7.4)},
+    "elliptical_cylinder": {"random": (13, 7.9), "dfc": (47, 4.5), "sl": (73, 3.8)},
+    "square_prism": {"random": (10, 5.7), "dfc": (53, 6.3), "sl": (70, 6.9)},
+    "cuboid": {"random": (3, 6.4), "dfc": (50, 5.2), "sl": (47, 7.1)},
 }
 
+# compliant-hand paper, Table II (SL policies, 30 real episodes per object and primitive):
+# primitive -> localisation error over the 600 test glances, mean and std (mm, deg), and per
+# object (success %, mean glances)
+_CH_OBJECTS = ("cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid")
+COMPLIANT_HAND_TABLE_II = {
+    "vertical_press": {"pos_mm": (4.0, 0.6), "orn_deg": (3.8, 0.9),
+                       "objects": dict(zip(_CH_OBJECTS, ((87, 4.1), (70, 4.0), (33, 2.8), (23, 2.2), (16, 2.6)), strict=True))},
+    "arm_tilts": {"pos_mm": (3.1, 0.5), "orn_deg": (3.2, 0.6),
+                  "objects": dict(zip(_CH_OBJECTS, ((80, 3.5), (87, 4.7), (90, 3.8), (77, 5.7), (63, 4.8)), strict=True))},
+    "finger_perturbations": {"pos_mm": (2.7, 0.5), "orn_deg": (3.3, 0.5),
+                             "objects": dict(zip(_CH_OBJECTS, ((93, 4.4), (93, 5.3), (93, 4.9), (83, 4.3), (67, 5.3)), strict=True))},
+}  # fmt: skip
+# the insertion classifier's accuracy (Sec. IV-B), on training and on novel test objects
+COMPLIANT_HAND_CLASSIFIER = {"train_objects": 97, "test_objects": 96}
+
 REFERENCES = {
-    "compliant_hand_table_iii": ("compliant-hand paper, Table III", COMPLIANT_HAND_TABLE_III)
+    "compliant_hand_table_iii": ("compliant-hand paper, Table III", COMPLIANT_HAND_TABLE_III),
+    "compliant_hand_table_ii": ("compliant-hand paper, Table II", COMPLIANT_HAND_TABLE_II),
+    "compliant_hand_hand_study": (
+        "compliant-hand paper, Table II (finger perturbations)",
+        COMPLIANT_HAND_TABLE_II,
+    ),
 }
 # (the collaborative tables are added below)
 
@@ -100,10 +120,26 @@ TACTILE_TABLE_II = {
 REFERENCES["tactile_table_ii"] = ("tactile paper, Table II", TACTILE_TABLE_II)
 
 
+_PRIMITIVES = ("vertical_press", "arm_tilts", "finger_perturbations")
+
+
 def _claims():
-    from insertctl.report.claims import Beats, Best
+    from insertctl.report.claims import AtLeast, Beats, Best
 
     return {
+        # Table II and the classifier (Sec. IV-B); rows are primitives, success pooled over
+        # the training objects
+        "compliant_hand_table_ii": [
+            Best("pos_err_mm", "finger_perturbations", higher=False, among=_PRIMITIVES),
+            Best("success_%", "finger_perturbations", among=_PRIMITIVES),
+            AtLeast("accuracy_%", "train_objects", 95.0),
+            AtLeast("accuracy_%", "test_objects", 95.0),
+        ],
+        # Table III, success pooled over the training objects
+        "compliant_hand_table_iii": [
+            Beats("success_%", "sl", "dfc"),
+            Beats("success_%", "dfc", "random"),
+        ],
         "collaborative_table_i": [
             Best("success_%", "D", higher=True),
             Best("time_s", "D", higher=False),

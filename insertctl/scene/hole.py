@@ -142,7 +142,10 @@ def _board_mesh(hole: Polygon, half: float, thickness: float):
     return tuple(verts), tuple(idx)
 
 
-def create_board(client, hole: HoleGeometry, friction: float = 1.0) -> list[int]:
+def create_board(
+    client, hole: HoleGeometry, friction: float = 1.0, depth: float | None = None
+) -> list[int]:
+    """The board's static bodies; with `depth` (m), a plug closes the hole that deep."""
     # the triangle mesh is also the visual shape, so `insertctl show --record` draws the board
     verts, idx = [list(v) for v in hole.vertices], list(hole.indices)
     visual = client.createVisualShape(
@@ -165,11 +168,23 @@ def create_board(client, hole: HoleGeometry, friction: float = 1.0) -> list[int]
     else:
         bodies = _mesh_board(client, hole, verts, idx, visual)
         margin = BOARD_MARGIN_M
+    if depth is not None:
+        bodies.append(_plug(client, hole, depth))
     for body in bodies:
         client.changeDynamics(
             body, -1, collisionMargin=margin, lateralFriction=friction, restitution=0.0
         )
     return bodies
+
+
+def _plug(client, hole: HoleGeometry, depth: float) -> int:
+    """A box filling the hole from `depth` down to the board's underside (overlapping the
+    board's solid around it, which static bodies may)."""
+    x0, y0, x1, y1 = hole.outline.bounds
+    half = [(x1 - x0) / 2 + 0.005, (y1 - y0) / 2 + 0.005, (hole.thickness - depth) / 2]
+    shape = client.createCollisionShape(client.GEOM_BOX, halfExtents=half)
+    center = [(x0 + x1) / 2, (y0 + y1) / 2, -depth - half[2]]
+    return client.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape, basePosition=center)
 
 
 def _mesh_board(client, hole: HoleGeometry, verts, idx, visual) -> list[int]:

@@ -1,35 +1,47 @@
 """A Model-O-like underactuated compliant hand (compliant-hand paper IV-A).
 
 Three fingers, each a proximal and a distal link on spring-loaded revolute joints, with one
-tendon per finger running over a pulley at each joint. The tendon tension T gives each joint
-the torque
+tendon per finger running over a pulley at each joint. The tendon tension T_f gives each joint
 
-    tau_j = r_j T - k_j (q_j - q0_j)          (tendon over pulley r_j, spring k_j, rest q0_j)
+    tau_j = r_j T_f - k_j (q_j - q0_j)          (pulley r_j, spring k_j, rest q0_j)
 
-applied every physics step to all six finger joints in one batched TORQUE_CONTROL call. One
-finger (the thumb) is fixed to the palm; the other two sit on palm joints about the vertical
-axis, coupled to turn by the same angle the opposite way (the Model-O's pre-shape). The thumb
-closes along +y of the palm, the two fingers along -y, side by side at x = +-spacing/2.
+applied every physics step to all six finger joints in one batched TORQUE_CONTROL call. With
+the default `servo` actuator each tendon's servo reels in until the grasp tension and then
+holds its position: T_f = k_t (s_f - e_f(q)), e_f = sum_j r_j (q_j - q0_j), between slack and
+the servo's limit, as the Model-O's position-controlled servos and elastic tendons do. One
+finger (the thumb) is fixed to the palm; the other two sit on palm joints about the vertical,
+turned by the same angle the opposite way (the Model-O's coupled pre-shape). The thumb closes
+along +y of the palm, the two fingers along -y, at x = +-spacing/2.
 
-Grasp: with the object placed below the palm, the tendons pull to the set tension with gravity
-off, then gravity comes on and the grasp settles. Only contact and gravity hold the object:
-no constraint fixes it to the hand.
+Grasp: the object stands where the grasp puts it (in a jig) while the tendons reel in, the
+pads frictionless while they slide over it; then the pads grip, the jig lets go, and the grasp
+settles under gravity. From then on only contact and gravity hold the object.
 
-Chosen values (the paper gives none; Model-O public sources give the layout, one tendon
-actuator per finger, one for the coupled spread, and the thumb fixed; not link lengths,
-springs or pulleys): links 40 / 30 mm, springs 0.12 / 0.12 N·m/rad and pulleys 8 / 6 mm
-(free closing at the grasp tension: about 75° / 55°), tendon 20 N per finger and a thumb
-twice as strong, pad friction 2.0 (1.0 on the prints): with these the hand holds the training
-objects still under gravity. Under repeated presses this layout does not yet hold well: the
-object turns about the palm's x axis (the thumb's fingertip goes up while the two fingers'
-go down) and is dropped in many episodes; the hold rate is measured, not assumed (README).
-`gap_mm` (object top below the palm) makes the grasp a fingertip grasp, where a press can
-tilt the object; 0 seats it on the palm.
+Chosen values (the paper gives none; Model-O public sources give the layout, one tendon servo
+per finger, one for the coupled spread, the thumb fixed; not link lengths, springs, pulleys or
+tendons). They were found in this order, each step measured with seeded glance episodes:
+- The object seated against the palm (`gap_mm` 0). Fingertip grasps far below the palm
+  (15-50 mm) held the objects still, but every press slid them up into the hand by up to the
+  gap: an underactuated finger curls under an upward fingertip load.
+- Contacts above the object's centre of mass: fingertips that close near an object's bottom
+  let it topple in the grasp. Links 32 / 26 mm reach about 53 mm; shorter objects are grasped
+  lower (`tip_clearance_mm`), so the fingers stay off the board.
+- A stiff servo-held tendon (k_t = 40 kN/m, 50 N per finger, a thumb twice as strong). With a
+  constant tension (`force`) the grasp has no stiffness of its own: objects wandered and
+  tilted 10-30° in the grasp. The stiff tendon needs a physics step of 1/480 s; the recipe
+  check says so.
+- A 20° pre-shape: with parallel pads a cylinder rolled along the finger pair and out.
+- Springs 0.12 N·m/rad: stiffer return springs cancel the tendon's torque near the grasp
+  posture and the object slips out.
+With these the hand holds the training objects under gravity with under 3° of tilt, and
+through presses tilts them by a few degrees; it does not hold them through every episode of
+15 glances (README: the hold rate measured).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -52,21 +64,26 @@ class ModelOParams(BaseModel):
         30.0, gt=0, description="Finger bases from the palm centre along the closing axis (y)."
     )
     spacing_mm: float = Field(
-        30.0, ge=0, description="x distance between the two coupled fingers' bases."
+        20.0, ge=0, description="x distance between the two coupled fingers' bases."
     )
     spread_deg: float = Field(
-        0.0,
+        20.0,
         ge=-45,
         le=45,
-        description="Pre-shape: the two coupled fingers turn by +-this about the vertical (0: side by side, opposite the thumb).",
+        description="Pre-shape: the two coupled fingers turn by +-this about the vertical, their pads forming a V that centres a round object (0: side by side and parallel, where a cylinder rolls along the pair and out).",
     )
-    proximal_mm: float = Field(40.0, gt=0, description="Proximal link length.")
-    distal_mm: float = Field(30.0, gt=0, description="Distal link length.")
+    proximal_mm: float = Field(32.0, gt=0, description="Proximal link length.")
+    distal_mm: float = Field(26.0, gt=0, description="Distal link length.")
     finger_width_mm: float = Field(14.0, gt=0, description="Link width (along the joint axis).")
     finger_thickness_mm: float = Field(8.0, gt=0, description="Link thickness.")
-    link_mass_g: float = Field(15.0, gt=0, description="Mass of each finger link.")
+    link_mass_g: float = Field(
+        30.0,
+        gt=0,
+        description="Mass of each finger link (the thumb's: times thumb_tension_ratio); with the tendon's stiffness it sets the fingers' natural frequency, which Bullet's step must resolve.",
+    )
     spring_nm_rad: tuple[float, float] = Field(
-        (0.12, 0.12), description="Joint spring stiffness k, proximal and distal."
+        (0.12, 0.12),
+        description="Joint spring stiffness k, proximal and distal (return springs: stiffer ones eat the grip, r T - k q).",
     )
     rest_deg: tuple[float, float] = Field(
         (0.0, 0.0),
@@ -78,8 +95,23 @@ class ModelOParams(BaseModel):
     joint_limits_deg: tuple[float, float] = Field(
         (-30.0, 110.0), description="Lower and upper limit of every finger joint."
     )
+    actuator: Literal["servo", "force"] = Field(
+        "servo",
+        description="servo: each tendon's servo reels in until the grasp tension, then holds its position, the tendon's elasticity giving the tension (a Model-O's position-controlled servos); force: a constant tension (a current-controlled motor).",
+    )
     tendon_force_n: float = Field(
-        20.0, ge=0, description="Tendon tension of the grasp, each of the two coupled fingers."
+        50.0, ge=0, description="Tendon tension of the grasp, each of the two coupled fingers."
+    )
+    tendon_stiffness_n_m: float = Field(
+        40000.0,
+        gt=0,
+        description="servo: tendon stretch stiffness (line and its elastic mount); the grasp's stiffness against being opened is k_t r r^T in joint space.",
+    )
+    max_tension_n: float = Field(
+        150.0, gt=0, description="servo: the servo's force limit, per coupled finger."
+    )
+    servo_speed_mm_s: float = Field(
+        60.0, gt=0, description="servo: tendon reel-in speed while closing."
     )
     thumb_tension_ratio: float = Field(
         2.0,
@@ -94,17 +126,36 @@ class ModelOParams(BaseModel):
         description="Finger pad lateral friction (Bullet multiplies it with the object's: 2.0 on a 0.5 print gives 1.0, rubber on PLA).",
     )
     gap_mm: float = Field(
-        15.0,
+        0.0,
         ge=0,
-        description="Object top below the palm underside when grasped (0: seated on the palm).",
+        description="Object top below the palm underside when grasped (0: seated on the palm); more for objects too short for the fingers (tip_clearance_mm).",
+    )
+    tip_clearance_mm: float = Field(
+        10.0,
+        ge=0,
+        description="The fingertips close at least this far above the object's bottom: a shorter object is grasped lower below the palm, so that the fingers do not reach the board.",
     )
     drop_mm: float = Field(
         25.0,
         gt=0,
         description="The object counts as dropped once it is this far from where the grasp put it, in the palm frame.",
     )
-    close_s: float = Field(0.3, gt=0, description="Tendon ramp to the grasp tension, gravity off.")
+    close_s: float = Field(
+        0.5, gt=0, description="Closing on the object held in its jig (the tension ramp)."
+    )
     settle_s: float = Field(1.0, ge=0, description="Settling under gravity after closing.")
+
+
+def max_timestep(p: ModelOParams) -> float | None:
+    """The longest physics step that resolves the servo-held tendon: its stiffness on the
+    proximal joint, k_t r^2, against the link's inertia (a rod about its end), at
+    omega * dt <= 1.1 (explicit torques go unstable towards 2; contact and the joint limits
+    leave less). None for the constant-tension actuator."""
+    if p.actuator != "servo":
+        return None
+    inertia = g_to_kg(p.link_mass_g) * mm_to_m(p.proximal_mm) ** 2 / 3
+    omega = math.sqrt(p.tendon_stiffness_n_m * mm_to_m(p.pulley_mm[0]) ** 2 / inertia)
+    return 1.1 / omega
 
 
 class ModelO:
@@ -113,7 +164,8 @@ class ModelO:
     def __init__(self, params: ModelOParams) -> None:
         p = self.params = params
         self.palm_mass = g_to_kg(p.mass_g)
-        self.mass = self.palm_mass + 2 * N_FINGERS * g_to_kg(p.link_mass_g) + 2 * g_to_kg(5.0)
+        link = g_to_kg(p.link_mass_g)
+        self.mass = self.palm_mass + 2 * link * (2 + p.thumb_tension_ratio) + 2 * g_to_kg(5.0)
         self.height = mm_to_m(p.palm_height_mm)
         self.gap = mm_to_m(p.gap_mm)
         self.drop_distance = mm_to_m(p.drop_mm)
@@ -124,10 +176,26 @@ class ModelO:
         # joint indices: thumb 0, 1; spread a 2; finger a 3, 4; spread b 5; finger b 6, 7
         self.finger_joints = [0, 1, 3, 4, 6, 7]
         self.spread_joints = [2, 5]
-        self.tension = [0.0] * N_FINGERS
-        # r_j T_f per joint, refreshed when a tension changes; the spring part per step
-        self._drive = [0.0] * (2 * N_FINGERS)
+        self.kt = [p.tendon_stiffness_n_m * f for f in scale]
+        self.t_max = [p.max_tension_n * f for f in scale]
+        self.servo_mode = p.actuator == "servo"
+        self.tension = [0.0] * N_FINGERS  # force mode: the set tension; servo: the last computed
+        self.servo = [0.0] * N_FINGERS  # servo mode: reeled-in tendon (m) beyond the rest pose
+        self.held = [0.0] * N_FINGERS  # servo: the grasp's reel-in, where perturbations start
         self._rest_torque = [self.k[j] * self.q0[j] for j in range(2 * N_FINGERS)]
+        # tendon excursion at rest: e(q) = sum_j r_j (q_j - q0_j) is measured from it
+        self._e0 = [
+            self.r[2 * f] * self.q0[2 * f] + self.r[2 * f + 1] * self.q0[2 * f + 1]
+            for f in range(N_FINGERS)
+        ]
+
+    def set_object(self, height: float) -> None:
+        """The grasp for an object of this height: seated `gap_mm` below the palm, or lower
+        where the fingertips would otherwise reach below its bottom (the fingers' reach is
+        taken at the grasp's typical 35° distal flexion)."""
+        p = self.params
+        reach = mm_to_m(p.proximal_mm) + mm_to_m(p.distal_mm) * math.cos(math.radians(35.0))
+        self.gap = max(mm_to_m(p.gap_mm), reach + mm_to_m(p.tip_clearance_mm) - height)
 
     @property
     def flange_to_grasp(self) -> float:
@@ -171,9 +239,9 @@ class ModelO:
             axes.append(axis)
             return len(masses)  # 1-based index as createMultiBody's parents count links
 
-        def finger(base_parent, at, o):
+        def finger(base_parent, at, o, mass):
             prox = link(
-                m_link,
+                mass,
                 shapes[0],
                 at,
                 o,
@@ -184,7 +252,7 @@ class ModelO:
             )
             # joint positions are given in the parent's link (joint) frame
             link(
-                m_link,
+                mass,
                 shapes[1],
                 [0, 0, -lengths[0]],
                 ident,
@@ -194,12 +262,13 @@ class ModelO:
                 [1, 0, 0],
             )
 
-        finger(0, [0, -R, z], ident)
+        # the thumb: twice as strong (see thumb_tension_ratio) and as heavy, so it is as quick
+        finger(0, [0, -R, z], ident, m_link * p.thumb_tension_ratio)
         for x in (d, -d):
             hub_index = link(
                 m_hub, hub, [x, R, z], yaw_in, [0, 0, 0], 0, c.JOINT_REVOLUTE, [0, 0, 1]
             )
-            finger(hub_index, [0, 0, 0], ident)
+            finger(hub_index, [0, 0, 0], ident, m_link)
         center = c.multiplyTransforms(flange_pos, flange_orn, [0, 0, -self.height / 2], ident)[0]
         body = c.createMultiBody(
             baseMass=self.palm_mass,
@@ -240,25 +309,48 @@ class ModelO:
             targetPositions=[spread, -spread],
             forces=[5.0, 5.0],
         )
-        self.set_tension([0.0] * N_FINGERS)
+        self.tension = [0.0] * N_FINGERS
+        self.servo = [0.0] * N_FINGERS
         return body
 
     # ---- actuation ----------------------------------------------------------------------
-    def set_tension(self, tensions) -> None:
-        """Tendon tension per finger (N), held until changed."""
-        self.tension = [float(v) for v in tensions]
-        self._drive = [self.r[j] * self.tension[j // 2] for j in range(2 * N_FINGERS)]
-
     def grasp_tension(self) -> list[float]:
         t = self.params.tendon_force_n
         return [t * self.params.thumb_tension_ratio, t, t]
 
+    def set_tension(self, tensions) -> None:
+        """force mode: the tension per finger (N), held until changed."""
+        self.tension = [float(v) for v in tensions]
+
+    def perturb(self, extra) -> None:
+        """Raise each finger's tendon by `extra` of its grasp tension (0: as grasped): in force
+        mode the tension itself, in servo mode the servo reels in what would raise the tension
+        by that much at a still finger."""
+        grasp = self.grasp_tension()
+        if self.servo_mode:
+            self.servo = [self.held[f] + extra[f] * grasp[f] / self.kt[f] for f in range(N_FINGERS)]
+        else:
+            self.set_tension([grasp[f] * (1.0 + extra[f]) for f in range(N_FINGERS)])
+
+    def tendon_tensions(self, q) -> list[float]:
+        """servo mode: T_f = k_t (s_f - e_f(q)), between 0 (slack) and the servo's limit."""
+        r, e0, out = self.r, self._e0, []
+        for f in range(N_FINGERS):
+            e = r[2 * f] * q[2 * f] + r[2 * f + 1] * q[2 * f + 1] - e0[f]
+            t = self.kt[f] * (self.servo[f] - e)
+            out.append(0.0 if t < 0.0 else (self.t_max[f] if t > self.t_max[f] else t))
+        return out
+
     def actuate(self, client) -> None:
-        """Tendon and spring torques on the six finger joints: one read, one batched write.
-        Bullet clears applied torques after each step, so this runs before every step."""
+        """Tendon and spring torques on the six finger joints, one read and one batched
+        write: tau_j = r_j T_f - k_j (q_j - q0_j). Bullet clears applied torques after each
+        step, so this runs before every step."""
         states = client.getJointStates(self.body, self.finger_joints)
-        k, drive, rest = self.k, self._drive, self._rest_torque
-        tau = [drive[j] + rest[j] - k[j] * states[j][0] for j in range(6)]
+        q = [st[0] for st in states]
+        if self.servo_mode:
+            self.tension = self.tendon_tensions(q)
+        t, r, k, rest = self.tension, self.r, self.k, self._rest_torque
+        tau = [r[j] * t[j // 2] + rest[j] - k[j] * q[j] for j in range(6)]
         client.setJointMotorControlArray(
             self.body, self.finger_joints, client.TORQUE_CONTROL, forces=tau
         )
@@ -292,9 +384,26 @@ class ModelO:
         n_close = max(1, round(self.params.close_s / scene.dt))
         n_settle = round(self.params.settle_s / scene.dt)
         grasp = self.grasp_tension()
-        for i in range(n_close):
-            self.set_tension([t * (i + 1) / n_close for t in grasp])
-            scene.step_hand()
+        # the pads slide over the object while the fingers close: without friction then, no
+        # sliding drag is left locked in the grasp as a couple that would turn the object
+        for j in self.finger_joints:
+            c.changeDynamics(self.body, j, lateralFriction=0.0)
+        if self.servo_mode:
+            # reel in at the servo's speed until each tendon pulls the grasp tension, then hold
+            ds = mm_to_m(self.params.servo_speed_mm_s) * scene.dt
+            self.servo = [0.0] * N_FINGERS
+            for _ in range(n_close):
+                for f in range(N_FINGERS):
+                    if self.tension[f] < grasp[f]:
+                        self.servo[f] += ds
+                scene.step_hand()
+            self.held = list(self.servo)
+        else:
+            for i in range(n_close):
+                self.set_tension([t * (i + 1) / n_close for t in grasp])
+                scene.step_hand()
+        for j in self.finger_joints:
+            c.changeDynamics(self.body, j, lateralFriction=self.params.friction)
         c.removeConstraint(jig)
         for _ in range(n_settle):
             scene.step_hand()

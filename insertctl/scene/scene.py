@@ -95,8 +95,12 @@ class InsertionScene:
         self.object_name = object_name
         geom = self.geometry[object_name]
         self.geom = geom
+        if hasattr(self.hand, "set_object"):
+            self.hand.set_object(geom.height)
         self.hole = self.holes[object_name]
-        self.board = create_board(c, self.hole, self.recipe.scene.hole.friction)
+        hole_cfg = self.recipe.scene.hole
+        depth = mm_to_m(hole_cfg.depth_mm) if hole_cfg.depth_mm is not None else None
+        self.board = create_board(c, self.hole, hole_cfg.friction, depth)
         x, y, yaw, roll, pitch = (float(v) for v in error)
         self.hover_z = mm_to_m(self.recipe.episode.hover_height_mm)
         flange_pos = [x, y, self.hover_z + geom.height + self.hand.flange_to_grasp]
@@ -170,6 +174,8 @@ class InsertionScene:
         lin = c.getBaseVelocity(self.obj)[0]
         speed = math.sqrt(lin[0] ** 2 + lin[1] ** 2 + lin[2] ** 2)
         if not speed <= self.recipe.physics.max_speed_m_s:  # also catches NaN
+            if speed == speed and (dropped := self.dropped()):
+                raise InvalidEpisode(dropped)  # falling out of the hand, not exploding
             raise InvalidEpisode(
                 f"object speed {speed:.3g} m/s past physics.max_speed_m_s"
                 if speed == speed
@@ -236,15 +242,18 @@ class InsertionScene:
         return (*pos, *c.getEulerFromQuaternion(orn))
 
     def dropped(self) -> str:
-        """Why the hand no longer holds the object ('' while it does): it has moved farther
-        from where the grasp put it than the hand's `drop_mm`."""
+        """Why the hand no longer holds the object ('' while it does): it has fallen below, or
+        moved sideways from, where the grasp put it by more than the hand's `drop_mm` (in the
+        palm frame). Sliding up into the hand is not a drop: the palm stops it."""
         limit = getattr(self.hand, "drop_distance", None)
         if limit is None:
             return ""
-        now = self.in_grasp()
-        moved = math.dist(now[:3], self._grasped[:3])
-        if moved > limit:
-            return f"dropped: the object moved {moved * 1e3:.0f} mm in the grasp (limit {limit * 1e3:.0f} mm)"
+        now, then = self.in_grasp(), self._grasped
+        down = then[2] - now[2]
+        side = math.hypot(now[0] - then[0], now[1] - then[1])
+        if down > limit or side > limit:
+            what = f"{down * 1e3:.0f} mm down" if down > limit else f"{side * 1e3:.0f} mm sideways"
+            return f"dropped: the object moved {what} in the grasp (limit {limit * 1e3:.0f} mm)"
         return ""
 
     def evaluate(self) -> dict:

@@ -1,0 +1,185 @@
+"""Speed of the compliant-hand glances (model_o), one core, pybullet DIRECT.
+
+* ``glances_per_s`` per primitive: glances (push-down, exploration, lift back to hover) per
+  wall second in one worker process, with the settings of recipes/compliant_hand/table_ii.yaml.
+* ``ratio_vs_raw``: insertctl's finger-perturbation glances against a bare replay of the same
+  hand and commands. The replay runs in the world insertctl's reset built (same seed, so the
+  same trajectory: checked by `replay_max_abs_diff_m`), with only the calls that drive it:
+  per F/T sample the recorded wrist commands and tendon-servo set-points, per physics step the
+  payload compensation, the tendon and spring torques (one joint read and one batched write),
+  the step and the wrist-constraint read. Everything insertctl does beyond that (F/T
+  averaging, frames and noise, the primitive's bookkeeping, move interpolation) is overhead.
+* ``realtime_factor``: simulated seconds per wall second of insertctl's finger perturbations.
+
+Sides are interleaved round by round and each side's best round is kept (the machine's speed
+drifts between minutes).
+
+    python -m insertctl.bench.glances --out results/bench/glances.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from insertctl import parts
+from insertctl.atomic import write_json
+from insertctl.recipe.loader import load_variant, typed
+from insertctl.scene.scene import InsertionScene
+
+RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_ii.yaml"
+ERROR = np.array([0.009, 0.005, 0.05, 0.0, 0.0])  # off the hole: every glance on the surface
+OBJECT = "cuboid"
+SEED = 0
+
+
+def _scene(variant: str):
+    loaded = load_variant(
+        RECIPE,
+        variant,
+        [f"scene.objects=[{OBJECT}]", "collect.test_objects=[]", f"eval.objects=[{OBJECT}]"],
+    )
+    r = typed(loaded.recipe)
+    scene = InsertionScene(r, loaded.objects)
+    return scene, parts.GLANCES.get(r.glance.name).load()(r.glance.params)
+
+
+def run_glances(scene, glance, n: int) -> None:
+    for _ in range(n):
+        glance.run(scene)
+        pos, yaw = scene.flange()
+        scene.move_to([pos[0], pos[1], scene.hover_height()], yaw)
+
+
+def time_insertctl(scene, glance, n: int) -> tuple[float, float, tuple]:
+    scene.reset(OBJECT, ERROR, np.random.default_rng(SEED))
+    gc.collect()
+    t0, s0 = time.perf_counter(), scene.time_s
+    run_glances(scene, glance, n)
+    wall = time.perf_counter() - t0
+    return wall, scene.time_s - s0, scene.client.getBasePositionAndOrientation(scene.obj)[0]
+
+
+def record(scene, glance, n: int) -> list:
+    """Per F/T sample: (wrist commands issued, servo set-points, steps, compensation)."""
+    scene.reset(OBJECT, ERROR, np.random.default_rng(SEED))
+    robot, hand = scene.robot, scene.hand
+    real_command, real_tick = robot.command, scene.tick
+    pending, ticks = [], []
+
+    def command(pos, orn, force):
+        pending.append((tuple(pos), tuple(orn), float(force)))
+        real_command(pos, orn, force)
+
+    def tick():
+        comp, k0, servo = tuple(scene._link_compensation), scene._step_index, tuple(hand.servo)
+        out = real_tick()
+        ticks.append((tuple(pending), servo, scene._step_index - k0, comp))
+        pending.clear()
+        return out
+
+    robot.command, scene.tick = command, tick
+    try:
+        run_glances(scene, glance, n)
+    finally:
+        del robot.command, scene.tick
+    return ticks
+
+
+def time_raw(scene, script) -> tuple[float, float, tuple]:
+    """The bare replay in the world of a fresh reset (same seed: the same start)."""
+    scene.reset(OBJECT, ERROR, np.random.default_rng(SEED))
+    c, hand = scene.client, scene.hand
+    body, joints, wrist, palm = hand.body, hand.finger_joints, scene.robot.constraint, scene.palm
+    change, push, step, state = c.changeConstraint, c.applyExternalForce, c.stepSimulation, c.getConstraintState  # fmt: skip
+    read, write, torque = c.getJointStates, c.setJointMotorControlArray, c.TORQUE_CONTROL
+    frame, origin = c.LINK_FRAME, (0.0, 0.0, 0.0)
+    r, k, rest, e0, kt, tmax = hand.r, hand.k, hand._rest_torque, hand._e0, hand.kt, hand.t_max
+    gc.collect()
+    t0 = time.perf_counter()
+    steps = 0
+    for commands, servo, n, comp in script:
+        for pos, orn, force in commands:
+            change(wrist, jointChildPivot=pos, jointChildFrameOrientation=orn, maxForce=force)
+        for _ in range(n):
+            push(palm, -1, comp, origin, frame)
+            q = [s[0] for s in read(body, joints)]
+            t = []
+            for f in range(3):
+                v = kt[f] * (servo[f] - (r[2 * f] * q[2 * f] + r[2 * f + 1] * q[2 * f + 1] - e0[f]))
+                t.append(0.0 if v < 0.0 else (tmax[f] if v > tmax[f] else v))
+            write(
+                body,
+                joints,
+                torque,
+                forces=[r[j] * t[j // 2] + rest[j] - k[j] * q[j] for j in range(6)],
+            )
+            step()
+            state(wrist)
+        steps += n
+        c.getBaseVelocity(scene.obj)
+        c.getBasePositionAndOrientation(palm)
+    wall = time.perf_counter() - t0
+    return wall, steps * scene.dt, c.getBasePositionAndOrientation(scene.obj)[0]
+
+
+def measure(rounds: int, glances: int) -> dict:
+    out: dict = {"object": OBJECT, "glances_per_round": glances, "rounds": rounds}
+    per_primitive = {}
+    for variant in ("vertical_press", "arm_tilts", "finger_perturbations"):
+        scene, glance = _scene(variant)
+        try:
+            time_insertctl(scene, glance, 1)  # warm-up
+            best = math.inf
+            for _ in range(rounds):
+                best = min(best, time_insertctl(scene, glance, glances)[0])
+            per_primitive[variant] = round(glances / best, 2)
+            if variant == "finger_perturbations":
+                script = record(scene, glance, glances)
+                final = scene.client.getBasePositionAndOrientation(scene.obj)[0]
+                ins, raw, diff, sim = math.inf, math.inf, 0.0, 0.0
+                for i in range(rounds):
+                    sides = ("insertctl", "raw") if i % 2 == 0 else ("raw", "insertctl")
+                    for side in sides:
+                        if side == "insertctl":
+                            wall, sim, pos = time_insertctl(scene, glance, glances)
+                            ins = min(ins, wall)
+                        else:
+                            wall, _, pos = time_raw(scene, script)
+                            raw = min(raw, wall)
+                        diff = max(diff, *(abs(a - b) for a, b in zip(pos, final, strict=True)))
+                out |= {
+                    "ratio_vs_raw": round(raw / ins, 3),
+                    "realtime_factor": round(sim / ins, 1),
+                    "sim_s_per_glance": round(sim / glances, 2),
+                    "insertctl_wall_s_per_glance": round(ins / glances, 4),
+                    "raw_wall_s_per_glance": round(raw / glances, 4),
+                    "replay_max_abs_diff_m": diff,
+                    "physics_timestep_s": scene.dt,
+                }
+        finally:
+            scene.close()
+    out["glances_per_s"] = per_primitive
+    out["targets"] = {"ratio_vs_raw": ">= 0.8", "realtime_factor": ">= 30"}
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m insertctl.bench.glances", description=__doc__)
+    ap.add_argument("--out", type=Path, default=Path("results/bench/glances.json"))
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--glances", type=int, default=4)
+    args = ap.parse_args(argv)
+    result = measure(args.rounds, args.glances)
+    write_json(args.out, result)
+    print(result)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,413 @@
+"""The compliant-hand paper's tables (Sec. IV-A/B): Table II (localisation error and SL
+insertion per glance primitive), the insertion classifier's accuracy, Table III (Random, DFC,
+SL) and the hand study, each cell with its 95 % interval beside the paper's value; figures of
+example traces, training curves and success with intervals; and the claims check.
+
+A recipe with variants (one per primitive or hand setting) reports each variant under its
+folder; `join` lays the variants out as the paper does.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from insertctl.atomic import write_text
+from insertctl.report.references import REFERENCES, claims
+from insertctl.report.stats import wilson
+from insertctl.report.tables import to_markdown
+
+OBJECT_ORDER = ("cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid")
+PRIMITIVES = ("vertical_press", "arm_tilts", "finger_perturbations")
+
+
+def _cell(k: int, n: int, paper=None) -> str:
+    """`87 % [70, 95] (paper 87 %)`."""
+    if n <= 0:
+        return "–"
+    lo, hi = wilson(k, n)
+    text = f"{100 * k / n:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
+    return text + (f" (paper {paper:g} %)" if paper is not None else "")
+
+
+def success_rows(episodes: pd.DataFrame, paper: dict | None = None) -> pd.DataFrame:
+    """Per controller and object, and pooled over the objects (`all`): successes over valid
+    episodes with the Wilson interval, glances, invalid episodes and the classifier's false
+    positives and negatives. `paper`: object -> controller -> (success %, glances)."""
+    rows = []
+    order = list(dict.fromkeys(episodes["controller"]))
+    for controller in order:
+        g = episodes[episodes["controller"] == controller]
+        objs = [o for o in OBJECT_ORDER if o in set(g["object_name"])]
+        objs += sorted(set(g["object_name"]) - set(objs))
+        for obj in [*objs, "all"]:
+            e = g if obj == "all" else g[g["object_name"] == obj]
+            valid = e[~e["invalid"]]
+            k, n = int(valid["success"].sum()), len(valid)
+            lo, hi = wilson(k, n)
+            ref = (paper or {}).get(obj, {}).get(controller) if obj != "all" else None
+            rows.append(
+                {
+                    "controller": controller,
+                    "object": obj,
+                    "successes": k,
+                    "trials": n,
+                    "invalid": int(e["invalid"].sum()),
+                    "success_%": 100.0 * k / n if n else math.nan,
+                    "success_lo_%": 100.0 * lo if n else math.nan,
+                    "success_hi_%": 100.0 * hi if n else math.nan,
+                    "success": _cell(k, n, ref[0] if ref else None),
+                    "glances": float(valid["n_glances"].mean()) if n else math.nan,
+                    "paper_glances": ref[1] if ref else math.nan,
+                    "false_positives": int(e.get("false_positives", pd.Series(0)).sum()),
+                    "false_negatives": int(e.get("false_negatives", pd.Series(0)).sum()),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _localisation(models: dict) -> dict:
+    tcn = next((m for m in models.values() if m.get("task") == "localisation"), None)
+    return (tcn or {}).get("test", {})
+
+
+def _classifier(models: dict) -> dict:
+    clf = next((m for m in models.values() if m.get("task") == "classifier"), None)
+    return (clf or {}).get("test", {})
+
+
+def _header(ctx, title: str) -> str:
+    r = ctx.recipe
+    head = f"# {r.name}: {title}\n\n"
+    return head + (f"{r.description.strip()}\n\n" if r.description else "")
+
+
+def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
+    """One setting's tables: success per controller and object, and the models' test
+    figures; the table named after the recipe's reference."""
+    models = models or {}
+    reference = ctx.recipe.report.reference
+    paper = REFERENCES["compliant_hand_table_iii"][1]
+    if reference == "compliant_hand_table_ii" or reference == "compliant_hand_hand_study":
+        prim = COMPLIANT_PAPER_II().get(ctx.recipe.glance.name, {}).get("objects", {})
+        paper = {o: {"sl": v} for o, v in prim.items()}
+    table = success_rows(episodes, paper)
+    loc, clf = _localisation(models), _classifier(models)
+    tilt = in_grasp_tilt(ctx)
+    summary = {
+        "primitive": ctx.recipe.glance.name,
+        "hand": ctx.recipe.scene.hand.name,
+        **{f"loc_{k}": v for k, v in loc.items() if not isinstance(v, dict)},
+        **{f"clf_{k}_accuracy_%": 100.0 * v["accuracy"] for k, v in clf.items()},
+        **{f"clf_{k}_n": v["n"] for k, v in clf.items()},
+        **tilt,
+    }
+    tables = ctx.run.tables
+    name = reference if reference != "none" else "compliant_hand"
+    write_text(tables / f"{name}.csv", table.to_csv(index=False))
+    write_text(tables / "summary.csv", pd.DataFrame([summary]).to_csv(index=False))
+    shown = ["controller", "object", "success", "glances", "paper_glances", "invalid",
+             "false_positives", "false_negatives"]  # fmt: skip
+    text = _header(ctx, REFERENCES.get(reference, ("insertion",))[0]) + to_markdown(table[shown])
+    text += (
+        "\nsuccess: over valid episodes, with the Wilson 95 % interval; glances: mean over valid "
+        "episodes; invalid: the object left the hand or the state exploded; false_positives / "
+        "false_negatives: glances the insertion classifier called wrongly (it ends the episode).\n"
+    )
+    if loc:
+        text += (
+            f"\nLocalisation (TCN, {loc['n']} held-out glances): position {loc['pos_err_mm']:.2f} ± "
+            f"{loc['pos_err_std_mm']:.2f} mm, orientation {loc['orn_err_deg']:.2f} ± {loc['orn_err_std_deg']:.2f} deg.\n"
+        )
+    for k, v in clf.items():
+        text += f"Classifier on {k.replace('_', ' ')}: {100 * v['accuracy']:.1f} % of {v['n']} glances.\n"
+    if tilt:
+        text += (
+            f"In-grasp tilt under the push-down: median {tilt['tilt_median_deg']:.1f}°, "
+            f"90th percentile {tilt['tilt_p90_deg']:.1f}° (collected glances).\n"
+        )
+    if reference == "compliant_hand_table_iii":
+        pooled = table[table["object"] == "all"].set_index("controller")
+        verdicts = _check(reference, pooled)
+        write_text(tables / "claims.csv", verdicts.to_csv(index=False))
+        text += "\n## Claims\n\n" + to_markdown(verdicts)
+    write_text(tables / f"{name}.md", text)
+    if ctx.recipe.report.figures:
+        success_interval_figure(table, ctx.run.figures / "success_95ci.png")
+        curves_figure(models, ctx.run.figures / "training_curves.png")
+        traces_figure({ctx.recipe.glance.name: _collected(ctx)}, ctx.run.figures / "traces.png")
+    return table
+
+
+def COMPLIANT_PAPER_II() -> dict:  # noqa: N802 - the paper's table
+    return REFERENCES["compliant_hand_table_ii"][1]
+
+
+def _check(reference: str, frame: pd.DataFrame) -> pd.DataFrame:
+    from insertctl.report.claims import check
+
+    return check(claims(reference), frame)
+
+
+def _collected(ctx) -> pd.DataFrame | None:
+    from insertctl.rundir import read_table
+
+    path = ctx.rows_path("collect")
+    return read_table(path, "run `collect --resume` to rebuild it") if path.exists() else None
+
+
+def in_grasp_tilt(ctx) -> dict:
+    """The object's tilt in the grasp under the push-down, over the collected glances that
+    met the surface: median and 90th percentile of sqrt(roll^2 + pitch^2) relative to the
+    grasp's own tilt at the episode's first glance."""
+    g = _collected(ctx)
+    if g is None or "grasp_roll_deg" not in g or not len(g):
+        return {}
+    g = g[g["contact"]]
+    first = g.groupby("episode_id")[["grasp_roll_deg", "grasp_pitch_deg"]].transform("first")
+    tilt = np.hypot(g["grasp_roll_deg"] - first["grasp_roll_deg"], g["grasp_pitch_deg"] - first["grasp_pitch_deg"])  # fmt: skip
+    if not len(tilt):
+        return {}
+    return {
+        "tilt_median_deg": float(np.median(tilt)),
+        "tilt_p90_deg": float(np.percentile(tilt, 90)),
+    }
+
+
+# ---- recipes with variants ---------------------------------------------------------------
+def table_ii_join(parent, variants: list) -> pd.DataFrame:
+    """Table II from one variant per primitive: rows primitive × {position error, orientation
+    error, success, glances}, columns the training objects (and all); the classifier table;
+    the claims check; the traces of every primitive in one figure."""
+    paper_ii = COMPLIANT_PAPER_II()
+    rows, wide, clf_rows, collected = [], {}, [], {}
+    for ctx in variants:
+        prim = ctx.recipe.glance.name
+        t = pd.read_csv(ctx.run.tables / "compliant_hand_table_ii.csv")
+        t = t[t["controller"] == t["controller"].iloc[0]]  # the recipe's controller (SL)
+        s = pd.read_csv(ctx.run.tables / "summary.csv").iloc[0]
+        ref = paper_ii.get(prim, {})
+        by_obj = t.set_index("object")
+        objs = [o for o in [*OBJECT_ORDER, "all"] if o in by_obj.index]
+        pos = f"{s.get('loc_pos_err_mm', math.nan):.1f} ± {s.get('loc_pos_err_std_mm', math.nan):.1f} mm"
+        orn = f"{s.get('loc_orn_err_deg', math.nan):.1f} ± {s.get('loc_orn_err_std_deg', math.nan):.1f}°"
+        if ref:
+            pos += f" (paper {ref['pos_mm'][0]} ± {ref['pos_mm'][1]})"
+            orn += f" (paper {ref['orn_deg'][0]} ± {ref['orn_deg'][1]})"
+        rows.append(
+            {
+                "primitive": prim,
+                "metric": "mean error, position",
+                **{o: pos if o == "all" else "" for o in objs},
+            }
+        )
+        rows.append(
+            {
+                "primitive": prim,
+                "metric": "mean error, orientation",
+                **{o: orn if o == "all" else "" for o in objs},
+            }
+        )
+        rows.append(
+            {"primitive": prim, "metric": "success", **{o: by_obj["success"][o] for o in objs}}
+        )
+        glances = {}
+        for o in objs:
+            g = by_obj["glances"][o]
+            pg = ref.get("objects", {}).get(o, (None, None))[1] if ref else None
+            glances[o] = ("–" if g != g else f"{g:.1f}") + (
+                f" (paper {pg})" if pg is not None else ""
+            )
+        rows.append({"primitive": prim, "metric": "glances", **glances})
+        n_loc = float(s.get("loc_n", math.nan))
+        half = (
+            1.959963984540054 * float(s.get("loc_pos_err_std_mm", math.nan)) / math.sqrt(n_loc)
+            if n_loc == n_loc
+            else math.nan
+        )
+        k, n = int(by_obj["successes"]["all"]), int(by_obj["trials"]["all"])
+        wide[prim] = {
+            "pos_err_mm": float(s.get("loc_pos_err_mm", math.nan)),
+            "pos_err_mm_lo": float(s.get("loc_pos_err_mm", math.nan)) - half,
+            "pos_err_mm_hi": float(s.get("loc_pos_err_mm", math.nan)) + half,
+            "success_%": 100.0 * k / n if n else math.nan,
+            "successes": k,
+            "trials": n,
+        }
+        for where in ("train_objects", "test_objects"):
+            acc = s.get(f"clf_{where}_accuracy_%", math.nan)
+            n_clf = s.get(f"clf_{where}_n", math.nan)
+            ok = int(round(acc * n_clf / 100)) if acc == acc else 0
+            clf_rows.append({
+                "primitive": prim, "objects": where.replace("_", " "),
+                "glances": n_clf, "accuracy_%": acc,
+                "accuracy": _cell(ok, int(n_clf), REFERENCES_CLF()[where]) if acc == acc else "–",
+            })  # fmt: skip
+        collected[prim] = _collected(ctx)
+    table = pd.DataFrame(rows).fillna("")
+    clf = pd.DataFrame(clf_rows)
+    frame = pd.DataFrame.from_dict(wide, orient="index")
+    # the classifier claims: pooled over the primitives' classifiers (each variant has one)
+    for where in ("train_objects", "test_objects"):
+        sub = clf[clf["objects"] == where.replace("_", " ")]
+        sub = sub[sub["accuracy_%"].notna()]
+        if len(sub):
+            k = int(round((sub["accuracy_%"] * sub["glances"] / 100).sum()))
+            n = int(sub["glances"].sum())
+            lo, hi = wilson(k, n)
+            frame.loc[where, ["accuracy_%", "accuracy_%_lo", "accuracy_%_hi"]] = (
+                100 * k / n,
+                100 * lo,
+                100 * hi,
+            )
+    verdicts = _check("compliant_hand_table_ii", frame)
+    tables = parent.run.tables
+    write_text(tables / "compliant_hand_table_ii.csv", table.to_csv(index=False))
+    write_text(tables / "compliant_hand_classifier.csv", clf.to_csv(index=False))
+    write_text(tables / "claims.csv", verdicts.to_csv(index=False))
+    text = _header(parent, "compliant-hand paper, Table II") + to_markdown(table)
+    text += (
+        "\nMean error: the TCN's localisation error on the held-out glances (mean ± std of the "
+        "planar position error's norm, and of the yaw error). Success: SL (eq. 2) over valid "
+        "episodes, with the Wilson 95 % interval; glances: mean over valid episodes.\n"
+        f"paper: {REFERENCES['compliant_hand_table_ii'][0]} (real robot), for comparison only.\n"
+        "\n## Insertion classifier\n\n"
+        + to_markdown(clf[["primitive", "objects", "glances", "accuracy"]])
+    )
+    text += "\n## Claims\n\n" + to_markdown(verdicts)
+    write_text(tables / "compliant_hand_table_ii.md", text)
+    write_text(
+        tables / "compliant_hand_classifier.md",
+        _header(parent, "insertion classifier")
+        + to_markdown(clf[["primitive", "objects", "glances", "accuracy"]]),
+    )
+    if parent.recipe.report.figures:
+        traces_figure(collected, parent.run.figures / "traces.png")
+    return table
+
+
+def REFERENCES_CLF() -> dict:  # noqa: N802
+    from insertctl.report.references import COMPLIANT_HAND_CLASSIFIER
+
+    return COMPLIANT_HAND_CLASSIFIER
+
+
+def hand_study_join(parent, variants: list) -> pd.DataFrame:
+    """One row per setting (hand × primitive): localisation error, SL success pooled over the
+    objects with its interval, and the in-grasp tilt under the push-down."""
+    rows = []
+    for ctx in variants:
+        t = pd.read_csv(ctx.run.tables / "compliant_hand_hand_study.csv")
+        s = pd.read_csv(ctx.run.tables / "summary.csv").iloc[0]
+        pooled = t[(t["object"] == "all")].iloc[0]
+        rows.append({
+            "setting": ctx.variant,
+            "hand": s["hand"],
+            "primitive": s["primitive"],
+            "pos_err_mm": s.get("loc_pos_err_mm", math.nan),
+            "pos_err_std_mm": s.get("loc_pos_err_std_mm", math.nan),
+            "orn_err_deg": s.get("loc_orn_err_deg", math.nan),
+            "sl_success": pooled["success"],
+            "sl_success_%": pooled["success_%"],
+            "invalid": int(pooled["invalid"]),
+            "tilt_median_deg": s.get("tilt_median_deg", math.nan),
+            "tilt_p90_deg": s.get("tilt_p90_deg", math.nan),
+        })  # fmt: skip
+    table = pd.DataFrame(rows)
+    tables = parent.run.tables
+    write_text(tables / "compliant_hand_hand_study.csv", table.to_csv(index=False))
+    text = _header(parent, "does compliance help?") + to_markdown(table.round(2))
+    text += (
+        "\npos_err / orn_err: the TCN's localisation error on held-out glances; sl_success: SL "
+        "over valid episodes on the training objects, Wilson 95 % interval; invalid: episodes "
+        "whose object left the hand; tilt: the object's tilt in the grasp under the push-down "
+        "(median and 90th percentile over the collected glances).\n"
+    )
+    write_text(tables / "compliant_hand_hand_study.md", text)
+    return table
+
+
+# ---- figures -------------------------------------------------------------------------------
+def success_interval_figure(table: pd.DataFrame, path) -> None:
+    from insertctl.report.plotting import plt, save
+
+    t = table[table["object"] != "all"]
+    objects = list(dict.fromkeys(t["object"]))
+    controllers = list(dict.fromkeys(t["controller"]))
+    width = 0.8 / max(len(controllers), 1)
+    fig, ax = plt().subplots(figsize=(1.8 + 1.4 * len(objects), 3.2), dpi=120)
+    for i, c in enumerate(controllers):
+        rows = t[t["controller"] == c].set_index("object")
+        x = [k + i * width for k in range(len(objects))]
+        v = [rows["success_%"].get(o, math.nan) for o in objects]
+        lo = [v[j] - rows["success_lo_%"].get(o, math.nan) for j, o in enumerate(objects)]
+        hi = [rows["success_hi_%"].get(o, math.nan) - v[j] for j, o in enumerate(objects)]
+        ax.bar(x, v, width, yerr=[lo, hi], capsize=3, label=c)
+    ax.set_xticks(
+        [k + width * (len(controllers) - 1) / 2 for k in range(len(objects))], objects, fontsize=8
+    )
+    ax.set_ylabel("success (%), 95 % interval")
+    ax.set_ylim(0, 105)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, path)
+
+
+def curves_figure(models: dict, path) -> None:
+    from insertctl.report.plotting import plt, save
+
+    curves = {k: m["curve"] for k, m in models.items() if m.get("curve")}
+    if not curves:
+        path.unlink(missing_ok=True)
+        return
+    fig, axes = plt().subplots(
+        1, len(curves), figsize=(3.6 * len(curves), 3.0), dpi=120, squeeze=False
+    )
+    for ax, (name, curve) in zip(axes[0], curves.items(), strict=True):
+        ep = [c["epoch"] for c in curve]
+        ax.plot(ep, [c["train_loss"] for c in curve], label="train")
+        ax.plot(ep, [c["val_loss"] for c in curve], label="validation")
+        ax.set_yscale("log")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("epoch")
+        ax.legend(fontsize=8)
+    axes[0][0].set_ylabel("loss")
+    fig.tight_layout()
+    save(fig, path)
+
+
+def traces_figure(collected: dict, path) -> None:
+    """Example traces per primitive: the torque about the wrist's x axis through the glance
+    (push-down and exploration) for glances at several errors along x, one panel each."""
+    from insertctl.report.plotting import plt, save
+
+    panels = {k: v for k, v in collected.items() if v is not None and len(v)}
+    if not panels:
+        path.unlink(missing_ok=True)
+        return
+    fig, axes = plt().subplots(
+        1, len(panels), figsize=(3.8 * len(panels), 3.0), dpi=120, squeeze=False
+    )
+    for ax, (prim, g) in zip(axes[0], panels.items(), strict=True):
+        g = g[
+            g["contact"] & ~g["inserted"] & (g["err_y_mm"].abs() < 4) & (g["err_yaw_deg"].abs() < 4)
+        ]
+        picks = []
+        for target in (-12, -5, 5, 12):
+            if len(g):
+                picks.append(g.iloc[int((g["err_x_mm"] - target).abs().argmin())])
+        for row in picks:
+            samples = np.asarray(row["samples"], dtype=float).reshape(-1, 6)
+            phases = np.asarray(row["phases"])
+            part = samples[phases >= 2]
+            t = np.arange(len(part)) / 100.0
+            ax.plot(t, part[:, 3], label=f"x {row['err_x_mm']:+.0f} mm")
+        ax.set_title(prim.replace("_", " "), fontsize=9)
+        ax.set_xlabel("time from the push-down (s)")
+        if picks:
+            ax.legend(fontsize=7)
+    axes[0][0].set_ylabel("torque about x (N·m)")
+    fig.tight_layout()
+    save(fig, path)

@@ -1,0 +1,68 @@
+# Does compliance help? The compliant-hand paper's central hypothesis (Sec. III-B: the hand's
+# compliance makes the wrist's F/T signal informative and lets the object slide and tilt into
+# the hole), measured: the TCN's localisation error and SL success with the vertical press and
+# finger perturbations, for the rigid holder and for model_o seated against the palm and in a
+# fingertip grasp 15 mm below it, with the same data sizes and seeds. The in-grasp tilt each
+# setting reaches under the push-down goes beside them.
+name: compliant_hand_hand_study
+description: >-
+  Hand study: rigid holder against model_o (seated on the palm; fingertip grasp 15 mm below
+  it), vertical press and finger perturbations; 300 collected glances and 60 held-out ones per
+  object, SL over 30 episodes per object.
+seed: 4
+
+scene:
+  robot: {name: floating}
+  hand: {name: model_o}
+  ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
+  objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
+  hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
+
+physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50}
+
+uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
+
+episode: {max_glances: 15, max_drift_mm: 25, max_drift_deg: 25, insertion_depth_mm: 5}
+
+glance:
+  name: finger_perturbations
+  params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, tension_gain: 0.5}
+
+# ground truth ends the episodes here (no classifier): a setting that never inserts during
+# collection (the fingertip grasp, it turns out) leaves a classifier nothing to learn from
+controller:
+  name: sl
+  params: {model: tcn, classifier: null, max_step_mm: 15, max_yaw_step_deg: 12}
+
+collect:
+  episodes_per_object: 20
+  test_episodes_per_object: 4
+  policy: {name: resample, params: {inside_fraction: 0.2}}
+
+train:
+  models:
+    - name: tcn
+      label: tcn
+      params: {task: localisation, channels: 128, blocks: 3}
+
+eval:
+  episodes_per_object: 30
+
+report:
+  reference: compliant_hand_hand_study
+
+variants:
+  rigid_vertical_press:
+    scene.hand: {name: rigid_holder, params: {mass_g: 300}}
+    glance.name: vertical_press
+    glance.params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
+  seated_vertical_press:
+    glance.name: vertical_press
+    glance.params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
+  seated_finger_perturbations: {}
+  fingertip_vertical_press:
+    scene.hand.params: {gap_mm: 15}
+    glance.name: vertical_press
+    glance.params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
+  fingertip_finger_perturbations:
+    scene.hand.params: {gap_mm: 15}

@@ -1,0 +1,70 @@
+# Compliant-hand paper, Table II: localisation error of the TCN and SL insertion (eq. 2) per
+# haptic glance primitive, and the insertion classifier (Sec. III-B..F, IV-A, IV-B).
+# One variant per primitive, each with its own collection, TCN, classifier and eval.
+# Choices (the paper gives no values for them): the hand is model_o with the settings in
+# insertctl/scene/model_o.py (the hand study, hand_study.yaml, compares it with others); push
+# forces, durations and K = 20 bins are chosen; the hole is blind (25 mm), and the push-down
+# stops 8 mm below the surface so the fingertips stay off the board. Reference values are
+# printed beside the table, never used to fit.
+name: compliant_hand_table_ii
+description: >-
+  Table II: TCN localisation error on 600 held-out glances and SL success over 30 episodes per
+  training object, per primitive; the insertion classifier on training and novel objects.
+  Model-O-like hand, x, y ~ U[-15, 15] mm, yaw ~ U[-12, 12] deg.
+seed: 2
+
+scene:
+  robot: {name: floating}
+  hand: {name: model_o}
+  ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
+  objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
+            gum_box, wire_roll, hollow_box, star_prism, flower_prism]
+  hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
+
+physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50}
+
+uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
+
+episode: {max_glances: 15, max_drift_mm: 25, max_drift_deg: 25, insertion_depth_mm: 5}
+
+glance:
+  name: finger_perturbations
+  params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, tension_gain: 0.5}
+
+controller:
+  name: sl
+  params: {model: tcn, classifier: insertion_classifier, max_step_mm: 15, max_yaw_step_deg: 12}
+
+collect:
+  # 40 episodes of 15 glances per training object: 600 glances, a fifth of them drawn inside
+  # the hole (classifier data); 8 held-out episodes per object (seeded apart) give the 600
+  # test glances, and 4 per novel object the classifier's test on novel objects
+  episodes_per_object: 40
+  test_episodes_per_object: 8
+  test_objects: [gum_box, wire_roll, hollow_box, star_prism, flower_prism]
+  policy: {name: resample, params: {inside_fraction: 0.2}}
+
+train:
+  models:
+    - name: tcn
+      label: tcn
+      params: {task: localisation, channels: 128, blocks: 3, max_glances_per_object: 600, test_glances: 600}
+    - name: tcn
+      label: insertion_classifier
+      params: {task: classifier, channels: 128, blocks: 3, test_glances: 300}
+
+eval:
+  episodes_per_object: 30
+  objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
+
+report:
+  reference: compliant_hand_table_ii
+
+variants:
+  vertical_press:
+    glance.name: vertical_press
+    glance.params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
+  arm_tilts:
+    glance.name: arm_tilts
+    glance.params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, tilt_deg: 4, tilt_period_s: 0.6}
+  finger_perturbations: {}
