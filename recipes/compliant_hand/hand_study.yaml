@@ -7,8 +7,9 @@
 name: compliant_hand_hand_study
 description: >-
   Hand study: rigid holder against model_o (seated on the palm; fingertip grasp 15 mm below
-  it), vertical press and finger perturbations; 300 collected glances and 60 held-out ones per
-  object, SL over 30 episodes per object.
+  it), vertical press and finger perturbations; 180 collected glances and 60 held-out ones per
+  object, SL over 10 episodes per object (a third of Table II's data and eval, to fit five
+  settings in 20 minutes on 2 cores; the same for every setting).
 seed: 4
 
 scene:
@@ -35,7 +36,7 @@ controller:
   params: {model: tcn, classifier: null, max_step_mm: 15, max_yaw_step_deg: 12}
 
 collect:
-  episodes_per_object: 20
+  episodes_per_object: 12
   test_episodes_per_object: 4
   policy: {name: resample, params: {inside_fraction: 0.2}}
 
@@ -46,7 +47,7 @@ train:
       params: {task: localisation, channels: 128, blocks: 3}
 
 eval:
-  episodes_per_object: 30
+  episodes_per_object: 10
 
 report:
   reference: compliant_hand_hand_study
