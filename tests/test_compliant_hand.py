@@ -251,3 +251,75 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
     est = sl.estimate(g)
     assert a == pytest.approx(-est)
     assert isinstance(sl.classifier.inserted(g), bool)
+
+
+def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp_and_comes_back():
+    """The cuboid half over the hole (its centre 20 mm off, the hole 41.5 mm wide): pressed
+    down, the unsupported half dips and the object turns in the compliant grasp; lifted off,
+    the fingers bring it back."""
+    recipe = make_recipe("cuboid", glance="vertical_press")
+    with make_scene(recipe) as scene:
+        scene.reset("cuboid", np.array([0.020, 0.0, 0.0, 0, 0]), np.random.default_rng(0))
+        for _ in range(50):  # hanging in free space first
+            scene.tick()
+        before = np.degrees(np.array(scene.in_grasp()[3:5]))
+        pos, yaw = scene.flange()
+        scene.command([pos[0], pos[1], pos[2] - 0.03], yaw, 10.0)  # press 10 N, target below
+        for _ in range(100):
+            scene.tick()
+        pressed = np.degrees(np.array(scene.in_grasp()[3:5]))
+        scene.move_to([pos[0], pos[1], pos[2] + 0.01], yaw)
+        for _ in range(50):
+            scene.tick()
+        after = np.degrees(np.array(scene.in_grasp()[3:5]))
+    tilt = np.hypot(*(pressed - before))
+    assert tilt > 1.0  # measurable: the seated grasp gives 1.6°, the rigid holder under 0.2°
+    assert np.hypot(*(after - before)) < 0.5 * tilt
+
+
+def test_the_rigid_holder_does_not_tilt_where_the_hand_does():
+    recipe = make_recipe("cuboid", hand="rigid_holder", glance="vertical_press")
+    with make_scene(recipe) as scene:
+        scene.reset("cuboid", np.array([0.020, 0.0, 0.0, 0, 0]), np.random.default_rng(0))
+        before = np.degrees(np.array(scene.in_grasp()[3:5]))
+        pos, yaw = scene.flange()
+        scene.command([pos[0], pos[1], pos[2] - 0.03], yaw, 10.0)
+        for _ in range(100):
+            scene.tick()
+        assert np.hypot(*(np.degrees(np.array(scene.in_grasp()[3:5])) - before)) < 0.2
+
+
+def test_the_board_is_what_it_claims_blind_hole_included():
+    """Rays straight down over a grid: the board's top face everywhere but the hole outline
+    (grown by half the clearance), the plug's face at the hole's depth inside it."""
+    import shapely
+    from shapely.geometry import Point
+
+    recipe = typed(
+        Recipe.model_validate(
+            {
+                "name": "b",
+                "scene": {"objects": ["hex_prism"], "hole": {"depth_mm": 25}},
+                "controller": {"name": "random"},
+            }
+        )
+    )
+    with make_scene(recipe) as scene:
+        scene.reset("hex_prism", np.array([0.05, 0.05, 0, 0, 0]), np.random.default_rng(0))
+        c = scene.client
+        xs = np.linspace(-0.05, 0.05, 41)
+        starts = [[x, y, 0.002] for x in xs for y in xs]
+        # the hand and object are far off (0.05, 0.05) above; start just above the board
+        ends = [[x, y, -0.06] for x, y, _ in starts]
+        hits = c.rayTestBatch(starts, ends)
+        hole = shapely.buffer(scene.hole.outline, 0)
+        for (x, y, _), hit in zip(starts, hits, strict=True):
+            z = 0.002 + hit[2] * (-0.062)
+            inside = hole.contains(Point(x, y))
+            edge = hole.exterior.distance(Point(x, y)) < 1e-3
+            if edge or (abs(x - 0.05) < 0.03 and abs(y - 0.05) < 0.03):
+                continue  # the rim itself, and the hand's and object's shadow
+            if inside:
+                assert hit[0] >= 0 and z == pytest.approx(-0.025, abs=1e-3), (x, y, z)
+            else:
+                assert hit[0] >= 0 and z == pytest.approx(0.0, abs=1e-3), (x, y, z)

@@ -197,10 +197,13 @@ def fit_tcn(glances, params: TCNParams) -> dict:
         "objects": sorted(train_all["object_name"].unique().tolist()),
     }
     est = TCNEstimator(net, mean, std, y_mid, y_half, arch)
-    if len(test_all):
-        test = test_all
+    test = test_all
+    if params.task == "localisation":
+        # the held-out episodes of the objects it learnt (novel objects test the classifier)
+        test = test[test["object_name"].isin(model["objects"])]
         if params.test_glances is not None:
-            test = test.iloc[: params.test_glances] if params.task == "localisation" else test
+            test = test.iloc[: params.test_glances]
+    if len(test):
         model["test"] = _test_figures(est, test, params, model["objects"])
     arrays = {k: v.numpy() for k, v in net.state_dict().items()}
     arrays |= {"x_mean": mean, "x_std": std, "y_mid": y_mid, "y_half": y_half}
