@@ -7,6 +7,8 @@ the next move lifts the object out to the next draw.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from insertctl.controller.params import ResampleParams
@@ -35,5 +37,21 @@ class ResampleController:
             if inside
             else self.half
         )
-        target = rng.uniform(-1.0, 1.0, size=3) * half
-        return target - np.asarray(glance.error)
+        self.target = rng.uniform(-1.0, 1.0, size=3) * half
+        return self.target - np.asarray(glance.error)
+
+    def aim(self, scene) -> np.ndarray:
+        """The move to the drawn error, from where the object hangs once lifted (it shifts in
+        a compliant grasp between the press and the lift). The wrist turns about its own
+        axis and the object's bottom sits off it by d (in the palm frame, tilt included), so
+        the move is (target - R(yaw') d) - (now - R(yaw) d)."""
+        target = self.target
+        x, y, _, _, _, obj_yaw = scene.error()
+        pos, yaw = scene.flange()
+        turn = target[2] - obj_yaw
+        # the object's bottom relative to the flange axis, in the world, now
+        d = np.array([x - pos[0], y - pos[1]])
+        c, s = math.cos(turn), math.sin(turn)
+        after = np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
+        move = (target[:2] - after) - (np.array([x, y]) - d)
+        return np.array([move[0], move[1], turn])

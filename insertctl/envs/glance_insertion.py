@@ -155,7 +155,9 @@ class GlanceInsertionEnv(gymnasium.Env):
         metric = np.array([a[0] * self.step_m, a[1] * self.step_m, a[2] * self.step_rad])
         return self.step_metric(metric, previous=a)
 
-    def step_metric(self, action_m: np.ndarray, raise_invalid: bool = False, previous=None):
+    def step_metric(
+        self, action_m: np.ndarray, raise_invalid: bool = False, previous=None, aim=None
+    ):
         """A step with the action in metres and radians (hole frame), unscaled: the eval
         stage's controllers act this way (and let an invalid state end the episode). The
         observation's previous action is the action scaled into [-1, 1]."""
@@ -170,7 +172,7 @@ class GlanceInsertionEnv(gymnasium.Env):
             glance = ep.glance
             return self._observe(glance), 0.0, False, True, self._info(glance)
         try:
-            glance = ep.advance(action_m)
+            glance = ep.advance(action_m, aim)
         except InvalidEpisode as exc:
             if raise_invalid:
                 raise

@@ -110,13 +110,16 @@ class GlanceEpisode:
     def done(self) -> bool:
         return bool(self.outcome)
 
-    def advance(self, action: np.ndarray):
+    def advance(self, action: np.ndarray, aim=None):
         """Lift, move by the action (m, m, rad, hole frame), glance; None when the move drifted
-        out of bounds (the episode ends there)."""
+        out of bounds (the episode ends there). `aim(scene)`, where given, replaces the action
+        once the object hangs free above the surface (data collection aiming at an error)."""
         scene = self.scene
         pos, yaw = scene.flange()
         hover = scene.hover_height()
         scene.move_to([pos[0], pos[1], hover], yaw)
+        if aim is not None:
+            action = aim(scene)
         scene.move_to([pos[0] + action[0], pos[1] + action[1], hover], yaw + action[2])
         if scene.evaluate()["drifted"]:
             self.outcome = "drifted"
@@ -158,7 +161,7 @@ def run_episode(
                 action_dy_mm=m_to_mm(action[1]),
                 action_dyaw_deg=rad_to_deg(action[2]),
             )
-            env.step_metric(action, raise_invalid=True)
+            env.step_metric(action, raise_invalid=True, aim=getattr(controller, "aim", None))
             if episode.outcome == "drifted":
                 break
             glance = episode.glance

@@ -1,0 +1,91 @@
+"""The compliant-hand recipes run every stage on tiny settings and report the paper's
+layout: Table II joined over its primitive variants with the classifier table and claims,
+Table III with its claims, the hand study's one row per setting."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from tests.conftest import run_cli
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def tiny(name: str, tmp_path: Path, objects=("cylinder", "cuboid")) -> Path:
+    # (2 objects, 3 + 1 collected and 2 eval episodes of at most 3 short glances each)
+    """The committed recipe with small numbers (the same stages, parts and layout)."""
+    r = yaml.safe_load((ROOT / "recipes" / "compliant_hand" / f"{name}.yaml").read_text())
+    novel = [o for o in r["collect"].get("test_objects", [])][:1]
+    r["scene"]["objects"] = [*objects, *novel]
+    r["collect"] |= {"episodes_per_object": 3, "test_episodes_per_object": 1}
+    r["collect"]["policy"]["params"] |= {
+        "inside_fraction": 0.5,
+        "inside_mm": 0.1,
+        "inside_deg": 0.1,
+    }
+    if novel:
+        r["collect"]["test_objects"] = novel
+        r["eval"]["objects"] = list(objects)
+    r["eval"]["episodes_per_object"] = 2
+    r["episode"]["max_glances"] = 3
+    for m in r["train"]["models"]:
+        if m["name"] == "tcn":
+            m["params"] |= {"epochs": 4, "channels": 8}
+    for settings in [r["glance"]["params"]] + [
+        v["glance.params"] for v in r.get("variants", {}).values() if "glance.params" in v
+    ]:
+        settings["pushdown_hold_s"] = 0.1
+        for key, short in (
+            ("finger_period_s", 0.2),
+            ("tilt_period_s", 0.2),
+            ("press_duration_s", 0.6),
+        ):
+            if key in settings or (key == "finger_period_s" and settings is r["glance"]["params"]):
+                settings[key] = short
+    r["scene"]["hand"].setdefault("params", {})["settle_s"] = 0.3
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(r, sort_keys=False))
+    return path
+
+
+def test_table_ii_runs_and_joins_primitives(tmp_path):
+    out = tmp_path / "out"
+    run_cli("run", str(tiny("table_ii", tmp_path)), "--out", str(out), "--workers", "2", "--quiet")
+    root = out / "compliant_hand_table_ii"
+    table = pd.read_csv(root / "tables" / "compliant_hand_table_ii.csv")
+    assert list(dict.fromkeys(table["primitive"])) == [
+        "vertical_press",
+        "arm_tilts",
+        "finger_perturbations",
+    ]
+    assert set(table["metric"]) == {
+        "mean error, position",
+        "mean error, orientation",
+        "success",
+        "glances",
+    }
+    assert "(paper 93 %)" in table[table["metric"] == "success"]["cylinder"].iloc[-1]
+    clf = pd.read_csv(root / "tables" / "compliant_hand_classifier.csv")
+    assert set(clf["objects"]) == {"train objects", "test objects"}
+    claims = pd.read_csv(root / "tables" / "claims.csv")
+    assert len(claims) == 4 and set(claims["holds"]) <= {"yes", "no", "not checked"}
+    assert (root / "figures" / "traces.png").stat().st_size > 0
+    for v in ("vertical_press", "arm_tilts", "finger_perturbations"):
+        assert (root / v / "figures" / "training_curves.png").exists()
+        summary = pd.read_csv(root / v / "tables" / "summary.csv").iloc[0]
+        assert summary["primitive"] == v and summary["loc_n"] > 0
+
+
+def test_table_iii_runs_with_its_claims(tmp_path):
+    out = tmp_path / "out"
+    run_cli("run", str(tiny("table_iii", tmp_path)), "--out", str(out), "--workers", "2", "--quiet")
+    tables = out / "compliant_hand_table_iii" / "tables"
+    t = pd.read_csv(tables / "compliant_hand_table_iii.csv")
+    assert list(dict.fromkeys(t["controller"])) == ["sl", "dfc", "random"]
+    assert {"success_lo_%", "success_hi_%", "false_positives", "false_negatives"} <= set(t)
+    claims = pd.read_csv(tables / "claims.csv")
+    assert list(claims["claim"]) == ["sl beats dfc in success", "dfc beats random in success"]
+    assert (tables / "insertion.csv").exists()  # the glance loop's own table beside it
