@@ -59,7 +59,7 @@ def success_rows(episodes: pd.DataFrame, paper: dict | None = None) -> pd.DataFr
                     "success_lo_%": 100.0 * lo if n else math.nan,
                     "success_hi_%": 100.0 * hi if n else math.nan,
                     "success": _cell(k, n, ref[0] if ref else None),
-                    "glances": float(valid["n_glances"].mean()) if n else math.nan,
+                    "glances": round(float(valid["n_glances"].mean()), 2) if n else math.nan,
                     "paper_glances": ref[1] if ref else math.nan,
                     "false_positives": int(e.get("false_positives", pd.Series(0)).sum()),
                     "false_negatives": int(e.get("false_negatives", pd.Series(0)).sum()),
