@@ -19,7 +19,7 @@ def committed(rel: str) -> str:
     return shown.stdout if shown.returncode == 0 else (ROOT / rel).read_text()
 
 
-@pytest.mark.parametrize("name", ["quickstart", "compliant_hand_table_iii"])
+@pytest.mark.parametrize("name", ["quickstart"])
 def test_readme_tables_are_the_committed_results(name):
     table = committed(f"results/{name}/tables/insertion.md")
     rows = [line for line in table.splitlines() if line.startswith("|")]
@@ -145,3 +145,39 @@ def test_readme_quotes_the_tactile_bench():
             line.startswith(f"| `{key}` ") and f" | {bench[key]:g} | " in line for line in lines
         ), key
     assert bench["max_abs_diff"] == 0
+
+
+def _variant_manifests(name: str, manifest: dict, variants: set[str]) -> None:
+    assert set(manifest["stages"]["report"]["variants"]) == variants
+    for variant in variants:
+        sub = json.loads(committed(f"results/{name}/{variant}/manifest.json"))
+        assert set(sub["stages"]) == {"collect", "train", "eval", "report"}
+        assert sub["code"]["dirty"] is False
+
+
+def test_readme_shows_the_committed_compliant_hand_tables_and_claims():
+    primitives = {"vertical_press", "arm_tilts", "finger_perturbations"}
+    name = "compliant_hand_table_ii"
+    manifest = _quoted_table_and_clean_manifest(name, "recipes/compliant_hand/table_ii.yaml")
+    _variant_manifests(name, manifest, primitives)
+    classifier = committed(f"results/{name}/tables/compliant_hand_classifier.md")
+    assert all(r in README for r in classifier.splitlines() if r.startswith("|"))
+    tracked = subprocess.run(
+        ["git", "ls-files", "results/compliant_hand_table_ii"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.split()
+    assert f"results/{name}/figures/traces.png" in tracked
+    for v in primitives:
+        for figure in ("training_curves.png", "success_95ci.png"):
+            assert f"results/{name}/{v}/figures/{figure}" in tracked
+
+
+def test_readme_quotes_the_glances_bench():
+    bench = json.loads(committed("results/bench/glances.json"))
+    lines = README.splitlines()
+    for key in ("ratio_vs_raw", "realtime_factor"):
+        assert any(
+            line.startswith(f"| `{key}` ") and f" | {bench[key]:g} | " in line for line in lines
+        ), key
+    for prim, rate in bench["glances_per_s"].items():
+        assert any(line.startswith(f"| `{prim}` ") and f" | {rate:g} |" in line for line in lines), prim
+    assert bench["replay_max_abs_diff_m"] == 0
