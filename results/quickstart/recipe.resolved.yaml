@@ -41,6 +41,7 @@ scene:
     clearance_mm: null
     board_size_mm: 120.0
     thickness_mm: 30.0
+    depth_mm: null
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
@@ -68,17 +69,18 @@ glance:
     descent_speed_mm_s: 20.0
     pushdown_force_n: 8.0
     pushdown_hold_s: 0.3
+    press_depth_mm: 15.0
+    max_descent_mm: 20.0
+    n_bins: 10
     press_force_low_n: 6.0
     press_force_high_n: 14.0
     press_period_s: 0.5
     press_duration_s: 1.0
-    press_depth_mm: 15.0
-    max_descent_mm: 20.0
-    n_bins: 10
 controller:
   name: dfc
   label: null
   params:
+    classifier: null
     kp_mm_per_n:
     - 1.0
     - 1.0
@@ -90,9 +92,12 @@ collect:
     name: random
     label: null
     params:
+      classifier: null
       max_step_mm: 5.0
       max_yaw_step_deg: 3.0
   objects: null
+  test_episodes_per_object: 0
+  test_objects: []
 train:
   models:
   - name: dfc_gain
@@ -106,6 +111,7 @@ eval:
   - name: random
     label: null
     params:
+      classifier: null
       max_step_mm: 5.0
       max_yaw_step_deg: 3.0
 report:
