@@ -344,7 +344,10 @@ def success_interval_figure(table: pd.DataFrame, path) -> None:
         v = [rows["success_%"].get(o, math.nan) for o in objects]
         lo = [v[j] - rows["success_lo_%"].get(o, math.nan) for j, o in enumerate(objects)]
         hi = [rows["success_hi_%"].get(o, math.nan) - v[j] for j, o in enumerate(objects)]
-        ax.bar(x, v, width, yerr=[lo, hi], capsize=3, label=c)
+        # rounding can put a bound a hair past the rate, and an object with no valid episode
+        # has none: matplotlib wants non-negative, finite error bars
+        err = np.nan_to_num(np.maximum([lo, hi], 0.0), nan=0.0)
+        ax.bar(x, np.nan_to_num(v, nan=0.0), width, yerr=err, capsize=3, label=c)
     ax.set_xticks(
         [k + width * (len(controllers) - 1) / 2 for k in range(len(objects))], objects, fontsize=8
     )
