@@ -163,7 +163,10 @@ def test_readme_shows_the_committed_compliant_hand_tables_and_claims():
     classifier = committed(f"results/{name}/tables/compliant_hand_classifier.md")
     assert all(r in README for r in classifier.splitlines() if r.startswith("|"))
     tracked = subprocess.run(
-        ["git", "ls-files", "results/compliant_hand_table_ii"], cwd=ROOT, capture_output=True, text=True
+        ["git", "ls-files", "results/compliant_hand_table_ii"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
     ).stdout.split()
     assert f"results/{name}/figures/traces.png" in tracked
     for v in primitives:
@@ -179,5 +182,30 @@ def test_readme_quotes_the_glances_bench():
             line.startswith(f"| `{key}` ") and f" | {bench[key]:g} | " in line for line in lines
         ), key
     for prim, rate in bench["glances_per_s"].items():
-        assert any(line.startswith(f"| `{prim}` ") and f" | {rate:g} |" in line for line in lines), prim
+        assert any(
+            line.startswith(f"| `{prim}` ") and f" | {rate:g} |" in line for line in lines
+        ), prim
     assert bench["replay_max_abs_diff_m"] == 0
+
+
+def test_readme_shows_the_committed_hand_study():
+    name = "compliant_hand_hand_study"
+    text = committed(f"results/{name}/tables/{name}.md")
+    rows = [line for line in text.splitlines() if line.startswith("|")]
+    assert rows and all(row in README for row in rows)
+    manifest = json.loads(committed(f"results/{name}/manifest.json"))
+    assert manifest["code"]["dirty"] is False
+    assert manifest["stages"]["report"]["command"].startswith(
+        "insertctl run recipes/compliant_hand/hand_study.yaml"
+    )
+    _variant_manifests(
+        name,
+        manifest,
+        {
+            "rigid_vertical_press",
+            "seated_vertical_press",
+            "seated_finger_perturbations",
+            "fingertip_vertical_press",
+            "fingertip_finger_perturbations",
+        },
+    )
