@@ -12,6 +12,7 @@ import numpy as np
 
 from insertctl.controller.base import clip_planar
 from insertctl.controller.params import DFCParams
+from insertctl.controller.sl import judge
 from insertctl.glance.base import Glance
 from insertctl.units import mm_to_m
 
@@ -36,10 +37,7 @@ class DirectForceController:
         self.kp = np.array([mm_to_m(k) for k in kp_mm])
         self.max_step = mm_to_m(params.max_step_mm)
         self._source = params.kp_source
-        if getattr(params, "classifier", None):
-            from insertctl.controller.sl import judge
-
-            self.classifier = judge(params, models)
+        self.classifier = judge(params, models)  # the episode's judge, or None (ground truth)
 
     def describe(self) -> str:
         return f"K_p = diag({self.kp[0] * 1e3:.3g}, {self.kp[1] * 1e3:.3g}) mm/N, {self._source}"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from insertctl.controller.params import RandomParams
+from insertctl.controller.sl import judge
 from insertctl.glance.base import Glance
 from insertctl.units import deg_to_rad, mm_to_m
 
@@ -13,10 +14,7 @@ class RandomController:
     def __init__(self, params: RandomParams, models: dict | None = None) -> None:
         self.step = mm_to_m(params.max_step_mm)
         self.yaw = deg_to_rad(params.max_yaw_step_deg)
-        if getattr(params, "classifier", None):
-            from insertctl.controller.sl import judge
-
-            self.classifier = judge(params, models)
+        self.classifier = judge(params, models)  # the episode's judge, or None (ground truth)
 
     def describe(self) -> str:
         return f"dx, dy ~ U[-{self.step * 1e3:g}, {self.step * 1e3:g}] mm, dyaw ~ U[-{np.degrees(self.yaw):g}, {np.degrees(self.yaw):g}] deg"
