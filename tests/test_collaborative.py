@@ -60,15 +60,14 @@ def test_the_simulated_teacher_guides_a_perturbed_peg_in(seed):
     from insertctl.controller.params import TeacherParams
     from insertctl.episodes.collaborative import Rates, demonstration, perturbed_by
     from insertctl.episodes.params import CollaborativeParams
-    from tests.test_impedance import steel_pair
+    from tests.test_impedance import DT, steel_pair
 
     with BulletClient() as c:
         scene = steel_pair(c)
-        c.setTimeStep(1 / 300)
         orn = perturbed_by(scene, math.radians(12), math.radians(-8))
         out = demonstration(
             scene, orn, TeacherParams(), np.random.default_rng([1, seed]),
-            CollaborativeParams(), Rates.of(1 / 300, 100),
+            CollaborativeParams(), Rates.of(DT, 100),
         )  # fmt: skip
     assert out.found and out.inserted
     data = np.array(out.rows)

@@ -6,7 +6,7 @@ peg welded at its flange, the recipe's box-ring board and physics), then run the
 insertion: the reference orientation tilted 4° about x, the tip's reference lowered from 5 mm
 above the board to 25 mm below it at 20 mm/s and the orientation turned back at 0.02 rad/s,
 both updated at the control rate (100 Hz), the wrist wrench read at each control step, the
-Cartesian impedance law of eqs. (5)–(6) at every physics step (300 Hz).
+Cartesian impedance law of eqs. (5)–(6) at every physics step (the recipe's 200 Hz).
 
 * ``insertctl``: `PegOnArm` and `ImpedanceArm` (`set_tip_reference`, `advance`, `wrench` with
   the recipe's F/T sensor: the mean of every step's reading, bias and noise), as the episodes
@@ -123,12 +123,13 @@ class Raw:
             for _ in range(per_control):
                 st = pb.getJointStates(arm, joints, **k)
                 q = [s[0] for s in st]
-                qd = np.array([s[1] for s in st])
+                qd_list = [s[1] for s in st]
+                qd = np.array(qd_list)
                 ls = pb.getLinkState(arm, link, computeForwardKinematics=1, **k)
                 rot = np.array(pb.getMatrixFromQuaternion(ls[5], **k)).reshape(3, 3)
-                pos = np.asarray(ls[4]) + rot @ self.offset
+                pos = rot @ self.offset + ls[4]
                 jl, ja = pb.calculateJacobian(arm, link, self.point, q, zeros, zeros, **k)
-                jac = np.array([*jl, *ja])
+                jac = np.array((*jl, *ja))
                 x, y, z, w = ls[5]
                 rel = (-w * a + x * d - y * c + z * b, -w * b + x * c + y * d - z * a,
                        -w * c - x * b + y * a + z * d, w * d + x * a + y * b + z * c)  # fmt: skip
@@ -136,13 +137,14 @@ class Raw:
                 err[:3] = pos - ref_pos
                 err[3:] = _angle_axis(rel)
                 wrench = -self.K * err - self.D * (jac @ qd)
-                lever = rot[:, 2] * along
                 wrench[2] += mass * 9.81
-                wrench[3] += lever[1] * mass * 9.81
-                wrench[4] -= lever[0] * mass * 9.81
-                tau = jac.T @ wrench + pb.calculateInverseDynamics(arm, q, qd.tolist(), zeros, **k)
+                wrench[3] += rot[1, 2] * along * mass * 9.81
+                wrench[4] -= rot[0, 2] * along * mass * 9.81
                 posture = self.kn * (self.q0 - q) - 2 * math.sqrt(self.kn) * qd
-                tau += posture - jac.T @ np.linalg.solve(jac @ jac.T, jac @ posture)
+                # the null-space posture folded into the one Jᵀ product
+                wrench -= np.linalg.solve(jac @ jac.T, jac @ posture)
+                tau = jac.T @ wrench + posture
+                tau += pb.calculateInverseDynamics(arm, q, qd_list, zeros, **k)
                 pb.setJointMotorControlArray(
                     arm, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), **k
                 )

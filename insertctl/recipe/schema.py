@@ -121,6 +121,16 @@ class PhysicsConfig(Strict):
         le=100,
         description="Bullet's contact breaking threshold (default 20 mm): pairs closer than this keep contact points for the solver. Lower it where a body sits among many near-touching pieces (a tight box_ring), each of which otherwise costs solver work.",
     )
+    contact_erp: float | None = Field(
+        None,
+        gt=0,
+        le=1,
+        description="Share of a contact's penetration Bullet corrects per step (its contactERP; Bullet's default where unset). Raise it where a tight fit must not be entered by sinking into the walls.",
+    )
+    cone_friction: bool = Field(
+        True,
+        description="Bullet's implicit friction cone (true) or its pyramid approximation (false: two orthogonal friction directions per contact, as MuJoCo's default pyramidal cone; about 30 % less solver work where many contacts are active).",
+    )
     max_speed_m_s: float = Field(
         2.0,
         gt=0,

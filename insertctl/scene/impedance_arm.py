@@ -151,37 +151,42 @@ class ImpedanceArm:
         c = self.client
         states = c.getJointStates(self.body, JOINTS)
         q = [s[0] for s in states]
-        qd = np.array([s[1] for s in states])
+        qd_list = [s[1] for s in states]
+        qd = np.array(qd_list)
         ls = c.getLinkState(self.body, FLANGE_LINK, computeForwardKinematics=1)
         rot = np.array(c.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
-        pos = np.asarray(ls[4]) + rot @ self._offset
+        pos = rot @ self._offset
+        pos += ls[4]
         self._flange_pos = pos  # where `step` applies an external wrench, this same state
         j_lin, j_ang = c.calculateJacobian(
             self.body, FLANGE_LINK, self._jacobian_point, q, self.zeros, self.zeros
         )
-        jac = np.vstack([j_lin, j_ang])
+        jac = np.array((*j_lin, *j_ang))
         wrench = -self.K * self.wrench_error(pos, ls[5]) - self.D * (jac @ qd)
         if self.payload is not None:  # carry the tool's weight: lift at its centre of mass
             mass, along = self.payload
             lift = mass * 9.81
-            lever = rot[:, 2] * along
             wrench[2] += lift
-            wrench[3] += lever[1] * lift  # lever × (0, 0, lift)
-            wrench[4] -= lever[0] * lift
-        tau = jac.T @ wrench
-        tau += c.calculateInverseDynamics(self.body, q, qd.tolist(), self.zeros)
+            wrench[3] += rot[1, 2] * along * lift  # lever × (0, 0, lift), lever along z
+            wrench[4] -= rot[0, 2] * along * lift
         if self.params.null_space_gain_nm_rad > 0:
             k_n = self.params.null_space_gain_nm_rad
             posture = k_n * (self.q0 - q) - 2 * math.sqrt(k_n) * qd
-            # (I − Jᵀ (J Jᵀ)⁻¹ J) posture: the part that moves no end-effector coordinate
-            tau += posture - jac.T @ np.linalg.solve(jac @ jac.T, jac @ posture)
+            # (I − Jᵀ (J Jᵀ)⁻¹ J) posture: the part that moves no end-effector coordinate,
+            # folded into the one Jᵀ product: Jᵀ (wrench − (J Jᵀ)⁻¹ J posture) + posture
+            wrench -= np.linalg.solve(jac @ jac.T, jac @ posture)
+            tau = jac.T @ wrench
+            tau += posture
+        else:
+            tau = jac.T @ wrench
+        tau += c.calculateInverseDynamics(self.body, q, qd_list, self.zeros)
         return tau
 
     def step(self) -> None:
         """Torques for the next physics step (and any external wrench of a test or teacher)."""
         c = self.client
         c.setJointMotorControlArray(
-            self.body, JOINTS, c.TORQUE_CONTROL, forces=[float(t) for t in self.torques()]
+            self.body, JOINTS, c.TORQUE_CONTROL, forces=self.torques().tolist()
         )
         if self.external is not None:
             force, torque = self.external

@@ -36,7 +36,7 @@ BULLET_CONTACT_THRESHOLD_MM = 20.0  # Bullet's gContactBreakingThreshold
 
 
 def configure_physics(client, physics, timestep_s: float) -> None:
-    """The recipe's Bullet settings (gravity, step, solver, contact threshold). The contact
+    """The recipe's Bullet settings (gravity, step, solver, friction cone, contact ERP and threshold). The contact
     threshold is a process-wide Bullet global, shared by every client of a process: it is
     set every time, to the recipe's value or Bullet's default, so that an episode never
     inherits another recipe's."""
@@ -47,7 +47,10 @@ def configure_physics(client, physics, timestep_s: float) -> None:
         numSolverIterations=physics.solver_iterations,
         deterministicOverlappingPairs=1,
         contactBreakingThreshold=threshold_mm * 1e-3,
+        enableConeFriction=int(physics.cone_friction),
     )
+    if physics.contact_erp is not None:  # Bullet's own default stays where unset
+        client.setPhysicsEngineParameter(contactERP=physics.contact_erp)
 
 
 class InvalidEpisode(Exception):
