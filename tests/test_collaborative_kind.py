@@ -31,7 +31,6 @@ def tiny_of(table: str, trials: int = 1) -> dict:
     p = data["kind"]["params"]
     p.update(trial_s=2.5, eval_grid=[trials, 1])
     p["perturbation_deg"] = p["eval_range_deg"] = 4
-    p["spiral"] = {"max_time_s": 20}
     data["collect"]["episodes_per_object"] = 2
     data["eval"]["episodes_per_object"] = trials
     for m in data["train"]["models"]:

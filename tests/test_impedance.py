@@ -183,9 +183,9 @@ def test_the_spiral_does_not_find_a_hole_where_there_is_none():
 
 def test_the_trimesh_board_lets_a_tilted_peg_slide_deeper_which_is_why_the_pairs_use_the_box_ring():
     """A rigid 5° peg in a 0.04 mm fit can enter under 1 mm before its edges touch both walls;
-    the ring wedges it near that (about 3 mm, walls sunk into by 0.2 mm at the recipe's contact
-    ERP), while on the smooth trimesh wall it slides half as far again (about 4.5 mm)."""
-    assert push_into_hole(5.0, "trimesh")[1] > 1.4 * push_into_hole(5.0)[1]
+    the ring wedges it about 4 mm in (its walls sunk into by a few tenths of a mm at the recipe's
+    contact ERP), while on the smooth trimesh wall it slides about 40 % further."""
+    assert push_into_hole(5.0, "trimesh")[1] > 1.3 * push_into_hole(5.0)[1]
 
 
 def test_the_wrist_wrench_at_rest_is_the_pegs_weight_about_the_flange():

@@ -30,10 +30,11 @@ scene:
   objects: [steel_peg, wooden_peg]
   hole: {construction: box_ring, ring_boxes: 32, board_size_mm: 120, thickness_mm: 30}
 
-# 200 Hz (twice the control rate), the pyramid friction cone and a contact ERP of 0.8: at
+# 200 Hz (twice the control rate), the pyramid friction cone and a contact ERP of 0.5: at
 # Bullet's default ERP (0.2) a tilted peg sinks 0.5-0.8 mm into the walls of this 0.04 mm fit and
-# wedges 6-10 mm deep; at 0.8 it sinks 0.2 mm and wedges about 3 mm in (tests/test_impedance.py).
-physics: {timestep_s: 0.005, solver_iterations: 50, contact_threshold_mm: 1, contact_erp: 0.8, cone_friction: false}
+# wedges 6-10 mm deep; at 0.5 it wedges about 4 mm in (tests/test_impedance.py). 0.8 sinks least
+# but flung more collapsed pegs off in trials (invalid), 0.5 the fewest of the three.
+physics: {timestep_s: 0.005, solver_iterations: 50, contact_threshold_mm: 1, contact_erp: 0.5, cone_friction: false}
 
 controller: {name: gmm_sample, label: D1, params: {model: gmm_steel}}
 
