@@ -11,6 +11,7 @@ steel_peg:
   clearance_mm: 0.04
   other_clearances_mm: []
   head: null
+  groove: null
   simulated_clearance_mm: null
   notes: 'Steel peg 15.94 mm in a steel hole 15.98 mm (Sec. V): 0.04 mm total clearance,
     0.02 mm per side. Length chosen (100 mm); mass from steel density; friction of

@@ -74,13 +74,17 @@ scene:
     clearance_mm: null
     board_size_mm: 120.0
     thickness_mm: 30.0
+    depth_mm: null
     friction: 1.0
     construction: box_ring
     ring_boxes: 32
+  tactile: null
 physics:
-  timestep_s: 0.0033333333333333335
+  timestep_s: 0.005
   solver_iterations: 50
   contact_threshold_mm: 1.0
+  contact_erp: 0.5
+  cone_friction: false
   max_speed_m_s: 2.0
 uncertainty:
   x_range_mm: 15.0
@@ -113,6 +117,9 @@ collect:
       delay_s: 0.2
       noise_nm: 0.02
       limit_nm: 1.0
+  objects: null
+  test_episodes_per_object: 0
+  test_objects: []
 train:
   models:
   - name: gmm
@@ -143,3 +150,4 @@ eval:
 report:
   reference: collaborative_table_ii
   figures: true
+variants: {}
