@@ -1,0 +1,276 @@
+"""TD3 (Fujimoto et al., 2018) with prioritized replay and the compliant-hand paper's networks
+(Sec. III-G, III-H, IV-A "RL policy").
+
+Actor pi_phi(o_t, a_{t-1}): the SL model's TCN (`model/tcn.py`) maps the encoded glance o_t to
+a 3-unit embedding e~_t (tanh), concatenated with the previous action a_{t-1}; two FC layers of
+256 (ReLU) and a 3-unit tanh output give the action in [-1, 1]^3, which the controller scales
+to the recipe's step bounds. (The paper: "2 FC layers with 256 neurons each followed by a Tanh
+activation"; the ReLU between them is this module's reading.)
+
+Critic Q(e_t, a_t), asymmetric (the paper, after Pinto et al.): an FC net of 128, 128 and 64
+fed the true planar error e_t = (x, y, theta) from the environment's `info` (scaled by the
+drift bounds) and the action, never the glance. Twin critics, as TD3:
+
+    a'  = clip(pi'(o_{t+1}, a_t) + clip(N(0, sigma), -c, c), -1, 1)    target smoothing
+    y   = r_t + gamma (1 - done) min_i Q'_i(e_{t+1}, a')               clipped double Q
+    L_i = mean_j w_j (Q_i(e_t, a_t) - y)^2                             IS-weighted (PER)
+    p_j = |Q_1(e_t, a_t) - y|                                          new priorities
+
+and every `policy_delay` critic updates the actor ascends Q_1(e_t, pi(o_t, a_{t-1})) and the
+targets move by Polyak averaging, theta' <- tau theta + (1 - tau) theta'. While `frozen` (the
+paper's first 30 training episodes) only the critics learn.
+
+Every random draw goes through generators the agent owns (numpy for exploration, torch for the
+target noise and initial weights), saved in `state_dict`, so that a checkpoint round-trip
+continues with the same numbers.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from insertctl.model.replay import PrioritizedReplay
+
+
+class TD3Params(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    gamma: float = Field(0.95, gt=0, le=1, description="Discount delta of the POMDP's return.")
+    tau: float = Field(0.005, gt=0, le=1, description="Polyak rate of the target networks.")
+    actor_lr: float = Field(1e-4, gt=0, le=1, description="Adam learning rate, actor.")
+    critic_lr: float = Field(1e-3, gt=0, le=1, description="Adam learning rate, critics.")
+    batch_size: int = Field(64, ge=1, le=4096, description="Transitions per update.")
+    policy_delay: int = Field(2, ge=1, le=100, description="Critic updates per actor update.")
+    policy_noise: float = Field(
+        0.2, ge=0, le=2, description="Target smoothing noise sigma (action units)."
+    )
+    noise_clip: float = Field(0.5, ge=0, le=2, description="Target smoothing noise clip c.")
+    exploration_noise: float = Field(
+        0.1, ge=0, le=2, description="Gaussian exploration noise while training."
+    )
+    updates_per_step: int = Field(
+        4, ge=0, le=1000, description="Gradient steps per environment step (per glance)."
+    )
+    warmup_transitions: int = Field(
+        64, ge=1, description="No updates until the buffer holds this many transitions."
+    )
+    buffer_size: int = Field(20_000, ge=1, description="Replay capacity (transitions).")
+    per_alpha: float = Field(0.6, ge=0, le=1, description="PER priority exponent alpha.")
+    per_beta0: float = Field(0.4, ge=0, le=1, description="PER IS exponent at the start.")
+    per_beta_steps: int = Field(5000, ge=1, description="Updates over which beta is annealed to 1.")
+    actor_hidden: tuple[int, int] = Field((256, 256), description="Actor FC layers.")
+    critic_hidden: tuple[int, int, int] = Field((128, 128, 64), description="Critic FC layers.")
+    error_scale: tuple[float, float, float] = Field(
+        (25.0, 25.0, 25.0),
+        description="e_t is divided by this before the critic (mm, mm, deg: the drift bounds).",
+    )
+
+
+def _torch():
+    import torch
+    from torch import nn
+
+    return torch, nn
+
+
+def _mlp(nn, sizes: list[int], out_act=None):
+    layers = []
+    for i in range(len(sizes) - 1):
+        layers.append(nn.Linear(sizes[i], sizes[i + 1]))
+        if i < len(sizes) - 2:
+            layers.append(nn.ReLU())
+    if out_act is not None:
+        layers.append(out_act)
+    return nn.Sequential(*layers)
+
+
+def build_actor(tcn_arch: dict, hidden: tuple[int, ...], action_dim: int = 3):
+    """pi_phi: TCN(o_t) -> e~_t (3, tanh); [e~_t, a_{t-1}] -> FC ... -> tanh -> a_t."""
+    from insertctl.model.tcn import build_tcn
+
+    torch, nn = _torch()
+    # no dropout: TD3's targets, and a checkpoint's next actions, need a deterministic actor
+    arch = dict(tcn_arch, outputs=3, task="localisation", dropout=0.0)
+
+    class Actor(nn.Module):
+        def __init__(self) -> None:
+            super().__init__()
+            self.tcn = build_tcn(arch)
+            self.head = _mlp(nn, [3 + action_dim, *hidden, action_dim], nn.Tanh())
+
+        def embed(self, obs):
+            return self.tcn(obs)
+
+        def forward(self, obs, prev_action):
+            return self.head(torch.cat([self.tcn(obs), prev_action], dim=1))
+
+    return Actor()
+
+
+def build_critic(hidden: tuple[int, ...], error_dim: int = 3, action_dim: int = 3):
+    _, nn = _torch()
+    return _mlp(nn, [error_dim + action_dim, *hidden, 1])
+
+
+class TD3:
+    """The agent: act, store, update, checkpoint."""
+
+    def __init__(
+        self, params: TD3Params, tcn_arch: dict, obs_shape: tuple[int, int], seed: int
+    ) -> None:
+        torch, _ = _torch()
+        self.p = params
+        self.gen = torch.Generator().manual_seed(int(seed))
+        self.rng = np.random.default_rng([int(seed), 1])
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(int(seed))
+            self.actor = build_actor(tcn_arch, params.actor_hidden)
+            self.critics = torch.nn.ModuleList(
+                [build_critic(params.critic_hidden) for _ in range(2)]
+            )
+        self.actor_target = copy.deepcopy(self.actor)
+        self.critic_targets = copy.deepcopy(self.critics)
+        for net in (self.actor_target, self.critic_targets):
+            net.requires_grad_(False)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=params.actor_lr)
+        self.critic_opt = torch.optim.Adam(self.critics.parameters(), lr=params.critic_lr)
+        self.obs_mean = np.zeros(obs_shape[1], np.float32)  # set by `set_normalisation`
+        self.obs_std = np.ones(obs_shape[1], np.float32)
+        self.error_scale = np.asarray(params.error_scale, np.float32)
+        self.buffer = PrioritizedReplay(
+            params.buffer_size,
+            {
+                "obs": obs_shape,
+                "prev_action": (3,),
+                "action": (3,),
+                "reward": (),
+                "next_obs": obs_shape,
+                "error": (3,),
+                "next_error": (3,),
+                "done": (),
+            },
+            alpha=params.per_alpha,
+            beta0=params.per_beta0,
+            beta_steps=params.per_beta_steps,
+        )
+        self.frozen = False
+        self.critic_updates = 0
+        self.actor_updates = 0
+
+    # ---- inputs --------------------------------------------------------------------------
+    def set_normalisation(self, mean, std) -> None:
+        """The glance standardisation of the SL model the actor starts from."""
+        self.obs_mean = np.asarray(mean, np.float32)
+        self.obs_std = np.asarray(std, np.float32)
+
+    def _obs(self, obs: np.ndarray):
+        torch, _ = _torch()
+        return torch.from_numpy((np.asarray(obs, np.float32) - self.obs_mean) / self.obs_std)
+
+    def _err(self, err: np.ndarray):
+        torch, _ = _torch()
+        return torch.from_numpy(np.asarray(err, np.float32) / self.error_scale)
+
+    # ---- acting --------------------------------------------------------------------------
+    def act(self, obs: np.ndarray, prev_action: np.ndarray, explore: bool) -> np.ndarray:
+        """a_t in [-1, 1]^3 for one glance (K, 6) and a_{t-1}; Gaussian noise while exploring."""
+        torch, _ = _torch()
+        with torch.no_grad():
+            a = self.actor(
+                self._obs(obs)[None], torch.as_tensor(prev_action, dtype=torch.float32)[None]
+            )[0].numpy()
+        if explore and self.p.exploration_noise > 0:
+            a = a + self.rng.normal(0.0, self.p.exploration_noise, size=a.shape)
+        return np.clip(a, -1.0, 1.0).astype(np.float32)
+
+    def store(self, **transition) -> None:
+        self.buffer.add(**transition)
+
+    # ---- learning ------------------------------------------------------------------------
+    def td_target(self, reward, next_obs, action, next_error, done):
+        """y = r + gamma (1 - done) min_i Q'_i(e', clip(pi'(o', a) + clipped noise))."""
+        torch, _ = _torch()
+        with torch.no_grad():
+            noise = torch.randn(action.shape, generator=self.gen) * self.p.policy_noise
+            noise = noise.clamp(-self.p.noise_clip, self.p.noise_clip)
+            next_action = (self.actor_target(next_obs, action) + noise).clamp(-1.0, 1.0)
+            x = torch.cat([next_error, next_action], dim=1)
+            q_next = torch.min(self.critic_targets[0](x), self.critic_targets[1](x))[:, 0]
+            return reward + self.p.gamma * (1.0 - done) * q_next
+
+    def update(self) -> dict[str, float] | None:
+        """One TD3 step from a prioritized batch; None until the warm-up is reached."""
+        torch, _ = _torch()
+        if len(self.buffer) < max(self.p.warmup_transitions, 1):
+            return None
+        items, idx, weights = self.buffer.sample(self.p.batch_size, self.rng)
+        obs, next_obs = self._obs(items["obs"]), self._obs(items["next_obs"])
+        err, next_err = self._err(items["error"]), self._err(items["next_error"])
+        prev_a = torch.from_numpy(items["prev_action"])
+        a = torch.from_numpy(items["action"])
+        r, done = torch.from_numpy(items["reward"]), torch.from_numpy(items["done"])
+        w = torch.from_numpy(weights)
+        y = self.td_target(r, next_obs, a, next_err, done)
+        x = torch.cat([err, a], dim=1)
+        q1, q2 = self.critics[0](x)[:, 0], self.critics[1](x)[:, 0]
+        critic_loss = (w * (q1 - y) ** 2).mean() + (w * (q2 - y) ** 2).mean()
+        self.critic_opt.zero_grad()
+        critic_loss.backward()
+        self.critic_opt.step()
+        self.buffer.update_priorities(idx, (q1 - y).detach().numpy())
+        self.critic_updates += 1
+        out = {"critic_loss": float(critic_loss.detach()), "q": float(q1.detach().mean())}
+        if self.critic_updates % self.p.policy_delay == 0:
+            if not self.frozen:
+                actor_loss = -self.critics[0](torch.cat([err, self.actor(obs, prev_a)], 1)).mean()
+                self.actor_opt.zero_grad()
+                actor_loss.backward()
+                self.actor_opt.step()
+                self.actor_updates += 1
+                out["actor_loss"] = float(actor_loss.detach())
+                self._polyak(self.actor, self.actor_target)
+            self._polyak(self.critics, self.critic_targets)
+        return out
+
+    def _polyak(self, net, target) -> None:
+        torch, _ = _torch()
+        with torch.no_grad():
+            for p, pt in zip(net.parameters(), target.parameters(), strict=True):
+                pt.mul_(1.0 - self.p.tau).add_(p, alpha=self.p.tau)
+
+    # ---- checkpoints ---------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        """Everything the next update and action depend on."""
+        return {
+            "actor": self.actor.state_dict(),
+            "actor_target": self.actor_target.state_dict(),
+            "critics": self.critics.state_dict(),
+            "critic_targets": self.critic_targets.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
+            "buffer": self.buffer.state_dict(),
+            "gen": self.gen.get_state(),
+            "rng": self.rng.bit_generator.state,
+            "obs_mean": self.obs_mean,
+            "obs_std": self.obs_std,
+            "frozen": self.frozen,
+            "critic_updates": self.critic_updates,
+            "actor_updates": self.actor_updates,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.actor.load_state_dict(state["actor"])
+        self.actor_target.load_state_dict(state["actor_target"])
+        self.critics.load_state_dict(state["critics"])
+        self.critic_targets.load_state_dict(state["critic_targets"])
+        self.actor_opt.load_state_dict(state["actor_opt"])
+        self.critic_opt.load_state_dict(state["critic_opt"])
+        self.buffer.load_state_dict(state["buffer"])
+        self.gen.set_state(state["gen"])
+        self.rng.bit_generator.state = state["rng"]
+        self.set_normalisation(state["obs_mean"], state["obs_std"])
+        self.frozen = bool(state["frozen"])
+        self.critic_updates = int(state["critic_updates"])
+        self.actor_updates = int(state["actor_updates"])
