@@ -89,6 +89,7 @@ def fill(a: TD3, n: int = 32, seed: int = 3) -> None:
         a.store(
             obs=rng.normal(size=OBS), prev_action=rng.uniform(-1, 1, 3),
             action=rng.uniform(-1, 1, 3), reward=rng.normal(), next_obs=rng.normal(size=OBS),
+            next_prev_action=rng.uniform(-1, 1, 3),
             error=rng.uniform(-15, 15, 3), next_error=rng.uniform(-15, 15, 3),
             done=float(rng.random() < 0.2),
         )  # fmt: skip

@@ -125,10 +125,11 @@ class GlanceInsertionEnv(gymnasium.Env):
         run_rng = np.random.default_rng(int(rng.integers(2**63)))
         return self._safe_begin(name, error, run_rng)
 
-    def begin(self, name: str, error: np.ndarray, run_rng):
-        """Reset at a given error with a given generator (the stage's seeded episodes)."""
+    def begin(self, name: str, error: np.ndarray, run_rng, hole: str | None = None):
+        """Reset at a given error with a given generator (the stage's seeded episodes), in the
+        object's own hole or another object's (`hole`)."""
         self._previous = np.zeros(3, dtype=np.float32)
-        glance = self.episode.begin(name, error, run_rng)
+        glance = self.episode.begin(name, error, run_rng, hole=hole)
         return self._observe(glance), self._info(glance)
 
     def _safe_begin(self, name: str, error: np.ndarray, run_rng):

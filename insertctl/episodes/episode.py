@@ -75,8 +75,8 @@ class GlanceEpisode:
         self.scene, self.primitive, self.recipe = scene, glance_primitive, recipe
         self.classifier = classifier
 
-    def begin(self, object_name: str, error0: np.ndarray, rng: np.random.Generator):
-        self.scene.reset(object_name, error0, rng)
+    def begin(self, object_name: str, error0: np.ndarray, rng: np.random.Generator, hole=None):
+        self.scene.reset(object_name, error0, rng, hole=hole)
         self.n_glances = 0
         self.outcome, self.reason = "", ""
         self.false_positives = self.false_negatives = 0

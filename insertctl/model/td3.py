@@ -147,6 +147,7 @@ class TD3:
                 "action": (3,),
                 "reward": (),
                 "next_obs": obs_shape,
+                "next_prev_action": (3,),
                 "error": (3,),
                 "next_error": (3,),
                 "done": (),
@@ -189,13 +190,15 @@ class TD3:
         self.buffer.add(**transition)
 
     # ---- learning ------------------------------------------------------------------------
-    def td_target(self, reward, next_obs, action, next_error, done):
-        """y = r + gamma (1 - done) min_i Q'_i(e', clip(pi'(o', a) + clipped noise))."""
+    def td_target(self, reward, next_obs, next_prev_action, next_error, done):
+        """y = r + gamma (1 - done) min_i Q'_i(e', clip(pi'(o', a_t) + clipped noise)), a_t the
+        action executed at t (the actor's a_{t-1} input at t + 1)."""
         torch, _ = _torch()
         with torch.no_grad():
-            noise = torch.randn(action.shape, generator=self.gen) * self.p.policy_noise
+            shape = next_prev_action.shape
+            noise = torch.randn(shape, generator=self.gen) * self.p.policy_noise
             noise = noise.clamp(-self.p.noise_clip, self.p.noise_clip)
-            next_action = (self.actor_target(next_obs, action) + noise).clamp(-1.0, 1.0)
+            next_action = (self.actor_target(next_obs, next_prev_action) + noise).clamp(-1.0, 1.0)
             x = torch.cat([next_error, next_action], dim=1)
             q_next = torch.min(self.critic_targets[0](x), self.critic_targets[1](x))[:, 0]
             return reward + self.p.gamma * (1.0 - done) * q_next
@@ -210,9 +213,10 @@ class TD3:
         err, next_err = self._err(items["error"]), self._err(items["next_error"])
         prev_a = torch.from_numpy(items["prev_action"])
         a = torch.from_numpy(items["action"])
+        next_prev = torch.from_numpy(items["next_prev_action"])
         r, done = torch.from_numpy(items["reward"]), torch.from_numpy(items["done"])
         w = torch.from_numpy(weights)
-        y = self.td_target(r, next_obs, a, next_err, done)
+        y = self.td_target(r, next_obs, next_prev, next_err, done)
         x = torch.cat([err, a], dim=1)
         q1, q2 = self.critics[0](x)[:, 0], self.critics[1](x)[:, 0]
         critic_loss = (w * (q1 - y) ** 2).mean() + (w * (q2 - y) ** 2).mean()

@@ -89,8 +89,16 @@ class InsertionScene:
         self.object_name: str | None = None
 
     # ---- episode set-up -------------------------------------------------------------
-    def reset(self, object_name: str, error: np.ndarray, rng: np.random.Generator) -> None:
-        """error = (x_m, y_m, yaw_rad, roll_rad, pitch_rad) of the object relative to the hole."""
+    def reset(
+        self,
+        object_name: str,
+        error: np.ndarray,
+        rng: np.random.Generator,
+        hole: str | None = None,
+    ) -> None:
+        """error = (x_m, y_m, yaw_rad, roll_rad, pitch_rad) of the object relative to the hole;
+        the hole is the object's own, or that of the scene's object `hole` (a curriculum's
+        cylinder in a square hole)."""
         c = self.client
         c.resetSimulation()
         configure_physics(c, self.recipe.physics, self.dt)
@@ -100,7 +108,7 @@ class InsertionScene:
         self.geom = geom
         if hasattr(self.hand, "set_object"):
             self.hand.set_object(geom.height)
-        self.hole = self.holes[object_name]
+        self.hole = self.holes[hole or object_name]
         hole_cfg = self.recipe.scene.hole
         depth = mm_to_m(hole_cfg.depth_mm) if hole_cfg.depth_mm is not None else None
         self.board = create_board(c, self.hole, hole_cfg.friction, depth)

@@ -1,0 +1,98 @@
+"""RL training episodes on the glance environment: resume from a checkpoint, the frozen
+actor, eq. (4)'s residual action, the SL bootstrap (compliant-hand paper III-H, IV-C)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from insertctl.model.rl_training import RLTrainer, RLTrainParams, bootstrap_actor  # noqa: E402
+from insertctl.model.td3 import TD3, TD3Params  # noqa: E402
+from tests.test_sb3_env import FAST  # noqa: E402
+
+ARCH = {"inputs": 6, "channels": 8, "blocks": 2, "kernel_size": 3, "dropout": 0.0}
+
+
+@pytest.fixture(scope="module")
+def env():
+    from insertctl.envs.glance_insertion import GlanceInsertionEnv
+
+    overrides = (*FAST, "scene.objects=[cuboid, cylinder]", "collect.test_objects=[]")
+    e = GlanceInsertionEnv(overrides=(*overrides, "eval.objects=[cuboid, cylinder]"))
+    yield e
+    e.close()
+
+
+def trainer(env, tmp_path, episodes, frozen=0, name="ckpt.pt", seed=4, agent_seed=4):
+    params = RLTrainParams(
+        method="rl", episodes=episodes, frozen_episodes=frozen, checkpoint_every=2,
+        td3=TD3Params(batch_size=4, warmup_transitions=4, updates_per_step=2),
+    )  # fmt: skip
+    k = env.recipe.glance.params.n_bins
+    agent = TD3(params.td3, ARCH, (k, 6), seed=agent_seed)
+    return RLTrainer(env, agent, params, seed=seed, checkpoint=tmp_path / name)
+
+
+def test_training_resumed_from_its_checkpoint_plays_the_same_episodes(env, tmp_path):
+    straight = trainer(env, tmp_path, 4, name="a.pt").run()
+    assert [r["episode"] for r in straight] == [0, 1, 2, 3]
+    assert set(r["object_name"] for r in straight) <= {"cuboid", "cylinder"}
+    first = trainer(env, tmp_path, 2, name="b.pt")
+    first.run()  # "killed" after its checkpoint at episode 2
+    # a fresh agent (other weights and generators): the checkpoint's state replaces it all
+    resumed = trainer(env, tmp_path, 4, name="b.pt", agent_seed=99)
+    assert resumed.episode == 2
+    rows = resumed.run()
+    assert rows == straight
+    with pytest.raises(ValueError, match="a checkpoint of another run"):
+        trainer(env, tmp_path, 4, name="b.pt", seed=5)
+
+
+def test_the_actor_stays_frozen_for_the_first_episodes(env, tmp_path):
+    t = trainer(env, tmp_path, 2, frozen=2)
+    actor0 = {k: v.clone() for k, v in t.agent.actor.state_dict().items()}
+    t.run()
+    assert all(r["frozen"] for r in t.log)
+    assert all(torch.equal(v, actor0[k]) for k, v in t.agent.actor.state_dict().items())
+    assert t.agent.critic_updates > 0
+    t.p = t.p.model_copy(update={"episodes": 4})
+    t.run()
+    assert not any(r["frozen"] for r in t.log[2:])
+    assert not all(torch.equal(v, actor0[k]) for k, v in t.agent.actor.state_dict().items())
+
+
+def test_resrl_adds_the_dfc_prior_on_position_only():
+    params = RLTrainParams(method="resrl", episodes=1)
+    stub_env = SimpleNamespace(step_m=0.015, objects=["cuboid"])
+    prior = lambda glance: np.array([0.003, -0.0015, 0.2])  # noqa: E731  (dx, dy m; yaw ignored)
+    t = RLTrainer(stub_env, SimpleNamespace(), params, seed=0, prior=prior)
+    a = t._action(None, np.array([0.1, 0.2, 0.3], np.float32))
+    np.testing.assert_allclose(a, [0.1 + 0.2, 0.2 - 0.1, 0.3], atol=1e-6)
+    assert np.all(t._action(None, np.array([0.95, -0.95, 1.0], np.float32)) <= 1.0)
+    with pytest.raises(ValueError, match="resrl needs the DFC prior"):
+        RLTrainer(stub_env, SimpleNamespace(), params, seed=0)
+
+
+def test_the_actor_starts_from_the_sl_model():
+    from insertctl.model.tcn import build_tcn
+
+    torch.manual_seed(0)
+    sl = build_tcn(dict(ARCH, outputs=3, task="localisation"))
+    arrays = {k: v.numpy() for k, v in sl.state_dict().items()}
+    arrays |= {"x_mean": np.zeros(6), "x_std": np.ones(6), "y_mid": np.zeros(3),
+               "y_half": np.array([15.0, 15.0, 12.0])}  # fmt: skip
+    agent = TD3(TD3Params(), ARCH, (20, 6), seed=1)
+    glances = np.random.default_rng(2).normal(size=(128, 20, 6)).astype(np.float32)
+    mse = bootstrap_actor(agent, {"arrays": arrays}, glances, (15.0, 15.0, 12.0), steps=300)
+    for k, v in sl.state_dict().items():
+        assert torch.equal(agent.actor.tcn.state_dict()[k], v)
+    assert mse < 0.01
+    with torch.no_grad():  # a = -e~ (the SL step, scaled): the actor acts as eq. (2)
+        e = sl(torch.from_numpy(glances[:8]))
+        expected = -e * torch.tensor([15.0, 15.0, 12.0]) / torch.tensor([15.0, 15.0, 12.0])
+    acts = np.stack([agent.act(g, np.zeros(3), explore=False) for g in glances[:8]])
+    np.testing.assert_allclose(acts, expected.clamp(-1, 1).numpy(), atol=0.2)
