@@ -11,6 +11,7 @@ from insertctl.controller.params import (
     PoseEstimateParams,
     RandomParams,
     ResampleParams,
+    RLParams,
     SchemeParams,
     SLParams,
     TeacherParams,
@@ -26,6 +27,7 @@ from insertctl.glance.params import (
     VerticalPressParams,
 )
 from insertctl.model.params import DFCGainParams, GMMParams, PoseViTParams, TCNParams
+from insertctl.model.rl_training import TD3ModelParams
 from insertctl.registry import NoParams, Registry
 from insertctl.scene.gripper import ParallelGripperParams
 from insertctl.scene.hand import RigidHolderParams
@@ -168,6 +170,14 @@ CONTROLLERS.add(
     stages=("eval",),
 )
 CONTROLLERS.add(
+    "rl",
+    "insertctl.controller.rl:RLController",
+    RLParams,
+    "compliant-hand paper III-G/H: a trained TD3 policy, alone (rl) or on the DFC prior (resrl, eq. 4)",
+    kinds=GLANCE_LOOP,
+    stages=("eval",),
+)
+CONTROLLERS.add(
     "dfc",
     "insertctl.controller.dfc:DirectForceController",
     DFCParams,
@@ -249,6 +259,14 @@ MODELS.add(
     TCNParams,
     "compliant-hand paper III-D/F: TCN over one encoded glance, f_sl (localisation) or the insertion classifier",
     kinds=GLANCE_LOOP,
+)
+MODELS.add(
+    "td3",
+    "insertctl.model.rl_training:fit_td3",
+    TD3ModelParams,
+    "compliant-hand paper III-G/H: TD3 + PER trained on the glance environment (rl, resrl; curriculum)",
+    kinds=GLANCE_LOOP,
+    session=True,
 )
 MODELS.add(
     "gmm",

@@ -364,10 +364,18 @@ def train(ctx: Context) -> None:
 
     set_thread_budget(ctx.workers)
     summary, arrays = {}, {}
-    for comp in ctx.recipe.train.models:  # fit all before writing any
-        fit = parts.MODELS.get(comp.name).load()
+    entries = [parts.MODELS.get(comp.name) for comp in ctx.recipe.train.models]
+    if any(e.meta.get("session") for e in entries):
+        ctx.start()  # a model that plays episodes keeps checkpoints in the run folder
+    for comp, entry in zip(ctx.recipe.train.models, entries, strict=True):
+        fit = entry.load()  # all are fitted before any is written
+        table = read_table(data, "run `collect --resume` to rebuild it")
         try:
-            model = fit(read_table(data, "run `collect --resume` to rebuild it"), comp.params)
+            if entry.meta.get("session"):
+                fitted = {k: v | {"arrays": arrays[k]} for k, v in summary.items()}
+                model = fit(table, comp.params, TrainSession(ctx, comp.key, fitted))
+            else:
+                model = fit(table, comp.params)
         except ValueError as exc:
             raise RunFailure(str(exc)) from None
         summary[comp.key] = model | {"fingerprint": _hash(settings), "parts": settings}
@@ -376,6 +384,39 @@ def train(ctx: Context) -> None:
     for name, model in summary.items():
         write_model(ctx.run.models, name, model, arrays[name])
     ctx.run.record_stage("train", started, models=summary, fingerprint=_hash(settings))
+
+
+class TrainSession:
+    """What a train-stage model that plays episodes (meta `session`) gets besides the data:
+    the recipe and objects, the models fitted before it in `train.models`, a checkpoint path
+    kept on `--resume` (removed otherwise), and a progress callback per episode."""
+
+    def __init__(self, ctx: Context, label: str, fitted: dict) -> None:
+        self.ctx, self.label, self._fitted = ctx, label, fitted
+        self.recipe, self.objects = ctx.recipe, ctx.loaded.objects
+        self._started = time.time()
+
+    def model(self, label: str) -> dict:
+        if label not in self._fitted:
+            raise ValueError(
+                f"train.models: {self.label} needs the model {label!r} listed before it"
+            )
+        return self._fitted[label]
+
+    def checkpoint(self, params) -> Path:
+        path = self.ctx.run.models / "checkpoints" / f"{self.label}.pt"
+        if path.exists() and not self.ctx.resume:
+            path.unlink()
+        return path
+
+    def progress(self, row: dict) -> None:
+        if self.ctx.quiet or (row["episode"] + 1) % 10:
+            return
+        print(
+            f"train {self.label}: episode {row['episode'] + 1}, level {row['level']}, "
+            f"{time.time() - self._started:.0f} s",
+            file=sys.stderr,
+        )
 
 
 def required_models(controllers) -> list[str]:

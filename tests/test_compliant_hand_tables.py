@@ -4,6 +4,7 @@ Table III with its claims, the hand study's one row per setting."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pandas as pd
@@ -34,6 +35,18 @@ def tiny(name: str, tmp_path: Path, objects=("cylinder", "cuboid")) -> Path:
     for m in r["train"]["models"]:
         if m["name"] == "tcn":
             m["params"] |= {"epochs": 4, "channels": 8}
+        if m["name"] == "td3":  # 2 training episodes, the first frozen; a curriculum of the
+            m["params"] |= {  # levels whose pairs are among the tiny objects
+                "episodes": 2, "frozen_episodes": 1, "checkpoint_every": 1,
+                "td3": {"batch_size": 4, "warmup_transitions": 4, "updates_per_step": 1},
+            }  # fmt: skip
+            if "curriculum" in m["params"]:
+                levels = m["params"]["curriculum"]["levels"]
+                kept = [
+                    lv | {"pairs": [p for p in lv["pairs"] if set(p) <= set(objects)]}
+                    for lv in levels
+                ]
+                m["params"]["curriculum"]["levels"] = [lv for lv in kept if lv["pairs"]]
     for settings in [r["glance"]["params"]] + [
         v["glance.params"] for v in r.get("variants", {}).values() if "glance.params" in v
     ]:
@@ -84,8 +97,18 @@ def test_table_iii_runs_with_its_claims(tmp_path):
     run_cli("run", str(tiny("table_iii", tmp_path)), "--out", str(out), "--workers", "2", "--quiet")
     tables = out / "compliant_hand_table_iii" / "tables"
     t = pd.read_csv(tables / "compliant_hand_table_iii.csv")
-    assert list(dict.fromkeys(t["controller"])) == ["sl", "dfc", "random"]
+    controllers = ["sl", "dfc", "random", "rl", "resrl", "resrl_cl"]
+    assert list(dict.fromkeys(t["controller"])) == controllers
     assert {"success_lo_%", "success_hi_%", "false_positives", "false_negatives"} <= set(t)
     claims = pd.read_csv(tables / "claims.csv")
-    assert list(claims["claim"]) == ["sl beats dfc in success", "dfc beats random in success"]
+    assert list(claims["claim"]) == [
+        "sl beats dfc in success", "dfc beats random in success",
+        "resrl_cl has the highest success", "resrl_cl has the fewest glances",
+        "resrl beats rl in success", "random has the lowest success",
+    ]  # fmt: skip
     assert (tables / "insertion.csv").exists()  # the glance loop's own table beside it
+    root = out / "compliant_hand_table_iii"
+    assert (root / "figures" / "learning_curves.png").stat().st_size > 0
+    policy = json.loads((root / "models" / "resrl_cl_policy.json").read_text())
+    assert [r["episode"] for r in policy["log"]] == [0, 1] and policy["log"][0]["frozen"]
+    assert policy["prior"]["kp_mm_per_n"] and policy["log"][0]["level"] == 1

@@ -147,7 +147,16 @@ def test_the_frozen_actor_does_not_change_while_the_critics_learn():
     assert not all(torch.equal(v, critic0[k]) for k, v in a.critics.state_dict().items())
     a.frozen = False
     assert "actor_loss" in a.update()
-    assert not all(torch.equal(v, actor0[k]) for k, v in a.actor.state_dict().items())
+    changed = {k for k, v in a.actor.state_dict().items() if not torch.equal(v, actor0[k])}
+    assert changed and all(k.startswith("head.") for k in changed)  # the trunk stays fixed
+
+
+def test_with_train_trunk_the_actors_tcn_learns_too():
+    a = agent(policy_delay=1, train_trunk=True)
+    fill(a)
+    trunk0 = {k: v.clone() for k, v in a.actor.tcn.state_dict().items()}
+    a.update()
+    assert not all(torch.equal(v, trunk0[k]) for k, v in a.actor.tcn.state_dict().items())
 
 
 def test_actions_are_bounded_and_updates_wait_for_the_warm_up():

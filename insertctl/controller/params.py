@@ -67,6 +67,19 @@ class DFCParams(JudgedParams):
         return (["dfc_gain"] if self.kp_source == "trained" else []) + super().required_models()
 
 
+class RLParams(JudgedParams):
+    """A trained RL policy (the train stage's `td3` model, method rl or resrl)."""
+
+    model: str = Field("resrl", description="The td3 model (train.models label).")
+    classifier: str | None = Field(
+        "insertion_classifier",
+        description="The insertion classifier that ends the episode (train.models label); null: ground truth ends it.",
+    )
+
+    def required_models(self) -> list[str]:
+        return [self.model, *super().required_models()]
+
+
 class TeacherParams(BaseModel):
     """The simulated teacher of the collaborative demonstrations (Sec. V-B): a PI corrective
     torque on the end-effector towards the hole axis, from what it saw `delay_s` ago."""

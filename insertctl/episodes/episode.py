@@ -148,6 +148,8 @@ def run_episode(
     )
     try:
         env.begin(task.object_name, error0, run_rng)
+        if hasattr(controller, "begin"):  # a controller with a memory (a_{t-1}) starts afresh
+            controller.begin()
         glance = episode.glance
         while True:
             glances.append(_glance_row(task, episode, split))

@@ -235,3 +235,114 @@ def bootstrap_actor(
         opt.step()
     agent.actor_target.load_state_dict(agent.actor.state_dict())
     return float(loss.detach())
+
+
+# ---- the train stage's `td3` model ---------------------------------------------------------
+class TD3ModelParams(RLTrainParams):
+    """A TD3 agent trained in the train stage on the recipe's environment."""
+
+    bootstrap: str | None = Field(
+        "bootstrap_tcn",
+        description="An SL localisation TCN (a train.models label listed before this one) the actor starts from, as the paper's SL policy on 350 random-policy glances; null: a fresh actor.",
+    )
+    bootstrap_glances: int = Field(
+        350, ge=1, description="Collected glances the actor's head is fitted on (the paper: 350)."
+    )
+    prior: str = Field(
+        "dfc_gain",
+        description="resrl: the dfc_gain model (a train.models label) giving K_p of pi_f.",
+    )
+    prior_max_step_mm: float = Field(10.0, gt=0, description="resrl: pi_f's planar step bound.")
+    channels: int = Field(32, ge=4, le=1024, description="A fresh actor's TCN channels.")
+    blocks: int = Field(3, ge=1, le=8, description="A fresh actor's TCN blocks.")
+    seed: int = Field(0, ge=0, description="The agent's seed (added to the recipe's).")
+
+    def required_models(self) -> list[str]:
+        return [m for m in (self.bootstrap, self.prior if self.method == "resrl" else None) if m]
+
+
+def training_objects(recipe) -> list[str]:
+    """The scene's objects that are not collected for test only."""
+    test = set(recipe.collect.test_objects)
+    return [o for o in recipe.scene.objects if o not in test]
+
+
+def _observations(glances) -> np.ndarray:
+    k = int(glances["obs_bins"].iloc[0])
+    return np.stack([np.asarray(o, np.float32).reshape(k, -1) for o in glances["obs"]])
+
+
+def fit_td3(glances, params: TD3ModelParams, session) -> dict:
+    """Train the agent for `episodes` through the recipe's environment (seeded episodes, a
+    checkpoint every `checkpoint_every`, continued from it on --resume); the record holds the
+    actor's weights, the prior's K_p, and the learning curve (one row per episode)."""
+    import time
+
+    import torch
+
+    from insertctl import parts
+    from insertctl.controller.dfc import DirectForceController
+    from insertctl.controller.params import DFCParams
+    from insertctl.envs.glance_insertion import GlanceInsertionEnv
+    from insertctl.scene.scene import InsertionScene
+    from insertctl.units import m_to_mm, rad_to_deg
+
+    recipe = session.recipe
+    sl = session.model(params.bootstrap) if params.bootstrap else None
+    arch = (
+        dict(sl["arch"])
+        if sl
+        else {"inputs": 6, "channels": params.channels, "blocks": params.blocks,
+              "kernel_size": 3, "dropout": 0.0}
+    )  # fmt: skip
+    k = recipe.glance.params.n_bins
+    agent = TD3(params.td3, arch, (k, 6), seed=recipe.seed + params.seed)
+    objects = training_objects(recipe)
+    for i, level in enumerate(params.curriculum.levels if params.curriculum else []):
+        for pair in level.pairs:
+            if not set(pair) <= set(objects):
+                raise ValueError(
+                    f"train.models: {session.label}: curriculum level {i + 1}'s pair {pair} "
+                    f"names an object that is not trained on ({', '.join(objects)})"
+                )
+    scene = InsertionScene(recipe, {n: session.objects[n] for n in objects})
+    primitive = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
+    env = GlanceInsertionEnv.around(scene, primitive, recipe)
+    env.objects = objects
+    bounds = (m_to_mm(env.step_m), m_to_mm(env.step_m), rad_to_deg(env.step_rad))
+    record: dict = {"method": params.method, "arch": arch, "actor_hidden": list(params.td3.actor_hidden),
+                    "step_bounds": list(bounds), "objects": objects}  # fmt: skip
+    prior = None
+    if params.method == "resrl":
+        gain = session.model(params.prior)
+        dfc = DirectForceController(
+            DFCParams(kp_source="trained", max_step_mm=params.prior_max_step_mm),
+            {"dfc_gain": gain},
+        )
+        record["prior"] = {
+            "kp_mm_per_n": list(gain["kp_mm_per_n"]),
+            "max_step_mm": params.prior_max_step_mm,
+        }
+        prior = lambda glance: dfc.act(glance, None)  # noqa: E731
+    checkpoint = session.checkpoint(params)
+    try:
+        if sl and not checkpoint.exists():
+            pool = glances[glances["contact"] & ~glances["inserted"]]
+            pool = pool[pool["split"] == "train"].head(params.bootstrap_glances)
+            record["bootstrap_mse"] = bootstrap_actor(
+                agent, sl, _observations(pool), bounds, seed=recipe.seed
+            )
+        trainer = RLTrainer(env, agent, params, recipe.seed + params.seed, prior, checkpoint)
+        t0 = time.perf_counter()
+        log = trainer.run(on_episode=session.progress)
+        record["train_wall_s"] = round(time.perf_counter() - t0, 1)
+    finally:
+        env.close()
+    record["log"] = log
+    record["success_rate_last_30"] = float(np.mean([r["success"] for r in log[-30:]]))
+    record["arrays"] = {
+        f"actor.{n}": v.detach().numpy() for n, v in agent.actor.state_dict().items()
+    }
+    record["arrays"] |= {"x_mean": agent.obs_mean, "x_std": agent.obs_std}
+    del torch
+    return record

@@ -60,6 +60,10 @@ class TD3Params(BaseModel):
     per_alpha: float = Field(0.6, ge=0, le=1, description="PER priority exponent alpha.")
     per_beta0: float = Field(0.4, ge=0, le=1, description="PER IS exponent at the start.")
     per_beta_steps: int = Field(5000, ge=1, description="Updates over which beta is annealed to 1.")
+    train_trunk: bool = Field(
+        False,
+        description="Also train the actor's TCN trunk (false: the bootstrapped SL trunk stays fixed, the embeddings e~ are stored with each transition and the updates train the FC head only, a fraction of the cost).",
+    )
     actor_hidden: tuple[int, int] = Field((256, 256), description="Actor FC layers.")
     critic_hidden: tuple[int, int, int] = Field((128, 128, 64), description="Critic FC layers.")
     error_scale: tuple[float, float, float] = Field(
@@ -103,8 +107,11 @@ def build_actor(tcn_arch: dict, hidden: tuple[int, ...], action_dim: int = 3):
         def embed(self, obs):
             return self.tcn(obs)
 
+        def from_embedding(self, emb, prev_action):
+            return self.head(torch.cat([emb, prev_action], dim=1))
+
         def forward(self, obs, prev_action):
-            return self.head(torch.cat([self.tcn(obs), prev_action], dim=1))
+            return self.from_embedding(self.tcn(obs), prev_action)
 
     return Actor()
 
@@ -134,7 +141,8 @@ class TD3:
         self.critic_targets = copy.deepcopy(self.critics)
         for net in (self.actor_target, self.critic_targets):
             net.requires_grad_(False)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=params.actor_lr)
+        trained = self.actor.parameters() if params.train_trunk else self.actor.head.parameters()
+        self.actor_opt = torch.optim.Adam(trained, lr=params.actor_lr)
         self.critic_opt = torch.optim.Adam(self.critics.parameters(), lr=params.critic_lr)
         self.obs_mean = np.zeros(obs_shape[1], np.float32)  # set by `set_normalisation`
         self.obs_std = np.ones(obs_shape[1], np.float32)
@@ -147,6 +155,8 @@ class TD3:
                 "action": (3,),
                 "reward": (),
                 "next_obs": obs_shape,
+                "emb": (3,),  # e~_t and e~_{t+1} of the trunk (when it stays fixed)
+                "next_emb": (3,),
                 "next_prev_action": (3,),
                 "error": (3,),
                 "next_error": (3,),
@@ -187,10 +197,20 @@ class TD3:
         return np.clip(a, -1.0, 1.0).astype(np.float32)
 
     def store(self, **transition) -> None:
-        self.buffer.add(**transition)
+        torch, _ = _torch()
+        with torch.no_grad():
+            pair = self._obs(np.stack([transition["obs"], transition["next_obs"]]))
+            emb = self.actor.embed(pair).numpy()
+        self.buffer.add(**transition, emb=emb[0], next_emb=emb[1])
+
+    def _actor(self, net, obs, emb, prev):
+        """pi(o, a_{t-1}), from the stored embedding where the trunk stays fixed."""
+        if self.p.train_trunk:
+            return net(obs, prev)
+        return net.from_embedding(emb, prev)
 
     # ---- learning ------------------------------------------------------------------------
-    def td_target(self, reward, next_obs, next_prev_action, next_error, done):
+    def td_target(self, reward, next_obs, next_prev_action, next_error, done, next_emb=None):
         """y = r + gamma (1 - done) min_i Q'_i(e', clip(pi'(o', a_t) + clipped noise)), a_t the
         action executed at t (the actor's a_{t-1} input at t + 1)."""
         torch, _ = _torch()
@@ -198,7 +218,11 @@ class TD3:
             shape = next_prev_action.shape
             noise = torch.randn(shape, generator=self.gen) * self.p.policy_noise
             noise = noise.clamp(-self.p.noise_clip, self.p.noise_clip)
-            next_action = (self.actor_target(next_obs, next_prev_action) + noise).clamp(-1.0, 1.0)
+            if next_emb is None or self.p.train_trunk:
+                target = self.actor_target(next_obs, next_prev_action)
+            else:
+                target = self.actor_target.from_embedding(next_emb, next_prev_action)
+            next_action = (target + noise).clamp(-1.0, 1.0)
             x = torch.cat([next_error, next_action], dim=1)
             q_next = torch.min(self.critic_targets[0](x), self.critic_targets[1](x))[:, 0]
             return reward + self.p.gamma * (1.0 - done) * q_next
@@ -216,7 +240,8 @@ class TD3:
         next_prev = torch.from_numpy(items["next_prev_action"])
         r, done = torch.from_numpy(items["reward"]), torch.from_numpy(items["done"])
         w = torch.from_numpy(weights)
-        y = self.td_target(r, next_obs, next_prev, next_err, done)
+        emb, next_emb = torch.from_numpy(items["emb"]), torch.from_numpy(items["next_emb"])
+        y = self.td_target(r, next_obs, next_prev, next_err, done, next_emb)
         x = torch.cat([err, a], dim=1)
         q1, q2 = self.critics[0](x)[:, 0], self.critics[1](x)[:, 0]
         critic_loss = (w * (q1 - y) ** 2).mean() + (w * (q2 - y) ** 2).mean()
@@ -228,7 +253,8 @@ class TD3:
         out = {"critic_loss": float(critic_loss.detach()), "q": float(q1.detach().mean())}
         if self.critic_updates % self.p.policy_delay == 0:
             if not self.frozen:
-                actor_loss = -self.critics[0](torch.cat([err, self.actor(obs, prev_a)], 1)).mean()
+                action = self._actor(self.actor, obs, emb, prev_a)
+                actor_loss = -self.critics[0](torch.cat([err, action], 1)).mean()
                 self.actor_opt.zero_grad()
                 actor_loss.backward()
                 self.actor_opt.step()

@@ -268,6 +268,14 @@ def _model_problems(recipe: Recipe) -> list[str]:
             problems.append(
                 f"{where}.params: needs model(s) {', '.join(needs)}, which are trained after collect"
             )
+        if where.startswith("train.models."):  # a model built on others: listed after them
+            before = [m.key for m in recipe.train.models[: int(where.split(".")[2])]]
+            for name in needs:
+                if name not in before:
+                    problems.append(
+                        f"{where}.params: needs model {name!r} listed before it in train.models"
+                    )
+            continue
         for name in needs:
             if name not in trained:
                 problems.append(

@@ -35,9 +35,11 @@ class Best:
 
     @property
     def text(self) -> str:
-        adjective = {("success_%", True): "highest", ("time_s", False): "shortest"}.get(
-            (self.column, self.higher), "highest" if self.higher else "lowest"
-        )
+        adjective = {
+            ("success_%", True): "highest",
+            ("time_s", False): "shortest",
+            ("glances", False): "fewest",
+        }.get((self.column, self.higher), "highest" if self.higher else "lowest")
         return f"{self.label} has the {adjective} {WORDS.get(self.column, self.column)}"
 
     def others(self, table: pd.DataFrame) -> list[str]:

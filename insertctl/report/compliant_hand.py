@@ -137,6 +137,7 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
     if ctx.recipe.report.figures:
         success_interval_figure(table, ctx.run.figures / "success_95ci.png")
         curves_figure(models, ctx.run.figures / "training_curves.png")
+        learning_curves_figure(models, ctx.run.figures / "learning_curves.png")
         traces_figure({ctx.recipe.glance.name: _collected(ctx)}, ctx.run.figures / "traces.png")
     return table
 
@@ -377,6 +378,43 @@ def curves_figure(models: dict, path) -> None:
         ax.set_xlabel("epoch")
         ax.legend(fontsize=8)
     axes[0][0].set_ylabel("loss")
+    fig.tight_layout()
+    save(fig, path)
+
+
+def learning_curves_figure(models: dict, path, window: int = 10) -> None:
+    """Per trained RL policy: success over the last `window` training episodes and the
+    episode return against the episode, the curriculum's level changes marked."""
+    from insertctl.report.plotting import plt, save
+
+    logs = {k: m["log"] for k, m in models.items() if m.get("log")}
+    if not logs:
+        path.unlink(missing_ok=True)
+        return
+    fig, axes = plt().subplots(
+        2, len(logs), figsize=(3.8 * len(logs), 4.6), dpi=120, squeeze=False, sharex="col"
+    )
+    for col, (name, log) in enumerate(logs.items()):
+        ep = np.array([r["episode"] + 1 for r in log])
+        ok = np.array([float(r["success"]) for r in log])
+        rate = np.array([ok[max(0, i - window + 1) : i + 1].mean() for i in range(len(ok))])
+        top, bottom = axes[0][col], axes[1][col]
+        top.plot(ep, 100 * rate)
+        top.set_ylim(-5, 105)
+        top.set_title(name, fontsize=9)
+        bottom.plot(ep, [r["return"] for r in log], lw=0.8)
+        bottom.set_xlabel("training episode")
+        levels = [r["level"] for r in log]
+        for i in range(1, len(levels)):
+            if levels[i] != levels[i - 1]:
+                for ax in (top, bottom):
+                    ax.axvline(ep[i], color="0.6", lw=0.8, ls="--")
+                top.text(ep[i], 100, f" L{levels[i]}", fontsize=7, va="top")
+        frozen = [r["episode"] + 1 for r in log if r["frozen"]]
+        if frozen:
+            top.axvspan(0, max(frozen), color="0.9", lw=0)
+    axes[0][0].set_ylabel(f"success, last {window} (%)")
+    axes[1][0].set_ylabel("return (eq. 3)")
     fig.tight_layout()
     save(fig, path)
 

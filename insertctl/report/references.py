@@ -5,12 +5,18 @@ compliant-hand paper, Table III (insertion over 30 real episodes per training ob
 
 COMPLIANT_HAND_TABLE_III = {
     # object name -> controller -> (success %, mean glances)
-    "cylinder": {"random": (16, 7.1), "dfc": (83, 4.7), "sl": (93, 4.5)},
-    "hex_prism": {"random": (20, 5.3), "dfc": (73, 5.0), "sl": (63, 7.4)},
-    "elliptical_cylinder": {"random": (13, 7.9), "dfc": (47, 4.5), "sl": (73, 3.8)},
-    "square_prism": {"random": (10, 5.7), "dfc": (53, 6.3), "sl": (70, 6.9)},
-    "cuboid": {"random": (3, 6.4), "dfc": (50, 5.2), "sl": (47, 7.1)},
-}
+    # (the RL rows: rl, resrl, resrl_cl = ResRL + CL)
+    "cylinder": {"random": (16, 7.1), "dfc": (83, 4.7), "sl": (93, 4.5),
+                 "rl": (80, 3.9), "resrl": (90, 4.3), "resrl_cl": (97, 3.4)},
+    "hex_prism": {"random": (20, 5.3), "dfc": (73, 5.0), "sl": (63, 7.4),
+                  "rl": (73, 4.9), "resrl": (93, 4.5), "resrl_cl": (93, 3.1)},
+    "elliptical_cylinder": {"random": (13, 7.9), "dfc": (47, 4.5), "sl": (73, 3.8),
+                            "rl": (73, 4.8), "resrl": (83, 3.7), "resrl_cl": (90, 2.9)},
+    "square_prism": {"random": (10, 5.7), "dfc": (53, 6.3), "sl": (70, 6.9),
+                     "rl": (53, 6.5), "resrl": (67, 4.6), "resrl_cl": (93, 3.3)},
+    "cuboid": {"random": (3, 6.4), "dfc": (50, 5.2), "sl": (47, 7.1),
+               "rl": (50, 5.8), "resrl": (63, 4.8), "resrl_cl": (90, 3.5)},
+}  # fmt: skip
 
 # compliant-hand paper, Table II (SL policies, 30 real episodes per object and primitive):
 # primitive -> localisation error over the 600 test glances, mean and std (mm, deg), and per
@@ -139,6 +145,11 @@ def _claims():
         "compliant_hand_table_iii": [
             Beats("success_%", "sl", "dfc"),
             Beats("success_%", "dfc", "random"),
+            # the RL rows (where the recipe trains them)
+            Best("success_%", "resrl_cl"),
+            Best("glances", "resrl_cl", higher=False),
+            Beats("success_%", "resrl", "rl"),
+            Best("success_%", "random", higher=False),
         ],
         "collaborative_table_i": [
             Best("success_%", "D", higher=True),

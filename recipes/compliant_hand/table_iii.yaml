@@ -1,12 +1,15 @@
-# Compliant-hand paper, Table III rows Random actions, DFC and SL (Sec. IV-A, policy
-# evaluation): 30 episodes per training object and controller with the Model-O-like hand and
-# finger perturbations. As in the paper the insertion classifier ends the episodes (for all
-# three controllers); ground truth is logged beside it. K_p of eq. (1) is fitted by least
-# squares on this recipe's collected glances (the paper gives no value). The RL rows come with
-# the residual-RL recipes. Reference values are printed beside the table, never used to fit.
+# Compliant-hand paper, Table III, all six rows: Random actions, DFC, SL, RL, ResRL and
+# ResRL + CL (Sec. IV-A, IV-C, policy evaluation): 30 episodes per training object and
+# controller with the Model-O-like hand and finger perturbations. As in the paper the insertion
+# classifier ends the evaluation episodes (for every controller); ground truth is logged beside
+# it, and ends the RL training episodes. K_p of eq. (1) is fitted by least
+# squares on this recipe's collected glances (the paper gives no value). RL, ResRL and
+# ResRL + CL are TD3 + PER agents trained in the train stage through the glance environment
+# (model td3, 320 episodes each). Reference values are printed beside the table, never used to fit.
 name: compliant_hand_table_iii
 description: >-
-  Table III (Random actions, DFC, SL) with finger perturbations and the Model-O-like hand;
+  Table III (Random actions, DFC, SL, RL, ResRL, ResRL + CL) with finger perturbations and
+  the Model-O-like hand;
   x, y ~ U[-15, 15] mm, yaw ~ U[-12, 12] deg; 15 glances or 25 mm / 25 deg drift.
 seed: 3
 
@@ -45,12 +48,43 @@ train:
       label: insertion_classifier
       params: {task: classifier, channels: 128, blocks: 3, test_glances: 300}
     - {name: dfc_gain}
+    # the RL actors start from an SL policy on 350 collected glances (IV-C: "350 samples
+    # collected under a random policy"; here the resample policy's, which draws every glance
+    # at a fresh error) and are frozen for their first 30 of 320 training episodes
+    - name: tcn
+      label: bootstrap_tcn
+      params: {task: localisation, channels: 128, blocks: 3, max_glances_per_object: 70, test_glances: 600}
+    - {name: td3, label: rl_policy, params: {method: rl, episodes: 320}}
+    - {name: td3, label: resrl_policy, params: {method: resrl, episodes: 320}}
+    - name: td3
+      label: resrl_cl_policy
+      params:
+        method: resrl
+        episodes: 320
+        # seven levels, easy to hard (III-I, Fig. 4): a round peg is indifferent to yaw and a
+        # square hole gives it room in the corners; then each object in its own hole in the
+        # order of its rotational symmetry (round, 6-fold, 4-fold, 2-fold; the long cuboid
+        # last), and finally all five pairs, the task evaluated
+        curriculum:
+          threshold: 0.6
+          window: 10
+          levels:
+            - {pairs: [[cylinder, square_prism]], why: "round peg, square hole: no yaw to fix, room in the corners"}
+            - {pairs: [[cylinder, cylinder]], why: "round peg in its own hole: position only"}
+            - {pairs: [[hex_prism, hex_prism]], why: "6-fold symmetric: yaw within 30 deg"}
+            - {pairs: [[square_prism, square_prism]], why: "4-fold symmetric: yaw within 45 deg"}
+            - {pairs: [[elliptical_cylinder, elliptical_cylinder]], why: "2-fold symmetric"}
+            - {pairs: [[cuboid, cuboid]], why: "2-fold symmetric and long: the least yaw tolerance"}
+            - {pairs: [[cylinder, cylinder], [hex_prism, hex_prism], [elliptical_cylinder, elliptical_cylinder], [square_prism, square_prism], [cuboid, cuboid]], why: "all five training pairs, as evaluated"}
 
 eval:
   episodes_per_object: 30
   baselines:
     - {name: dfc, params: {kp_source: trained, max_step_mm: 10, classifier: insertion_classifier}}
     - {name: random, params: {max_step_mm: 5, max_yaw_step_deg: 3, classifier: insertion_classifier}}
+    - {name: rl, label: rl, params: {model: rl_policy}}
+    - {name: rl, label: resrl, params: {model: resrl_policy}}
+    - {name: rl, label: resrl_cl, params: {model: resrl_cl_policy}}
 
 report:
   reference: compliant_hand_table_iii

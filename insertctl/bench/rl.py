@@ -1,0 +1,128 @@
+"""Speed of the residual-RL training loop (compliant-hand paper III-G/H), one process.
+
+The ResRL + CL agent of `recipes/compliant_hand/table_iii.yaml` (its TD3 settings and a TCN
+trunk of the recipe's bootstrap size) plays training episodes through the glance environment
+on the recipe's training objects, as the train stage runs it:
+
+* ``updates_per_s``: TD3 updates (a prioritized batch, twin critics, every `policy_delay`-th
+  an actor step and the Polyak moves) per second, on a full warm buffer.
+* ``glances_per_s``: glances per second of the environment inside training (acting included,
+  learning not).
+* ``learner_share``: the share of a training run's wall time spent in the learner's updates;
+  the rest is simulation and acting. Near 1 the simulation waits for the learner, near 0 the
+  learner for the simulation.
+
+    python -m insertctl.bench.rl --out results/bench/rl.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from insertctl.atomic import write_json
+
+RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_iii.yaml"
+
+
+def _agent_and_env(episodes: int):
+    from insertctl import parts
+    from insertctl.envs.glance_insertion import GlanceInsertionEnv
+    from insertctl.model.rl_training import RLTrainer, training_objects
+    from insertctl.model.td3 import TD3
+    from insertctl.recipe.loader import load_recipe, typed
+    from insertctl.runner.worker import set_thread_budget
+    from insertctl.scene.scene import InsertionScene
+
+    set_thread_budget(1)
+    loaded = load_recipe(RECIPE)
+    recipe = typed(loaded.recipe)
+    models = {m.key: m for m in recipe.train.models}
+    policy = models["resrl_cl_policy"].params.model_copy(
+        update={"method": "rl", "episodes": episodes, "frozen_episodes": 0, "curriculum": None}
+    )
+    boot = models[policy.bootstrap].params
+    arch = {"inputs": 6, "channels": boot.channels, "blocks": boot.blocks,
+            "kernel_size": boot.kernel_size, "dropout": 0.0}  # fmt: skip
+    k = recipe.glance.params.n_bins
+    agent = TD3(policy.td3, arch, (k, 6), seed=recipe.seed)
+    objects = training_objects(recipe)
+    scene = InsertionScene(recipe, {n: loaded.objects[n] for n in objects})
+    primitive = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
+    env = GlanceInsertionEnv.around(scene, primitive, recipe)
+    env.objects = objects
+    return RLTrainer(env, agent, policy, seed=recipe.seed), policy
+
+
+def measure(episodes: int, updates: int) -> dict:
+    trainer, policy = _agent_and_env(episodes)
+    agent = trainer.agent
+    real_update = agent.update
+    spent = {"learner_s": 0.0, "updates": 0}
+
+    def timed_update():
+        t = time.perf_counter()
+        out = real_update()
+        spent["learner_s"] += time.perf_counter() - t
+        spent["updates"] += out is not None
+        return out
+
+    agent.update = timed_update
+    try:
+        t0 = time.perf_counter()
+        log = trainer.run()
+        wall = time.perf_counter() - t0
+        glances = sum(r["n_glances"] for r in log)
+        sim_wall = wall - spent["learner_s"]
+        # updates per second on the warm buffer, alone
+        while len(agent.buffer) < agent.p.batch_size:
+            trainer.play(learn=True)
+        t1 = time.perf_counter()
+        for _ in range(updates):
+            real_update()
+        per_update = (time.perf_counter() - t1) / updates
+    finally:
+        trainer.env.close()
+    return {
+        "recipe": str(RECIPE.relative_to(RECIPE.parents[2])),
+        "episodes": episodes,
+        "glances": glances,
+        "updates_in_training": spent["updates"],
+        "updates_per_step": policy.td3.updates_per_step,
+        "batch_size": policy.td3.batch_size,
+        "train_wall_s": round(wall, 2),
+        "updates_per_s": round(1.0 / per_update, 1),
+        "glances_per_s": round(glances / sim_wall, 2),
+        "learner_share": round(spent["learner_s"] / wall, 3),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m insertctl.bench.rl", description=__doc__.splitlines()[0]
+    )
+    ap.add_argument("--out", type=Path, default=Path("results/bench/rl.json"))
+    ap.add_argument("--episodes", type=int, default=6)
+    ap.add_argument("--updates", type=int, default=100)
+    args = ap.parse_args(argv)
+    from insertctl.rundir import git_commit
+
+    t0 = time.perf_counter()
+    res = measure(args.episodes, args.updates)
+    res["command"] = "make bench"
+    res["code"] = git_commit()
+    res["bench_wall_s"] = round(time.perf_counter() - t0, 1)
+    write_json(args.out, res)
+    print(
+        f"rl training loop: {res['updates_per_s']} updates/s, {res['glances_per_s']} glances/s, "
+        f"learner share {res['learner_share']} of {res['train_wall_s']} s"
+    )
+    print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
+    return 0 if np.isfinite(res["learner_share"]) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
