@@ -109,6 +109,7 @@ def test_table_iii_runs_with_its_claims(tmp_path):
     assert (tables / "insertion.csv").exists()  # the glance loop's own table beside it
     root = out / "compliant_hand_table_iii"
     assert (root / "figures" / "learning_curves.png").stat().st_size > 0
+    assert (root / "figures" / "success_heatmap.png").stat().st_size > 0  # Fig. 7
     policy = json.loads((root / "models" / "resrl_cl_policy.json").read_text())
     assert [r["episode"] for r in policy["log"]] == [0, 1] and policy["log"][0]["frozen"]
     assert policy["prior"]["kp_mm_per_n"] and policy["log"][0]["level"] == 1

@@ -138,6 +138,7 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
         success_interval_figure(table, ctx.run.figures / "success_95ci.png")
         curves_figure(models, ctx.run.figures / "training_curves.png")
         learning_curves_figure(models, ctx.run.figures / "learning_curves.png")
+        success_heatmap_figure(episodes, ctx.run.figures / "success_heatmap.png")
         traces_figure({ctx.recipe.glance.name: _collected(ctx)}, ctx.run.figures / "traces.png")
     return table
 
@@ -416,6 +417,54 @@ def learning_curves_figure(models: dict, path, window: int = 10) -> None:
     axes[0][0].set_ylabel(f"success, last {window} (%)")
     axes[1][0].set_ylabel("return (eq. 3)")
     fig.tight_layout()
+    save(fig, path)
+
+
+HEATMAP_CONTROLLERS = ("resrl_cl", "sl")
+
+
+def success_heatmap_figure(episodes: pd.DataFrame, path, bins: int = 4) -> None:
+    """The paper's Fig. 7: success rate over the initial position-error norm (mm) and
+    orientation-error norm (deg), one panel per controller among ResRL + CL and SL; valid
+    episodes, equal-width bins over the range the recipe drew, the count in each cell."""
+    from insertctl.report.plotting import plt, save
+
+    shown = [c for c in HEATMAP_CONTROLLERS if c in set(episodes["controller"])]
+    if not shown:
+        path.unlink(missing_ok=True)
+        return
+    valid = episodes[~episodes["invalid"]]
+    pos = np.hypot(valid["init_x_mm"], valid["init_y_mm"])
+    orn = valid["init_yaw_deg"].abs()
+    pos_edges = np.linspace(0, max(float(pos.max()), 1e-9), bins + 1)
+    orn_edges = np.linspace(0, max(float(orn.max()), 1e-9), bins + 1)
+    fig, axes = plt().subplots(
+        1, len(shown) + 1, figsize=(3.6 * len(shown) + 0.6, 3.2), dpi=120, squeeze=False,
+        gridspec_kw={"width_ratios": [1] * len(shown) + [0.06]},
+    )  # fmt: skip
+    for ax, name in zip(axes[0], shown, strict=False):
+        mask = (valid["controller"] == name).to_numpy()
+        pi = np.clip(np.digitize(pos[mask], pos_edges) - 1, 0, bins - 1)
+        oi = np.clip(np.digitize(orn[mask], orn_edges) - 1, 0, bins - 1)
+        ok = valid["success"].to_numpy()[mask]
+        n = np.zeros((bins, bins))
+        k = np.zeros((bins, bins))
+        np.add.at(n, (oi, pi), 1)
+        np.add.at(k, (oi, pi), ok)
+        rate = np.where(n > 0, 100 * k / np.maximum(n, 1), np.nan)
+        im = ax.imshow(rate, origin="lower", vmin=0, vmax=100, cmap="viridis", aspect="auto",
+                       extent=(pos_edges[0], pos_edges[-1], orn_edges[0], orn_edges[-1]))  # fmt: skip
+        for i in range(bins):
+            for j in range(bins):
+                if n[i, j]:
+                    x = (pos_edges[j] + pos_edges[j + 1]) / 2
+                    y = (orn_edges[i] + orn_edges[i + 1]) / 2
+                    ax.text(x, y, f"{int(k[i, j])}/{int(n[i, j])}", ha="center", va="center",
+                            fontsize=7, color="w")  # fmt: skip
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("initial position error |(x, y)| (mm)")
+    axes[0][0].set_ylabel("initial orientation error |θ| (deg)")
+    fig.colorbar(im, cax=axes[0][-1], label="success (%)")
     save(fig, path)
 
 
