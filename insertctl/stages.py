@@ -409,12 +409,21 @@ class TrainSession:
             path.unlink()
         return path
 
-    def progress(self, row: dict) -> None:
-        if self.ctx.quiet or (row["episode"] + 1) % 10:
+    def progress(self, row: dict, total: int, window: int = 10) -> None:
+        """Every `window` episodes: the episode, success over the last window, the level,
+        the time so far and the estimate of what is left."""
+        self._recent = [*getattr(self, "_recent", []), bool(row["success"])][-window:]
+        self._played = getattr(self, "_played", 0) + 1
+        done = row["episode"] + 1
+        if self.ctx.quiet or (done % window and done != total):
             return
+        spent = time.time() - self._started
+        eta = spent / self._played * (total - done)
+        level = f", level {row['level']}" if row["level"] else ""
         print(
-            f"train {self.label}: episode {row['episode'] + 1}, level {row['level']}, "
-            f"{time.time() - self._started:.0f} s",
+            f"train {self.label}: episode {done}/{total}, success "
+            f"{100 * sum(self._recent) / len(self._recent):.0f} % over the last "
+            f"{len(self._recent)}{level}, {spent:.0f} s, about {eta:.0f} s left",
             file=sys.stderr,
         )
 

@@ -96,3 +96,18 @@ def test_the_actor_starts_from_the_sl_model():
         expected = -e * torch.tensor([15.0, 15.0, 12.0]) / torch.tensor([15.0, 15.0, 12.0])
     acts = np.stack([agent.act(g, np.zeros(3), explore=False) for g in glances[:8]])
     np.testing.assert_allclose(acts, expected.clamp(-1, 1).numpy(), atol=0.2)
+
+
+def test_training_progress_shows_episode_success_level_and_time_left(capsys):
+    from insertctl.stages import TrainSession
+
+    ctx = SimpleNamespace(quiet=False, recipe=None, loaded=SimpleNamespace(objects={}))
+    session = TrainSession(ctx, "resrl_cl_policy", {})
+    for i in range(20):
+        session.progress({"episode": i, "success": i % 2 == 0, "level": 3}, total=40)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 2  # every 10 episodes
+    assert lines[1].startswith(
+        "train resrl_cl_policy: episode 20/40, success 50 % over the last 10, level 3"
+    )
+    assert "s left" in lines[1]

@@ -334,7 +334,7 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
             )
         trainer = RLTrainer(env, agent, params, recipe.seed + params.seed, prior, checkpoint)
         t0 = time.perf_counter()
-        log = trainer.run(on_episode=session.progress)
+        log = trainer.run(on_episode=lambda row: session.progress(row, params.episodes))
         record["train_wall_s"] = round(time.perf_counter() - t0, 1)
     finally:
         env.close()
