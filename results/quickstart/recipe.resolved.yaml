@@ -50,6 +50,8 @@ physics:
   timestep_s: 0.004166666666666667
   solver_iterations: 50
   contact_threshold_mm: null
+  contact_erp: null
+  cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
   x_range_mm: 15.0
