@@ -8,8 +8,8 @@ on the recipe's training objects, as the train stage runs it:
   an actor step and the Polyak moves) per second, on a full warm buffer.
 * ``glances_per_s``: glances per second of the environment inside training (acting included,
   learning not).
-* ``learner_share``: the share of a training run's wall time spent in the learner's updates;
-  the rest is simulation and acting. Near 1 the simulation waits for the learner, near 0 the
+* ``learner_share``: the share of a training run's wall time (after the buffer's warm-up)
+  spent in the learner's updates; the rest is simulation and acting. Near 1 the simulation waits for the learner, near 0 the
   learner for the simulation.
 
     python -m insertctl.bench.rl --out results/bench/rl.json
@@ -29,6 +29,8 @@ RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "t
 
 
 def _agent_and_env(episodes: int):
+    import torch
+
     from insertctl import parts
     from insertctl.envs.glance_insertion import GlanceInsertionEnv
     from insertctl.model.rl_training import RLTrainer, training_objects
@@ -38,6 +40,7 @@ def _agent_and_env(episodes: int):
     from insertctl.scene.scene import InsertionScene
 
     set_thread_budget(1)
+    torch.set_num_threads(1)  # one process, one core (as the train stage runs it)
     loaded = load_recipe(RECIPE)
     recipe = typed(loaded.recipe)
     models = {m.key: m for m in recipe.train.models}
@@ -58,7 +61,9 @@ def _agent_and_env(episodes: int):
 
 
 def measure(episodes: int, updates: int) -> dict:
-    trainer, policy = _agent_and_env(episodes)
+    """Episodes until the buffer passes the warm-up (not timed), then `episodes` timed
+    training episodes, then `updates` updates alone."""
+    trainer, policy = _agent_and_env(10_000)
     agent = trainer.agent
     real_update = agent.update
     spent = {"learner_s": 0.0, "updates": 0}
@@ -70,16 +75,15 @@ def measure(episodes: int, updates: int) -> dict:
         spent["updates"] += out is not None
         return out
 
-    agent.update = timed_update
     try:
+        while len(agent.buffer) < agent.p.warmup_transitions:
+            trainer.play()
+        agent.update = timed_update
         t0 = time.perf_counter()
-        log = trainer.run()
+        glances = sum(trainer.play()["n_glances"] for _ in range(episodes))
         wall = time.perf_counter() - t0
-        glances = sum(r["n_glances"] for r in log)
         sim_wall = wall - spent["learner_s"]
-        # updates per second on the warm buffer, alone
-        while len(agent.buffer) < agent.p.batch_size:
-            trainer.play(learn=True)
+        agent.update = real_update
         t1 = time.perf_counter()
         for _ in range(updates):
             real_update()
@@ -105,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m insertctl.bench.rl", description=__doc__.splitlines()[0]
     )
     ap.add_argument("--out", type=Path, default=Path("results/bench/rl.json"))
-    ap.add_argument("--episodes", type=int, default=6)
+    ap.add_argument("--episodes", type=int, default=8, help="Timed training episodes.")
     ap.add_argument("--updates", type=int, default=100)
     args = ap.parse_args(argv)
     from insertctl.rundir import git_commit

@@ -287,6 +287,8 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
     from insertctl.scene.scene import InsertionScene
     from insertctl.units import m_to_mm, rad_to_deg
 
+    # one thread: the batches are small and the simulation between updates runs on one core
+    torch.set_num_threads(1)
     recipe = session.recipe
     sl = session.model(params.bootstrap) if params.bootstrap else None
     arch = (
