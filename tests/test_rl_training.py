@@ -111,3 +111,27 @@ def test_training_progress_shows_episode_success_level_and_time_left(capsys):
         "train resrl_cl_policy: episode 20/40, success 50 % over the last 10, level 3"
     )
     assert "s left" in lines[1]
+
+
+def test_an_episode_whose_first_glance_exploded_ends_at_once():
+    """The environment reports it (outcome invalid, `_safe_begin`); nothing is stored."""
+
+    class Exploded:
+        objects = ["cuboid"]
+        step_m = 0.015
+        recipe = SimpleNamespace(
+            uncertainty=SimpleNamespace(x_range_mm=15, y_range_mm=15, yaw_deg=12, roll_pitch_deg=0)
+        )
+        episode = SimpleNamespace(outcome="", n_glances=0, done=False)
+
+        def _safe_begin(self, name, error, run_rng, hole=None):
+            self.episode = SimpleNamespace(outcome="invalid", n_glances=1, done=True)
+            return None, {"error": np.zeros(3)}
+
+        def step(self, action):  # pragma: no cover - must not be reached
+            raise AssertionError("stepped an ended episode")
+
+    params = RLTrainParams(method="rl", episodes=1, frozen_episodes=0)
+    agent = TD3(params.td3, ARCH, (20, 6), seed=0)
+    row = RLTrainer(Exploded(), agent, params, seed=0).play()
+    assert row["outcome"] == "invalid" and not row["success"] and len(agent.buffer) == 0

@@ -132,13 +132,13 @@ class GlanceInsertionEnv(gymnasium.Env):
         glance = self.episode.begin(name, error, run_rng, hole=hole)
         return self._observe(glance), self._info(glance)
 
-    def _safe_begin(self, name: str, error: np.ndarray, run_rng):
+    def _safe_begin(self, name: str, error: np.ndarray, run_rng, hole: str | None = None):
         """`begin` for agents: a first glance whose state exploded is the episode's end,
         reported in `info` (the next step is truncated), not an exception."""
         from insertctl.scene.scene import InvalidEpisode
 
         try:
-            return self.begin(name, error, run_rng)
+            return self.begin(name, error, run_rng, hole=hole)
         except InvalidEpisode as exc:
             from insertctl.glance.base import Glance
 

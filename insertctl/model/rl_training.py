@@ -139,9 +139,10 @@ class RLTrainer:
         obj, hole = self._draw(rng)
         error = sample_error(rng, env.recipe.uncertainty)
         run_rng = np.random.default_rng([self.seed, i, 1])
-        _, info = env.begin(obj, error, run_rng, hole=None if hole == obj else hole)
+        _, info = env._safe_begin(obj, error, run_rng, hole=None if hole == obj else hole)
         prev = np.zeros(3, np.float32)
-        ret, done, losses = 0.0, False, []
+        ret, losses = 0.0, []
+        done = env.episode.done  # a first glance that exploded ends the episode at once
         while not done:
             glance = env.episode.glance
             obs = np.asarray(glance.encoded, np.float32)
