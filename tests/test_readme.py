@@ -209,3 +209,13 @@ def test_readme_shows_the_committed_hand_study():
             "fingertip_finger_perturbations",
         },
     )
+
+
+def test_readme_shows_the_committed_compliant_hand_table_iii_and_claims():
+    """Table III at paper scale (all six rows) with its claims, from the committed recipe."""
+    name = "compliant_hand_table_iii"
+    manifest = _quoted_table_and_clean_manifest(name, "recipes/compliant_hand/table_iii.yaml")
+    assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
+    text = committed(f"results/{name}/tables/{name}.md")
+    for controller in ("sl", "dfc", "random", "rl", "resrl", "resrl_cl"):
+        assert f"| {controller} | all |" in text
