@@ -395,6 +395,8 @@ class TrainSession:
         self.ctx, self.label, self._fitted = ctx, label, fitted
         self.recipe, self.objects = ctx.recipe, ctx.loaded.objects
         self._started = time.time()
+        self._recent: list[bool] = []  # successes of the last window, for `progress`
+        self._played = 0
 
     def model(self, label: str) -> dict:
         if label not in self._fitted:
@@ -412,8 +414,8 @@ class TrainSession:
     def progress(self, row: dict, total: int, window: int = 10) -> None:
         """Every `window` episodes: the episode, success over the last window, the level,
         the time so far and the estimate of what is left."""
-        self._recent = [*getattr(self, "_recent", []), bool(row["success"])][-window:]
-        self._played = getattr(self, "_played", 0) + 1
+        self._recent = [*self._recent, bool(row["success"])][-window:]
+        self._played += 1
         done = row["episode"] + 1
         if self.ctx.quiet or (done % window and done != total):
             return

@@ -31,13 +31,10 @@ RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "t
 def _agent_and_env(episodes: int):
     import torch
 
-    from insertctl import parts
-    from insertctl.envs.glance_insertion import GlanceInsertionEnv
-    from insertctl.model.rl_training import RLTrainer, training_objects
+    from insertctl.model.rl_training import RLTrainer, training_env
     from insertctl.model.td3 import TD3
     from insertctl.recipe.loader import load_recipe, typed
     from insertctl.runner.worker import set_thread_budget
-    from insertctl.scene.scene import InsertionScene
 
     set_thread_budget(1)
     torch.set_num_threads(1)  # one process, one core (as the train stage runs it)
@@ -52,11 +49,7 @@ def _agent_and_env(episodes: int):
             "kernel_size": boot.kernel_size, "dropout": 0.0}  # fmt: skip
     k = recipe.glance.params.n_bins
     agent = TD3(policy.td3, arch, (k, 6), seed=recipe.seed)
-    objects = training_objects(recipe)
-    scene = InsertionScene(recipe, {n: loaded.objects[n] for n in objects})
-    primitive = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
-    env = GlanceInsertionEnv.around(scene, primitive, recipe)
-    env.objects = objects
+    env = training_env(recipe, loaded.objects)
     return RLTrainer(env, agent, policy, seed=recipe.seed), policy
 
 

@@ -208,15 +208,11 @@ def bootstrap_actor(
     Returns the head's final mean squared error. step_bounds: (mm, mm, deg) of a = +-1."""
     import torch
 
+    from insertctl.model.tcn import tcn_state
+
     arrays = sl_model["arrays"]
-    state = {
-        k: torch.from_numpy(np.asarray(v))
-        for k, v in arrays.items()
-        if k not in ("x_mean", "x_std", "y_mid", "y_half")
-    }
     trunk = agent.actor.tcn
-    missing = trunk.load_state_dict(state, strict=True)
-    del missing
+    trunk.load_state_dict(tcn_state(arrays))
     agent.set_normalisation(arrays["x_mean"], arrays["x_std"])
     with torch.no_grad():
         emb = trunk(agent._obs(glances))
@@ -268,9 +264,19 @@ def training_objects(recipe) -> list[str]:
     return [o for o in recipe.scene.objects if o not in test]
 
 
-def _observations(glances) -> np.ndarray:
-    k = int(glances["obs_bins"].iloc[0])
-    return np.stack([np.asarray(o, np.float32).reshape(k, -1) for o in glances["obs"]])
+def training_env(recipe, objects: dict):
+    """The glance environment over the recipe's training objects (`objects`: the loaded
+    specs), as the train stage plays its RL episodes."""
+    from insertctl import parts
+    from insertctl.envs.glance_insertion import GlanceInsertionEnv
+    from insertctl.scene.scene import InsertionScene
+
+    names = training_objects(recipe)
+    scene = InsertionScene(recipe, {n: objects[n] for n in names})
+    primitive = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
+    env = GlanceInsertionEnv.around(scene, primitive, recipe)
+    env.objects = names
+    return env
 
 
 def fit_td3(glances, params: TD3ModelParams, session) -> dict:
@@ -281,11 +287,9 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
 
     import torch
 
-    from insertctl import parts
     from insertctl.controller.dfc import DirectForceController
     from insertctl.controller.params import DFCParams
-    from insertctl.envs.glance_insertion import GlanceInsertionEnv
-    from insertctl.scene.scene import InsertionScene
+    from insertctl.model.tcn import _observations
     from insertctl.units import m_to_mm, rad_to_deg
 
     # one thread: the batches are small and the simulation between updates runs on one core
@@ -308,10 +312,7 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
                     f"train.models: {session.label}: curriculum level {i + 1}'s pair {pair} "
                     f"names an object that is not trained on ({', '.join(objects)})"
                 )
-    scene = InsertionScene(recipe, {n: session.objects[n] for n in objects})
-    primitive = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
-    env = GlanceInsertionEnv.around(scene, primitive, recipe)
-    env.objects = objects
+    env = training_env(recipe, session.objects)
     bounds = (m_to_mm(env.step_m), m_to_mm(env.step_m), rad_to_deg(env.step_rad))
     record: dict = {"method": params.method, "arch": arch, "actor_hidden": list(params.td3.actor_hidden),
                     "step_bounds": list(bounds), "objects": objects}  # fmt: skip
@@ -347,5 +348,4 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
         f"actor.{n}": v.detach().numpy() for n, v in agent.actor.state_dict().items()
     }
     record["arrays"] |= {"x_mean": agent.obs_mean, "x_std": agent.obs_std}
-    del torch
     return record

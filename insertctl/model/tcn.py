@@ -247,6 +247,13 @@ def _test_figures(est, test, params: TCNParams, train_objects: list[str]) -> dic
     return out
 
 
+def tcn_state(arrays: dict) -> dict:
+    """The network's state dict from a model record's arrays (without the saved statistics)."""
+    torch, _ = _torch()
+    stats = ("x_mean", "x_std", "y_mid", "y_half")
+    return {k: torch.from_numpy(np.asarray(v)) for k, v in arrays.items() if k not in stats}
+
+
 class TCNEstimator:
     """A trained TCN ready for inference on encoded glances."""
 
@@ -261,12 +268,7 @@ class TCNEstimator:
         torch, _ = _torch()
         arrays = model["arrays"]
         net = build_tcn(model["arch"])
-        state = {
-            k: torch.from_numpy(np.asarray(v))
-            for k, v in arrays.items()
-            if k not in ("x_mean", "x_std", "y_mid", "y_half")
-        }
-        net.load_state_dict(state)
+        net.load_state_dict(tcn_state(arrays))
         return cls(
             net, arrays["x_mean"], arrays["x_std"], arrays["y_mid"], arrays["y_half"], model["arch"]
         )
