@@ -63,6 +63,16 @@ class Context:
         self.quiet = quiet
         self.backend = backend or make_backend("local", workers)
         self.kind = kind_of(self.recipe)
+        # train.from_recipe: the recipe whose collect and train stages give this one's models
+        self.upstream = (
+            Context(loaded.upstream, out, workers, resume, quiet, command, self.backend)
+            if loaded.upstream is not None
+            else None
+        )
+
+    def maker(self) -> Context:
+        """The context whose collect and train stages made this recipe's data and models."""
+        return self.upstream.maker() if self.upstream is not None else self
 
     def sections(self, stage: str) -> tuple[str, ...]:
         """The recipe sections (dotted paths) a stage's outputs depend on."""
@@ -308,14 +318,7 @@ def _reuse(ctx: Context, stage: str, fingerprint: str) -> bool:
             continue
         ctx.start()
         if stage == "train":
-            for comp in ctx.recipe.train.models:
-                for suffix in (".json", ".npz"):
-                    src = sib.run.models / f"{comp.key}{suffix}"
-                    if src.exists():
-                        ctx.run.models.mkdir(parents=True, exist_ok=True)
-                        dst = ctx.run.models / src.name
-                        dst.unlink(missing_ok=True)
-                        _link_tree_file(src, dst)
+            _link_models(sib.run.models, ctx.run.models, ctx.recipe.train.models)
         else:
             _link_tree(sib.run.stage_dir(stage), ctx.run.stage_dir(stage))
         info = {
@@ -333,6 +336,16 @@ def _reuse(ctx: Context, stage: str, fingerprint: str) -> bool:
     return False
 
 
+def _link_models(src: Path, dst: Path, models) -> None:
+    """The named models' files (record and weights) of one run's models/ linked into another's."""
+    dst.mkdir(parents=True, exist_ok=True)
+    for comp in models:
+        for suffix in (".json", ".npz"):
+            if (path := src / f"{comp.key}{suffix}").exists():
+                (dst / path.name).unlink(missing_ok=True)
+                _link_tree_file(path, dst / path.name)
+
+
 def _link_tree_file(src: Path, dst: Path) -> None:
     import os
 
@@ -342,7 +355,52 @@ def _link_tree_file(src: Path, dst: Path) -> None:
         shutil.copy2(src, dst)
 
 
+def _finished(ctx: Context, stage: str) -> bool:
+    """Whether `stage` (collect or train) of this run finished with the current settings and
+    its outputs are there."""
+    maker = ctx.maker()
+    if stage == "collect":
+        record = ctx.run.manifest().get("stages", {}).get("collect") or {}
+        done = record.get("fingerprint") == maker.fingerprint("collect")
+        return done and maker.rows_path("collect").exists()
+    expected = _hash(maker.settings("train", maker.fingerprint("collect")))
+    try:
+        models = read_models(ctx.run.models, [m.key for m in maker.recipe.train.models])
+    except (RunFailure, DamagedFile):
+        return False
+    return all(m.get("fingerprint") == expected for m in models.values())
+
+
+def _from_upstream(ctx: Context, stage: str) -> None:
+    """train.from_recipe: the named recipe's `stage` runs (under its own run lock) unless it
+    finished with its current settings; its models are then linked into this run's models/."""
+    from insertctl.rundir import RunLock
+
+    started = time.time()
+    up = ctx.upstream
+    if not _finished(up, stage):
+        if not ctx.quiet:
+            print(f"{stage}: {up.loaded.path} (train.from_recipe) first", file=sys.stderr)
+        with RunLock(up.run.root.parent, up.recipe.name, ctx.run.command):
+            run_stage(up, stage)
+    elif not ctx.quiet:
+        print(
+            f"{stage}: {up.run.root} finished it with the same settings (train.from_recipe); its output is used",
+            file=sys.stderr,
+        )
+    maker = ctx.maker()
+    ctx.start()
+    if stage == "collect":
+        fingerprint = maker.fingerprint("collect")
+    else:
+        fingerprint = _hash(maker.settings("train", maker.fingerprint("collect")))
+        _link_models(up.run.models, ctx.run.models, maker.recipe.train.models)
+    ctx.run.record_stage(stage, started, from_recipe=str(up.run.root), fingerprint=fingerprint)
+
+
 def collect(ctx: Context) -> None:
+    if ctx.upstream is not None:
+        return _from_upstream(ctx, "collect")
     settings = ctx.settings("collect")
     if _reuse(ctx, "collect", _hash(settings)):
         return
@@ -352,6 +410,8 @@ def collect(ctx: Context) -> None:
 def train(ctx: Context) -> None:
     from insertctl import parts
 
+    if ctx.upstream is not None:
+        return _from_upstream(ctx, "train")
     started = time.time()
     collected = ctx.settings("collect")
     data = ctx.rows_path("collect")
@@ -440,7 +500,8 @@ def load_models(ctx: Context, controllers=None) -> dict:
     """The trained models the controllers need (default: the eval stage's), checked to come
     from the current settings."""
     needed = required_models(ctx.recipe.controllers() if controllers is None else controllers)
-    expected = ctx.settings("train", ctx.fingerprint("collect"))
+    maker = ctx.maker()  # train.from_recipe's run where the recipe names one
+    expected = maker.settings("train", maker.fingerprint("collect"))
     models = read_models(ctx.run.models, needed)
     for name, model in models.items():
         if model.get("fingerprint") != _hash(expected):
@@ -448,7 +509,7 @@ def load_models(ctx: Context, controllers=None) -> dict:
             if model.get("parts", {}).get("inputs") != expected["inputs"]:
                 # the model's input is the collected data: name what changed in its settings
                 changed = _differing(
-                    ctx.run.stage_dir("collect") / "settings.json", ctx.settings("collect")
+                    maker.run.stage_dir("collect") / "settings.json", maker.settings("collect")
                 )
                 differ.append("collected data" if changed == "unknown" else changed)
             raise RunFailure(

@@ -1,12 +1,14 @@
 """The compliant-hand recipes run every stage on tiny settings and report the paper's
 layout: Table II joined over its primitive variants with the classifier table and claims,
-Table III with its claims, the hand study's one row per setting."""
+Table III with its claims, Tables IV and V on Table III's models, the hand study's one row
+per setting."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import yaml
 
@@ -19,20 +21,21 @@ def tiny(name: str, tmp_path: Path, objects=("cylinder", "cuboid")) -> Path:
     # (2 objects, 3 + 1 collected and 2 eval episodes of at most 3 short glances each)
     """The committed recipe with small numbers (the same stages, parts and layout)."""
     r = yaml.safe_load((ROOT / "recipes" / "compliant_hand" / f"{name}.yaml").read_text())
-    novel = [o for o in r["collect"].get("test_objects", [])][:1]
+    novel = [o for o in r.get("collect", {}).get("test_objects", [])][:1]
     r["scene"]["objects"] = [*objects, *novel]
-    r["collect"] |= {"episodes_per_object": 3, "test_episodes_per_object": 1}
-    r["collect"]["policy"]["params"] |= {
-        "inside_fraction": 0.5,
-        "inside_mm": 0.1,
-        "inside_deg": 0.1,
-    }
+    if "collect" in r:  # (not in a recipe whose models come from train.from_recipe)
+        r["collect"] |= {"episodes_per_object": 3, "test_episodes_per_object": 1}
+        r["collect"]["policy"]["params"] |= {
+            "inside_fraction": 0.5,
+            "inside_mm": 0.1,
+            "inside_deg": 0.1,
+        }
     if novel:
         r["collect"]["test_objects"] = novel
         r["eval"]["objects"] = list(objects)
     r["eval"]["episodes_per_object"] = 2
     r["episode"]["max_glances"] = 3
-    for m in r["train"]["models"]:
+    for m in r["train"].get("models", []):
         if m["name"] == "tcn":
             m["params"] |= {"epochs": 4, "channels": 8}
         if m["name"] == "td3":  # 2 training episodes, the first frozen; a curriculum of the
@@ -113,3 +116,46 @@ def test_table_iii_runs_with_its_claims(tmp_path):
     policy = json.loads((root / "models" / "resrl_cl_policy.json").read_text())
     assert [r["episode"] for r in policy["log"]] == [0, 1] and policy["log"][0]["frozen"]
     assert policy["prior"]["kp_mm_per_n"] and policy["log"][0]["level"] == 1
+
+
+def test_tables_iv_and_v_evaluate_the_models_of_table_iii(tmp_path):
+    """Table IV's command runs Table III's collect and train first (train.from_recipe) and
+    evaluates its SL and ResRL + CL policies on novel objects; Table V's then finds them
+    finished and uses them as they are."""
+    out = tmp_path / "out"
+    tiny("table_iii", tmp_path)  # the recipe named by train.from_recipe, beside them
+    iv = tiny("table_iv", tmp_path, objects=("gum_box", "wire_roll"))
+    run_cli("run", str(iv), "--out", str(out), "--workers", "2", "--quiet")
+    upstream = out / "compliant_hand_table_iii"
+    trained = json.loads((upstream / "manifest.json").read_text())["stages"]
+    assert set(trained) == {"collect", "train"}  # and no eval: only what Table IV needs
+    root = out / "compliant_hand_table_iv"
+    t = pd.read_csv(root / "tables" / "compliant_hand_table_iv.csv")
+    assert list(dict.fromkeys(t["controller"])) == ["sl", "resrl_cl"]
+    assert list(dict.fromkeys(t["object"])) == ["gum_box", "wire_roll", "all"]
+    cells = t.set_index(["controller", "object"])
+    assert "(paper 77 %)" in cells["success"]["sl", "gum_box"]
+    assert "(paper 93 %)" in cells["success"]["resrl_cl", "gum_box"]
+    assert {"insertion_time_s", "insertion_time_s_lo", "paper_insertion_time_s"} <= set(t)
+    assert cells["paper_insertion_time_s"]["sl", "all"] == 47.6
+    claims = pd.read_csv(root / "tables" / "claims.csv")
+    assert list(claims["claim"]) == [
+        "resrl_cl beats sl in success", "resrl_cl is lower than sl in insertion time",
+    ]  # fmt: skip
+    manifest = json.loads((root / "manifest.json").read_text())
+    assert manifest["stages"]["train"]["from_recipe"] == str(upstream)
+    policy = root / "models" / "resrl_cl_policy.npz"  # linked, not trained again
+    assert policy.stat().st_ino == (upstream / "models" / "resrl_cl_policy.npz").stat().st_ino
+
+    v = tiny("table_v", tmp_path)
+    run_cli("run", str(v), "--out", str(out), "--workers", "2", "--quiet")
+    again = json.loads((upstream / "manifest.json").read_text())["stages"]
+    assert again == trained  # Table III's stages did not run again
+    t = pd.read_csv(out / "compliant_hand_table_v" / "tables" / "compliant_hand_table_v.csv")
+    assert list(dict.fromkeys(t["controller"])) == ["sl", "resrl_cl"]
+    assert "(paper 87 %)" in t.set_index(["controller", "object"])["success"]["sl", "cylinder"]
+    episodes = pd.read_parquet(
+        out / "compliant_hand_table_v" / "data" / "eval" / "episodes.parquet"
+    )
+    tilt = np.hypot(episodes["init_roll_deg"], episodes["init_pitch_deg"])
+    assert (tilt > 0.5).mean() > 0.5 and tilt.max() <= 10 * 2**0.5 + 1e-6  # the induced tilt

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -13,6 +14,7 @@ from insertctl.recipe.loader import load_recipe
 from tests.conftest import TINY, write_recipe
 
 runner = CliRunner()
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _mutated(**changes) -> dict:
@@ -275,3 +277,26 @@ def test_the_box_ring_board_takes_round_objects_only(tmp_path):
         in result.stderr
     )
     assert "steel_peg" not in result.stderr
+
+
+def test_a_recipe_taking_its_models_from_another_is_checked_against_it():
+    """train.from_recipe: the named recipe is loaded (and its problems named under the key);
+    the models the controllers need must be among its models; the world its models saw (hand,
+    glance, physics, ...) must be this one's; no collect section, no loop, no variants."""
+    iv = ROOT / "recipes" / "compliant_hand" / "table_iv.yaml"
+    loaded = load_recipe(iv)
+    assert loaded.upstream.recipe.name == "compliant_hand_table_iii"
+    cases = {
+        "glance.params.n_bins=10": "glance: differs from that of table_iii.yaml (train.from_recipe)",
+        "physics.timestep_s=0.004": "physics: differs from that of table_iii.yaml",
+        "controller.params.model=tcn2": "controller.params: needs model 'tcn2', which",
+        "collect.episodes_per_object=3": "collect: the data and models come from train.from_recipe",
+        "train.from_recipe=table_iv.yaml": "train.from_recipe: table_iv.yaml: takes its models from this recipe again (a loop)",
+        "train.from_recipe=table_ii.yaml": "train.from_recipe: table_ii.yaml: has variants",
+        "train.from_recipe=none.yaml": "train.from_recipe: none.yaml: no such recipe file",
+        "train.models=[{name: dfc_gain}]": "train: give train.models or train.from_recipe, not both",
+    }
+    for override, expected in cases.items():
+        with pytest.raises(InvalidInput) as err:
+            load_recipe(iv, [override])
+        assert any(p.startswith(expected) for p in err.value.problems), (override, err.value)

@@ -83,9 +83,14 @@ class GlanceLoop(EpisodeKind):
     named_by_reference = False
     blind_holes = True
 
-    # references whose main table is the paper's layout; Table III's main table stays the
-    # insertion table (its paper layout is written beside it, tables/compliant_hand_table_iii)
+    # references whose main table is the paper's layout; the policy tables' (III-V) main table
+    # stays the insertion table (their paper layout is written beside it, under its name)
     PAPER_LAYOUT = ("compliant_hand_table_ii", "compliant_hand_hand_study")
+    POLICY_TABLES = (
+        "compliant_hand_table_iii",
+        "compliant_hand_table_iv",
+        "compliant_hand_table_v",
+    )
 
     def table_name(self, recipe) -> str:
         ref = recipe.report.reference
@@ -98,7 +103,7 @@ class GlanceLoop(EpisodeKind):
 
             return report(ctx, episodes, models)
         table = super().report(ctx, episodes, models)
-        if ref == "compliant_hand_table_iii":
+        if ref in self.POLICY_TABLES:
             from insertctl.report.compliant_hand import report
 
             report(ctx, episodes, models)

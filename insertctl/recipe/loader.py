@@ -30,6 +30,7 @@ class Loaded:
     recipe: Recipe
     objects: dict[str, ObjectSpec]  # the recipe's objects, in recipe order
     path: Path
+    upstream: Loaded | None = None  # the recipe named by train.from_recipe, loaded
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -156,7 +157,9 @@ def _fit_problems(comp: Component, entry, registry, where: str, kind: str) -> li
     return []
 
 
-def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
+def resolve(
+    recipe: Recipe, base_dir: Path, upstream: Loaded | None = None
+) -> dict[str, ObjectSpec]:
     from insertctl import parts
 
     problems: list[str] = []
@@ -168,7 +171,9 @@ def resolve(recipe: Recipe, base_dir: Path) -> dict[str, ObjectSpec]:
             continue  # flagged by the kind where the recipe sets it
         problems += _component_problems(comp, registry, where, recipe.kind.name)
 
-    problems += _model_problems(recipe) + _duplicate_controllers(recipe)
+    problems += _model_problems(recipe, upstream) + _duplicate_controllers(recipe)
+    if upstream is not None:  # compared once the parts' params are typed
+        problems += _world_problems(recipe, upstream)
     library, lib_problems = _library(recipe.scene.objects_dir, base_dir)
     problems += lib_problems
     chosen: dict[str, ObjectSpec] = {}
@@ -256,9 +261,11 @@ def _duplicate_controllers(recipe: Recipe) -> list[str]:
     return problems
 
 
-def _model_problems(recipe: Recipe) -> list[str]:
-    """Controllers that need a trained model need it among train.models (and not while collecting)."""
-    trained = {m.key for m in recipe.train.models}
+def _model_problems(recipe: Recipe, upstream: Loaded | None = None) -> list[str]:
+    """Controllers that need a trained model need it among train.models, or the models of
+    train.from_recipe (and not while collecting)."""
+    models = upstream.recipe.train.models if upstream else recipe.train.models
+    trained = {m.key for m in models}
     problems = []
     for comp, _, where in components(recipe):
         needs = getattr(comp.params, "required_models", lambda: [])()
@@ -277,10 +284,62 @@ def _model_problems(recipe: Recipe) -> list[str]:
                     )
             continue
         for name in needs:
-            if name not in trained:
+            if name not in trained and upstream:
+                problems.append(
+                    f"{where}.params: needs model {name!r}, which {upstream.path} (train.from_recipe) does not train"
+                )
+            elif name not in trained:
                 problems.append(
                     f"{where}.params: needs model {name!r}; add {{name: {name}}} to train.models"
                 )
+    return problems
+
+
+# what the models of train.from_recipe were trained in: a recipe that evaluates them keeps these
+MODEL_WORLD = ("kind", "scene.robot", "scene.hand", "scene.ft_sensor", "physics", "glance")
+
+
+def _upstream(recipe: Recipe, path: Path, chain: tuple[Path, ...]) -> Loaded | None:
+    """The recipe named by train.from_recipe, loaded (its problems prefixed with the key)."""
+    if recipe.train.from_recipe is None:
+        return None
+    given = recipe.train.from_recipe
+    up_path = given if given.is_absolute() else path.parent / given
+    key = f"train.from_recipe: {given}"
+    if not up_path.is_file():
+        raise InvalidInput([f"{key}: no such recipe file"])
+    if up_path.resolve() in chain:
+        raise InvalidInput([f"{key}: takes its models from this recipe again (a loop)"])
+    try:
+        up = load_recipe(up_path, _chain=(*chain, up_path.resolve()))
+    except InvalidInput as exc:
+        raise InvalidInput([f"{key}: {p}" for p in exc.problems]) from None
+    problems = []
+    if up.recipe.variants:
+        problems.append(f"{key}: has variants; name a recipe of one setting")
+    if up.recipe.name == recipe.name:
+        problems.append(f"{key}: has this recipe's name; its run folder would be this one")
+    if problems:
+        raise InvalidInput(problems)
+    return up
+
+
+def _world_problems(recipe: Recipe, up: Loaded) -> list[str]:
+    """A recipe evaluating train.from_recipe's models keeps the world they were trained in."""
+    mine, theirs = recipe.model_dump(mode="json"), up.recipe.model_dump(mode="json")
+    problems = []
+    if "collect" in recipe.model_fields_set:
+        problems.append(
+            "collect: the data and models come from train.from_recipe; remove this section"
+        )
+    for dotted in MODEL_WORLD:
+        a, b = mine, theirs
+        for part in dotted.split("."):
+            a, b = a[part], b[part]
+        if a != b:
+            problems.append(
+                f"{dotted}: differs from that of {recipe.train.from_recipe} (train.from_recipe), whose models would see other inputs"
+            )
     return problems
 
 
@@ -361,7 +420,10 @@ def _variants(path, overrides, base, only: str | None = None):
 
 
 def load_recipe(
-    path: str | Path, overrides: list[str] | tuple[str, ...] = (), _variant: bool = False
+    path: str | Path,
+    overrides: list[str] | tuple[str, ...] = (),
+    _variant: bool = False,
+    _chain: tuple[Path, ...] = (),
 ) -> Loaded:
     path = Path(path)
     data = load_yaml(path)
@@ -394,8 +456,9 @@ def load_recipe(
             raise InvalidInput(lines + _raw_name_problems(data, path.parent, lines)) from None
     if _variant:
         recipe.variants = {}  # a variant is one setting
-    objects = resolve(recipe, path.parent)
-    return Loaded(recipe, objects, path)
+    upstream = _upstream(recipe, path, _chain or (path.resolve(),))
+    objects = resolve(recipe, path.parent, upstream)
+    return Loaded(recipe, objects, path, upstream)
 
 
 def _raw_name_problems(data: dict, base_dir: Path, already: list[str]) -> list[str]:

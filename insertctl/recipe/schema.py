@@ -201,6 +201,16 @@ class TrainConfig(Strict):
     models: list[Component] = Field(
         default_factory=list, description="Models fitted on the collected glances."
     )
+    from_recipe: Path | None = Field(
+        None,
+        description="A recipe (path relative to this one's folder) whose collect and train stages give this recipe's models, for tables that evaluate models trained elsewhere: its run folder under the same --out is used where it finished with its current settings, and its stages run first otherwise. This recipe then has no collect or train settings of its own.",
+    )
+
+    @model_validator(mode="after")
+    def _models_or_recipe(self) -> TrainConfig:
+        if self.from_recipe is not None and self.models:
+            raise ValueError("give train.models or train.from_recipe, not both")
+        return self
 
 
 class EvalConfig(Strict):
@@ -222,6 +232,8 @@ class ReportConfig(Strict):
         "none",
         "compliant_hand_table_ii",
         "compliant_hand_table_iii",
+        "compliant_hand_table_iv",
+        "compliant_hand_table_v",
         "compliant_hand_hand_study",
         "collaborative_table_i",
         "collaborative_table_ii",

@@ -19,6 +19,7 @@ from insertctl.report.stats import wilson
 WORDS = {
     "success_%": "success",
     "time_s": "completion time",
+    "insertion_time_s": "insertion time",
     "pos_err_mm": "localisation error (position)",
     "accuracy_%": "classifier accuracy (%)",
 }

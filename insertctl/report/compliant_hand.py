@@ -15,11 +15,15 @@ import numpy as np
 import pandas as pd
 
 from insertctl.atomic import write_text
-from insertctl.report.references import REFERENCES, claims
+from insertctl.report.references import COMPLIANT_HAND_TABLE_IV_TIME_S, REFERENCES, claims
 from insertctl.report.stats import wilson
 from insertctl.report.tables import to_markdown
 
-OBJECT_ORDER = ("cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid")
+OBJECT_ORDER = ("cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid",
+                "gum_box", "wire_roll", "hollow_box", "star_prism", "flower_prism")  # fmt: skip
+# the tables of the policy evaluation (Sec. IV-C): one row per controller and object, claims
+# on the rows pooled over the objects
+POLICY_TABLES = ("compliant_hand_table_iii", "compliant_hand_table_iv", "compliant_hand_table_v")
 PRIMITIVES = ("vertical_press", "arm_tilts", "finger_perturbations")
 
 
@@ -32,10 +36,23 @@ def _cell(k: int, n: int, paper=None) -> str:
     return text + (f" (paper {paper:g} %)" if paper is not None else "")
 
 
-def success_rows(episodes: pd.DataFrame, paper: dict | None = None) -> pd.DataFrame:
+def _mean_interval(values: pd.Series) -> tuple[float, float, float]:
+    """Mean and its normal 95 % interval (nan where there are no values)."""
+    x = values.to_numpy(dtype=float)
+    if not len(x):
+        return math.nan, math.nan, math.nan
+    half = 1.959963984540054 * x.std(ddof=1) / math.sqrt(len(x)) if len(x) > 1 else math.nan
+    return float(x.mean()), float(x.mean() - half), float(x.mean() + half)
+
+
+def success_rows(
+    episodes: pd.DataFrame, paper: dict | None = None, paper_time: dict | None = None
+) -> pd.DataFrame:
     """Per controller and object, and pooled over the objects (`all`): successes over valid
-    episodes with the Wilson interval, glances, invalid episodes and the classifier's false
-    positives and negatives. `paper`: object -> controller -> (success %, glances)."""
+    episodes with the Wilson interval, glances, the mean insertion time (simulated seconds
+    over the successful episodes, with its 95 % interval), invalid episodes and the
+    classifier's false positives and negatives. `paper`: object -> controller -> (success %,
+    glances); `paper_time`: controller -> insertion time (s) over the objects."""
     rows = []
     order = list(dict.fromkeys(episodes["controller"]))
     for controller in order:
@@ -47,7 +64,9 @@ def success_rows(episodes: pd.DataFrame, paper: dict | None = None) -> pd.DataFr
             valid = e[~e["invalid"]]
             k, n = int(valid["success"].sum()), len(valid)
             lo, hi = wilson(k, n)
+            t, t_lo, t_hi = _mean_interval(valid.loc[valid["success"], "sim_time_s"])
             ref = (paper or {}).get(obj, {}).get(controller) if obj != "all" else None
+            ref_time = (paper_time or {}).get(controller) if obj == "all" else None
             rows.append(
                 {
                     "controller": controller,
@@ -61,6 +80,10 @@ def success_rows(episodes: pd.DataFrame, paper: dict | None = None) -> pd.DataFr
                     "success": _cell(k, n, ref[0] if ref else None),
                     "glances": round(float(valid["n_glances"].mean()), 2) if n else math.nan,
                     "paper_glances": ref[1] if ref else math.nan,
+                    "insertion_time_s": round(t, 2),
+                    "insertion_time_s_lo": round(t_lo, 2),
+                    "insertion_time_s_hi": round(t_hi, 2),
+                    "paper_insertion_time_s": ref_time if ref_time is not None else math.nan,
                     "false_positives": int(e.get("false_positives", pd.Series(0)).sum()),
                     "false_negatives": int(e.get("false_negatives", pd.Series(0)).sum()),
                 }
@@ -89,11 +112,12 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
     figures; the table named after the recipe's reference."""
     models = models or {}
     reference = ctx.recipe.report.reference
-    paper = REFERENCES["compliant_hand_table_iii"][1]
+    paper = REFERENCES[reference if reference in POLICY_TABLES else POLICY_TABLES[0]][1]
     if reference == "compliant_hand_table_ii" or reference == "compliant_hand_hand_study":
         prim = COMPLIANT_PAPER_II().get(ctx.recipe.glance.name, {}).get("objects", {})
         paper = {o: {"sl": v} for o, v in prim.items()}
-    table = success_rows(episodes, paper)
+    times = COMPLIANT_HAND_TABLE_IV_TIME_S if reference == "compliant_hand_table_iv" else None
+    table = success_rows(episodes, paper, times)
     loc, clf = _localisation(models), _classifier(models)
     tilt = in_grasp_tilt(ctx)
     summary = {
@@ -110,12 +134,20 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
     write_text(tables / "summary.csv", pd.DataFrame([summary]).to_csv(index=False))
     shown = ["controller", "object", "success", "glances", "paper_glances", "invalid",
              "false_positives", "false_negatives"]  # fmt: skip
+    if times:
+        shown[5:5] = ["insertion_time_s", "paper_insertion_time_s"]
     text = _header(ctx, REFERENCES.get(reference, ("insertion",))[0]) + to_markdown(table[shown])
     text += (
         "\nsuccess: over valid episodes, with the Wilson 95 % interval; glances: mean over valid "
         "episodes; invalid: the object left the hand or the state exploded; false_positives / "
         "false_negatives: glances the insertion classifier called wrongly (it ends the episode).\n"
     )
+    if times:
+        text += (
+            "insertion_time_s: simulated seconds from the first glance to the end of a successful "
+            "episode, mean over those episodes (the paper's is over its robot's real episodes, "
+            "set by its arm's speed).\n"
+        )
     if loc:
         text += (
             f"\nLocalisation (TCN, {loc['n']} held-out glances): position {loc['pos_err_mm']:.2f} ± "
@@ -128,7 +160,7 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
             f"In-grasp tilt under the push-down: median {tilt['tilt_median_deg']:.1f}°, "
             f"90th percentile {tilt['tilt_p90_deg']:.1f}° (collected glances).\n"
         )
-    if reference == "compliant_hand_table_iii":
+    if reference in POLICY_TABLES:
         pooled = table[table["object"] == "all"].set_index("controller")
         verdicts = _check(reference, pooled)
         write_text(tables / "claims.csv", verdicts.to_csv(index=False))

@@ -30,12 +30,36 @@ COMPLIANT_HAND_TABLE_II = {
     "finger_perturbations": {"pos_mm": (2.7, 0.5), "orn_deg": (3.3, 0.5),
                              "objects": dict(zip(_CH_OBJECTS, ((93, 4.4), (93, 5.3), (93, 4.9), (83, 4.3), (67, 5.3)), strict=True))},
 }  # fmt: skip
+# compliant-hand paper, Table IV (ResRL + CL and SL on the five novel objects, 30 real episodes
+# each, at their own clearances: gum box 1.0, wire roll 0.25, hollow box 1.5, star prism 2.5,
+# flower prism 0.5 mm): object -> controller -> (success %, mean glances); and the mean
+# insertion time per method (s, over the objects)
+COMPLIANT_HAND_TABLE_IV = {
+    "gum_box": {"resrl_cl": (93, 2.0), "sl": (77, 3.0)},
+    "wire_roll": {"resrl_cl": (77, 3.3), "sl": (70, 4.5)},
+    "hollow_box": {"resrl_cl": (83, 3.3), "sl": (77, 4.2)},
+    "star_prism": {"resrl_cl": (87, 5.2), "sl": (50, 6.1)},
+    "flower_prism": {"resrl_cl": (80, 6.0), "sl": (67, 5.9)},
+}  # fmt: skip
+COMPLIANT_HAND_TABLE_IV_TIME_S = {"resrl_cl": 40.6, "sl": 47.6}
+# compliant-hand paper, Table V (the training objects with an induced in-grasp tilt,
+# roll and pitch ~ U(-10, 10) deg, no further training): object -> controller -> (success %,
+# mean glances)
+COMPLIANT_HAND_TABLE_V = {
+    "cylinder": {"resrl_cl": (93, 3.1), "sl": (87, 5.1)},
+    "hex_prism": {"resrl_cl": (90, 4.0), "sl": (80, 5.9)},
+    "elliptical_cylinder": {"resrl_cl": (90, 3.2), "sl": (73, 4.4)},
+    "square_prism": {"resrl_cl": (77, 4.1), "sl": (53, 6.6)},
+    "cuboid": {"resrl_cl": (83, 4.0), "sl": (70, 6.0)},
+}  # fmt: skip
 # the insertion classifier's accuracy (Sec. IV-B), on training and on novel test objects
 COMPLIANT_HAND_CLASSIFIER = {"train_objects": 97, "test_objects": 96}
 
 REFERENCES = {
     "compliant_hand_table_iii": ("compliant-hand paper, Table III", COMPLIANT_HAND_TABLE_III),
     "compliant_hand_table_ii": ("compliant-hand paper, Table II", COMPLIANT_HAND_TABLE_II),
+    "compliant_hand_table_iv": ("compliant-hand paper, Table IV", COMPLIANT_HAND_TABLE_IV),
+    "compliant_hand_table_v": ("compliant-hand paper, Table V", COMPLIANT_HAND_TABLE_V),
     "compliant_hand_hand_study": (
         "compliant-hand paper, Table II (finger perturbations)",
         COMPLIANT_HAND_TABLE_II,
@@ -151,6 +175,12 @@ def _claims():
             Beats("success_%", "resrl", "rl"),
             Best("success_%", "random", higher=False),
         ],
+        # Table IV (novel objects) and V (induced tilt), pooled over their objects
+        "compliant_hand_table_iv": [
+            Beats("success_%", "resrl_cl", "sl"),
+            Beats("insertion_time_s", "resrl_cl", "sl", higher=False),
+        ],
+        "compliant_hand_table_v": [Beats("success_%", "resrl_cl", "sl")],
         "collaborative_table_i": [
             Best("success_%", "D", higher=True),
             Best("time_s", "D", higher=False),

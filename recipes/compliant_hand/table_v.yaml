@@ -1,0 +1,45 @@
+# Compliant-hand paper, Table V (Sec. IV-C): the SL and ResRL + CL policies of Table III on the
+# five training objects with an induced in-grasp tilt, roll and pitch ~ U(-10, 10) deg drawn
+# when the object is grasped (uncertainty.roll_pitch_deg), without further training; 30
+# episodes per object and policy. The models are those of recipes/compliant_hand/table_iii.yaml
+# (train.from_recipe), whose episodes had no induced tilt. Reference values are printed beside
+# the table, never used to fit.
+name: compliant_hand_table_v
+description: >-
+  Table V (ResRL + CL and SL on the training objects with induced roll and pitch
+  ~ U(-10, 10) deg) with finger perturbations and the Model-O-like hand, the policies of
+  Table III;
+  x, y ~ U[-15, 15] mm, yaw ~ U[-12, 12] deg; 15 glances or 25 mm / 25 deg drift.
+seed: 5
+
+scene:
+  robot: {name: floating}
+  hand: {name: model_o}
+  ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
+  objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
+  hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
+
+physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50}
+
+uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 10}
+
+episode: {max_glances: 15, max_drift_mm: 25, max_drift_deg: 25, insertion_depth_mm: 5}
+
+glance:
+  name: finger_perturbations
+  params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, tension_gain: 0.5}
+
+controller:
+  name: sl
+  params: {model: tcn, classifier: insertion_classifier, max_step_mm: 15, max_yaw_step_deg: 12}
+
+train:
+  from_recipe: table_iii.yaml
+
+eval:
+  episodes_per_object: 30
+  baselines:
+    - {name: rl, label: resrl_cl, params: {model: resrl_cl_policy}}
+
+report:
+  reference: compliant_hand_table_v
