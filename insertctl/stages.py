@@ -96,6 +96,10 @@ class Context:
         """Hash per recipe section the stage depends on, per object (the fields that reach the
         simulation, not its notes), and of its inputs."""
         dump = self.recipe.model_dump(mode="json")
+        if dump["train"].get("from_recipe") is None:  # a setting added later leaves the
+            dump["train"].pop(
+                "from_recipe", None
+            )  # fingerprints of recipes without it as they were
         parts = {k: _section(dump, k) for k in self.sections(stage)}
         if stage != "train":
             parts |= {
