@@ -453,10 +453,12 @@ def train(ctx: Context) -> None:
 class TrainSession:
     """What a train-stage model that plays episodes (meta `session`) gets besides the data:
     the recipe and objects, the models fitted before it in `train.models`, a checkpoint path
-    kept on `--resume` (removed otherwise), and a progress callback per episode."""
+    kept on `--resume` (removed otherwise), a progress callback per episode, and the cores
+    it may use (`workers`, the run's)."""
 
     def __init__(self, ctx: Context, label: str, fitted: dict) -> None:
         self.ctx, self.label, self._fitted = ctx, label, fitted
+        self.workers = max(1, int(getattr(ctx, "workers", 1) or 1))
         self.recipe, self.objects = ctx.recipe, ctx.loaded.objects
         self._started = time.time()
         self._recent: list[bool] = []  # successes of the last window, for `progress`

@@ -10,7 +10,14 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from insertctl.model.rl_training import RLTrainer, RLTrainParams, bootstrap_actor  # noqa: E402
+from insertctl.model.rl_training import (  # noqa: E402
+    RLTrainer,
+    RLTrainParams,
+    Rollout,
+    RolloutPool,
+    bootstrap_actor,
+    rollout_setup,
+)
 from insertctl.model.td3 import TD3, TD3Params  # noqa: E402
 from tests.test_sb3_env import FAST  # noqa: E402
 
@@ -27,14 +34,14 @@ def env():
     e.close()
 
 
-def trainer(env, tmp_path, episodes, frozen=0, name="ckpt.pt", seed=4, agent_seed=4):
+def trainer(env, tmp_path, episodes, frozen=0, name="ckpt.pt", seed=4, agent_seed=4, pool=None):
     params = RLTrainParams(
         method="rl", episodes=episodes, frozen_episodes=frozen, checkpoint_every=2,
-        td3=TD3Params(batch_size=4, warmup_transitions=4, updates_per_step=2),
+        rollout_batch=2, td3=TD3Params(batch_size=4, warmup_transitions=4, updates_per_step=2),
     )  # fmt: skip
     k = env.recipe.glance.params.n_bins
     agent = TD3(params.td3, ARCH, (k, 6), seed=agent_seed)
-    return RLTrainer(env, agent, params, seed=seed, checkpoint=tmp_path / name)
+    return RLTrainer(env, agent, params, seed=seed, checkpoint=tmp_path / name, pool=pool)
 
 
 def test_training_resumed_from_its_checkpoint_plays_the_same_episodes(env, tmp_path):
@@ -50,6 +57,22 @@ def test_training_resumed_from_its_checkpoint_plays_the_same_episodes(env, tmp_p
     assert rows == straight
     with pytest.raises(ValueError, match="a checkpoint of another run"):
         trainer(env, tmp_path, 4, name="b.pt", seed=5)
+
+
+def test_environment_workers_give_the_numbers_of_one_process(env, tmp_path):
+    """Two worker processes play each round's episodes with the learner's weights of that
+    round; the log and the trained actor are those of training in one process."""
+    alone = trainer(env, tmp_path, 4, name="alone.pt")
+    rows = alone.run()
+    objects = {n: env.loaded.objects[n] for n in env.loaded.recipe.scene.objects}
+    agent = trainer(env, tmp_path, 4).agent
+    setup = rollout_setup(env.recipe, objects, agent, ARCH, None, seed=4)
+    with RolloutPool(setup, workers=2) as pool:
+        shared = trainer(env, tmp_path, 4, name="shared.pt", pool=pool)
+        assert shared.run() == rows
+    assert max(r["n_glances"] for r in rows) > 1  # the actor's own steps, not first glances
+    for k, v in alone.agent.actor.state_dict().items():
+        assert torch.equal(shared.agent.actor.state_dict()[k], v), k
 
 
 def test_the_actor_stays_frozen_for_the_first_episodes(env, tmp_path):
@@ -69,7 +92,7 @@ def test_resrl_adds_the_dfc_prior_on_position_only():
     params = RLTrainParams(method="resrl", episodes=1)
     stub_env = SimpleNamespace(step_m=0.015, objects=["cuboid"])
     prior = lambda glance: np.array([0.003, -0.0015, 0.2])  # noqa: E731  (dx, dy m; yaw ignored)
-    t = RLTrainer(stub_env, SimpleNamespace(), params, seed=0, prior=prior)
+    t = Rollout(stub_env, None, seed=0, prior=prior)
     a = t._action(None, np.array([0.1, 0.2, 0.3], np.float32))
     np.testing.assert_allclose(a, [0.1 + 0.2, 0.2 - 0.1, 0.3], atol=1e-6)
     assert np.all(t._action(None, np.array([0.95, -0.95, 1.0], np.float32)) <= 1.0)
@@ -133,5 +156,5 @@ def test_an_episode_whose_first_glance_exploded_ends_at_once():
 
     params = RLTrainParams(method="rl", episodes=1, frozen_episodes=0)
     agent = TD3(params.td3, ARCH, (20, 6), seed=0)
-    row = RLTrainer(Exploded(), agent, params, seed=0).play()
+    row = RLTrainer(Exploded(), agent, params, seed=0).train_round()[0]
     assert row["outcome"] == "invalid" and not row["success"] and len(agent.buffer) == 0

@@ -9,8 +9,11 @@ on the recipe's training objects, as the train stage runs it:
 * ``glances_per_s``: glances per second of the environment inside training (acting included,
   learning not).
 * ``learner_share``: the share of a training run's wall time (after the buffer's warm-up)
-  spent in the learner's updates; the rest is simulation and acting. Near 1 the simulation waits for the learner, near 0 the
-  learner for the simulation.
+  spent in the learner's updates; the rest is simulation and acting. Near 1 the simulation
+  waits for the learner, near 0 the learner for the simulation.
+* ``env_workers_speedup``: the same episodes played by 2 environment workers (processes,
+  as the train stage's rounds use them) against one process, beside ``calibration_speedup``,
+  what 2 processes give on pure-Python work on this machine in the same run.
 
     python -m insertctl.bench.rl --out results/bench/rl.json
 """
@@ -50,13 +53,14 @@ def _agent_and_env(episodes: int):
     k = recipe.glance.params.n_bins
     agent = TD3(policy.td3, arch, (k, 6), seed=recipe.seed)
     env = training_env(recipe, loaded.objects)
-    return RLTrainer(env, agent, policy, seed=recipe.seed), policy
+    trainer = RLTrainer(env, agent, policy, seed=recipe.seed)
+    return trainer, policy, (recipe, loaded.objects, arch)
 
 
 def measure(episodes: int, updates: int) -> dict:
     """Episodes until the buffer passes the warm-up (not timed), then `episodes` timed
     training episodes, then `updates` updates alone."""
-    trainer, policy = _agent_and_env(10_000)
+    trainer, policy, _ = _agent_and_env(10_000)
     agent = trainer.agent
     real_update = agent.update
     spent = {"learner_s": 0.0, "updates": 0}
@@ -70,10 +74,12 @@ def measure(episodes: int, updates: int) -> dict:
 
     try:
         while len(agent.buffer) < agent.p.warmup_transitions:
-            trainer.play()
+            trainer.train_round()
         agent.update = timed_update
         t0 = time.perf_counter()
-        glances = sum(trainer.play()["n_glances"] for _ in range(episodes))
+        glances, first = 0, trainer.episode
+        while trainer.episode < first + episodes:
+            glances += sum(r["n_glances"] for r in trainer.train_round())
         wall = time.perf_counter() - t0
         sim_wall = wall - spent["learner_s"]
         agent.update = real_update
@@ -94,6 +100,41 @@ def measure(episodes: int, updates: int) -> dict:
         "updates_per_s": round(1.0 / per_update, 1),
         "glances_per_s": round(glances / sim_wall, 2),
         "learner_share": round(spent["learner_s"] / wall, 3),
+        "rollout_batch": policy.rollout_batch,
+    }
+
+
+def measure_workers(episodes: int) -> dict:
+    """The same `episodes` training episodes (no learning) played in this process and by 2
+    environment workers, after each has built its environment."""
+    from insertctl.bench.calibration import calibration_speedup
+    from insertctl.model.rl_training import RolloutPool, rollout_setup
+    from insertctl.model.td3 import Policy, weights
+
+    trainer, _, (recipe, objects, arch) = _agent_and_env(10_000)
+    ids = list(range(1000, 1000 + episodes))
+    try:
+        trainer.rollout.policy = Policy.of(trainer.agent)
+        trainer.rollout.play(999, None)  # (the first episode builds caches)
+        t = time.perf_counter()
+        alone = [trainer.rollout.play(i, None) for i in ids]
+        one = time.perf_counter() - t
+    finally:
+        trainer.env.close()
+    setup = rollout_setup(recipe, objects, trainer.agent, arch, None, recipe.seed)
+    state = weights(trainer.agent)
+    with RolloutPool(setup, 2) as pool:
+        pool.play([998, 999], None, state)  # both workers started
+        t = time.perf_counter()
+        shared = pool.play(ids, None, state)
+        two = time.perf_counter() - t
+    if [r for r, _ in shared] != [r for r, _ in alone]:
+        raise RuntimeError("the workers played other episodes than one process")
+    return {
+        "worker_episodes": episodes,
+        "env_workers": 2,
+        "env_workers_speedup": round(one / two, 2),
+        "calibration_speedup": round(calibration_speedup(), 2),
     }
 
 
@@ -108,14 +149,15 @@ def main(argv: list[str] | None = None) -> int:
     from insertctl.rundir import git_commit
 
     t0 = time.perf_counter()
-    res = measure(args.episodes, args.updates)
+    res = measure(args.episodes, args.updates) | measure_workers(args.episodes)
     res["command"] = "make bench"
     res["code"] = git_commit()
     res["bench_wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(args.out, res)
     print(
         f"rl training loop: {res['updates_per_s']} updates/s, {res['glances_per_s']} glances/s, "
-        f"learner share {res['learner_share']} of {res['train_wall_s']} s"
+        f"learner share {res['learner_share']} of {res['train_wall_s']} s; 2 environment "
+        f"workers {res['env_workers_speedup']}x (calibration {res['calibration_speedup']}x)"
     )
     print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
     return 0 if np.isfinite(res["learner_share"]) else 1

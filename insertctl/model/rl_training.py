@@ -30,7 +30,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from insertctl.model.curriculum import Curriculum, CurriculumParams
-from insertctl.model.td3 import TD3, TD3Params
+from insertctl.model.td3 import TD3, Policy, TD3Params, weights
 
 
 class RLTrainParams(BaseModel):
@@ -40,7 +40,15 @@ class RLTrainParams(BaseModel):
     frozen_episodes: int = Field(
         30, ge=0, description="The actor is frozen while the critics learn (the paper: 30)."
     )
-    checkpoint_every: int = Field(10, ge=1, description="Episodes between checkpoints.")
+    checkpoint_every: int = Field(
+        10, ge=1, description="Episodes between checkpoints (at the end of a round)."
+    )
+    rollout_batch: int = Field(
+        4,
+        ge=1,
+        le=256,
+        description="Episodes per round: played with one copy of the actor (by the train stage's workers, in parallel), then learnt from in episode order. The numbers depend on it, never on the number of workers.",
+    )
     td3: TD3Params = Field(default_factory=TD3Params, description="The agent's settings.")
     curriculum: CurriculumParams | None = Field(
         None, description="Object-hole levels, easy to hard (None: objects drawn at random)."
@@ -59,8 +67,75 @@ def _save_atomic(path: Path, state: dict) -> None:
     os.replace(tmp, path)
 
 
+class Rollout:
+    """Plays training episodes with a copy of the actor, learning nothing: the part of
+    training that runs in the environment workers. Episode i draws its pair, its error and
+    its exploration noise from generators seeded by (seed, i), so it is the same episode in
+    whichever process plays it."""
+
+    def __init__(self, env, policy: Policy | None, seed: int, prior: Callable | None) -> None:
+        self.env, self.policy, self.seed, self.prior = env, policy, int(seed), prior
+
+    def _action(self, glance, a_rl: np.ndarray) -> np.ndarray:
+        """The executed action in [-1, 1]^3: pi_phi's, plus pi_f's on position (eq. 4)."""
+        a = a_rl.astype(np.float64)
+        if self.prior is not None:
+            dx, dy = self.prior(glance)[:2]
+            a[0] += dx / self.env.step_m
+            a[1] += dy / self.env.step_m
+        return np.clip(a, -1.0, 1.0)
+
+    def play(self, i: int, pairs: list | None, explore: bool = True) -> tuple[dict, list[dict]]:
+        """Episode i with (object, hole) drawn from `pairs` (None: each training object in its
+        own hole): its log row and its transitions, in order."""
+        from insertctl.episodes.episode import sample_error
+
+        env, policy = self.env, self.policy
+        rng = np.random.default_rng([self.seed, i])
+        if pairs is None:
+            obj = hole = env.objects[int(rng.integers(len(env.objects)))]
+        else:
+            obj, hole = pairs[int(rng.integers(len(pairs)))]
+        error = sample_error(rng, env.recipe.uncertainty)
+        run_rng = np.random.default_rng([self.seed, i, 1])
+        noise_rng = np.random.default_rng([self.seed, i, 2])
+        _, info = env._safe_begin(obj, error, run_rng, hole=None if hole == obj else hole)
+        prev = np.zeros(3, np.float32)
+        ret, transitions = 0.0, []
+        done = env.episode.done  # a first glance that exploded ends the episode at once
+        while not done:
+            glance = env.episode.glance
+            obs = np.asarray(glance.encoded, np.float32)
+            a_rl = policy.act(obs, prev, noise_rng, explore=explore)
+            a = self._action(glance, a_rl)
+            _, reward, terminated, truncated, next_info = env.step(a)
+            done = terminated or truncated
+            ret += reward
+            transitions.append(
+                dict(
+                    obs=obs, prev_action=prev, action=a_rl, reward=reward,
+                    next_obs=np.asarray(env.episode.glance.encoded, np.float32),
+                    next_prev_action=a, error=info["error"], next_error=next_info["error"],
+                    done=float(terminated),
+                )
+            )  # fmt: skip
+            prev, info = a.astype(np.float32), next_info
+        row = {
+            "episode": i,
+            "object_name": obj,
+            "hole": hole,
+            "outcome": env.episode.outcome,
+            "success": env.episode.outcome == "success",
+            "return": round(float(ret), 6),
+            "n_glances": int(env.episode.n_glances),
+        }
+        return row, transitions
+
+
 class RLTrainer:
-    """Plays training episodes through a `GlanceInsertionEnv` and updates a TD3 agent."""
+    """The learner: plays rounds of `rollout_batch` training episodes (in this process, or on
+    a `RolloutPool` of environment workers) with the actor as it is at the round's start, then
+    stores their transitions and updates the TD3 agent in episode order."""
 
     def __init__(
         self,
@@ -70,11 +145,14 @@ class RLTrainer:
         seed: int,
         prior: Callable | None = None,
         checkpoint: Path | None = None,
+        pool: RolloutPool | None = None,
     ) -> None:
         if params.method == "resrl" and prior is None:
             raise ValueError("resrl needs the DFC prior pi_f")
         self.env, self.agent, self.p, self.seed = env, agent, params, int(seed)
         self.prior = prior if params.method == "resrl" else None
+        self.rollout = Rollout(env, None, self.seed, self.prior)
+        self.pool = pool
         self.checkpoint = checkpoint
         self.curriculum = Curriculum(params.curriculum) if params.curriculum else None
         self.log: list[dict] = []
@@ -112,86 +190,144 @@ class RLTrainer:
         if self.checkpoint is not None:
             _save_atomic(self.checkpoint, self.state_dict())
 
-    # ---- episodes ------------------------------------------------------------------------
-    def _draw(self, rng: np.random.Generator) -> tuple[str, str]:
-        if self.curriculum is not None:
-            return self.curriculum.draw(rng)
-        objects = self.env.objects
-        name = objects[int(rng.integers(len(objects)))]
-        return name, name
-
-    def _action(self, glance, a_rl: np.ndarray) -> np.ndarray:
-        """The executed action in [-1, 1]^3: pi_phi's, plus pi_f's on position (eq. 4)."""
-        a = a_rl.astype(np.float64)
-        if self.prior is not None:
-            dx, dy = self.prior(glance)[:2]
-            a[0] += dx / self.env.step_m
-            a[1] += dy / self.env.step_m
-        return np.clip(a, -1.0, 1.0)
-
-    def play(self, explore: bool = True, learn: bool = True) -> dict:
-        """One training episode (the next one's seed); returns its log row."""
-        from insertctl.episodes.episode import sample_error
-
-        env, agent, i = self.env, self.agent, self.episode
-        agent.frozen = i < self.p.frozen_episodes
-        rng = np.random.default_rng([self.seed, i])
-        obj, hole = self._draw(rng)
-        error = sample_error(rng, env.recipe.uncertainty)
-        run_rng = np.random.default_rng([self.seed, i, 1])
-        _, info = env._safe_begin(obj, error, run_rng, hole=None if hole == obj else hole)
-        prev = np.zeros(3, np.float32)
-        ret, losses = 0.0, []
-        done = env.episode.done  # a first glance that exploded ends the episode at once
-        while not done:
-            glance = env.episode.glance
-            obs = np.asarray(glance.encoded, np.float32)
-            a_rl = agent.act(obs, prev, explore=explore)
-            a = self._action(glance, a_rl)
-            _, reward, terminated, truncated, next_info = env.step(a)
-            done = terminated or truncated
-            ret += reward
-            if learn:
-                agent.store(
-                    obs=obs, prev_action=prev, action=a_rl, reward=reward,
-                    next_obs=np.asarray(env.episode.glance.encoded, np.float32),
-                    next_prev_action=a, error=info["error"], next_error=next_info["error"],
-                    done=float(terminated),
-                )  # fmt: skip
+    # ---- rounds --------------------------------------------------------------------------
+    def train_round(self) -> list[dict]:
+        """The next round's episodes, played and learnt from; their log rows."""
+        first = self.episode
+        ids = list(range(first, min(first + self.p.rollout_batch, self.p.episodes)))
+        pairs = self.curriculum.pairs if self.curriculum is not None else None
+        level = self.curriculum.level + 1 if self.curriculum is not None else 0
+        if self.pool is not None:
+            played = self.pool.play(ids, pairs, weights(self.agent))
+        else:
+            self.rollout.policy = Policy.of(self.agent)
+            played = [self.rollout.play(i, pairs) for i in ids]
+        rows = []
+        for i, (row, transitions) in zip(ids, played, strict=True):
+            agent = self.agent
+            agent.frozen = i < self.p.frozen_episodes
+            losses = []
+            for transition in transitions:
+                agent.store(**transition)
                 for _ in range(self.p.td3.updates_per_step):
                     out = agent.update()
                     if out is not None:
                         losses.append(out["critic_loss"])
-            prev, info = a.astype(np.float32), next_info
-        success = env.episode.outcome == "success"
-        row = {
-            "episode": i,
-            "object_name": obj,
-            "hole": hole,
-            "level": self.curriculum.level + 1 if self.curriculum else 0,
-            "frozen": agent.frozen,
-            "outcome": env.episode.outcome,
-            "success": success,
-            "return": round(float(ret), 6),
-            "n_glances": int(env.episode.n_glances),
-            "critic_loss": float(np.mean(losses)) if losses else None,
-        }
-        if self.curriculum is not None and learn:
-            self.curriculum.record(success)
-        self.episode += 1
-        return row
+            row = {
+                **{k: row[k] for k in ("episode", "object_name", "hole")},
+                "level": level,
+                "frozen": agent.frozen,
+                **{k: row[k] for k in ("outcome", "success", "return", "n_glances")},
+                "critic_loss": float(np.mean(losses)) if losses else None,
+            }
+            if self.curriculum is not None:
+                self.curriculum.record(row["success"])
+            self.episode += 1
+            rows.append(row)
+        return rows
 
     def run(self, on_episode: Callable[[dict], None] | None = None) -> list[dict]:
-        """Train to `episodes`, from the checkpoint where there is one; a checkpoint every
-        `checkpoint_every` episodes and at the end."""
+        """Train to `episodes`, from the checkpoint where there is one; a checkpoint at the end
+        of the round that passes each multiple of `checkpoint_every`, and at the end."""
+        every = self.p.checkpoint_every
         while self.episode < self.p.episodes:
-            row = self.play()
-            self.log.append(row)
-            if on_episode is not None:
-                on_episode(row)
-            if self.episode % self.p.checkpoint_every == 0 or self.episode == self.p.episodes:
+            before = self.episode
+            for row in self.train_round():
+                self.log.append(row)
+                if on_episode is not None:
+                    on_episode(row)
+            if self.episode // every > before // every or self.episode == self.p.episodes:
                 self.save()
         return self.log
+
+
+# ---- environment workers -------------------------------------------------------------------
+_WORKER: list = []  # the worker process's Rollout
+
+
+def _start_worker(setup: dict) -> None:
+    import signal
+
+    import torch
+
+    from insertctl.objects.spec import ObjectSpec
+    from insertctl.recipe.loader import typed
+    from insertctl.recipe.schema import Recipe
+    from insertctl.runner.worker import _exit_with_parent
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the learner stops the pool on Ctrl-C
+    _exit_with_parent()
+    torch.set_num_threads(1)
+    recipe = typed(Recipe.model_validate_json(setup["recipe_json"]))
+    objects = {k: ObjectSpec.model_validate_json(v) for k, v in setup["objects_json"].items()}
+    env = training_env(recipe, objects)
+    policy = Policy(setup["arch"], tuple(setup["hidden"]), setup["noise"])
+    prior = dfc_prior(setup["prior"]) if setup["prior"] else None
+    _WORKER[:] = [Rollout(env, policy, setup["seed"], prior)]
+
+
+def _play_in_worker(i: int, pairs, weights_: dict) -> tuple[dict, list[dict]]:
+    rollout = _WORKER[0]
+    rollout.policy.load(weights_)
+    return rollout.play(i, pairs)
+
+
+class RolloutPool:
+    """Environment workers: processes that each build the training environment once and play
+    a round's episodes with the learner's weights of that round (several workers feeding one
+    learner). The results come back in episode order, whichever worker played them."""
+
+    def __init__(self, setup: dict, workers: int) -> None:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        self.executor = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=mp.get_context("spawn"),
+            initializer=_start_worker,
+            initargs=(setup,),
+        )
+
+    def play(self, ids: list[int], pairs, weights_: dict) -> list[tuple[dict, list[dict]]]:
+        futures = [self.executor.submit(_play_in_worker, i, pairs, weights_) for i in ids]
+        return [f.result() for f in futures]
+
+    def close(self) -> None:
+        self.executor.shutdown(wait=True, cancel_futures=True)
+
+    def __enter__(self) -> RolloutPool:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def rollout_setup(
+    recipe, objects: dict, agent: TD3, arch: dict, prior: dict | None, seed: int
+) -> dict:
+    """What an environment worker builds its Rollout from, as plain data."""
+    return {
+        "recipe_json": recipe.model_dump_json(),
+        "objects_json": {k: v.model_dump_json() for k, v in objects.items()},
+        "arch": arch,
+        "hidden": list(agent.p.actor_hidden),
+        "noise": agent.p.exploration_noise,
+        "prior": prior,
+        "seed": int(seed),
+    }
+
+
+def dfc_prior(prior: dict) -> Callable:
+    """pi_f of eq. (4): Direct Force Control with the fitted K_p (`prior`: kp_mm_per_n,
+    max_step_mm), on a glance."""
+    from insertctl.controller.dfc import DirectForceController
+    from insertctl.controller.params import DFCParams
+
+    dfc = DirectForceController(
+        DFCParams(kp_source="trained", max_step_mm=prior["max_step_mm"]),
+        {"dfc_gain": {"kp_mm_per_n": list(prior["kp_mm_per_n"])}},
+    )
+    return lambda glance: dfc.act(glance, None)
 
 
 def bootstrap_actor(
@@ -287,8 +423,6 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
 
     import torch
 
-    from insertctl.controller.dfc import DirectForceController
-    from insertctl.controller.params import DFCParams
     from insertctl.model.tcn import _observations
     from insertctl.units import m_to_mm, rad_to_deg
 
@@ -316,32 +450,39 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
     bounds = (m_to_mm(env.step_m), m_to_mm(env.step_m), rad_to_deg(env.step_rad))
     record: dict = {"method": params.method, "arch": arch, "actor_hidden": list(params.td3.actor_hidden),
                     "step_bounds": list(bounds), "objects": objects}  # fmt: skip
-    prior = None
     if params.method == "resrl":
         gain = session.model(params.prior)
-        dfc = DirectForceController(
-            DFCParams(kp_source="trained", max_step_mm=params.prior_max_step_mm),
-            {"dfc_gain": gain},
-        )
         record["prior"] = {
             "kp_mm_per_n": list(gain["kp_mm_per_n"]),
             "max_step_mm": params.prior_max_step_mm,
         }
-        prior = lambda glance: dfc.act(glance, None)  # noqa: E731
     checkpoint = session.checkpoint(params)
+    seed = recipe.seed + params.seed
+    # environment workers where the stage has more than one core and a round more than one
+    # episode; the numbers are the same either way
+    workers = max(1, min(session.workers, params.rollout_batch))
+    pool = None
     try:
         if sl and not checkpoint.exists():
-            pool = glances[glances["contact"] & ~glances["inserted"]]
-            pool = pool[pool["split"] == "train"].head(params.bootstrap_glances)
+            pool_glances = glances[glances["contact"] & ~glances["inserted"]]
+            pool_glances = pool_glances[pool_glances["split"] == "train"]
             record["bootstrap_mse"] = bootstrap_actor(
-                agent, sl, _observations(pool), bounds, seed=recipe.seed
-            )
-        trainer = RLTrainer(env, agent, params, recipe.seed + params.seed, prior, checkpoint)
+                agent, sl, _observations(pool_glances.head(params.bootstrap_glances)), bounds,
+                seed=recipe.seed,
+            )  # fmt: skip
+        if workers > 1:
+            setup = rollout_setup(recipe, session.objects, agent, arch, record.get("prior"), seed)
+            pool = RolloutPool(setup, workers)
+        prior = dfc_prior(record["prior"]) if "prior" in record else None
+        trainer = RLTrainer(env, agent, params, seed, prior, checkpoint, pool=pool)
         t0 = time.perf_counter()
         log = trainer.run(on_episode=lambda row: session.progress(row, params.episodes))
         record["train_wall_s"] = round(time.perf_counter() - t0, 1)
+        record["env_workers"] = workers
     finally:
         env.close()
+        if pool is not None:
+            pool.close()
     record["log"] = log
     record["success_rate_last_30"] = float(np.mean([r["success"] for r in log[-30:]]))
     record["arrays"] = {

@@ -121,6 +121,57 @@ def build_critic(hidden: tuple[int, ...], error_dim: int = 3, action_dim: int = 
     return _mlp(nn, [error_dim + action_dim, *hidden, 1])
 
 
+def act(actor, obs_mean, obs_std, obs, prev_action, noise: float, rng) -> np.ndarray:
+    """pi_phi(o_t, a_{t-1}) for one glance, plus N(0, noise^2) from `rng`, clipped to [-1, 1]."""
+    torch, _ = _torch()
+    x = torch.from_numpy((np.asarray(obs, np.float32) - obs_mean) / obs_std)[None]
+    with torch.no_grad():
+        a = actor(x, torch.as_tensor(prev_action, dtype=torch.float32)[None])[0].numpy()
+    if noise > 0:
+        a = a + rng.normal(0.0, noise, size=a.shape)
+    return np.clip(a, -1.0, 1.0).astype(np.float32)
+
+
+class Policy:
+    """The actor alone, acting with exploration noise: what an environment worker holds (no
+    critics, no replay), its weights set from the learner's before each round of episodes."""
+
+    def __init__(self, tcn_arch: dict, hidden: tuple[int, ...], noise: float) -> None:
+        self.actor = build_actor(tcn_arch, hidden)
+        self.actor.requires_grad_(False)
+        self.noise = float(noise)
+        self.obs_mean = np.zeros(tcn_arch.get("inputs", 6), np.float32)
+        self.obs_std = np.ones(tcn_arch.get("inputs", 6), np.float32)
+
+    @classmethod
+    def of(cls, agent: TD3) -> Policy:
+        """The agent's own actor (shared, not copied), for play in the learner's process."""
+        policy = cls.__new__(cls)
+        policy.actor, policy.noise = agent.actor, agent.p.exploration_noise
+        policy.obs_mean, policy.obs_std = agent.obs_mean, agent.obs_std
+        return policy
+
+    def load(self, weights: dict) -> None:
+        """From `weights()`: the actor's arrays and the glance normalisation."""
+        torch, _ = _torch()
+        state = {k: torch.from_numpy(v) for k, v in weights["actor"].items()}
+        self.actor.load_state_dict(state)
+        self.obs_mean, self.obs_std = weights["obs_mean"], weights["obs_std"]
+
+    def act(self, obs, prev_action, rng, explore: bool = True) -> np.ndarray:
+        noise = self.noise if explore else 0.0
+        return act(self.actor, self.obs_mean, self.obs_std, obs, prev_action, noise, rng)
+
+
+def weights(agent: TD3) -> dict:
+    """The agent's acting state as plain arrays, for `Policy.load` in another process."""
+    return {
+        "actor": {k: v.detach().numpy().copy() for k, v in agent.actor.state_dict().items()},
+        "obs_mean": agent.obs_mean,
+        "obs_std": agent.obs_std,
+    }
+
+
 class TD3:
     """The agent: act, store, update, checkpoint."""
 
@@ -185,16 +236,12 @@ class TD3:
         return torch.from_numpy(np.asarray(err, np.float32) / self.error_scale)
 
     # ---- acting --------------------------------------------------------------------------
-    def act(self, obs: np.ndarray, prev_action: np.ndarray, explore: bool) -> np.ndarray:
-        """a_t in [-1, 1]^3 for one glance (K, 6) and a_{t-1}; Gaussian noise while exploring."""
-        torch, _ = _torch()
-        with torch.no_grad():
-            a = self.actor(
-                self._obs(obs)[None], torch.as_tensor(prev_action, dtype=torch.float32)[None]
-            )[0].numpy()
-        if explore and self.p.exploration_noise > 0:
-            a = a + self.rng.normal(0.0, self.p.exploration_noise, size=a.shape)
-        return np.clip(a, -1.0, 1.0).astype(np.float32)
+    def act(self, obs: np.ndarray, prev_action: np.ndarray, explore: bool, rng=None) -> np.ndarray:
+        """a_t in [-1, 1]^3 for one glance (K, 6) and a_{t-1}; Gaussian noise while exploring
+        (from `rng`, default the agent's own)."""
+        noise = self.p.exploration_noise if explore else 0.0
+        return act(self.actor, self.obs_mean, self.obs_std, obs, prev_action, noise,
+                   self.rng if rng is None else rng)  # fmt: skip
 
     def store(self, **transition) -> None:
         torch, _ = _torch()
