@@ -219,3 +219,17 @@ def test_readme_shows_the_committed_compliant_hand_table_iii_and_claims():
     text = committed(f"results/{name}/tables/{name}.md")
     for controller in ("sl", "dfc", "random", "rl", "resrl", "resrl_cl"):
         assert f"| {controller} | all |" in text
+
+
+@pytest.mark.parametrize("table", ["table_iv", "table_v"])
+def test_readme_shows_the_committed_compliant_hand_tables_iv_and_v(table):
+    """Tables IV and V evaluate Table III's models (train.from_recipe): their collect and
+    train stages say where the models came from."""
+    name = f"compliant_hand_{table}"
+    manifest = _quoted_table_and_clean_manifest(name, f"recipes/compliant_hand/{table}.yaml")
+    assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
+    for stage in ("collect", "train"):
+        assert manifest["stages"][stage]["from_recipe"].endswith("compliant_hand_table_iii")
+    text = committed(f"results/{name}/tables/{name}.md")
+    for controller in ("sl", "resrl_cl"):
+        assert f"| {controller} | all |" in text
