@@ -34,8 +34,10 @@ controller:
   name: sl
   params: {model: tcn, classifier: insertion_classifier, max_step_mm: 15, max_yaw_step_deg: 12}
 
+# SL is trained on the glances of as many episodes as the RL methods train for (IV-C: "SL was
+# trained with the same amount of episodes"): 64 per object, 320 in all, 15 glances each
 collect:
-  episodes_per_object: 40
+  episodes_per_object: 64
   test_episodes_per_object: 8
   policy: {name: resample, params: {inside_fraction: 0.2}}
 
@@ -43,7 +45,7 @@ train:
   models:
     - name: tcn
       label: tcn
-      params: {task: localisation, channels: 128, blocks: 3, max_glances_per_object: 600, test_glances: 600}
+      params: {task: localisation, channels: 128, blocks: 3, max_glances_per_object: 960, test_glances: 600}
     - name: tcn
       label: insertion_classifier
       params: {task: classifier, channels: 128, blocks: 3, test_glances: 300}
