@@ -120,7 +120,7 @@ controller:
     max_step_mm: 15.0
     max_yaw_step_deg: 12.0
 collect:
-  episodes_per_object: 40
+  episodes_per_object: 64
   policy:
     name: resample
     label: null
@@ -146,7 +146,7 @@ train:
       batch_size: 64
       lr: 0.001
       validation_fraction: 0.15
-      max_glances_per_object: 600
+      max_glances_per_object: 960
       test_glances: 600
       seed: 0
       threads: 0
@@ -195,6 +195,7 @@ train:
       episodes: 320
       frozen_episodes: 30
       checkpoint_every: 10
+      rollout_batch: 4
       td3:
         gamma: 0.95
         tau: 0.005
@@ -238,6 +239,7 @@ train:
       episodes: 320
       frozen_episodes: 30
       checkpoint_every: 10
+      rollout_batch: 4
       td3:
         gamma: 0.95
         tau: 0.005
@@ -281,6 +283,7 @@ train:
       episodes: 320
       frozen_episodes: 30
       checkpoint_every: 10
+      rollout_batch: 4
       td3:
         gamma: 0.95
         tau: 0.005
@@ -356,6 +359,7 @@ train:
       channels: 32
       blocks: 3
       seed: 0
+  from_recipe: null
 eval:
   episodes_per_object: 30
   objects: null
