@@ -106,6 +106,7 @@ train:
     label: null
     params:
       min_kp_mm_per_n: 0.05
+  from_recipe: null
 eval:
   episodes_per_object: 4
   objects: null
