@@ -25,7 +25,7 @@ from insertctl.atomic import write_json, write_parquet
 from insertctl.episodes.episode import EpisodeTask
 from insertctl.episodes.kind import kind_of
 from insertctl.errors import DamagedFile, InvalidInput, RunFailure
-from insertctl.recipe.loader import Loaded, resolved_yaml
+from insertctl.recipe.loader import Loaded, resolved_yaml, section
 from insertctl.rundir import RunDir, read_json, read_models, read_table, write_model
 from insertctl.runner.backend import Backend, make_backend
 from insertctl.runner.worker import WorkerSpec
@@ -96,11 +96,10 @@ class Context:
         """Hash per recipe section the stage depends on, per object (the fields that reach the
         simulation, not its notes), and of its inputs."""
         dump = self.recipe.model_dump(mode="json")
-        if dump["train"].get("from_recipe") is None:  # a setting added later leaves the
-            dump["train"].pop(
-                "from_recipe", None
-            )  # fingerprints of recipes without it as they were
-        parts = {k: _section(dump, k) for k in self.sections(stage)}
+        # train.from_recipe came later: unset, it leaves the fingerprints as they were
+        if dump["train"].get("from_recipe") is None:
+            del dump["train"]["from_recipe"]
+        parts = {k: section(dump, k) for k in self.sections(stage)}
         if stage != "train":
             parts |= {
                 f"objects/{k}": v.model_dump(mode="json", exclude=DESCRIPTIVE)
@@ -112,12 +111,10 @@ class Context:
     def fingerprint(self, stage: str, *inputs: str) -> str:
         return _hash(self.settings(stage, *inputs))
 
-
-def _section(dump: dict, dotted: str):
-    node = dump
-    for key in dotted.split("."):
-        node = node[key]
-    return node
+    def train_settings(self) -> dict:
+        """The settings the train stage's models carry: those of the recipe's own sections and
+        of the collected data they are fitted on."""
+        return self.settings("train", self.fingerprint("collect"))
 
 
 def _hash(value) -> str:
@@ -367,7 +364,7 @@ def _finished(ctx: Context, stage: str) -> bool:
         record = ctx.run.manifest().get("stages", {}).get("collect") or {}
         done = record.get("fingerprint") == maker.fingerprint("collect")
         return done and maker.rows_path("collect").exists()
-    expected = _hash(maker.settings("train", maker.fingerprint("collect")))
+    expected = _hash(maker.train_settings())
     try:
         models = read_models(ctx.run.models, [m.key for m in maker.recipe.train.models])
     except (RunFailure, DamagedFile):
@@ -397,7 +394,7 @@ def _from_upstream(ctx: Context, stage: str) -> None:
     if stage == "collect":
         fingerprint = maker.fingerprint("collect")
     else:
-        fingerprint = _hash(maker.settings("train", maker.fingerprint("collect")))
+        fingerprint = _hash(maker.train_settings())
         _link_models(up.run.models, ctx.run.models, maker.recipe.train.models)
     ctx.run.record_stage(stage, started, from_recipe=str(up.run.root), fingerprint=fingerprint)
 
@@ -421,7 +418,7 @@ def train(ctx: Context) -> None:
     data = ctx.rows_path("collect")
     if ctx.recipe.train.models:
         _require(data, collected, "collect")
-    settings = ctx.settings("train", _hash(collected))
+    settings = ctx.train_settings()
     if ctx.recipe.train.models and _reuse(ctx, "train", _hash(settings)):
         return
     from insertctl.runner.worker import set_thread_budget
@@ -507,7 +504,7 @@ def load_models(ctx: Context, controllers=None) -> dict:
     from the current settings."""
     needed = required_models(ctx.recipe.controllers() if controllers is None else controllers)
     maker = ctx.maker()  # train.from_recipe's run where the recipe names one
-    expected = maker.settings("train", maker.fingerprint("collect"))
+    expected = maker.train_settings()
     models = read_models(ctx.run.models, needed)
     for name, model in models.items():
         if model.get("fingerprint") != _hash(expected):

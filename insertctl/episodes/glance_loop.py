@@ -86,11 +86,6 @@ class GlanceLoop(EpisodeKind):
     # references whose main table is the paper's layout; the policy tables' (III-V) main table
     # stays the insertion table (their paper layout is written beside it, under its name)
     PAPER_LAYOUT = ("compliant_hand_table_ii", "compliant_hand_hand_study")
-    POLICY_TABLES = (
-        "compliant_hand_table_iii",
-        "compliant_hand_table_iv",
-        "compliant_hand_table_v",
-    )
 
     def table_name(self, recipe) -> str:
         ref = recipe.report.reference
@@ -103,7 +98,9 @@ class GlanceLoop(EpisodeKind):
 
             return report(ctx, episodes, models)
         table = super().report(ctx, episodes, models)
-        if ref in self.POLICY_TABLES:
+        from insertctl.report.references import POLICY_TABLES
+
+        if ref in POLICY_TABLES:
             from insertctl.report.compliant_hand import report
 
             report(ctx, episodes, models)

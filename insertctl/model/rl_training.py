@@ -250,18 +250,13 @@ def _start_worker(setup: dict) -> None:
 
     import torch
 
-    from insertctl.objects.spec import ObjectSpec
-    from insertctl.recipe.loader import typed
-    from insertctl.recipe.schema import Recipe
-    from insertctl.runner.worker import _exit_with_parent
+    from insertctl.runner.worker import _exit_with_parent, unpack_recipe
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the learner stops the pool on Ctrl-C
     _exit_with_parent()
     torch.set_num_threads(1)
-    recipe = typed(Recipe.model_validate_json(setup["recipe_json"]))
-    objects = {k: ObjectSpec.model_validate_json(v) for k, v in setup["objects_json"].items()}
-    env = training_env(recipe, objects)
-    policy = Policy(setup["arch"], tuple(setup["hidden"]), setup["noise"])
+    env = training_env(*unpack_recipe(setup["recipe_json"], setup["objects_json"]))
+    policy = Policy.build(setup["arch"], tuple(setup["hidden"]), setup["noise"])
     prior = dfc_prior(setup["prior"]) if setup["prior"] else None
     _WORKER[:] = [Rollout(env, policy, setup["seed"], prior)]
 
@@ -306,9 +301,12 @@ def rollout_setup(
     recipe, objects: dict, agent: TD3, arch: dict, prior: dict | None, seed: int
 ) -> dict:
     """What an environment worker builds its Rollout from, as plain data."""
+    from insertctl.runner.worker import pack_recipe
+
+    recipe_json, objects_json = pack_recipe(recipe, objects)
     return {
-        "recipe_json": recipe.model_dump_json(),
-        "objects_json": {k: v.model_dump_json() for k, v in objects.items()},
+        "recipe_json": recipe_json,
+        "objects_json": objects_json,
         "arch": arch,
         "hidden": list(agent.p.actor_hidden),
         "noise": agent.p.exploration_noise,
@@ -460,7 +458,7 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
     seed = recipe.seed + params.seed
     # environment workers where the stage has more than one core and a round more than one
     # episode; the numbers are the same either way
-    workers = max(1, min(session.workers, params.rollout_batch))
+    workers = min(session.workers, params.rollout_batch)
     pool = None
     try:
         if sl and not checkpoint.exists():

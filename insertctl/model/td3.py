@@ -136,20 +136,21 @@ class Policy:
     """The actor alone, acting with exploration noise: what an environment worker holds (no
     critics, no replay), its weights set from the learner's before each round of episodes."""
 
-    def __init__(self, tcn_arch: dict, hidden: tuple[int, ...], noise: float) -> None:
-        self.actor = build_actor(tcn_arch, hidden)
-        self.actor.requires_grad_(False)
-        self.noise = float(noise)
-        self.obs_mean = np.zeros(tcn_arch.get("inputs", 6), np.float32)
-        self.obs_std = np.ones(tcn_arch.get("inputs", 6), np.float32)
+    def __init__(self, actor, noise: float, obs_mean: np.ndarray, obs_std: np.ndarray) -> None:
+        self.actor, self.noise = actor, float(noise)
+        self.obs_mean, self.obs_std = obs_mean, obs_std
+
+    @classmethod
+    def build(cls, tcn_arch: dict, hidden: tuple[int, ...], noise: float) -> Policy:
+        """A fresh actor of the agent's architecture, to be `load`ed."""
+        actor = build_actor(tcn_arch, hidden).requires_grad_(False)
+        inputs = tcn_arch.get("inputs", 6)
+        return cls(actor, noise, np.zeros(inputs, np.float32), np.ones(inputs, np.float32))
 
     @classmethod
     def of(cls, agent: TD3) -> Policy:
         """The agent's own actor (shared, not copied), for play in the learner's process."""
-        policy = cls.__new__(cls)
-        policy.actor, policy.noise = agent.actor, agent.p.exploration_noise
-        policy.obs_mean, policy.obs_std = agent.obs_mean, agent.obs_std
-        return policy
+        return cls(agent.actor, agent.p.exploration_noise, agent.obs_mean, agent.obs_std)
 
     def load(self, weights: dict) -> None:
         """From `weights()`: the actor's arrays and the glance normalisation."""

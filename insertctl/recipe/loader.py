@@ -333,10 +333,7 @@ def _world_problems(recipe: Recipe, up: Loaded) -> list[str]:
             "collect: the data and models come from train.from_recipe; remove this section"
         )
     for dotted in MODEL_WORLD:
-        a, b = mine, theirs
-        for part in dotted.split("."):
-            a, b = a[part], b[part]
-        if a != b:
+        if section(mine, dotted) != section(theirs, dotted):
             problems.append(
                 f"{dotted}: differs from that of {recipe.train.from_recipe} (train.from_recipe), whose models would see other inputs"
             )
@@ -497,6 +494,14 @@ def _raw_name_problems(data: dict, base_dir: Path, already: list[str]) -> list[s
         ]
     reported = {line.split(":")[0] for line in already}
     return [p for p in problems if p.split(":")[0] not in reported]
+
+
+def section(dump: dict, dotted: str):
+    """The part of a dumped recipe at a dotted path (`scene.hand`)."""
+    node = dump
+    for key in dotted.split("."):
+        node = node[key]
+    return node
 
 
 def resolved_yaml(recipe: Recipe) -> str:

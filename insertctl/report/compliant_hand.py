@@ -15,15 +15,17 @@ import numpy as np
 import pandas as pd
 
 from insertctl.atomic import write_text
-from insertctl.report.references import COMPLIANT_HAND_TABLE_IV_TIME_S, REFERENCES, claims
+from insertctl.report.references import (
+    COMPLIANT_HAND_TABLE_IV_TIME_S,
+    POLICY_TABLES,
+    REFERENCES,
+    claims,
+)
 from insertctl.report.stats import wilson
 from insertctl.report.tables import to_markdown
 
 OBJECT_ORDER = ("cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid",
                 "gum_box", "wire_roll", "hollow_box", "star_prism", "flower_prism")  # fmt: skip
-# the tables of the policy evaluation (Sec. IV-C): one row per controller and object, claims
-# on the rows pooled over the objects
-POLICY_TABLES = ("compliant_hand_table_iii", "compliant_hand_table_iv", "compliant_hand_table_v")
 PRIMITIVES = ("vertical_press", "arm_tilts", "finger_perturbations")
 
 

@@ -55,6 +55,10 @@ COMPLIANT_HAND_TABLE_V = {
 # the insertion classifier's accuracy (Sec. IV-B), on training and on novel test objects
 COMPLIANT_HAND_CLASSIFIER = {"train_objects": 97, "test_objects": 96}
 
+# the compliant-hand paper's policy tables (Sec. IV-C): one row per controller and object, the
+# claims checked on the rows pooled over the objects
+POLICY_TABLES = ("compliant_hand_table_iii", "compliant_hand_table_iv", "compliant_hand_table_v")
+
 REFERENCES = {
     "compliant_hand_table_iii": ("compliant-hand paper, Table III", COMPLIANT_HAND_TABLE_III),
     "compliant_hand_table_ii": ("compliant-hand paper, Table II", COMPLIANT_HAND_TABLE_II),

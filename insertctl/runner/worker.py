@@ -23,12 +23,28 @@ class WorkerSpec:
     @classmethod
     def of(cls, loaded, controllers, models: dict) -> WorkerSpec:
         """From a loaded recipe (`insertctl.recipe.loader.Loaded`) and a stage's controllers."""
+        recipe_json, objects_json = pack_recipe(loaded.recipe, loaded.objects)
         return cls(
-            recipe_json=loaded.recipe.model_dump_json(),
-            objects_json={k: v.model_dump_json() for k, v in loaded.objects.items()},
+            recipe_json=recipe_json,
+            objects_json=objects_json,
             controllers_json=[c.model_dump_json() for c in controllers],
             models=models,
         )
+
+
+def pack_recipe(recipe, objects: dict) -> tuple[str, dict[str, str]]:
+    """A recipe and its object specs as JSON, for another process."""
+    return recipe.model_dump_json(), {k: v.model_dump_json() for k, v in objects.items()}
+
+
+def unpack_recipe(recipe_json: str, objects_json: dict[str, str]):
+    """`pack_recipe`'s output read back: the typed recipe and the object specs."""
+    from insertctl.objects.spec import ObjectSpec
+    from insertctl.recipe.loader import typed
+    from insertctl.recipe.schema import Recipe
+
+    recipe = typed(Recipe.model_validate_json(recipe_json))  # JSON has params as plain dicts
+    return recipe, {k: ObjectSpec.model_validate_json(v) for k, v in objects_json.items()}
 
 
 class Worker:
@@ -37,13 +53,10 @@ class Worker:
     def __init__(self, spec: WorkerSpec) -> None:
         from insertctl import parts
         from insertctl.episodes.kind import kind_of
-        from insertctl.objects.spec import ObjectSpec
-        from insertctl.recipe.loader import type_component, typed
-        from insertctl.recipe.schema import Component, Recipe
+        from insertctl.recipe.loader import type_component
+        from insertctl.recipe.schema import Component
 
-        recipe = Recipe.model_validate_json(spec.recipe_json)
-        objects = {k: ObjectSpec.model_validate_json(v) for k, v in spec.objects_json.items()}
-        typed(recipe)  # JSON carries component params as plain dicts
+        recipe, objects = unpack_recipe(spec.recipe_json, spec.objects_json)
         controllers = []
         for text in spec.controllers_json:
             comp = Component.model_validate_json(text)
