@@ -323,3 +323,28 @@ def test_the_board_is_what_it_claims_blind_hole_included():
                 assert hit[0] >= 0 and z == pytest.approx(-0.025, abs=1e-3), (x, y, z)
             else:
                 assert hit[0] >= 0 and z == pytest.approx(0.0, abs=1e-3), (x, y, z)
+
+
+def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_any_workers():
+    """`python -m insertctl.bench.hold` on a tiny scale: one episode of two glances per
+    training object, in this process and on two workers."""
+    from insertctl.bench import hold
+
+    assert hold.cause({"invalid": False}) is None
+    assert hold.cause({"invalid": True, "invalid_reason": "dropped: the object moved"}) == "dropped"
+    assert (
+        hold.cause({"invalid": True, "invalid_reason": "object speed 2.5 m/s past x"}) == "exploded"
+    )
+    assert hold.cause({"invalid": True, "invalid_reason": "NaN state"}) == "nan"
+    one = hold.measure(1, 1, ["episode.max_glances=2"])
+    two = hold.measure(1, 2, ["episode.max_glances=2"])
+    assert one["episodes"] == 5 and set(one["per_object"]) == {
+        "cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid"
+    }  # fmt: skip
+    lost = sum(one["lost"].values())
+    assert one["held_%"] == round(100 * (5 - lost) / 5, 1)
+    assert one["held_lo_%"] <= one["held_%"] <= one["held_hi_%"]
+    timing = ("wall_s", "realtime_factor_per_worker", "workers")
+    assert {k: v for k, v in one.items() if k not in timing} == {
+        k: v for k, v in two.items() if k not in timing
+    }

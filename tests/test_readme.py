@@ -188,6 +188,20 @@ def test_readme_quotes_the_glances_bench():
     assert bench["replay_max_abs_diff_m"] == 0
 
 
+def test_readme_quotes_the_hold_bench():
+    """The hold table's first row is results/bench/hold.json: the recipe's own settings."""
+    bench = json.loads(committed("results/bench/hold.json"))
+    assert bench["overrides"] == [] and bench["episodes"] >= 100
+    cells = [f"{bench['held_%']:.0f} % [{bench['held_lo_%']:.0f}, {bench['held_hi_%']:.0f}]"]
+    cells += [f"{v['held_%']:.0f} %" for v in bench["per_object"].values()]
+    cells += [str(bench["lost"]["dropped"]), str(bench["lost"]["exploded"])]
+    row = next(line for line in README.splitlines() if line.startswith("| the recipe's "))
+    assert row.split(" | ")[1:] == [*cells[:-1], cells[-1] + " |"]
+    for key in ("bullet_step_share_of_raw", "bullet_us_per_step"):
+        assert f"`{key}`" in README
+        assert f"{json.loads(committed('results/bench/glances.json'))[key]:g}" in README
+
+
 def test_readme_shows_the_committed_hand_study():
     name = "compliant_hand_hand_study"
     text = committed(f"results/{name}/tables/{name}.md")

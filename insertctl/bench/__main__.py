@@ -1,11 +1,11 @@
-"""python -m insertctl.bench [--only core|scale|collaborative|tactile|glances|rl]: every bench, in one run."""
+"""python -m insertctl.bench [--only core|scale|collaborative|tactile|glances|hold|rl]: every bench, in one run."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from insertctl.bench import collaborative, core, glances, rl, scale, tactile
+from insertctl.bench import collaborative, core, glances, hold, rl, scale, tactile
 
 BENCHES = {
     "core": core.main,
@@ -13,6 +13,7 @@ BENCHES = {
     "collaborative": collaborative.main,
     "tactile": tactile.main,
     "glances": glances.main,
+    "hold": hold.main,
     "rl": rl.main,
 }
 

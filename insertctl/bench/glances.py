@@ -10,6 +10,9 @@
   the step and the wrist-constraint read. Everything insertctl does beyond that (F/T
   averaging, frames and noise, the primitive's bookkeeping, move interpolation) is overhead.
 * ``realtime_factor``: simulated seconds per wall second of insertctl's finger perturbations.
+* ``bullet_step_share_of_raw``, ``bullet_us_per_step``: the share of the bare replay's wall
+  time spent inside Bullet's `stepSimulation`, and its cost per physics step (one more replay
+  round, timed step by step): what is left once Python is gone.
 
 Sides are interleaved round by round and each side's best round is kept (the machine's speed
 drifts between minutes).
@@ -91,12 +94,22 @@ def record(scene, glance, n: int) -> list:
     return ticks
 
 
-def time_raw(scene, script) -> tuple[float, float, tuple]:
-    """The bare replay in the world of a fresh reset (same seed: the same start)."""
+def time_raw(scene, script, in_step: list | None = None) -> tuple[float, float, tuple]:
+    """The bare replay in the world of a fresh reset (same seed: the same start). With
+    `in_step`, the wall time inside Bullet's steps is added to its first element (a separate
+    round: the clock calls cost a little)."""
     scene.reset(OBJECT, ERROR, np.random.default_rng(SEED))
     c, hand = scene.client, scene.hand
     body, joints, wrist, palm = hand.body, hand.finger_joints, scene.robot.constraint, scene.palm
     change, push, step, state = c.changeConstraint, c.applyExternalForce, c.stepSimulation, c.getConstraintState  # fmt: skip
+    if in_step is not None:
+        bullet_step, clock = step, time.perf_counter
+
+        def step():
+            t = clock()
+            bullet_step()
+            in_step[0] += clock() - t
+
     read, write, torque = c.getJointStates, c.setJointMotorControlArray, c.TORQUE_CONTROL
     frame, origin = c.LINK_FRAME, (0.0, 0.0, 0.0)
     r, k, rest, e0, kt, tmax = hand.r, hand.k, hand._rest_torque, hand._e0, hand.kt, hand.t_max
@@ -153,7 +166,11 @@ def measure(rounds: int, glances: int) -> dict:
                             wall, _, pos = time_raw(scene, script)
                             raw = min(raw, wall)
                         diff = max(diff, *(abs(a - b) for a, b in zip(pos, final, strict=True)))
+                in_step = [0.0]
+                wall, sim_raw, _ = time_raw(scene, script, in_step)
                 out |= {
+                    "bullet_step_share_of_raw": round(in_step[0] / wall, 3),
+                    "bullet_us_per_step": round(1e6 * in_step[0] / (sim_raw / scene.dt), 1),
                     "ratio_vs_raw": round(raw / ins, 3),
                     "realtime_factor": round(sim / ins, 1),
                     "sim_s_per_glance": round(sim / glances, 2),

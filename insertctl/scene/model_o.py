@@ -36,6 +36,10 @@ tendons). They were found in this order, each step measured with seeded glance e
 With these the hand holds the training objects under gravity with under 3° of tilt, and
 through presses tilts them by a few degrees; it does not hold them through every episode of
 15 glances (README: the hold rate measured).
+- Later, with `python -m insertctl.bench.hold`: finger links of 70 g instead of 30 (mass
+  scaling, a numerical device) bring the tendon's omega * dt from 1.0 to 0.7 at the same step,
+  and the lost episodes of 15 glances fall from 13 in 100 to 5 (with a 2 mm contact
+  threshold); Tables III-V set it in their recipes, the default stays that of Table II.
 """
 
 from __future__ import annotations
