@@ -87,6 +87,17 @@ class LoopbackCluster:
             raise RuntimeError(f"ray start failed: {done.stdout[-2000:]}{done.stderr[-2000:]}")
 
     def head(self, cpus: int = 1) -> LoopbackCluster:
+        # Ray's token authentication (on by default in recent releases): `ray.init()` makes
+        # the token of a local cluster where none exists, `ray start` refuses to; make it
+        # first, as ray.init would (~/.ray/auth_token, or RAY_AUTH_TOKEN_PATH), so that every
+        # node and this process's driver share it. Nothing is printed (it prints the token).
+        ray = str(Path(sys.executable).with_name("ray"))
+        subprocess.run(
+            [ray, "get-auth-token", "--generate"],
+            env=ray_env(),
+            capture_output=True,
+            timeout=60,
+        )
         self._start(
             "--head", "--port", str(self.port), "--node-ip-address", HEAD_IP,
             "--include-dashboard=false", cpus=cpus,
