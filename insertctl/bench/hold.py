@@ -76,12 +76,11 @@ def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dic
     records = [record for _, record, _ in make_backend("local", workers).run(spec, tasks)]
     wall = time.perf_counter() - start
     records.sort(key=lambda r: r["episode_id"])
-    causes = Counter(c for r in records if (c := cause(r)))
-    per_object = {}
-    for name in dict.fromkeys(r["object_name"] for r in records):
-        mine = [r for r in records if r["object_name"] == name]
-        per_object[name] = rate(sum(bool(cause(r)) for r in mine), len(mine))
-    pooled = rate(sum(causes.values()), len(records))
+    lost = [(r["object_name"], c) for r in records if (c := cause(r))]
+    causes = Counter(c for _, c in lost)
+    episodes = Counter(r["object_name"] for r in records)  # in episode order: by object
+    per_object = {name: rate(sum(o == name for o, _ in lost), n) for name, n in episodes.items()}
+    pooled = rate(len(lost), len(records))
     sim = sum(r["sim_time_s"] for r in records)
     return {
         "recipe": str(RECIPE.relative_to(RECIPE.parents[2])),

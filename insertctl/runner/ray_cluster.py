@@ -25,6 +25,11 @@ def ray_env() -> dict:
     return os.environ | {"RAY_USAGE_STATS_ENABLED": "0", "RAY_DEDUP_LOGS": "0"}
 
 
+def ray_cli() -> str:
+    """This environment's `ray` command."""
+    return str(Path(sys.executable).with_name("ray"))
+
+
 def _free_port(host: str) -> int:
     with socket.socket() as s:
         s.bind((host, 0))
@@ -74,9 +79,8 @@ class LoopbackCluster:
         # short: Ray's socket paths under it must fit AF_UNIX's 107 bytes
         folder = Path(tempfile.mkdtemp(prefix=f"icr{len(self.dirs)}-", dir="/tmp"))
         self.dirs.append(folder)
-        ray = str(Path(sys.executable).with_name("ray"))
         done = subprocess.run(
-            [ray, "start", *args, "--num-cpus", str(cpus), "--temp-dir", str(folder)]
+            [ray_cli(), "start", *args, "--num-cpus", str(cpus), "--temp-dir", str(folder)]
             + ["--disable-usage-stats"],
             env=ray_env(),
             capture_output=True,
@@ -91,9 +95,8 @@ class LoopbackCluster:
         # the token of a local cluster where none exists, `ray start` refuses to; make it
         # first, as ray.init would (~/.ray/auth_token, or RAY_AUTH_TOKEN_PATH), so that every
         # node and this process's driver share it. Nothing is printed (it prints the token).
-        ray = str(Path(sys.executable).with_name("ray"))
         subprocess.run(
-            [ray, "get-auth-token", "--generate"],
+            [ray_cli(), "get-auth-token", "--generate"],
             env=ray_env(),
             capture_output=True,
             timeout=60,

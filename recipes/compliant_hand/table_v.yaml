@@ -14,17 +14,12 @@ seed: 5
 
 scene:
   robot: {name: floating}
-  # 70 g finger links (mass scaling): the stiff servo-held tendon's omega * dt falls from 1.0
-  # to 0.7 at the same 1/480 s step, and fewer grasps blow up or slip; with the 2 mm contact
-  # threshold below, the hold bench (python -m insertctl.bench.hold) gives 95 % [89, 98]
-  # held episodes against 87 % [79, 92] with 30 g links and Bullet's 20 mm, on the same 100
+  # Table III's hand and physics (train.from_recipe checks they match): see table_iii.yaml
   hand: {name: model_o, params: {link_mass_g: 70}}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-# a 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart
-# in the solver): 12 % faster steps of the hand, holds as well
 physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 10}
