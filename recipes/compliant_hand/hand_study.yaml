@@ -14,12 +14,13 @@ seed: 4
 
 scene:
   robot: {name: floating}
-  hand: {name: model_o}
+  # the hand and physics of Tables II-V (table_iii.yaml says why)
+  hand: {name: model_o, params: {link_mass_g: 70}}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50}
+physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
@@ -62,8 +63,8 @@ variants:
     glance.params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
   seated_finger_perturbations: {}
   fingertip_vertical_press:
-    scene.hand.params: {gap_mm: 15}
+    scene.hand.params.gap_mm: 15
     glance.name: vertical_press
     glance.params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
   fingertip_finger_perturbations:
-    scene.hand.params: {gap_mm: 15}
+    scene.hand.params.gap_mm: 15

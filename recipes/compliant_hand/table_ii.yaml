@@ -15,13 +15,15 @@ seed: 2
 
 scene:
   robot: {name: floating}
-  hand: {name: model_o}
+  # the hand and physics of Table III (table_iii.yaml says why: 70 g finger links and a 2 mm
+  # contact threshold hold the objects in more episodes and step faster)
+  hand: {name: model_o, params: {link_mass_g: 70}}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
             gum_box, wire_roll, hollow_box, star_prism, flower_prism]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50}
+physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
