@@ -159,3 +159,32 @@ def test_tables_iv_and_v_evaluate_the_models_of_table_iii(tmp_path):
     )
     tilt = np.hypot(episodes["init_roll_deg"], episodes["init_pitch_deg"])
     assert (tilt > 0.5).mean() > 0.5 and tilt.max() <= 10 * 2**0.5 + 1e-6  # the induced tilt
+
+
+def test_in_grasp_tilt_is_measured_from_the_tilt_the_grasp_was_given(tmp_path):
+    """Each contact glance's loaded in-grasp tilt counts against the tilt its episode's grasp
+    was set to (uncertainty.roll_pitch_deg), so the first contact glance is not 0 by
+    construction, and glances that never met the surface are left out."""
+    from types import SimpleNamespace
+
+    from insertctl.report.compliant_hand import in_grasp_tilt
+
+    stage = tmp_path / "collect"
+    stage.mkdir()
+    glances = pd.DataFrame({
+        "episode_id": [0, 0, 1, 1],
+        "contact": [True, False, True, True],
+        "grasp_roll_deg": [3.0, 40.0, 5.0, 5.0],
+        "grasp_pitch_deg": [4.0, 0.0, 2.0, 10.0],
+    })  # fmt: skip
+    glances.to_parquet(stage / "glances.parquet")
+    pd.DataFrame(
+        {"episode_id": [0, 1], "init_roll_deg": [0.0, 5.0], "init_pitch_deg": [0.0, 2.0]}
+    ).to_parquet(stage / "episodes.parquet")
+    ctx = SimpleNamespace(
+        rows_path=lambda s: tmp_path / s / "glances.parquet",
+        run=SimpleNamespace(stage_dir=lambda s: tmp_path / s),
+    )
+    tilt = in_grasp_tilt(ctx)  # per contact glance: 5 (3-4-5), 0, 8
+    assert tilt["tilt_median_deg"] == 5.0
+    assert np.isclose(tilt["tilt_p90_deg"], np.percentile([5.0, 0.0, 8.0], 90))

@@ -196,14 +196,18 @@ def _collected(ctx) -> pd.DataFrame | None:
 
 def in_grasp_tilt(ctx) -> dict:
     """The object's tilt in the grasp under the push-down, over the collected glances that
-    met the surface: median and 90th percentile of sqrt(roll^2 + pitch^2) relative to the
-    grasp's own tilt at the episode's first glance."""
+    met the surface: median and 90th percentile of sqrt(roll^2 + pitch^2) of the loaded
+    in-grasp pose relative to the tilt the episode's grasp was given (`init_roll_deg`,
+    `init_pitch_deg`: uncertainty.roll_pitch_deg). Not relative to the episode's first
+    contact glance: that glance would count as 0 by construction, and in a grasp that seldom
+    meets the surface (one contact glance in most episodes) the median would be 0."""
     g = _collected(ctx)
-    if g is None or "grasp_roll_deg" not in g or not len(g):
+    episodes = ctx.run.stage_dir("collect") / "episodes.parquet"
+    if g is None or "grasp_roll_deg" not in g or not len(g) or not episodes.exists():
         return {}
-    g = g[g["contact"]]
-    first = g.groupby("episode_id")[["grasp_roll_deg", "grasp_pitch_deg"]].transform("first")
-    tilt = np.hypot(g["grasp_roll_deg"] - first["grasp_roll_deg"], g["grasp_pitch_deg"] - first["grasp_pitch_deg"])  # fmt: skip
+    init = pd.read_parquet(episodes, columns=["episode_id", "init_roll_deg", "init_pitch_deg"])
+    g = g[g["contact"]].merge(init, on="episode_id", how="left", validate="many_to_one")
+    tilt = np.hypot(g["grasp_roll_deg"] - g["init_roll_deg"], g["grasp_pitch_deg"] - g["init_pitch_deg"])  # fmt: skip
     if not len(tilt):
         return {}
     return {
