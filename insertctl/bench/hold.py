@@ -11,7 +11,7 @@ split by cause: `dropped` (25 mm down or sideways in the grasp), `exploded` (the
 `--set` takes recipe overrides as `insertctl run --set` does, so settings can be compared on
 the same episodes, e.g.
 
-    python -m insertctl.bench.hold --set scene.hand.params.link_mass_g=70
+    python -m insertctl.bench.hold --set scene.hand.params.link_mass_g=30
 
 Reported: `held_%` with its Wilson 95 % interval, per object and pooled; the lost episodes by
 cause; simulated seconds per wall second per worker (`realtime_factor_per_worker`).

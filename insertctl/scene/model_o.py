@@ -39,7 +39,11 @@ through presses tilts them by a few degrees; it does not hold them through every
 - Later, with `python -m insertctl.bench.hold`: finger links of 70 g instead of 30 (mass
   scaling, a numerical device) bring the tendon's omega * dt from 1.0 to 0.7 at the same step,
   and the lost episodes of 15 glances fall from 13 in 100 to 5 (with a 2 mm contact
-  threshold); Tables III-V set it in their recipes, the default stays that of Table II.
+  threshold, `physics.contact_threshold_mm`). Every compliant-hand recipe sets 70 g; the
+  default stays 30 g, the hand of the in-grasp tilt test: pressed beside the hole edge the
+  object tilts and, released, comes back. With 70 g links (and 2 mm) it mostly stays where the
+  press left it: in 10 of 12 presses tried (the cuboid and the cylinder, 15-25 mm over the
+  edge, 10 and 14 N) it ended more than half its tilt away from where it hung before.
 """
 
 from __future__ import annotations

@@ -30,7 +30,7 @@ scene:
       distal_mm: 26.0
       finger_width_mm: 14.0
       finger_thickness_mm: 8.0
-      link_mass_g: 30.0
+      link_mass_g: 70.0
       spring_nm_rad:
       - 0.12
       - 0.12
@@ -86,7 +86,9 @@ scene:
 physics:
   timestep_s: 0.0020833333333333333
   solver_iterations: 50
-  contact_threshold_mm: null
+  contact_threshold_mm: 2.0
+  contact_erp: null
+  cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
   x_range_mm: 15.0
@@ -152,6 +154,7 @@ train:
       test_glances: null
       seed: 0
       threads: 0
+  from_recipe: null
 eval:
   episodes_per_object: 10
   objects: null

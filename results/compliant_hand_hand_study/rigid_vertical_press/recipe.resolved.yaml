@@ -54,7 +54,9 @@ scene:
 physics:
   timestep_s: 0.0020833333333333333
   solver_iterations: 50
-  contact_threshold_mm: null
+  contact_threshold_mm: 2.0
+  contact_erp: null
+  cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
   x_range_mm: 15.0
@@ -120,6 +122,7 @@ train:
       test_glances: null
       seed: 0
       threads: 0
+  from_recipe: null
 eval:
   episodes_per_object: 10
   objects: null
