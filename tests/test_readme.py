@@ -36,8 +36,8 @@ def test_readme_tables_are_the_committed_results(name):
 
 def _quoted_table_and_clean_manifest(name: str, recipe: str) -> dict:
     """The README quotes the committed table and its claims check (the .md holds both;
-    claims.csv is the same check); the manifest says clean code and the recipe's command.
-    The manifest."""
+    claims.csv is the same check); the manifest says clean code and the recipe's command
+    (`insertctl run`, or the stage's own). The manifest."""
     text = committed(f"results/{name}/tables/{name}.md")
     rows = [line for line in text.splitlines() if line.startswith("|")]
     assert "| claim | holds | apart_95 | evidence |" in rows
@@ -46,9 +46,10 @@ def _quoted_table_and_clean_manifest(name: str, recipe: str) -> dict:
     assert claims and all(f"| {c.split(',')[0]} | {c.split(',')[1]} |" in README for c in claims)
     manifest = json.loads(committed(f"results/{name}/manifest.json"))
     assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False
-    assert all(
-        stage["command"].startswith(f"insertctl run {recipe}") and stage["code"]["dirty"] is False
-        for stage in manifest["stages"].values()
+    assert all(  # `insertctl run`, or the stage's own command (a report re-run on the data)
+        stage["command"].startswith((f"insertctl run {recipe}", f"insertctl {stage_name} {recipe}"))
+        and stage["code"]["dirty"] is False
+        for stage_name, stage in manifest["stages"].items()
     )
     return manifest
 
