@@ -87,6 +87,10 @@ class Context:
         """The stage's merged per-episode rows (glances, time samples)."""
         return self.run.stage_dir(stage) / f"{self.kind.rows}.parquet"
 
+    def episodes_path(self, stage: str) -> Path:
+        """The stage's merged episode records, one row per episode."""
+        return self.run.stage_dir(stage) / "episodes.parquet"
+
     def start(self) -> None:
         """Called by a stage once its inputs are checked: nothing is written before."""
         objects = {k: v.model_dump(mode="json") for k, v in self.loaded.objects.items()}
@@ -270,7 +274,7 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     parts = [p for p in (read_table(p[1], remedy) for p in paths) if len(p)]
     columns = kind.columns_for(stage)
     rows = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
-    write_parquet(data / "episodes.parquet", episodes.sort_values("episode_id", kind="stable"))
+    write_parquet(ctx.episodes_path(stage), episodes.sort_values("episode_id", kind="stable"))
     write_parquet(ctx.rows_path(stage), rows.sort_values(list(kind.row_order), kind="stable"))
     ctx.run.record_stage(
         stage,
@@ -533,7 +537,7 @@ def evaluate(ctx: Context) -> None:
 
 def report(ctx: Context) -> pd.DataFrame:
     started = time.time()
-    data = ctx.run.stage_dir("eval") / "episodes.parquet"
+    data = ctx.episodes_path("eval")
     if not data.exists():
         raise RunFailure(f"{data}: missing; run the eval stage first")
     models = load_models(ctx)

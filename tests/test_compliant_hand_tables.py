@@ -183,7 +183,7 @@ def test_in_grasp_tilt_is_measured_from_the_tilt_the_grasp_was_given(tmp_path):
     ).to_parquet(stage / "episodes.parquet")
     ctx = SimpleNamespace(
         rows_path=lambda s: tmp_path / s / "glances.parquet",
-        run=SimpleNamespace(stage_dir=lambda s: tmp_path / s),
+        episodes_path=lambda s: tmp_path / s / "episodes.parquet",
     )
     tilt = in_grasp_tilt(ctx)  # per contact glance: 5 (3-4-5), 0, 8
     assert tilt["tilt_median_deg"] == 5.0

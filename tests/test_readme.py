@@ -198,9 +198,10 @@ def test_readme_quotes_the_hold_bench():
     cells += [str(bench["lost"]["dropped"]), str(bench["lost"]["exploded"])]
     row = next(line for line in README.splitlines() if line.startswith("| the recipe's "))
     assert row.split(" | ")[1:] == [*cells[:-1], cells[-1] + " |"]
+    glances = json.loads(committed("results/bench/glances.json"))
     for key in ("bullet_step_share_of_raw", "bullet_us_per_step"):
         assert f"`{key}`" in README
-        assert f"{json.loads(committed('results/bench/glances.json'))[key]:g}" in README
+        assert f"{glances[key]:g}" in README
 
 
 def test_readme_shows_the_committed_hand_study():

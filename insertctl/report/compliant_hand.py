@@ -201,11 +201,14 @@ def in_grasp_tilt(ctx) -> dict:
     `init_pitch_deg`: uncertainty.roll_pitch_deg). Not relative to the episode's first
     contact glance: that glance would count as 0 by construction, and in a grasp that seldom
     meets the surface (one contact glance in most episodes) the median would be 0."""
+    from insertctl.rundir import read_table
+
     g = _collected(ctx)
-    episodes = ctx.run.stage_dir("collect") / "episodes.parquet"
+    episodes = ctx.episodes_path("collect")
     if g is None or "grasp_roll_deg" not in g or not len(g) or not episodes.exists():
         return {}
-    init = pd.read_parquet(episodes, columns=["episode_id", "init_roll_deg", "init_pitch_deg"])
+    init = read_table(episodes, "run `collect --resume` to rebuild it")
+    init = init[["episode_id", "init_roll_deg", "init_pitch_deg"]]
     g = g[g["contact"]].merge(init, on="episode_id", how="left", validate="many_to_one")
     tilt = np.hypot(g["grasp_roll_deg"] - g["init_roll_deg"], g["grasp_pitch_deg"] - g["init_pitch_deg"])  # fmt: skip
     if not len(tilt):
