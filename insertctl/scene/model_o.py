@@ -39,11 +39,17 @@ through presses tilts them by a few degrees; it does not hold them through every
 - Later, with `python -m insertctl.bench.hold`: finger links of 70 g instead of 30 (mass
   scaling, a numerical device) bring the tendon's omega * dt from 1.0 to 0.7 at the same step,
   and the lost episodes of 15 glances fall from 13 in 100 to 5 (with a 2 mm contact
-  threshold, `physics.contact_threshold_mm`). Every compliant-hand recipe sets 70 g; the
-  default stays 30 g, the hand of the in-grasp tilt test: pressed beside the hole edge the
-  object tilts and, released, comes back. With 70 g links (and 2 mm) it mostly stays where the
-  press left it: in 10 of 12 presses tried (the cuboid and the cylinder, 15-25 mm over the
-  edge, 10 and 14 N) it ended more than half its tilt away from where it hung before.
+  threshold, `physics.contact_threshold_mm`). The rest were Bullet's solver: with 70 g links
+  at 1/480 s, 25 / 35 / 50 solver iterations held 56 / 83 / 95 of the bench's 100 episodes
+  and 80 held all. Every compliant-hand recipe sets 140 g links, a 1/360 s step and 80
+  iterations (all 100 held; about as fast as 50 iterations at 1/480 s). A 1/240 s step held
+  at most 90 % of 30 episodes, with 280 g links and 200 iterations. An inextensible tendon
+  (a Bullet gear constraint per finger, no stiffness limit on the step) held fewer: 70-77 %
+  of 30 episodes at 1/480 and 1/240 s. The default stays 30 g, the hand of the in-grasp tilt
+  test: pressed beside the hole edge the object tilts and, released, comes back. With heavier
+  links (70 g, and 2 mm) it mostly stays where the press left it: in 10 of 12 presses tried
+  (the cuboid and the cylinder, 15-25 mm over the edge, 10 and 14 N) it ended more than half
+  its tilt away from where it hung before.
 """
 
 from __future__ import annotations

@@ -15,15 +15,16 @@ seed: 2
 
 scene:
   robot: {name: floating}
-  # the hand and physics of Table III (table_iii.yaml says why: 70 g finger links and a 2 mm
-  # contact threshold hold the objects in more episodes and step faster)
-  hand: {name: model_o, params: {link_mass_g: 70}}
+  # the hand and physics of Table III (table_iii.yaml says why: 140 g finger links, a 1/360 s
+  # step, 80 solver iterations and a 2 mm contact threshold hold the objects through the
+  # episodes and step about as fast as before)
+  hand: {name: model_o, params: {link_mass_g: 140}}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
             gum_box, wire_roll, hollow_box, star_prism, flower_prism]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50, contact_threshold_mm: 2}
+physics: {timestep_s: 0.002777777777777778, solver_iterations: 80, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
@@ -31,7 +32,7 @@ episode: {max_glances: 15, max_drift_mm: 25, max_drift_deg: 25, insertion_depth_
 
 glance:
   name: finger_perturbations
-  params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, tension_gain: 0.5}
+  params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, tension_gain: 0.5}
 
 controller:
   name: sl
@@ -65,8 +66,8 @@ report:
 variants:
   vertical_press:
     glance.name: vertical_press
-    glance.params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
+    glance.params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
   arm_tilts:
     glance.name: arm_tilts
-    glance.params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, tilt_deg: 4, tilt_period_s: 0.6}
+    glance.params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, tilt_deg: 4, tilt_period_s: 0.6}
   finger_perturbations: {}

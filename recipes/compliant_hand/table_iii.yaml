@@ -15,18 +15,20 @@ seed: 3
 
 scene:
   robot: {name: floating}
-  # 70 g finger links (mass scaling): the stiff servo-held tendon's omega * dt falls from 1.0
-  # to 0.7 at the same 1/480 s step, and fewer grasps blow up or slip; with the 2 mm contact
-  # threshold below, the hold bench (python -m insertctl.bench.hold) gives 95 % [89, 98]
-  # held episodes against 87 % [79, 92] with 30 g links and Bullet's 20 mm, on the same 100
-  hand: {name: model_o, params: {link_mass_g: 70}}
+  # 140 g finger links (mass scaling, a numerical device): they let the stiff servo-held
+  # tendon run at the 1/360 s step below (omega * dt 0.64; 30 g links need 1/480 s and more)
+  hand: {name: model_o, params: {link_mass_g: 140}}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-# a 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart
-# in the solver): 12 % faster steps of the hand, holds as well
-physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50, contact_threshold_mm: 2}
+# The grasp is as good as Bullet's solver converges: on the hold bench's 100 episodes
+# (python -m insertctl.bench.hold) 50 solver iterations at 1/480 s with 70 g links held 95 %,
+# 35 iterations 83 %, 25 iterations 56 %, and 80 iterations held all 100, here as at 1/480 s;
+# 80 iterations at 1/360 s step about as fast as 50 at 1/480 s. A 2 mm contact threshold
+# (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in the solver): 12 %
+# faster steps of the hand, holds as well.
+physics: {timestep_s: 0.002777777777777778, solver_iterations: 80, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
@@ -34,7 +36,7 @@ episode: {max_glances: 15, max_drift_mm: 25, max_drift_deg: 25, insertion_depth_
 
 glance:
   name: finger_perturbations
-  params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, tension_gain: 0.5}
+  params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, tension_gain: 0.5}
 
 controller:
   name: sl

@@ -16,12 +16,12 @@ seed: 4
 scene:
   robot: {name: floating}
   # Table III's hand and physics (train.from_recipe checks they match): see table_iii.yaml
-  hand: {name: model_o, params: {link_mass_g: 70}}
+  hand: {name: model_o, params: {link_mass_g: 140}}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [gum_box, wire_roll, hollow_box, star_prism, flower_prism]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-physics: {timestep_s: 0.0020833333333333333, solver_iterations: 50, contact_threshold_mm: 2}
+physics: {timestep_s: 0.002777777777777778, solver_iterations: 80, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
@@ -29,7 +29,7 @@ episode: {max_glances: 15, max_drift_mm: 25, max_drift_deg: 25, insertion_depth_
 
 glance:
   name: finger_perturbations
-  params: {pushdown_force_n: 8, max_descent_mm: 8, n_bins: 20, tension_gain: 0.5}
+  params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, tension_gain: 0.5}
 
 controller:
   name: sl
