@@ -193,11 +193,17 @@ def test_readme_quotes_the_hold_bench():
     """The hold table's first row is results/bench/hold.json: the recipe's own settings."""
     bench = json.loads(committed("results/bench/hold.json"))
     assert bench["overrides"] == [] and bench["episodes"] >= 100
-    cells = [f"{bench['held_%']:.0f} % [{bench['held_lo_%']:.0f}, {bench['held_hi_%']:.0f}]"]
-    cells += [f"{v['held_%']:.0f} %" for v in bench["per_object"].values()]
-    cells += [str(bench["lost"]["dropped"]), str(bench["lost"]["exploded"])]
-    row = next(line for line in README.splitlines() if line.startswith("| the recipe's "))
-    assert row.split(" | ")[1:] == [*cells[:-1], cells[-1] + " |"]
+    lines = README.splitlines()
+    i = next(i for i, line in enumerate(lines) if line.startswith("| the recipe's "))
+    header = [c.strip() for c in lines[i - 2].strip("|").split("|")]
+    row = dict(zip(header, (c.strip() for c in lines[i].strip("|").split("|")), strict=True))
+    held = f"{bench['held_%']:.0f} % [{bench['held_lo_%']:.0f}, {bench['held_hi_%']:.0f}]"
+    assert row["held"] == held
+    assert row["dropped"] == str(bench["lost"]["dropped"])
+    assert row["exploded"] == str(bench["lost"]["exploded"])
+    assert set(bench["per_object"]) <= set(header)  # each object's column, by its name
+    for name, rate in bench["per_object"].items():
+        assert row[name] == f"{rate['held_%']:.0f} %", name
     glances = json.loads(committed("results/bench/glances.json"))
     for key in ("bullet_step_share_of_raw", "bullet_us_per_step"):
         assert f"`{key}`" in README
