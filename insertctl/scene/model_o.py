@@ -42,7 +42,9 @@ through presses tilts them by a few degrees; it does not hold them through every
   threshold, `physics.contact_threshold_mm`). The rest were Bullet's solver: with 70 g links
   at 1/480 s, 25 / 35 / 50 solver iterations held 56 / 83 / 95 of the bench's 100 episodes
   and 80 held all. Every compliant-hand recipe sets 140 g links, a 1/360 s step and 80
-  iterations (all 100 held; about as fast as 50 iterations at 1/480 s). A 1/240 s step held
+  iterations (all 100 held; about as fast as 50 iterations at 1/480 s); with Table II's arm
+  tilts and vertical press instead of finger perturbations 97 and 96 held, and all 100 at
+  120 iterations, at 18-22 % more wall time. A 1/240 s step held
   at most 90 % of 30 episodes, with 280 g links and 200 iterations. An inextensible tendon
   (a Bullet gear constraint per finger, no stiffness limit on the step) held fewer: 70-77 %
   of 30 episodes at 1/480 and 1/240 s. The default stays 30 g, the hand of the in-grasp tilt
