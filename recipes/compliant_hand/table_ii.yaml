@@ -16,8 +16,9 @@ seed: 2
 scene:
   robot: {name: floating}
   # the hand and physics of Table III (table_iii.yaml says why: 140 g finger links, a 1/360 s
-  # step, 80 solver iterations and a 2 mm contact threshold hold the objects through the
-  # episodes and step about as fast as before)
+  # step, 80 solver iterations and a 2 mm contact threshold hold the objects through all 100
+  # of the hold bench's finger-perturbation episodes and step about as fast as before; with
+  # this recipe's arm tilts and vertical press 97 and 96 held, 100 each at 120 iterations)
   hand: {name: model_o, params: {link_mass_g: 140}}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
