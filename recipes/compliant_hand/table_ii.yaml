@@ -4,7 +4,7 @@
 # Choices (the paper gives no values for them): the hand is model_o with the settings in
 # insertctl/scene/model_o.py (the hand study, hand_study.yaml, compares it with others); push
 # forces, durations and K = 20 bins are chosen; the hole is blind (25 mm), and the push-down
-# stops 8 mm below the surface so the fingertips stay off the board. Reference values are
+# stops 10 mm below the surface so the fingertips stay off the board. Reference values are
 # printed beside the table, never used to fit.
 name: compliant_hand_table_ii
 description: >-
@@ -16,16 +16,16 @@ seed: 2
 scene:
   robot: {name: floating}
   # the hand and physics of Table III (table_iii.yaml says why: 140 g finger links, a 1/360 s
-  # step, 80 solver iterations and a 2 mm contact threshold hold the objects through all 100
-  # of the hold bench's finger-perturbation episodes and step about as fast as before; with
-  # this recipe's arm tilts and vertical press 97 and 96 held, 100 each at 120 iterations)
+  # step, 120 solver iterations and a 2 mm contact threshold hold the objects through all 100
+  # of the hold bench's episodes with each of this recipe's three primitives; 80 iterations
+  # held 100 with finger perturbations, but 97 with arm tilts and 96 with the vertical press)
   hand: {name: model_o, params: {link_mass_g: 140}}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
             gum_box, wire_roll, hollow_box, star_prism, flower_prism]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-physics: {timestep_s: 0.002777777777777778, solver_iterations: 80, contact_threshold_mm: 2}
+physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 

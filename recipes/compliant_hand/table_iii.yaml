@@ -24,11 +24,12 @@ scene:
 
 # The grasp is as good as Bullet's solver converges: on the hold bench's 100 episodes
 # (python -m insertctl.bench.hold) 50 solver iterations at 1/480 s with 70 g links held 95 %,
-# 35 iterations 83 %, 25 iterations 56 %, and 80 iterations held all 100, here as at 1/480 s;
-# 80 iterations at 1/360 s step about as fast as 50 at 1/480 s. A 2 mm contact threshold
-# (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in the solver): 12 %
-# faster steps of the hand, holds as well.
-physics: {timestep_s: 0.002777777777777778, solver_iterations: 80, contact_threshold_mm: 2}
+# 35 iterations 83 %, 25 iterations 56 %. 80 iterations hold all 100 with this recipe's finger
+# perturbations, but with Table II's arm tilts and vertical press only 97 and 96; 120 hold all
+# 100 with each primitive, for 18-22 % more wall time, so every compliant-hand recipe uses 120.
+# A 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in
+# the solver): 12 % faster steps of the hand, holds as well.
+physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
