@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 
 from insertctl import parts
+from insertctl.bench.tilt import edge_press
 from insertctl.glance.base import PHASE_PRESS, PHASE_PUSHDOWN
 from insertctl.recipe.loader import resolve, typed
 from insertctl.recipe.schema import Recipe
@@ -256,22 +257,12 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
 def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp_and_comes_back():
     """The cuboid half over the hole (its centre 20 mm off, the hole 41.5 mm wide): pressed
     down, the unsupported half dips and the object turns in the compliant grasp; lifted off,
-    the fingers bring it back."""
+    the fingers bring it back. This holds for the default hand (30 g links), not seated first;
+    with the tables' hand the objects stay about where the press left them
+    (`python -m insertctl.bench.tilt`, README)."""
     recipe = make_recipe("cuboid", glance="vertical_press")
     with make_scene(recipe) as scene:
-        scene.reset("cuboid", np.array([0.020, 0.0, 0.0, 0, 0]), np.random.default_rng(0))
-        for _ in range(50):  # hanging in free space first
-            scene.tick()
-        before = np.degrees(np.array(scene.in_grasp()[3:5]))
-        pos, yaw = scene.flange()
-        scene.command([pos[0], pos[1], pos[2] - 0.03], yaw, 10.0)  # press 10 N, target below
-        for _ in range(100):
-            scene.tick()
-        pressed = np.degrees(np.array(scene.in_grasp()[3:5]))
-        scene.move_to([pos[0], pos[1], pos[2] + 0.01], yaw)
-        for _ in range(50):
-            scene.tick()
-        after = np.degrees(np.array(scene.in_grasp()[3:5]))
+        before, pressed, after = edge_press(scene, "cuboid", 0.020, 10.0, seat=False)
     tilt = np.hypot(*(pressed - before))
     assert tilt > 1.0  # measurable: the seated grasp gives 1.6°, the rigid holder under 0.2°
     assert np.hypot(*(after - before)) < 0.5 * tilt
@@ -280,13 +271,8 @@ def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp_and_comes_ba
 def test_the_rigid_holder_does_not_tilt_where_the_hand_does():
     recipe = make_recipe("cuboid", hand="rigid_holder", glance="vertical_press")
     with make_scene(recipe) as scene:
-        scene.reset("cuboid", np.array([0.020, 0.0, 0.0, 0, 0]), np.random.default_rng(0))
-        before = np.degrees(np.array(scene.in_grasp()[3:5]))
-        pos, yaw = scene.flange()
-        scene.command([pos[0], pos[1], pos[2] - 0.03], yaw, 10.0)
-        for _ in range(100):
-            scene.tick()
-        assert np.hypot(*(np.degrees(np.array(scene.in_grasp()[3:5])) - before)) < 0.2
+        before, pressed, _ = edge_press(scene, "cuboid", 0.020, 10.0, seat=False)
+    assert np.hypot(*(pressed - before)) < 0.2
 
 
 def test_the_board_is_what_it_claims_blind_hole_included():

@@ -1,11 +1,11 @@
-"""python -m insertctl.bench [--only core|scale|collaborative|tactile|glances|hold|rl]: every bench, in one run."""
+"""python -m insertctl.bench [--only core|scale|collaborative|tactile|glances|hold|tilt|rl]: every bench, in one run."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from insertctl.bench import collaborative, core, glances, hold, rl, scale, tactile
+from insertctl.bench import collaborative, core, glances, hold, rl, scale, tactile, tilt
 
 BENCHES = {
     "core": core.main,
@@ -14,6 +14,7 @@ BENCHES = {
     "tactile": tactile.main,
     "glances": glances.main,
     "hold": hold.main,
+    "tilt": tilt.main,
     "rl": rl.main,
 }
 

@@ -41,17 +41,20 @@ through presses tilts them by a few degrees; it does not hold them through every
   and the lost episodes of 15 glances fall from 13 in 100 to 5 (with a 2 mm contact
   threshold, `physics.contact_threshold_mm`). The rest were Bullet's solver: with 70 g links
   at 1/480 s, 25 / 35 / 50 solver iterations held 56 / 83 / 95 of the bench's 100 episodes
-  and 80 held all. Every compliant-hand recipe sets 140 g links, a 1/360 s step and 80
-  iterations (all 100 held; about as fast as 50 iterations at 1/480 s); with Table II's arm
-  tilts and vertical press instead of finger perturbations 97 and 96 held, and all 100 at
-  120 iterations, at 18-22 % more wall time. A 1/240 s step held
-  at most 90 % of 30 episodes, with 280 g links and 200 iterations. An inextensible tendon
-  (a Bullet gear constraint per finger, no stiffness limit on the step) held fewer: 70-77 %
-  of 30 episodes at 1/480 and 1/240 s. The default stays 30 g, the hand of the in-grasp tilt
-  test: pressed beside the hole edge the object tilts and, released, comes back. With heavier
-  links (70 g, and 2 mm) it mostly stays where the press left it: in 10 of 12 presses tried
-  (the cuboid and the cylinder, 15-25 mm over the edge, 10 and 14 N) it ended more than half
-  its tilt away from where it hung before.
+  and 80 held all. With 140 g links at 1/360 s (the tendon's omega * dt 0.64), 80 iterations
+  held all 100 with finger perturbations but 97 with Table II's arm tilts and 96 with its
+  vertical press; 120 iterations held all 100 with each, at 18-22 % more wall time, so every
+  compliant-hand recipe sets 140 g links, a 1/360 s step and 120 iterations. A 1/240 s step
+  held at most 90 % of 30 episodes, with 280 g links and 200 iterations. An inextensible
+  tendon (a Bullet gear constraint per finger, no stiffness limit on the step) held fewer:
+  70-77 % of 30 episodes at 1/480 and 1/240 s. The default stays 30 g, the hand of the
+  in-grasp tilt test: pressed beside the hole edge the object tilts and, released, comes back.
+  With heavier links it mostly stays where the press left it. With 70 g (and 2 mm), in 10 of
+  12 presses tried (the cuboid and the cylinder, 15-25 mm over the edge, 10 and 14 N) it ended
+  more than half its tilt away from where it hung before. With the tables' hand and physics
+  (140 g, 1/360 s, 120 iterations), after a first press on the board has seated the object,
+  10 N presses 16 and 20 mm over the edge tilted the five training objects by 0.1-4.9°
+  (median 0.85°), and only 1 of the 10 came back by more than half its tilt.
 """
 
 from __future__ import annotations
