@@ -210,6 +210,19 @@ def test_readme_quotes_the_hold_bench():
         assert f"{glances[key]:g}" in README
 
 
+def test_readme_quotes_the_tilt_bench():
+    """The tilt table's first row is results/bench/tilt.json: the tables' hand, seated."""
+    bench = json.loads(committed("results/bench/tilt.json"))
+    assert bench["overrides"] == [] and bench["seated_first"] and bench["n"] >= 10
+    row = next(line for line in README.splitlines() if line.startswith("| the tables' (140 g"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+
+    def count(key: str) -> str:
+        return "none" if bench[key] == 0 else f"{bench[key]} of {bench['n']}"
+
+    assert cells[1:] == [count("tilted"), f"{bench['median_tilt_deg']:.2f}°", count("came_back")]
+
+
 def test_readme_shows_the_committed_hand_study():
     name = "compliant_hand_hand_study"
     text = committed(f"results/{name}/tables/{name}.md")
