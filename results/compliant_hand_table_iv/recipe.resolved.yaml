@@ -28,7 +28,7 @@ scene:
       distal_mm: 26.0
       finger_width_mm: 14.0
       finger_thickness_mm: 8.0
-      link_mass_g: 70.0
+      link_mass_g: 140.0
       spring_nm_rad:
       - 0.12
       - 0.12
@@ -82,8 +82,8 @@ scene:
     ring_boxes: 96
   tactile: null
 physics:
-  timestep_s: 0.0020833333333333333
-  solver_iterations: 50
+  timestep_s: 0.002777777777777778
+  solver_iterations: 120
   contact_threshold_mm: 2.0
   contact_erp: null
   cone_friction: true
@@ -107,7 +107,7 @@ glance:
     pushdown_force_n: 8.0
     pushdown_hold_s: 0.3
     press_depth_mm: 15.0
-    max_descent_mm: 8.0
+    max_descent_mm: 10.0
     n_bins: 20
     tension_gain: 0.5
     finger_period_s: 0.6
