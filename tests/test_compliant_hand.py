@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from insertctl import parts
-from insertctl.bench.tilt import edge_press
+from insertctl.bench.tilt import MEASURABLE_DEG, edge_press
 from insertctl.glance.base import PHASE_PRESS, PHASE_PUSHDOWN
 from insertctl.recipe.loader import resolve, typed
 from insertctl.recipe.schema import Recipe
@@ -264,7 +264,7 @@ def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp_and_comes_ba
     with make_scene(recipe) as scene:
         before, pressed, after = edge_press(scene, "cuboid", 0.020, 10.0, seat=False)
     tilt = np.hypot(*(pressed - before))
-    assert tilt > 1.0  # measurable: the seated grasp gives 1.6°, the rigid holder under 0.2°
+    assert tilt > MEASURABLE_DEG  # 1°; the rigid holder turns under 0.2°
     assert np.hypot(*(after - before)) < 0.5 * tilt
 
 

@@ -39,6 +39,17 @@ def _roll_pitch_deg(scene) -> np.ndarray:
     return np.degrees(np.array(scene.in_grasp()[3:5]))
 
 
+def _press_and_lift(scene, pos, yaw: float, force_n: float, press: int, lift: int):
+    """Press down at `pos` with `force_n` towards a target 30 mm below, then lift to 10 mm
+    above `pos`. Returns the in-grasp (roll, pitch) under the press and after the lift."""
+    scene.command([pos[0], pos[1], pos[2] - 0.03], yaw, force_n)
+    _ticks(scene, press)
+    pressed = _roll_pitch_deg(scene)
+    scene.move_to([pos[0], pos[1], pos[2] + 0.01], yaw)
+    _ticks(scene, lift)
+    return pressed, _roll_pitch_deg(scene)
+
+
 def edge_press(
     scene,
     obj: str,
@@ -58,24 +69,14 @@ def edge_press(
     scene.reset(obj, np.array([start, 0.0, 0.0, 0.0, 0.0]), np.random.default_rng(0))
     _ticks(scene, hang)
     pos, yaw = scene.flange()
-    above = [pos[0], pos[1], pos[2] + 0.01]
     if seat:
-        scene.command([pos[0], pos[1], pos[2] - 0.03], yaw, force_n)
-        _ticks(scene, press)
-        scene.move_to(above, yaw)
-        _ticks(scene, lift)
-        pos = [pos[0] - SEAT_OFFSET_M, pos[1], above[2]]
-        scene.move_to(pos, yaw)
+        _press_and_lift(scene, pos, yaw, force_n, press, lift)
+        pos = np.array([pos[0] - SEAT_OFFSET_M, pos[1], pos[2]])
+        scene.move_to([pos[0], pos[1], pos[2] + 0.01], yaw)
         _ticks(scene, hang)
-        pos = [pos[0], pos[1], pos[2] - 0.01]
-        above = [pos[0], pos[1], pos[2] + 0.01]
     before = _roll_pitch_deg(scene)
-    scene.command([pos[0], pos[1], pos[2] - 0.03], yaw, force_n)
-    _ticks(scene, press)
-    pressed = _roll_pitch_deg(scene)
-    scene.move_to(above, yaw)
-    _ticks(scene, lift)
-    return before, pressed, _roll_pitch_deg(scene)
+    pressed, after = _press_and_lift(scene, pos, yaw, force_n, press, lift)
+    return before, pressed, after
 
 
 def measure(offsets_mm: list[float], force_n: float, seat: bool, overrides: list[str]) -> dict:

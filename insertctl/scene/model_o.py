@@ -43,8 +43,8 @@ through presses tilts them by a few degrees; it does not hold them through every
   at 1/480 s, 25 / 35 / 50 solver iterations held 56 / 83 / 95 of the bench's 100 episodes
   and 80 held all. With 140 g links at 1/360 s (the tendon's omega * dt 0.64), 80 iterations
   held all 100 with finger perturbations but 97 with Table II's arm tilts and 96 with its
-  vertical press; 120 iterations held all 100 with each, at 18-22 % more wall time, so every
-  compliant-hand recipe sets 140 g links, a 1/360 s step and 120 iterations. A 1/240 s step
+  vertical press; 120 iterations held all 100 with each, at 18-22 % more wall time, so Tables
+  II-V's recipes set 140 g links, a 1/360 s step and 120 iterations (the hand study's, 80). A 1/240 s step
   held at most 90 % of 30 episodes, with 280 g links and 200 iterations. An inextensible
   tendon (a Bullet gear constraint per finger, no stiffness limit on the step) held fewer:
   70-77 % of 30 episodes at 1/480 and 1/240 s. The default stays 30 g, the hand of the
@@ -53,8 +53,8 @@ through presses tilts them by a few degrees; it does not hold them through every
   12 presses tried (the cuboid and the cylinder, 15-25 mm over the edge, 10 and 14 N) it ended
   more than half its tilt away from where it hung before. With the tables' hand and physics
   (140 g, 1/360 s, 120 iterations), after a first press on the board has seated the object,
-  10 N presses 16 and 20 mm over the edge tilted the five training objects by 0.1-4.9°
-  (median 0.85°), and only 1 of the 10 came back by more than half its tilt.
+  10 N presses 16 and 20 mm over the edge tilted the five training objects by 0-2.6° (median
+  1.04°), and none of the 10 came back by half its tilt (`python -m insertctl.bench.tilt`).
 """
 
 from __future__ import annotations

@@ -26,7 +26,7 @@ scene:
 # (python -m insertctl.bench.hold) 50 solver iterations at 1/480 s with 70 g links held 95 %,
 # 35 iterations 83 %, 25 iterations 56 %. 80 iterations hold all 100 with this recipe's finger
 # perturbations, but with Table II's arm tilts and vertical press only 97 and 96; 120 hold all
-# 100 with each primitive, for 18-22 % more wall time, so every compliant-hand recipe uses 120.
+# 100 with each primitive, for 18-22 % more wall time, so Tables II-V use 120.
 # A 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in
 # the solver): 12 % faster steps of the hand, holds as well.
 physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
