@@ -254,6 +254,37 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
     assert isinstance(sl.classifier.inserted(g), bool)
 
 
+def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
+    """The test glances come object by object; a cap of 30 on the novel objects' 60 must
+    score both (15 each), not the first one's 30."""
+    from insertctl.model.params import TCNParams
+    from insertctl.model.tcn import fit_tcn
+
+    rng = np.random.default_rng(2)
+    inside = rng.uniform(size=150) < 0.5
+    rows = _glances(150, 8, rng, inserted=inside)
+    test = _glances(90, 8, rng, inserted=rng.uniform(size=90) < 0.3)
+    test["split"] = "test"
+    test["object_name"] = np.repeat(["cylinder", "gum_box", "wire_roll"], 30)
+    test["episode_id"] += 1000
+    rows = pd.concat([rows, test], ignore_index=True)
+    params = TCNParams(task="classifier", channels=8, epochs=2, patience=2, test_glances=30)
+    figures = fit_tcn(rows, params)["test"]
+    novel = figures["test_objects"]
+    assert figures["train_objects"]["n"] == 30  # the cap counts per group of objects
+    assert novel["n"] == 30 and {k: v["n"] for k, v in novel["per_object"].items()} == {
+        "gum_box": 15,
+        "wire_roll": 15,
+    }
+    first = test[test["object_name"] != "cylinder"].groupby("object_name").head(15)
+    assert novel["inside"] == int(first["inserted"].sum())
+    assert novel["correct"] == sum(v["correct"] for v in novel["per_object"].values())
+    loc = fit_tcn(rows, TCNParams(channels=8, epochs=2, patience=2, test_glances=30))["test"]
+    # localisation: its own objects' glances that met the surface
+    cylinder = test[test["object_name"] == "cylinder"]
+    assert loc["n"] == int((~cylinder["inserted"]).sum()) and set(loc["per_object"]) == {"cylinder"}
+
+
 def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp_and_comes_back():
     """The cuboid half over the hole (its centre 20 mm off, the hole 41.5 mm wide): pressed
     down, the unsupported half dips and the object turns in the compliant grasp; lifted off,

@@ -105,7 +105,9 @@ class TCNParams(BaseModel):
         None, ge=1, description="Training glances per object, the first collected (default: all)."
     )
     test_glances: int | None = Field(
-        None, ge=1, description="Held-out test glances used, the first collected (default: all)."
+        None,
+        ge=1,
+        description="Held-out test glances used (per group of objects for the classifier), spread evenly over the objects, each's first collected (default: all).",
     )
     seed: int = Field(0, ge=0, description="Initialisation, split and batch order.")
     threads: int = Field(0, ge=0, le=256, description="torch threads (0: the worker budget).")

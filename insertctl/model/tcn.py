@@ -104,6 +104,16 @@ def _cap_per_object(g, cap):
     return g.groupby("object_name", sort=False, group_keys=False).head(cap)
 
 
+def _even_over_objects(g, cap):
+    """At most `cap` rows spread as evenly over the objects as their counts allow (each
+    object's first rows, taken in turn), kept in their order. The rows come object by
+    object, so the first `cap` rows would test only the first objects."""
+    if cap is None or len(g) <= cap:
+        return g
+    turn = g.groupby("object_name", sort=False).cumcount().to_numpy()
+    return g.iloc[np.sort(np.argsort(turn, kind="stable")[:cap])]
+
+
 def fit_tcn(glances, params: TCNParams) -> dict:
     import pandas as pd
 
@@ -201,8 +211,7 @@ def fit_tcn(glances, params: TCNParams) -> dict:
     if params.task == "localisation":
         # the held-out episodes of the objects it learnt (novel objects test the classifier)
         test = test[test["object_name"].isin(model["objects"])]
-        if params.test_glances is not None:
-            test = test.iloc[: params.test_glances]
+        test = _even_over_objects(test, params.test_glances)
     if len(test):
         model["test"] = _test_figures(est, test, params, model["objects"])
     arrays = {k: v.numpy() for k, v in net.state_dict().items()}
@@ -234,15 +243,21 @@ def _test_figures(est, test, params: TCNParams, train_objects: list[str]) -> dic
     out = {}
     for name, mask in (("train_objects", known), ("test_objects", ~known)):
         if mask.any():
-            sub = test[mask]
-            cap = params.test_glances
-            idx = np.arange(len(sub)) if cap is None else np.arange(min(cap, len(sub)))
-            okm = ok[mask][idx]
+            sub = _even_over_objects(test[mask].assign(ok=ok[mask]), params.test_glances)
+            per = {
+                obj: {
+                    "n": len(g),
+                    "correct": int(g["ok"].sum()),
+                    "inside": int(g["inserted"].sum()),
+                }
+                for obj, g in sub.groupby("object_name")
+            }
             out[name] = {
-                "n": int(len(idx)),
-                "accuracy": float(okm.mean()),
-                "correct": int(okm.sum()),
-                "inside": int(truth[mask][idx].sum()),
+                "n": int(len(sub)),
+                "accuracy": float(sub["ok"].mean()),
+                "correct": int(sub["ok"].sum()),
+                "inside": int(sub["inserted"].sum()),
+                "per_object": per,
             }
     return out
 

@@ -109,6 +109,13 @@ def _header(ctx, title: str) -> str:
     return head + (f"{r.description.strip()}\n\n" if r.description else "")
 
 
+CLASSIFIER_SHOWN = ["primitive", "objects", "glances", "inside", "accuracy"]
+CLASSIFIER_NOTE = (
+    "\nglances: the held-out test glances scored, spread evenly over the group's objects; "
+    "inside: how many of them went into the hole (the rest pressed on the surface).\n"
+)
+
+
 def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
     """One setting's tables: success per controller and object, and the models' test
     figures; the table named after the recipe's reference."""
@@ -128,6 +135,7 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
         **{f"loc_{k}": v for k, v in loc.items() if not isinstance(v, dict)},
         **{f"clf_{k}_accuracy_%": 100.0 * v["accuracy"] for k, v in clf.items()},
         **{f"clf_{k}_n": v["n"] for k, v in clf.items()},
+        **{f"clf_{k}_inside": v["inside"] for k, v in clf.items() if "inside" in v},
         **tilt,
     }
     tables = ctx.run.tables
@@ -285,7 +293,8 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
             ok = int(round(acc * n_clf / 100)) if acc == acc else 0
             clf_rows.append({
                 "primitive": prim, "objects": where.replace("_", " "),
-                "glances": n_clf, "accuracy_%": acc,
+                "glances": n_clf, "inside": s.get(f"clf_{where}_inside", math.nan),
+                "accuracy_%": acc,
                 "accuracy": _cell(ok, int(n_clf), REFERENCES_CLF()[where]) if acc == acc else "–",
             })  # fmt: skip
         collected[prim] = _collected(ctx)
@@ -316,15 +325,15 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
         "planar position error's norm, and of the yaw error). Success: SL (eq. 2) over valid "
         "episodes, with the Wilson 95 % interval; glances: mean over valid episodes.\n"
         f"paper: {REFERENCES['compliant_hand_table_ii'][0]} (real robot), for comparison only.\n"
-        "\n## Insertion classifier\n\n"
-        + to_markdown(clf[["primitive", "objects", "glances", "accuracy"]])
+        "\n## Insertion classifier\n\n" + to_markdown(clf[CLASSIFIER_SHOWN]) + CLASSIFIER_NOTE
     )
     text += "\n## Claims\n\n" + to_markdown(verdicts)
     write_text(tables / "compliant_hand_table_ii.md", text)
     write_text(
         tables / "compliant_hand_classifier.md",
         _header(parent, "insertion classifier")
-        + to_markdown(clf[["primitive", "objects", "glances", "accuracy"]]),
+        + to_markdown(clf[CLASSIFIER_SHOWN])
+        + CLASSIFIER_NOTE,
     )
     if parent.recipe.report.figures:
         traces_figure(collected, parent.run.figures / "traces.png")

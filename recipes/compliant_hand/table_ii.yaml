@@ -8,8 +8,9 @@
 # printed beside the table, never used to fit.
 name: compliant_hand_table_ii
 description: >-
-  Table II: TCN localisation error on 600 held-out glances and SL success over 30 episodes per
-  training object, per primitive; the insertion classifier on training and novel objects.
+  Table II: TCN localisation error on the held-out glances that met the surface (of 600) and SL
+  success over 30 episodes per training object, per primitive; the insertion classifier on 300
+  held-out glances of the training objects and 300 of the novel ones.
   Model-O-like hand, x, y ~ U[-15, 15] mm, yaw ~ U[-12, 12] deg.
 seed: 2
 
@@ -42,7 +43,7 @@ controller:
 collect:
   # 40 episodes of 15 glances per training object: 600 glances, a fifth of them drawn inside
   # the hole (classifier data); 8 held-out episodes per object (seeded apart) give the 600
-  # test glances, and 4 per novel object the classifier's test on novel objects
+  # test glances, and 8 per novel object the classifier's test on novel objects
   episodes_per_object: 40
   test_episodes_per_object: 8
   test_objects: [gum_box, wire_roll, hollow_box, star_prism, flower_prism]
