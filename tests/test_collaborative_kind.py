@@ -224,6 +224,32 @@ def test_claims_check_says_holds_not_and_whether_intervals_are_apart():
     assert out["claim"][1] == "D has the shortest completion time"
 
 
+def test_claims_check_says_against_when_the_intervals_are_apart_the_other_way():
+    from insertctl.report.claims import AtLeast, Best, check
+
+    table = pd.DataFrame(
+        {"successes": [5, 45, 20], "trials": [50] * 3, "pos_err_mm": [9.0, 6.8, 7.0]},
+        index=["F", "T", "V"],
+    )
+    table["success_%"] = 100 * table["successes"] / table["trials"]
+    table["pos_err_mm_lo"] = table["pos_err_mm"] - 0.4
+    table["pos_err_mm_hi"] = table["pos_err_mm"] + 0.4
+    table.loc["clf", ["accuracy_%", "accuracy_%_lo", "accuracy_%_hi"]] = (11.0, 8.0, 15.0)
+    table.loc["clf2", ["accuracy_%", "accuracy_%_lo", "accuracy_%_hi"]] = (99.0, 97.0, 99.5)
+    table.loc["clf3", ["accuracy_%", "accuracy_%_lo", "accuracy_%_hi"]] = (96.0, 93.0, 98.0)
+    out = check(
+        [Best("success_%", "F", among=("F", "T", "V")),  # T clearly higher: against
+         Best("pos_err_mm", "F", higher=False, among=("F", "T", "V")),  # apart, other way
+         Best("pos_err_mm", "T", higher=False, among=("F", "T", "V")),  # V overlaps T: no
+         Best("success_%", "T", among=("F", "T", "V")),  # apart the claim's way: yes
+         AtLeast("accuracy_%", "clf", 95.0), AtLeast("accuracy_%", "clf2", 95.0),
+         AtLeast("accuracy_%", "clf3", 95.0)],
+        table,
+    )  # fmt: skip
+    assert list(out["holds"]) == ["no", "no", "yes", "yes", "no", "yes", "yes"]
+    assert list(out["apart_95"]) == ["against", "against", "no", "yes", "against", "yes", "no"]
+
+
 def test_gmm_model_fits_the_chosen_pairs_demonstrations():
     from insertctl.model.gmm import OMEGA, PHI, fit_gmm
     from insertctl.model.params import GMMParams

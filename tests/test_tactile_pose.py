@@ -61,7 +61,7 @@ def test_a_tiny_table_i_runs_every_stage(tmp_path):
     assert table.loc[(table["peg"] == "S") & (table["coordinate"] == "dθ"), "paper_contrastive"].item() == 12.0  # fmt: skip
     claims = pd.read_csv(root / "tables" / "claims.csv")
     assert len(claims) == 9 and set(claims["holds"]) <= {"yes", "no"}
-    assert set(claims["apart_95"]) <= {"yes", "no"}
+    assert set(claims["apart_95"]) <= {"yes", "no", "against"}
     for figure in ("sensor_images.png", "training.png", "estimates.png"):
         assert (root / "figures" / figure).stat().st_size > 5_000
     model = json.loads((root / "models" / "vit_contrastive.json").read_text())

@@ -2,10 +2,11 @@
 
 A claim compares rows of a table (indexed by controller label) on one column. It holds when
 the comparison holds for the point estimates; the check also says whether the 95 % intervals
-are apart: the Wilson intervals for success rates, or those a table gives as `<column>_lo` and
-`<column>_hi` (a claim that holds with overlapping intervals is not
-established by the simulation at this number of trials). A claim whose rows are missing from
-the table is not checked.
+are apart (`apart_95`): the Wilson intervals for success rates, or those a table gives as
+`<column>_lo` and `<column>_hi`. "yes": apart the way the claim says (the simulation
+establishes it at this number of trials); "against": apart the other way (the simulation
+contradicts it); "no": they overlap (neither). A claim whose rows are missing from the table
+is not checked.
 """
 
 from __future__ import annotations
@@ -136,11 +137,15 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
         if intervals is not None:
             lo, hi = intervals(claim.label)
             rival_ci = [intervals(n) for n in others]
+            above = all(lo > r_hi for _, r_hi in rival_ci)  # above every rival
+            below = all(hi < r_lo for r_lo, _ in rival_ci)
+            # against: apart from some rival on the wrong side (a "highest" claim fails
+            # at 95 % once one rival is clearly higher)
             if claim.higher:
-                separate = all(lo > r_hi for _, r_hi in rival_ci)
+                wrong = any(hi < r_lo for r_lo, _ in rival_ci)
             else:
-                separate = all(hi < r_lo for r_lo, _ in rival_ci)
-            apart = "yes" if separate else "no"
+                wrong = any(lo > r_hi for _, r_hi in rival_ci)
+            apart = "yes" if (above if claim.higher else below) else "against" if wrong else "no"
         evidence = ", ".join(f"{n} {float(col[n]):g}" for n in names)
         rows.append({"claim": claim.text, "holds": "yes" if holds else "no", "apart_95": apart,
                      "evidence": f"{WORDS.get(claim.column, claim.column)}: {evidence}"})  # fmt: skip
@@ -160,6 +165,6 @@ def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
     intervals = _intervals(table, claim.column)
     if intervals is not None:
         lo, hi = intervals(claim.label)
-        apart = "yes" if lo >= claim.value or hi < claim.value else "no"
+        apart = "yes" if lo >= claim.value else "against" if hi < claim.value else "no"
     return {"claim": claim.text, "holds": "yes" if value >= claim.value else "no",
             "apart_95": apart, "evidence": f"{WORDS.get(claim.column, claim.column)}: {claim.label} {value:g}"}  # fmt: skip
