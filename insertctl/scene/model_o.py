@@ -44,7 +44,7 @@ through presses tilts them by a few degrees; it does not hold them through every
   and 80 held all. With 140 g links at 1/360 s (the tendon's omega * dt 0.64), 80 iterations
   held all 100 with finger perturbations but 97 with Table II's arm tilts and 96 with its
   vertical press; 120 iterations held all 100 with each, at 18-22 % more wall time, so Tables
-  II-V's recipes set 140 g links, a 1/360 s step and 120 iterations (the hand study's, 80). A 1/240 s step
+  II-V's recipes set 140 g links, a 1/360 s step and 120 iterations (the hand study too). A 1/240 s step
   held at most 90 % of 30 episodes, with 280 g links and 200 iterations. An inextensible
   tendon (a Bullet gear constraint per finger, no stiffness limit on the step) held fewer:
   70-77 % of 30 episodes at 1/480 and 1/240 s. The default stays 30 g, the hand of the

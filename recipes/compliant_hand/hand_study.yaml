@@ -20,10 +20,8 @@ scene:
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-# Tables II-V's physics but 80 solver iterations, as the committed study ran (Tables II-V
-# moved to 120 after it, for Table II's arm tilts and vertical press, which 80 held in 97 and
-# 96 of the hold bench's 100 episodes; it compares holders under the same physics)
-physics: {timestep_s: 0.002777777777777778, solver_iterations: 80, contact_threshold_mm: 2}
+# Tables II-V's physics (the study compares holders under one physics, the tables')
+physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
