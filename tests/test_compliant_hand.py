@@ -16,6 +16,7 @@ from insertctl.glance.base import PHASE_PRESS, PHASE_PUSHDOWN
 from insertctl.recipe.loader import resolve, typed
 from insertctl.recipe.schema import Recipe
 from insertctl.scene.scene import InsertionScene
+from insertctl.units import mm_to_m
 
 
 def make_recipe(obj="cylinder", hand="model_o", glance="finger_perturbations", **hand_params):
@@ -252,6 +253,27 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
     est = sl.estimate(g)
     assert a == pytest.approx(-est)
     assert isinstance(sl.classifier.inserted(g), bool)
+
+
+def test_a_short_object_pushed_up_into_the_hand_still_reaches_the_surface():
+    """The gum box (50 mm) is grasped below the palm and climbs into the hand under the
+    push-downs; the next glances' floor follows it, so each still meets the surface (before,
+    from the second glance on they stopped short and recorded a descent, like an insertion)."""
+    recipe = make_recipe("gum_box", glance="vertical_press")
+    params = recipe.glance.params.model_copy(update={"max_descent_mm": 10.0})  # the tables'
+    glance = parts.GLANCES.get("vertical_press").load()(params)
+    with make_scene(recipe) as scene:
+        scene.reset("gum_box", np.array([0.009, 0.005, 0.05, 0, 0]), np.random.default_rng(0))
+        start = scene.in_grasp()[2]
+        contacts = []
+        for _ in range(3):
+            contacts.append(glance.run(scene).contact)
+            pos, yaw = scene.flange()
+            scene.move_to([pos[0], pos[1], scene.hover_height()], yaw)
+        climbed = scene.in_grasp()[2] - start
+        assert climbed > mm_to_m(params.max_descent_mm)
+        assert scene.pushed_up() == pytest.approx(climbed, abs=1e-4)
+    assert contacts == [True, True, True]
 
 
 def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():

@@ -16,10 +16,11 @@ class ArmTilts(PressGlance):
         c = scene.client
         _, yaw = scene.flange()
         base_orn = c.getQuaternionFromEuler([0, 0, yaw])
-        # the pivot: the object's bottom centre at contact, the contact point's approximation;
-        # the target stays press_depth below it, so the wrist keeps pressing while it tilts
+        # the pivot: the object's bottom centre at contact (where the push-down left it in the
+        # hand), the contact point's approximation; the target stays press_depth below it, so
+        # the wrist keeps pressing while it tilts
         depth = mm_to_m(p.press_depth_mm)
-        reach = scene.hand.flange_to_grasp + scene.geom.height
+        reach = scene.hand.flange_to_grasp + scene.geom.height - scene.pushed_up()
         pivot = [target[0], target[1], target[2] + depth - reach]
         arm = [0.0, 0.0, reach - depth]
         n = max(1, round(p.tilt_period_s / scene.sample_dt))

@@ -56,9 +56,11 @@ class PressGlance:
             record(PHASE_TARE)
         tare = np.mean(samples, axis=0)
 
-        # Push-down: descend until the normal force (drop of Fz below the tare) reaches the threshold.
+        # Push-down: descend until the normal force (drop of Fz below the tare) reaches the
+        # threshold, or until the object's bottom, wherever earlier presses left it in the
+        # hand, is max_descent below the surface (it went in)
         limit = p.pushdown_force_n
-        bottom_z = pos[2] - scene.hover_z - mm_to_m(p.max_descent_mm)
+        bottom_z = pos[2] - scene.hover_z - scene.pushed_up() - mm_to_m(p.max_descent_mm)
         step = mm_to_m(p.descent_speed_mm_s) * scene.sample_dt
         z = pos[2]
         contact = False

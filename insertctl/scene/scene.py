@@ -252,6 +252,15 @@ class InsertionScene:
         pos, orn = c.multiplyTransforms(*inv, *self.object_pose())
         return (*pos, *c.getEulerFromQuaternion(orn))
 
+    def pushed_up(self) -> float:
+        """How far contact has pushed the object up into the hand since the grasp put it (m;
+        0 under 0.1 mm, a rigid holder's rounding): an underactuated finger curls under an
+        upward load, so a short object grasped below the palm climbs towards it press by
+        press. A real hand's joint encoders tell as much; the push-down's floor and the arm
+        tilts' pivot follow it, so that the object still reaches the surface."""
+        up = self.in_grasp()[2] - self._grasped[2]
+        return up if up > 1e-4 else 0.0
+
     def dropped(self) -> str:
         """Why the hand no longer holds the object ('' while it does): it has fallen below, or
         moved sideways from, where the grasp put it by more than the hand's `drop_mm` (in the
