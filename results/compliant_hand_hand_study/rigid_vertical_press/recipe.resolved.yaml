@@ -53,7 +53,7 @@ scene:
   tactile: null
 physics:
   timestep_s: 0.002777777777777778
-  solver_iterations: 80
+  solver_iterations: 120
   contact_threshold_mm: 2.0
   contact_erp: null
   cone_friction: true

@@ -1,8 +1,8 @@
 name: compliant_hand_table_ii
-description: 'Table II: TCN localisation error on 600 held-out glances and SL success
-  over 30 episodes per training object, per primitive; the insertion classifier on
-  training and novel objects. Model-O-like hand, x, y ~ U[-15, 15] mm, yaw ~ U[-12,
-  12] deg.'
+description: 'Table II: TCN localisation error on the held-out glances that met the
+  surface (of 600) and SL success over 30 episodes per training object, per primitive;
+  the insertion classifier on 300 held-out glances of the training objects and 300
+  of the novel ones. Model-O-like hand, x, y ~ U[-15, 15] mm, yaw ~ U[-12, 12] deg.'
 seed: 2
 kind:
   name: glance_loop
