@@ -137,15 +137,15 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
         if intervals is not None:
             lo, hi = intervals(claim.label)
             rival_ci = [intervals(n) for n in others]
-            above = all(lo > r_hi for _, r_hi in rival_ci)  # above every rival
-            below = all(hi < r_lo for r_lo, _ in rival_ci)
-            # against: apart from some rival on the wrong side (a "highest" claim fails
-            # at 95 % once one rival is clearly higher)
+            # yes: apart from every rival on the claim's side; against: apart from some rival
+            # on the other (a "highest" claim fails at 95 % once one rival is clearly higher)
             if claim.higher:
+                right = all(lo > r_hi for _, r_hi in rival_ci)
                 wrong = any(hi < r_lo for r_lo, _ in rival_ci)
             else:
+                right = all(hi < r_lo for r_lo, _ in rival_ci)
                 wrong = any(lo > r_hi for _, r_hi in rival_ci)
-            apart = "yes" if (above if claim.higher else below) else "against" if wrong else "no"
+            apart = "yes" if right else "against" if wrong else "no"
         evidence = ", ".join(f"{n} {float(col[n]):g}" for n in names)
         rows.append({"claim": claim.text, "holds": "yes" if holds else "no", "apart_95": apart,
                      "evidence": f"{WORDS.get(claim.column, claim.column)}: {evidence}"})  # fmt: skip
