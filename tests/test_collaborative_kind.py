@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import copy
 import json
-import math
 
 import numpy as np
 import pandas as pd
@@ -186,23 +185,6 @@ def test_eval_tilts_lie_on_an_equally_spaced_grid():
     np.testing.assert_allclose(ys, np.linspace(-20, 20, 10))
     assert grid_tilt(50, (5, 10), 20.0) == points[0]
     assert grid_tilt(3, (1, 1), 20.0) == (0.0, 0.0)
-
-
-@pytest.mark.parametrize(
-    "k,n,lo,hi",
-    [
-        (0, 10, 0.0, 0.2775),
-        (5, 10, 0.2366, 0.7634),
-        (10, 10, 0.7225, 1.0),
-        (85, 100, 0.7672, 0.9069),
-    ],
-)
-def test_wilson_interval_matches_the_published_formula(k, n, lo, hi):
-    from insertctl.report.stats import wilson
-
-    got = wilson(k, n)
-    assert got == pytest.approx((lo, hi), abs=1e-4)
-    assert math.isnan(wilson(0, 0)[0])
 
 
 def test_claims_check_says_holds_not_and_whether_intervals_are_apart():

@@ -305,6 +305,10 @@ def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
     # localisation: its own objects' glances that met the surface
     cylinder = test[test["object_name"] == "cylinder"]
     assert loc["n"] == int((~cylinder["inserted"]).sum()) and set(loc["per_object"]) == {"cylinder"}
+    # the mean error's interval is clustered by the episodes the glances came from
+    assert loc["episodes"] == cylinder.loc[~cylinder["inserted"], "episode_id"].nunique()
+    assert loc["pos_err_lo_mm"] < loc["pos_err_mm"] < loc["pos_err_hi_mm"]
+    assert loc["orn_err_lo_deg"] < loc["orn_err_deg"] < loc["orn_err_hi_deg"]
 
 
 def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp_and_comes_back():

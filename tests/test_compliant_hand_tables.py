@@ -93,6 +93,9 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
         assert (root / v / "figures" / "training_curves.png").exists()
         summary = pd.read_csv(root / v / "tables" / "summary.csv").iloc[0]
         assert summary["primitive"] == v and summary["loc_n"] > 0
+        assert (
+            summary["loc_pos_err_lo_mm"] < summary["loc_pos_err_mm"] < summary["loc_pos_err_hi_mm"]
+        )
 
 
 def test_table_iii_runs_with_its_claims(tmp_path):

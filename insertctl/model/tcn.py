@@ -221,6 +221,8 @@ def fit_tcn(glances, params: TCNParams) -> dict:
 
 
 def _test_figures(est, test, params: TCNParams, train_objects: list[str]) -> dict:
+    from insertctl.report.stats import mean_interval
+
     x = _observations(test)
     if params.task == "localisation":
         e = est.predict(x) - test[list(TARGETS)].to_numpy()
@@ -228,12 +230,21 @@ def _test_figures(est, test, params: TCNParams, train_objects: list[str]) -> dic
         per = {}
         for name, idx in test.groupby("object_name").indices.items():
             per[name] = {"pos_mm": float(pos[idx].mean()), "orn_deg": float(orn[idx].mean())}
+        # the glances of an episode share its grasp: the intervals are clustered by episode
+        episodes = test["episode_id"].to_numpy()
+        _, pos_lo, pos_hi = mean_interval(pos, episodes)
+        _, orn_lo, orn_hi = mean_interval(orn, episodes)
         return {
             "n": int(len(test)),
+            "episodes": int(len(np.unique(episodes))),
             "pos_err_mm": float(pos.mean()),
             "pos_err_std_mm": float(pos.std()),
+            "pos_err_lo_mm": pos_lo,
+            "pos_err_hi_mm": pos_hi,
             "orn_err_deg": float(orn.mean()),
             "orn_err_std_deg": float(orn.std()),
+            "orn_err_lo_deg": orn_lo,
+            "orn_err_hi_deg": orn_hi,
             "per_object": per,
         }
     correct = est.probability(x) >= 0.5

@@ -21,7 +21,7 @@ from insertctl.report.references import (
     REFERENCES,
     claims,
 )
-from insertctl.report.stats import wilson
+from insertctl.report.stats import mean_interval, wilson
 from insertctl.report.tables import to_markdown
 
 OBJECT_ORDER = ("cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid",
@@ -36,15 +36,6 @@ def _cell(k: int, n: int, paper=None) -> str:
     lo, hi = wilson(k, n)
     text = f"{100 * k / n:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
     return text + (f" (paper {paper:g} %)" if paper is not None else "")
-
-
-def _mean_interval(values: pd.Series) -> tuple[float, float, float]:
-    """Mean and its normal 95 % interval (nan where there are no values)."""
-    x = values.to_numpy(dtype=float)
-    if not len(x):
-        return math.nan, math.nan, math.nan
-    half = 1.959963984540054 * x.std(ddof=1) / math.sqrt(len(x)) if len(x) > 1 else math.nan
-    return float(x.mean()), float(x.mean() - half), float(x.mean() + half)
 
 
 def success_rows(
@@ -66,7 +57,7 @@ def success_rows(
             valid = e[~e["invalid"]]
             k, n = int(valid["success"].sum()), len(valid)
             lo, hi = wilson(k, n)
-            t, t_lo, t_hi = _mean_interval(valid.loc[valid["success"], "sim_time_s"])
+            t, t_lo, t_hi = mean_interval(valid.loc[valid["success"], "sim_time_s"])
             ref = (paper or {}).get(obj, {}).get(controller) if obj != "all" else None
             ref_time = (paper_time or {}).get(controller) if obj == "all" else None
             rows.append(
@@ -161,8 +152,15 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
     if loc:
         text += (
             f"\nLocalisation (TCN, {loc['n']} held-out glances): position {loc['pos_err_mm']:.2f} ± "
-            f"{loc['pos_err_std_mm']:.2f} mm, orientation {loc['orn_err_deg']:.2f} ± {loc['orn_err_std_deg']:.2f} deg.\n"
+            f"{loc['pos_err_std_mm']:.2f} mm, orientation {loc['orn_err_deg']:.2f} ± {loc['orn_err_std_deg']:.2f} deg"
         )
+        if "episodes" in loc:
+            text += (
+                f"; the means' 95 % intervals, clustered by the {loc['episodes']} episodes: "
+                f"[{loc['pos_err_lo_mm']:.2f}, {loc['pos_err_hi_mm']:.2f}] mm, "
+                f"[{loc['orn_err_lo_deg']:.2f}, {loc['orn_err_hi_deg']:.2f}] deg"
+            )
+        text += ".\n"
     for k, v in clf.items():
         text += f"Classifier on {k.replace('_', ' ')}: {100 * v['accuracy']:.1f} % of {v['n']} glances.\n"
     if tilt:
@@ -272,17 +270,12 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
                 f" (paper {pg})" if pg is not None else ""
             )
         rows.append({"primitive": prim, "metric": "glances", **glances})
-        n_loc = float(s.get("loc_n", math.nan))
-        half = (
-            1.959963984540054 * float(s.get("loc_pos_err_std_mm", math.nan)) / math.sqrt(n_loc)
-            if n_loc == n_loc
-            else math.nan
-        )
         k, n = int(by_obj["successes"]["all"]), int(by_obj["trials"]["all"])
         wide[prim] = {
             "pos_err_mm": float(s.get("loc_pos_err_mm", math.nan)),
-            "pos_err_mm_lo": float(s.get("loc_pos_err_mm", math.nan)) - half,
-            "pos_err_mm_hi": float(s.get("loc_pos_err_mm", math.nan)) + half,
+            # clustered by episode (a model trained before the clustered figures has none)
+            "pos_err_mm_lo": float(s.get("loc_pos_err_lo_mm", math.nan)),
+            "pos_err_mm_hi": float(s.get("loc_pos_err_hi_mm", math.nan)),
             "success_%": 100.0 * k / n if n else math.nan,
             "successes": k,
             "trials": n,
@@ -360,6 +353,8 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
             "primitive": s["primitive"],
             "pos_err_mm": s.get("loc_pos_err_mm", math.nan),
             "pos_err_std_mm": s.get("loc_pos_err_std_mm", math.nan),
+            "pos_err_lo_mm": s.get("loc_pos_err_lo_mm", math.nan),
+            "pos_err_hi_mm": s.get("loc_pos_err_hi_mm", math.nan),
             "orn_err_deg": s.get("loc_orn_err_deg", math.nan),
             "sl_success": pooled["success"],
             "sl_success_%": pooled["success_%"],
@@ -372,7 +367,8 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
     write_text(tables / "compliant_hand_hand_study.csv", table.to_csv(index=False))
     text = _header(parent, "does compliance help?") + to_markdown(table.round(2))
     text += (
-        "\npos_err / orn_err: the TCN's localisation error on held-out glances; sl_success: SL "
+        "\npos_err / orn_err: the TCN's localisation error on held-out glances (lo, hi: the "
+        "mean's 95 % interval, clustered by episode); sl_success: SL "
         "over valid episodes on the training objects, Wilson 95 % interval; invalid: episodes "
         "whose object left the hand; tilt: the object's tilt in the grasp under the push-down "
         "(median and 90th percentile over the collected glances).\n"

@@ -14,10 +14,10 @@ from insertctl.atomic import write_text
 from insertctl.report.insertion import header
 from insertctl.report.plotting import plt as pyplot
 from insertctl.report.plotting import save
+from insertctl.report.stats import mean_interval
 from insertctl.report.tables import to_markdown
 
 COORDS = (("dx", "dx_mm", "mm"), ("dz", "dz_mm", "mm"), ("dθ", "dtheta_deg", "deg"))
-Z95 = 1.959963984540054
 
 
 def size_of(spec) -> str:
@@ -33,10 +33,9 @@ def errors_table(estimates: pd.DataFrame, sizes: dict) -> pd.DataFrame:
     for (label, obj), g in estimates.groupby(["controller", "object_name"], sort=False):
         for coord, col, unit in COORDS:
             err = np.abs(g[f"est_{col}"].to_numpy() - g[col].to_numpy())
-            half = Z95 * err.std(ddof=1) / math.sqrt(len(err)) if len(err) > 1 else math.nan
+            mae, lo, hi = mean_interval(err)
             rows.append({"estimator": label, "peg": sizes[obj], "coordinate": coord,
-                         "unit": unit, "pairs": len(err), "mae": float(err.mean()),
-                         "lo": float(err.mean() - half), "hi": float(err.mean() + half)})  # fmt: skip
+                         "unit": unit, "pairs": len(err), "mae": mae, "lo": lo, "hi": hi})  # fmt: skip
     return pd.DataFrame(rows)
 
 
