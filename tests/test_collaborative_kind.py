@@ -230,6 +230,12 @@ def test_claims_check_says_against_when_the_intervals_are_apart_the_other_way():
     )  # fmt: skip
     assert list(out["holds"]) == ["no", "no", "yes", "yes", "no", "yes", "yes"]
     assert list(out["apart_95"]) == ["against", "against", "no", "yes", "against", "yes", "no"]
+    # a row without an interval (a model trained before its figures had one) settles nothing
+    table.loc["V", "pos_err_mm_lo"] = float("nan")
+    table.loc["clf3", "accuracy_%_hi"] = float("nan")
+    out = check([Best("pos_err_mm", "F", higher=False, among=("F", "T", "V")),
+                 AtLeast("accuracy_%", "clf3", 95.0)], table)  # fmt: skip
+    assert list(out["holds"]) == ["no", "yes"] and list(out["apart_95"]) == ["–", "–"]
 
 
 def test_gmm_model_fits_the_chosen_pairs_demonstrations():

@@ -280,7 +280,8 @@ def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
     """The test glances come object by object; a cap of 30 on the novel objects' 60 must
     score both (15 each), not the first one's 30."""
     from insertctl.model.params import TCNParams
-    from insertctl.model.tcn import fit_tcn
+    from insertctl.model.tcn import TCNEstimator, _observations, fit_tcn
+    from insertctl.report.stats import mean_interval
 
     rng = np.random.default_rng(2)
     inside = rng.uniform(size=150) < 0.5
@@ -301,14 +302,22 @@ def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
     first = test[test["object_name"] != "cylinder"].groupby("object_name").head(15)
     assert novel["inside"] == int(first["inserted"].sum())
     assert novel["correct"] == sum(v["correct"] for v in novel["per_object"].values())
-    loc = fit_tcn(rows, TCNParams(channels=8, epochs=2, patience=2, test_glances=30))["test"]
+    model = fit_tcn(rows, TCNParams(channels=8, epochs=2, patience=2, test_glances=30))
+    loc = model["test"]
     # localisation: its own objects' glances that met the surface
     cylinder = test[test["object_name"] == "cylinder"]
     assert loc["n"] == int((~cylinder["inserted"]).sum()) and set(loc["per_object"]) == {"cylinder"}
     # the mean error's interval is clustered by the episodes the glances came from
-    assert loc["episodes"] == cylinder.loc[~cylinder["inserted"], "episode_id"].nunique()
-    assert loc["pos_err_lo_mm"] < loc["pos_err_mm"] < loc["pos_err_hi_mm"]
-    assert loc["orn_err_lo_deg"] < loc["orn_err_deg"] < loc["orn_err_hi_deg"]
+    scored = cylinder[~cylinder["inserted"]]
+    err = TCNEstimator.from_model(model).predict(_observations(scored))
+    err = err - scored[["err_x_mm", "err_y_mm", "err_yaw_deg"]].to_numpy()
+    pos = np.hypot(err[:, 0], err[:, 1])
+    assert loc["episodes"] == scored["episode_id"].nunique() >= 2
+    want = mean_interval(pos, scored["episode_id"].to_numpy())
+    assert (loc["pos_err_mm"], loc["pos_err_lo_mm"], loc["pos_err_hi_mm"]) == pytest.approx(want)
+    assert mean_interval(np.abs(err[:, 2]), scored["episode_id"].to_numpy())[1:] == pytest.approx(
+        (loc["orn_err_lo_deg"], loc["orn_err_hi_deg"])
+    )
 
 
 def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp_and_comes_back():

@@ -56,3 +56,14 @@ def test_repeating_values_inside_their_cluster_does_not_narrow_the_interval():
     assert (iid[2] - iid[1]) < (clustered[2] - clustered[1]) / 3
     _, lo, hi = mean_interval([1.0, 2.0, 3.0], clusters=[7, 7, 7])
     assert math.isnan(lo) and math.isnan(hi)  # one cluster: no spread to measure
+
+
+def test_cluster_labels_may_come_in_any_order_and_type_but_not_missing():
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=40)
+    episodes = np.repeat(np.arange(8), 5)
+    order = rng.permutation(40)
+    names = np.array([f"episode-{e * 7}" for e in episodes])
+    assert mean_interval(x[order], names[order]) == pytest.approx(mean_interval(x, episodes))
+    with pytest.raises(ValueError, match="cluster label is missing"):
+        mean_interval([1.0, 2.0], [1.0, float("nan")])

@@ -5,12 +5,13 @@ the comparison holds for the point estimates; the check also says whether the 95
 are apart (`apart_95`): the Wilson intervals for success rates, or those a table gives as
 `<column>_lo` and `<column>_hi`. "yes": apart the way the claim says (the simulation
 establishes it at this number of trials); "against": apart the other way (the simulation
-contradicts it); "no": they overlap (neither). A claim whose rows are missing from the table
-is not checked.
+contradicts it); "no": they overlap (neither); "–": a row has no interval. A claim whose rows
+are missing from the table is not checked.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import pandas as pd
@@ -99,6 +100,15 @@ def _intervals(table: pd.DataFrame, column: str):
     return None
 
 
+def _known(intervals, names):
+    """`intervals` where every named row has both bounds, else None (the verdict is `–`: a
+    row without an interval, e.g. from a model trained before its figures had one)."""
+    if intervals is None:
+        return None
+    bounds = [v for n in names for v in intervals(n)]
+    return None if any(math.isnan(v) for v in bounds) else intervals
+
+
 def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
     """One row per claim: the claim, whether it holds here, and the numbers behind it.
     `table` is indexed by label, with the claim's column, and `successes` and `trials` for
@@ -133,7 +143,7 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
             for r in rivals
         )
         apart = "–"
-        intervals = _intervals(table, claim.column)
+        intervals = _known(_intervals(table, claim.column), names)
         if intervals is not None:
             lo, hi = intervals(claim.label)
             rival_ci = [intervals(n) for n in others]
@@ -162,7 +172,7 @@ def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
                 "evidence": "rows missing from the table"}  # fmt: skip
     value = float(table[claim.column][claim.label])
     apart = "–"
-    intervals = _intervals(table, claim.column)
+    intervals = _known(_intervals(table, claim.column), [claim.label])
     if intervals is not None:
         lo, hi = intervals(claim.label)
         apart = "yes" if lo >= claim.value else "against" if hi < claim.value else "no"

@@ -154,7 +154,7 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
             f"\nLocalisation (TCN, {loc['n']} held-out glances): position {loc['pos_err_mm']:.2f} ± "
             f"{loc['pos_err_std_mm']:.2f} mm, orientation {loc['orn_err_deg']:.2f} ± {loc['orn_err_std_deg']:.2f} deg"
         )
-        if "episodes" in loc:
+        if math.isfinite(loc.get("pos_err_lo_mm", math.nan)):
             text += (
                 f"; the means' 95 % intervals, clustered by the {loc['episodes']} episodes: "
                 f"[{loc['pos_err_lo_mm']:.2f}, {loc['pos_err_hi_mm']:.2f}] mm, "
@@ -316,7 +316,10 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     text += (
         "\nMean error: the TCN's localisation error on the held-out glances (mean ± std of the "
         "planar position error's norm, and of the yaw error). Success: SL (eq. 2) over valid "
-        "episodes, with the Wilson 95 % interval; glances: mean over valid episodes.\n"
+        "episodes, with the Wilson 95 % interval; glances: mean over valid episodes. The "
+        "claims compare the mean position errors by their 95 % intervals clustered by episode "
+        "(the glances of an episode share its grasp), and the classifiers' accuracies by "
+        "Wilson intervals.\n"
         f"paper: {REFERENCES['compliant_hand_table_ii'][0]} (real robot), for comparison only.\n"
         "\n## Insertion classifier\n\n" + to_markdown(clf[CLASSIFIER_SHOWN]) + CLASSIFIER_NOTE
     )
@@ -356,6 +359,8 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
             "pos_err_lo_mm": s.get("loc_pos_err_lo_mm", math.nan),
             "pos_err_hi_mm": s.get("loc_pos_err_hi_mm", math.nan),
             "orn_err_deg": s.get("loc_orn_err_deg", math.nan),
+            "orn_err_lo_deg": s.get("loc_orn_err_lo_deg", math.nan),
+            "orn_err_hi_deg": s.get("loc_orn_err_hi_deg", math.nan),
             "sl_success": pooled["success"],
             "sl_success_%": pooled["success_%"],
             "invalid": int(pooled["invalid"]),
