@@ -230,8 +230,8 @@ def test_readme_shows_the_committed_hand_study():
     assert rows and all(row in README for row in rows)
     manifest = json.loads(committed(f"results/{name}/manifest.json"))
     assert manifest["code"]["dirty"] is False
-    assert manifest["stages"]["report"]["command"].startswith(
-        "insertctl run recipes/compliant_hand/hand_study.yaml"
+    assert manifest["stages"]["report"]["command"].startswith(  # or a report re-run on the data
+        tuple(f"insertctl {c} recipes/compliant_hand/hand_study.yaml" for c in ("run", "report"))
     )
     _variant_manifests(
         name,
