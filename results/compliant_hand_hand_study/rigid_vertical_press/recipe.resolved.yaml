@@ -2,8 +2,8 @@ name: compliant_hand_hand_study
 description: 'Hand study: rigid holder against model_o (seated on the palm; fingertip
   grasp 15 mm below it), vertical press and finger perturbations; 180 collected glances
   and 60 held-out ones per object, SL over 10 episodes per object (a third of Table
-  II''s data and eval, to fit five settings in 20 minutes on 2 cores; the same for
-  every setting).'
+  II''s data and eval, to fit five settings in under half an hour on 2 cores; the
+  same for every setting).'
 seed: 4
 kind:
   name: glance_loop
