@@ -91,22 +91,17 @@ class AtLeast:
         return []
 
 
-def _intervals(table: pd.DataFrame, column: str):
-    """label → (lo, hi) of `column`'s 95 % interval, or None where the table has none."""
+def _intervals(table: pd.DataFrame, column: str, names: list) -> dict | None:
+    """name → (lo, hi) of `column`'s 95 % interval for each named row; None where the table
+    has none, or a row lacks a bound (the verdict is then `–`: e.g. a model trained before
+    its figures had one)."""
     if column == "success_%":
-        return lambda n: wilson(int(table["successes"][n]), int(table["trials"][n]))
-    if f"{column}_lo" in table.columns and f"{column}_hi" in table.columns:
-        return lambda n: (float(table[f"{column}_lo"][n]), float(table[f"{column}_hi"][n]))
-    return None
-
-
-def _known(intervals, names):
-    """`intervals` where every named row has both bounds, else None (the verdict is `–`: a
-    row without an interval, e.g. from a model trained before its figures had one)."""
-    if intervals is None:
+        ci = {n: wilson(int(table["successes"][n]), int(table["trials"][n])) for n in names}
+    elif f"{column}_lo" in table.columns and f"{column}_hi" in table.columns:
+        ci = {n: (float(table[f"{column}_lo"][n]), float(table[f"{column}_hi"][n])) for n in names}
+    else:
         return None
-    bounds = [v for n in names for v in intervals(n)]
-    return None if any(math.isnan(v) for v in bounds) else intervals
+    return None if any(math.isnan(v) for b in ci.values() for v in b) else ci
 
 
 def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
@@ -143,10 +138,10 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
             for r in rivals
         )
         apart = "–"
-        intervals = _known(_intervals(table, claim.column), names)
-        if intervals is not None:
-            lo, hi = intervals(claim.label)
-            rival_ci = [intervals(n) for n in others]
+        ci = _intervals(table, claim.column, names)
+        if ci is not None:
+            lo, hi = ci[claim.label]
+            rival_ci = [ci[n] for n in others]
             # yes: apart from every rival on the claim's side; against: apart from some rival
             # on the other (a "highest" claim fails at 95 % once one rival is clearly higher)
             if claim.higher:
@@ -172,9 +167,9 @@ def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
                 "evidence": "rows missing from the table"}  # fmt: skip
     value = float(table[claim.column][claim.label])
     apart = "–"
-    intervals = _known(_intervals(table, claim.column), [claim.label])
-    if intervals is not None:
-        lo, hi = intervals(claim.label)
+    ci = _intervals(table, claim.column, [claim.label])
+    if ci is not None:
+        lo, hi = ci[claim.label]
         apart = "yes" if lo >= claim.value else "against" if hi < claim.value else "no"
     return {"claim": claim.text, "holds": "yes" if value >= claim.value else "no",
             "apart_95": apart, "evidence": f"{WORDS.get(claim.column, claim.column)}: {claim.label} {value:g}"}  # fmt: skip
