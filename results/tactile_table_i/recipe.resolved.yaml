@@ -57,6 +57,7 @@ scene:
     clearance_mm: null
     board_size_mm: 120.0
     thickness_mm: 30.0
+    depth_mm: null
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
@@ -80,6 +81,8 @@ physics:
   timestep_s: 0.004166666666666667
   solver_iterations: 150
   contact_threshold_mm: null
+  contact_erp: null
+  cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
   x_range_mm: 15.0
@@ -109,6 +112,8 @@ collect:
     params: {}
   objects:
   - tactile_peg_m
+  test_episodes_per_object: 0
+  test_objects: []
 train:
   models:
   - name: pose_vit
@@ -153,6 +158,7 @@ train:
       seed: 0
       threads: 0
       objects: []
+  from_recipe: null
 eval:
   episodes_per_object: 20
   objects: null
@@ -164,3 +170,4 @@ eval:
 report:
   reference: tactile_table_i
   figures: true
+variants: {}

@@ -101,6 +101,7 @@ scene:
     clearance_mm: 2.0
     board_size_mm: 120.0
     thickness_mm: 30.0
+    depth_mm: null
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
@@ -124,6 +125,8 @@ physics:
   timestep_s: 0.004166666666666667
   solver_iterations: 300
   contact_threshold_mm: null
+  contact_erp: null
+  cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
   x_range_mm: 15.0
@@ -152,6 +155,8 @@ collect:
     params: {}
   objects:
   - tactile_peg_m
+  test_episodes_per_object: 0
+  test_objects: []
 train:
   models:
   - name: pose_vit
@@ -175,6 +180,7 @@ train:
       seed: 0
       threads: 0
       objects: []
+  from_recipe: null
 eval:
   episodes_per_object: 10
   objects: null
