@@ -98,6 +98,14 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
         assert (
             summary["loc_pos_err_lo_mm"] < summary["loc_pos_err_mm"] < summary["loc_pos_err_hi_mm"]
         )
+        # a collected glance's action is the move made after it: the resample policy aims
+        # from where the lifted object hangs, so its act() draw is not what the wrist did
+        g = pd.read_parquet(root / v / "data" / "collect" / "glances.parquet")
+        g = g.sort_values(["episode_id", "glance"])
+        turned = np.degrees(g.groupby("episode_id")["flange_yaw_rad"].diff().shift(-1))
+        moved = turned.notna() & (g["glance"].shift(-1) == g["glance"] + 1)
+        assert moved.sum() > 0
+        np.testing.assert_allclose(g["action_dyaw_deg"][moved], turned[moved], atol=1e-6)
 
 
 def test_table_iii_runs_with_its_claims(tmp_path):

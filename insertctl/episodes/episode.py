@@ -120,6 +120,7 @@ class GlanceEpisode:
         scene.move_to([pos[0], pos[1], hover], yaw)
         if aim is not None:
             action = aim(scene)
+        self.move = action  # the move made, logged beside the glance it follows
         scene.move_to([pos[0] + action[0], pos[1] + action[1], hover], yaw + action[2])
         if scene.evaluate()["drifted"]:
             self.outcome = "drifted"
@@ -158,12 +159,16 @@ def run_episode(
             if episode.done:
                 break
             action = controller.act(glance, run_rng)
-            glances[-1].update(
-                action_dx_mm=m_to_mm(action[0]),
-                action_dy_mm=m_to_mm(action[1]),
-                action_dyaw_deg=rad_to_deg(action[2]),
-            )
-            env.step_metric(action, raise_invalid=True, aim=getattr(controller, "aim", None))
+            episode.move = action
+            try:
+                env.step_metric(action, raise_invalid=True, aim=getattr(controller, "aim", None))
+            finally:  # the move made: the action, or the aim that replaced it once lifted
+                move = episode.move
+                glances[-1].update(
+                    action_dx_mm=m_to_mm(move[0]),
+                    action_dy_mm=m_to_mm(move[1]),
+                    action_dyaw_deg=rad_to_deg(move[2]),
+                )
             if episode.outcome == "drifted":
                 break
             glance = episode.glance
