@@ -256,24 +256,50 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
 
 
 def test_a_short_object_pushed_up_into_the_hand_still_reaches_the_surface():
-    """The gum box (50 mm) is grasped below the palm and climbs into the hand under the
-    push-downs; the next glances' floor follows it, so each still meets the surface (before,
-    from the second glance on they stopped short and recorded a descent, like an insertion)."""
+    """The gum box (50 mm) is grasped below the palm; a hard press (60 N) pushes it up into
+    the hand, as an underactuated finger curls under an upward load. The next glances' floor
+    follows it, so each still meets the surface (with the floor where the grasp had put it,
+    they stopped short and recorded a descent, like an insertion)."""
     recipe = make_recipe("gum_box", glance="vertical_press")
     params = recipe.glance.params.model_copy(update={"max_descent_mm": 10.0})  # the tables'
     glance = parts.GLANCES.get("vertical_press").load()(params)
     with make_scene(recipe) as scene:
         scene.reset("gum_box", np.array([0.009, 0.005, 0.05, 0, 0]), np.random.default_rng(0))
         start = scene.in_grasp()[2]
+        pos, yaw = scene.flange()
+        scene.command([pos[0], pos[1], pos[2] - scene.hover_z - 0.02], yaw, 60.0)
+        for _ in range(40):
+            scene.tick()
+        scene.move_to(pos, yaw)
+        climbed = scene.in_grasp()[2] - start
+        assert climbed > mm_to_m(params.max_descent_mm)
         contacts = []
-        for _ in range(3):
+        for _ in range(2):
             contacts.append(glance.run(scene).contact)
             pos, yaw = scene.flange()
             scene.move_to([pos[0], pos[1], scene.hover_height()], yaw)
-        climbed = scene.in_grasp()[2] - start
-        assert climbed > mm_to_m(params.max_descent_mm)
-        assert scene.pushed_up() == pytest.approx(climbed, abs=1e-4)
-    assert contacts == [True, True, True]
+        assert scene.pushed_up() == pytest.approx(scene.in_grasp()[2] - start, abs=1e-4)
+    assert contacts == [True, True]
+
+
+def test_the_lift_after_a_glance_does_not_press():
+    """A glance ends pressing, its target below the surface; the lift starts from where the
+    wrist is, so the wrist never presses harder than the glance did (a lift from the target,
+    with the free-space force limit, pressed about 185 N until the target had risen)."""
+    recipe = make_recipe("cuboid", glance="finger_perturbations")
+    glance = parts.GLANCES.get("finger_perturbations").load()(recipe.glance.params)
+    with make_scene(recipe) as scene:
+        scene.reset("cuboid", np.array([0.009, 0.005, 0.05, 0, 0]), np.random.default_rng(0))
+        free = np.mean([scene.tick()[2] for _ in range(5)])  # in free space: the tare
+        assert glance.run(scene).contact
+        pos, yaw = scene.flange()
+        assert pos[2] < scene.wrist()[2] - 1e-3  # the target is below where the wrist is held
+        lift, tick = [], scene.tick
+        scene.tick = lambda: lift.append(tick()[2]) or lift[-1]
+        scene.move_to([pos[0], pos[1], scene.hover_height()], yaw)
+    assert len(lift) > 5
+    press = recipe.glance.params.pushdown_force_n
+    assert min(lift) > free - 1.5 * press, (free, min(lift))
 
 
 def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
@@ -320,18 +346,29 @@ def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
     )
 
 
-def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp_and_comes_back():
-    """The cuboid half over the hole (its centre 20 mm off, the hole 41.5 mm wide): pressed
-    down, the unsupported half dips and the object turns in the compliant grasp; lifted off,
-    the fingers bring it back. This holds for the default hand (30 g links), not seated first;
-    with the tables' hand the objects stay about where the press left them
-    (`python -m insertctl.bench.tilt`, README)."""
+def _edge_press_cuboid():
+    """The cuboid half over the hole (its centre 20 mm off, the hole 41.5 mm wide), pressed
+    down at 10 N and lifted off, with the default hand (30 g links), not seated first."""
     recipe = make_recipe("cuboid", glance="vertical_press")
     with make_scene(recipe) as scene:
-        before, pressed, after = edge_press(scene, "cuboid", 0.020, 10.0, seat=False)
-    tilt = np.hypot(*(pressed - before))
-    assert tilt > MEASURABLE_DEG  # 1°; the rigid holder turns under 0.2°
-    assert np.hypot(*(after - before)) < 0.5 * tilt
+        return edge_press(scene, "cuboid", 0.020, 10.0, seat=False)
+
+
+def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp():
+    """The unsupported half dips and the object turns in the compliant grasp."""
+    before, pressed, _ = _edge_press_cuboid()
+    assert np.hypot(*(pressed - before)) > MEASURABLE_DEG  # 1°; the rigid holder under 0.2°
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the hand's compliance is plastic: lifted off, the object stays about where the "
+    "press left it (python -m insertctl.bench.tilt); it came back only while every lift "
+    "began with a 185 N press that re-seated it against the palm",
+)
+def test_pressed_beside_the_hole_edge_the_tilted_object_comes_back_when_released():
+    before, pressed, after = _edge_press_cuboid()
+    assert np.hypot(*(after - before)) < 0.5 * np.hypot(*(pressed - before))
 
 
 def test_the_rigid_holder_does_not_tilt_where_the_hand_does():

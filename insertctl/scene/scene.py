@@ -219,6 +219,12 @@ class InsertionScene:
         yaw = self.client.getEulerFromQuaternion(self.target_orn)[2]
         return np.array(self.target_pos), yaw
 
+    def wrist(self) -> np.ndarray:
+        """Where the flange is (the palm's pose carrying it), not where it is commanded."""
+        c = self.client
+        pos, orn = c.getBasePositionAndOrientation(self.palm)
+        return np.array(c.multiplyTransforms(pos, orn, self.hand.flange_in_palm, [0, 0, 0, 1])[0])
+
     def object_pose(self) -> tuple[tuple, tuple]:
         c = self.client
         com, orn = c.getBasePositionAndOrientation(self.obj)
@@ -298,9 +304,13 @@ class InsertionScene:
 
     # ---- motions between glances -----------------------------------------------------------
     def move_to(self, pos, yaw: float, speed_m_s: float | None = None) -> None:
-        """Straight-line Cartesian move in free space at the robot's move speed."""
+        """Straight-line Cartesian move in free space at the robot's move speed, from where the
+        wrist is. A glance ends pressing with its target below the surface (held back by the
+        push-down's force limit); a move from that target would first press with the
+        free-space force limit until the target had risen to the wrist."""
         speed = speed_m_s or mm_to_m(self.robot.params.move_speed_mm_s)
-        start, yaw0 = self.flange()
+        yaw0 = self.flange()[1]
+        start = self.wrist()
         goal = np.asarray(pos, dtype=float)
         dist = float(np.linalg.norm(goal - start))
         n = max(1, int(math.ceil(dist / (speed * self.sample_dt))))
