@@ -55,6 +55,11 @@ through presses tilts them by a few degrees; it does not hold them through every
   (140 g, 1/360 s, 120 iterations), after a first press on the board has seated the object,
   10 N presses 16 and 20 mm over the edge tilted the five training objects by 0-2.6° (median
   1.04°), and none of the 10 came back by half its tilt (`python -m insertctl.bench.tilt`).
+Every figure above was measured while each lift after a press began with a 185 N press (the
+move started from the target below the surface, under the free-space force limit), which
+pushed the object back against the palm every time. With that fixed, the tables' hand holds
+76 of the hold bench's 100 episodes (the object sags and tilts glance by glance until it falls
+out), and 4 of its 6 measurable edge-press tilts come back by half (README).
 """
 
 from __future__ import annotations

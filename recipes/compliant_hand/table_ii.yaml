@@ -19,7 +19,8 @@ scene:
   # the hand and physics of Table III (table_iii.yaml says why: 140 g finger links, a 1/360 s
   # step, 120 solver iterations and a 2 mm contact threshold hold the objects through all 100
   # of the hold bench's episodes with each of this recipe's three primitives; 80 iterations
-  # held 100 with finger perturbations, but 97 with arm tilts and 96 with the vertical press)
+  # held 100 with finger perturbations, but 97 with arm tilts and 96 with the vertical press;
+  # measured while every lift began with a 185 N press, fixed since: 76 % without it, README)
   hand: {name: model_o, params: {link_mass_g: 140}}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
