@@ -295,7 +295,13 @@ def test_the_lift_after_a_glance_does_not_press():
         pos, yaw = scene.flange()
         assert pos[2] < scene.wrist()[2] - 1e-3  # the target is below where the wrist is held
         lift, tick = [], scene.tick
-        scene.tick = lambda: lift.append(tick()[2]) or lift[-1]
+
+        def recorded():
+            sample = tick()
+            lift.append(sample[2])
+            return sample
+
+        scene.tick = recorded
         scene.move_to([pos[0], pos[1], scene.hover_height()], yaw)
     assert len(lift) > 5
     press = recipe.glance.params.pushdown_force_n

@@ -115,12 +115,12 @@ class GlanceEpisode:
         out of bounds (the episode ends there). `aim(scene)`, where given, replaces the action
         once the object hangs free above the surface (data collection aiming at an error)."""
         scene = self.scene
+        self.move = action  # the move made, logged beside the glance it follows
         pos, yaw = scene.flange()
         hover = scene.hover_height()
         scene.move_to([pos[0], pos[1], hover], yaw)
         if aim is not None:
-            action = aim(scene)
-        self.move = action  # the move made, logged beside the glance it follows
+            action = self.move = aim(scene)
         scene.move_to([pos[0] + action[0], pos[1] + action[1], hover], yaw + action[2])
         if scene.evaluate()["drifted"]:
             self.outcome = "drifted"
@@ -159,7 +159,6 @@ def run_episode(
             if episode.done:
                 break
             action = controller.act(glance, run_rng)
-            episode.move = action
             try:
                 env.step_metric(action, raise_invalid=True, aim=getattr(controller, "aim", None))
             finally:  # the move made: the action, or the aim that replaced it once lifted
