@@ -431,11 +431,31 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
         hold.cause({"invalid": True, "invalid_reason": "object speed 2.5 m/s past x"}) == "exploded"
     )
     assert hold.cause({"invalid": True, "invalid_reason": "NaN state"}) == "nan"
+    records = [
+        {"episode_id": i, "invalid": i == 1, "init_roll_deg": r0, "init_pitch_deg": 0.0}
+        for i, r0 in enumerate((0.0, 0.0, 5.0))
+    ]
+    rows = {
+        0: [
+            {"grasp_roll_deg": 3.0, "grasp_pitch_deg": 4.0},
+            {"grasp_roll_deg": 21.0, "grasp_pitch_deg": 0.0},
+        ],  # fmt: skip
+        1: [{"grasp_roll_deg": 30.0, "grasp_pitch_deg": 0.0}],
+        2: [{"grasp_roll_deg": 5.0, "grasp_pitch_deg": 0.0}],
+    }
+    # tilts 5, 21, 30 and 0 (episode 2 stays at its initial tilt); only episode 0 is held and
+    # tipped past 20 deg, episode 1 is lost
+    assert hold.tilt_stats(records, rows) == {
+        "tilt_median_deg": 13.0, "tilt_p90_deg": 27.3, "tipped": 1
+    }  # fmt: skip
     one = hold.measure(1, 1, ["episode.max_glances=2"])
     two = hold.measure(1, 2, ["episode.max_glances=2"])
     assert one["episodes"] == 5 and set(one["per_object"]) == {
         "cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid"
     }  # fmt: skip
+    posture = one["grasp_posture"]
+    assert set(posture) == set(one["per_object"])
+    assert all(len(p["joints_deg"]) == 6 for p in posture.values())
     lost = sum(one["lost"].values())
     assert one["held_%"] == round(100 * (5 - lost) / 5, 1)
     assert one["held_lo_%"] <= one["held_%"] <= one["held_hi_%"]

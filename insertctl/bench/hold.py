@@ -14,7 +14,12 @@ the same episodes, e.g.
     python -m insertctl.bench.hold --set scene.hand.params.link_mass_g=30
 
 Reported: `held_%` with its Wilson 95 % interval, per object and pooled; the lost episodes by
-cause; simulated seconds per wall second per worker (`realtime_factor_per_worker`).
+cause; the in-grasp tilt under the push-down at every glance (median and 90th percentile of
+sqrt(roll^2 + pitch^2) against the grasp's initial tilt) and the held episodes in which it
+passed `TIPPED_DEG` (`tipped`: a hand that keeps an object it has turned on its side is not
+holding it as the tables need); the grasp's posture per object (finger joint angles after
+the grasp, and which rest on a joint limit, where the finger has no compliance left);
+simulated seconds per wall second per worker (`realtime_factor_per_worker`).
 
     python -m insertctl.bench.hold --out results/bench/hold.json
 """
@@ -26,6 +31,8 @@ import time
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
+
 from insertctl.atomic import write_json
 from insertctl.recipe.loader import load_recipe
 from insertctl.report.stats import wilson
@@ -34,6 +41,8 @@ from insertctl.runner.worker import WorkerSpec
 
 RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_iii.yaml"
 TARGET = 0.99  # compliant-hand issue: the grasp holds in at least 99 % of seeded episodes
+TIPPED_DEG = 20.0  # an in-grasp tilt past this counts a held episode as tipped
+LIMIT_DEG = 1.0  # a finger joint this close to a limit rests on it
 
 
 def cause(record: dict) -> str | None:
@@ -58,6 +67,57 @@ def rate(lost: int, n: int) -> dict:
     }
 
 
+def tilt_stats(records: list[dict], glances: dict[int, list[dict]]) -> dict:
+    """In-grasp tilt over the glances of `records` (episode_id -> its glance rows)."""
+    tilts, tipped = [], 0
+    for r in records:
+        ep = [
+            float(
+                np.hypot(
+                    g["grasp_roll_deg"] - r["init_roll_deg"],
+                    g["grasp_pitch_deg"] - r["init_pitch_deg"],
+                )
+            )
+            for g in glances.get(r["episode_id"], [])
+        ]
+        tilts += ep
+        tipped += bool(ep) and not r["invalid"] and max(ep) > TIPPED_DEG
+    if not tilts:
+        return {"tilt_median_deg": None, "tilt_p90_deg": None, "tipped": tipped}
+    return {
+        "tilt_median_deg": round(float(np.median(tilts)), 2),
+        "tilt_p90_deg": round(float(np.percentile(tilts, 90)), 2),
+        "tipped": tipped,
+    }
+
+
+def grasp_posture(loaded, objects: list[str]) -> dict:
+    """Finger joint angles (deg; thumb, finger a, finger b, proximal then distal) once the
+    hand has grasped each object in free space, and the joints resting on a limit."""
+    from insertctl.scene.scene import InsertionScene
+
+    out = {}
+    with InsertionScene(loaded.recipe, loaded.objects) as scene:
+        if not hasattr(scene.hand, "joint_angles"):
+            return {}
+        lo, hi = scene.hand.params.joint_limits_deg
+        for name in objects:
+            scene.reset(name, np.zeros(5), np.random.default_rng(0))
+            q = np.degrees(scene.hand.joint_angles(scene.client))
+            names = [
+                f"{f}_{j}"
+                for f in ("thumb", "finger_a", "finger_b")
+                for j in ("proximal", "distal")
+            ]
+            out[name] = {
+                "joints_deg": [round(float(v), 1) for v in q],
+                "at_limit": [
+                    n for n, v in zip(names, q, strict=True) if min(v - lo, hi - v) < LIMIT_DEG
+                ],
+            }
+    return out
+
+
 def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dict:
     from insertctl.stages import stage_tasks
 
@@ -73,14 +133,21 @@ def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dic
     tasks, controllers = stage_tasks(loaded, "collect")
     spec = WorkerSpec.of(loaded, controllers, {})
     start = time.perf_counter()
-    records = [record for _, record, _ in make_backend("local", workers).run(spec, tasks)]
+    records, glances = [], {}
+    for _, record, rows in make_backend("local", workers).run(spec, tasks):
+        records.append(record)
+        glances[record["episode_id"]] = rows
     wall = time.perf_counter() - start
     records.sort(key=lambda r: r["episode_id"])
     lost = [(r["object_name"], c) for r in records if (c := cause(r))]
     causes = Counter(c for _, c in lost)
     episodes = Counter(r["object_name"] for r in records)  # in episode order: by object
-    per_object = {name: rate(sum(o == name for o, _ in lost), n) for name, n in episodes.items()}
-    pooled = rate(len(lost), len(records))
+    per_object = {
+        name: rate(sum(o == name for o, _ in lost), n)
+        | tilt_stats([r for r in records if r["object_name"] == name], glances)
+        for name, n in episodes.items()
+    }
+    pooled = rate(len(lost), len(records)) | tilt_stats(records, glances)
     sim = sum(r["sim_time_s"] for r in records)
     return {
         "recipe": str(RECIPE.relative_to(RECIPE.parents[2])),
@@ -89,10 +156,11 @@ def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dic
         **pooled,
         "lost": {k: causes.get(k, 0) for k in ("dropped", "exploded", "nan", "other")},
         "per_object": per_object,
+        "grasp_posture": grasp_posture(loaded, list(episodes)),
         "workers": workers,
         "wall_s": round(wall, 1),
         "realtime_factor_per_worker": round(sim / wall / workers, 1),
-        "targets": {"held_%": f">= {100 * TARGET:g}"},
+        "targets": {"held_%": f">= {100 * TARGET:g}", "tipped": "0"},
     }
 
 

@@ -149,6 +149,18 @@ class ModelOParams(BaseModel):
         le=3,
         description="Finger pad lateral friction (Bullet multiplies it with the object's: 2.0 on a 0.5 print gives 1.0, rubber on PLA).",
     )
+    pad_spin_mm: float = Field(
+        0.0,
+        ge=0,
+        le=20,
+        description="Finger pad torsional friction: each pad contact resists turning about its normal with up to this lever times its normal force (Bullet's spinning friction, multiplied, like `friction`, with the object's friction), as a soft pad's contact patch does; 0: a rigid point contact, which lets a pinched object pivot freely about the line between the thumb and the fingers.",
+    )
+    pad_roll_mm: float = Field(
+        0.0,
+        ge=0,
+        le=20,
+        description="Finger pad rolling friction: each pad contact resists the object rolling over it with up to this lever times its normal force (Bullet's rolling friction, multiplied with the object's friction).",
+    )
     gap_mm: float = Field(
         0.0,
         ge=0,
@@ -313,9 +325,8 @@ class ModelO:
         self.body = self.palm = body
         lo, hi = (deg_to_rad(v) for v in p.joint_limits_deg)
         for j in self.finger_joints:
-            c.changeDynamics(
-                body, j, jointLowerLimit=lo, jointUpperLimit=hi, lateralFriction=p.friction
-            )
+            c.changeDynamics(body, j, jointLowerLimit=lo, jointUpperLimit=hi)
+        self._pads(c, grip=True)
         spread = deg_to_rad(p.spread_deg)
         for j, sign in zip(self.spread_joints, (1.0, -1.0), strict=True):
             c.resetJointState(body, j, sign * spread)
@@ -336,6 +347,18 @@ class ModelO:
         self.tension = [0.0] * N_FINGERS
         self.servo = [0.0] * N_FINGERS
         return body
+
+    def _pads(self, client, grip: bool) -> None:
+        """The finger pads' friction: gripping (lateral, torsional and rolling, as set), or
+        none while they slide over the object as the fingers close."""
+        p = self.params
+        lateral, spin, roll = (p.friction, mm_to_m(p.pad_spin_mm), mm_to_m(p.pad_roll_mm))
+        if not grip:
+            lateral = spin = roll = 0.0
+        for j in self.finger_joints:
+            client.changeDynamics(
+                self.body, j, lateralFriction=lateral, spinningFriction=spin, rollingFriction=roll
+            )
 
     # ---- actuation ----------------------------------------------------------------------
     def grasp_tension(self) -> list[float]:
@@ -410,8 +433,7 @@ class ModelO:
         grasp = self.grasp_tension()
         # the pads slide over the object while the fingers close: without friction then, no
         # sliding drag is left locked in the grasp as a couple that would turn the object
-        for j in self.finger_joints:
-            c.changeDynamics(self.body, j, lateralFriction=0.0)
+        self._pads(c, grip=False)
         if self.servo_mode:
             # reel in at the servo's speed until each tendon pulls the grasp tension, then hold
             ds = mm_to_m(self.params.servo_speed_mm_s) * scene.dt
@@ -426,8 +448,7 @@ class ModelO:
             for i in range(n_close):
                 self.set_tension([t * (i + 1) / n_close for t in grasp])
                 scene.step_hand()
-        for j in self.finger_joints:
-            c.changeDynamics(self.body, j, lateralFriction=self.params.friction)
+        self._pads(c, grip=True)
         c.removeConstraint(jig)
         for _ in range(n_settle):
             scene.step_hand()
