@@ -107,6 +107,27 @@ def test_the_hand_drops_an_object_without_tension_and_says_so():
         assert scene.dropped().startswith("dropped:")
 
 
+def test_the_pads_grip_with_their_set_friction_only_once_closed():
+    """Lateral, torsional and rolling pad friction are off while the fingers slide closed on
+    the object in its jig, and as set (Bullet's spinning and rolling friction, m) once the
+    grasp holds it."""
+    recipe = make_recipe("cylinder", pad_spin_mm=3.0, pad_roll_mm=1.0, close_s=0.05)
+    seen = []
+    with make_scene(recipe) as scene:
+        step_hand = scene.step_hand
+
+        def spy():
+            info = scene.client.getDynamicsInfo(scene.hand.body, scene.hand.finger_joints[1])
+            seen.append((info[1], info[6], info[7]))  # lateral, rolling, spinning
+            step_hand()
+
+        scene.step_hand = spy
+        scene.reset("cylinder", np.zeros(5), np.random.default_rng(0))
+        n_close = round(0.05 / scene.dt)
+        assert set(seen[:n_close]) == {(0.0, 0.0, 0.0)}
+        assert seen[-1] == pytest.approx((2.0, 1e-3, 3e-3))
+
+
 @pytest.mark.parametrize("glance", ["vertical_press", "arm_tilts", "finger_perturbations"])
 def test_every_primitive_pushes_down_then_explores_with_a_fixed_length(glance):
     recipe = make_recipe("cuboid", glance=glance)

@@ -204,6 +204,13 @@ def test_readme_quotes_the_hold_bench():
     assert set(bench["per_object"]) <= set(header)  # each object's column, by its name
     for name, rate in bench["per_object"].items():
         assert row[name] == f"{rate['held_%']:.0f} %", name
+    # the grasp's table: its first row is the same run, with the in-grasp tilt
+    i = next(i for i, line in enumerate(lines) if line.startswith("| recipe's hand "))
+    header = [c.strip() for c in lines[i - 2].strip("|").split("|")]
+    row = dict(zip(header, (c.strip() for c in lines[i].strip("|").split("|")), strict=True))
+    assert row["held"] == held and row["tipped"] == str(bench["tipped"])
+    assert row["tilt median"] == f"{bench['tilt_median_deg']:.1f}°"
+    assert row["tilt p90"] == f"{bench['tilt_p90_deg']:.1f}°"
     glances = json.loads(committed("results/bench/glances.json"))
     for key in ("bullet_step_share_of_raw", "bullet_us_per_step"):
         assert f"`{key}`" in README

@@ -60,6 +60,14 @@ move started from the target below the surface, under the free-space force limit
 pushed the object back against the palm every time. With that fixed, the tables' hand holds
 76 of the hold bench's 100 episodes (the object sags and tilts glance by glance until it falls
 out), and 4 of its 6 measurable edge-press tilts come back by half (README).
+The hold bench's posture report then showed what this grasp is: with springs this soft the
+tendon curls every distal joint onto its 110° limit before the fingertip meets the object,
+and the proximal joint is pushed open (-12 to -24°), so the object hangs between three rigid
+hooks, touching their ends at one to four points, with no compliance left in the distal
+joints. Measured on the bench's 100 episodes with lifts fixed (README): a distal spring of
+0.4 N·m/rad at rest -30° keeps the distal joints off their limits and holds 97 %, but the
+objects it holds tip and drift; pad torsional and rolling friction (`pad_spin_mm`,
+`pad_roll_mm`, a soft pad's contact patch) on this hand hold 89 %. None holds 99 %.
 """
 
 from __future__ import annotations

@@ -15,7 +15,13 @@ seed: 4
 scene:
   robot: {name: floating}
   # the hand of Tables II-V (table_iii.yaml says why)
-  hand: {name: model_o, params: {link_mass_g: 140}}
+  hand:
+    name: model_o
+    # distal springs 0.4 N·m/rad at rest -30 deg keep the distal joints off their limits (the
+    # default's soft springs curl them onto the 110 deg limit: a grasp of rigid hooks); pad
+    # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch): with both the
+    # hold bench keeps all 100 episodes, with lifts fixed (README)
+    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], pad_spin_mm: 3, pad_roll_mm: 1}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}

@@ -17,7 +17,13 @@ scene:
   robot: {name: floating}
   # 140 g finger links (mass scaling, a numerical device): they let the stiff servo-held
   # tendon run at the 1/360 s step below (omega * dt 0.64; 30 g links need 1/480 s and more)
-  hand: {name: model_o, params: {link_mass_g: 140}}
+  hand:
+    name: model_o
+    # distal springs 0.4 N·m/rad at rest -30 deg keep the distal joints off their limits (the
+    # default's soft springs curl them onto the 110 deg limit: a grasp of rigid hooks); pad
+    # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch): with both the
+    # hold bench keeps all 100 episodes, with lifts fixed (README)
+    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], pad_spin_mm: 3, pad_roll_mm: 1}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
@@ -28,7 +34,8 @@ scene:
 # perturbations, but with Table II's arm tilts and vertical press only 97 and 96; 120 hold all
 # 100 with each primitive, for 18-22 % more wall time, so Tables II-V use 120.
 # All these figures were measured while every lift began with a 185 N press that re-seated the
-# object against the palm (fixed since); with lifts fixed this recipe's hand holds 76 % (README).
+# object against the palm (fixed since); with lifts fixed the previous hand (the default springs,
+# no pad friction) held 76 %, this one 100 % (README).
 # A 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in
 # the solver): 12 % faster steps of the hand, holds as well.
 physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
