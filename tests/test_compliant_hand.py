@@ -469,6 +469,10 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
     assert hold.tilt_stats(records, rows) == {
         "tilt_median_deg": 13.0, "tilt_p90_deg": 27.3, "tipped": 1
     }  # fmt: skip
+    # a joint within 1 deg of a limit, or past it, rests on it
+    assert hold.at_limit([-12.0, 110.1, -29.5, 108.2, 50.0, 109.5], -30.0, 110.0) == [
+        "thumb_distal", "finger_a_proximal", "finger_b_distal"
+    ]  # fmt: skip
     one = hold.measure(1, 1, ["episode.max_glances=2"])
     two = hold.measure(1, 2, ["episode.max_glances=2"])
     assert one["episodes"] == 5 and set(one["per_object"]) == {

@@ -68,7 +68,9 @@ def rate(lost: int, n: int) -> dict:
 
 
 def tilt_stats(records: list[dict], glances: dict[int, list[dict]]) -> dict:
-    """In-grasp tilt over the glances of `records` (episode_id -> its glance rows)."""
+    """In-grasp tilt over every glance of `records` (episode_id -> its glance rows), on the
+    surface or in the hole, lost episodes' too; `tipped` counts held episodes only. (The
+    report's `in_grasp_tilt` keeps the glances that met the surface.)"""
     tilts, tipped = [], 0
     for r in records:
         ep = [
@@ -91,6 +93,14 @@ def tilt_stats(records: list[dict], glances: dict[int, list[dict]]) -> dict:
     }
 
 
+JOINT_NAMES = [f"{f}_{j}" for f in ("thumb", "finger_a", "finger_b") for j in ("proximal", "distal")]  # fmt: skip
+
+
+def at_limit(q_deg, lo: float, hi: float) -> list[str]:
+    """The finger joints (JOINT_NAMES order) within LIMIT_DEG of, or past, a limit."""
+    return [n for n, v in zip(JOINT_NAMES, q_deg, strict=True) if min(v - lo, hi - v) < LIMIT_DEG]
+
+
 def grasp_posture(loaded, objects: list[str]) -> dict:
     """Finger joint angles (deg; thumb, finger a, finger b, proximal then distal) once the
     hand has grasped each object in free space, and the joints resting on a limit."""
@@ -104,16 +114,9 @@ def grasp_posture(loaded, objects: list[str]) -> dict:
         for name in objects:
             scene.reset(name, np.zeros(5), np.random.default_rng(0))
             q = np.degrees(scene.hand.joint_angles(scene.client))
-            names = [
-                f"{f}_{j}"
-                for f in ("thumb", "finger_a", "finger_b")
-                for j in ("proximal", "distal")
-            ]
             out[name] = {
                 "joints_deg": [round(float(v), 1) for v in q],
-                "at_limit": [
-                    n for n, v in zip(names, q, strict=True) if min(v - lo, hi - v) < LIMIT_DEG
-                ],
+                "at_limit": at_limit(q, lo, hi),
             }
     return out
 

@@ -31,8 +31,9 @@ tendons). They were found in this order, each step measured with seeded glance e
   tilted 10-30° in the grasp. The stiff tendon needs a physics step of 1/480 s; the recipe
   check says so.
 - A 20° pre-shape: with parallel pads a cylinder rolled along the finger pair and out.
-- Springs 0.12 N·m/rad: stiffer return springs cancel the tendon's torque near the grasp
-  posture and the object slips out.
+- Springs 0.12 N·m/rad at rest 0°: stiffer return springs at that rest angle cancel the
+  tendon's torque near the grasp posture and the object slips out (but see the distal springs
+  at the end).
 With these the hand holds the training objects under gravity with under 3° of tilt, and
 through presses tilts them by a few degrees; it does not hold them through every episode of
 15 glances (README: the hold rate measured).
@@ -52,22 +53,26 @@ through presses tilts them by a few degrees; it does not hold them through every
   With heavier links it mostly stays where the press left it. With 70 g (and 2 mm), in 10 of
   12 presses tried (the cuboid and the cylinder, 15-25 mm over the edge, 10 and 14 N) it ended
   more than half its tilt away from where it hung before. With the tables' hand and physics
-  (140 g, 1/360 s, 120 iterations), after a first press on the board has seated the object,
+  of then (140 g, 1/360 s, 120 iterations), after a first press on the board has seated the object,
   10 N presses 16 and 20 mm over the edge tilted the five training objects by 0-2.6° (median
   1.04°), and none of the 10 came back by half its tilt (`python -m insertctl.bench.tilt`).
 Every figure above was measured while each lift after a press began with a 185 N press (the
 move started from the target below the surface, under the free-space force limit), which
-pushed the object back against the palm every time. With that fixed, the tables' hand holds
-76 of the hold bench's 100 episodes (the object sags and tilts glance by glance until it falls
+pushed the object back against the palm every time. With that fixed, the tables' hand of then
+held 76 of the hold bench's 100 episodes (the object sags and tilts glance by glance until it falls
 out), and 4 of its 6 measurable edge-press tilts come back by half (README).
 The hold bench's posture report then showed what this grasp is: with springs this soft the
-tendon curls every distal joint onto its 110° limit before the fingertip meets the object,
+tendon curls the distal joints onto their 110° limit (14 of the 15 over the five objects, the
+last at 108°) before the fingertip meets the object,
 and the proximal joint is pushed open (-12 to -24°), so the object hangs between three rigid
 hooks, touching their ends at one to four points, with no compliance left in the distal
 joints. Measured on the bench's 100 episodes with lifts fixed (README): a distal spring of
-0.4 N·m/rad at rest -30° keeps the distal joints off their limits and holds 97 %, but the
-objects it holds tip and drift; pad torsional and rolling friction (`pad_spin_mm`,
-`pad_roll_mm`, a soft pad's contact patch) on this hand hold 89 %. None holds 99 %.
+0.4 N·m/rad at rest -30° keeps the grasped distal joints off their 110° limit (the rest angle
+is the lower limit, where a slack finger's distal joint lies) and holds 97 %, but 32 of the
+held episodes tip past 20° at some glance; pad torsional and rolling friction of 3 and 1 mm
+(`pad_spin_mm`, `pad_roll_mm`, standing in for a soft pad's contact patch; 1.5 and 0.5 mm on
+the objects' 0.5 friction) hold 89 %; both together hold all 100 (22 tipped) and are the
+tables' hand since (the recipes set them; the defaults stay the first hand's, the tilt test's).
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 # Compliant-hand paper, Table II: localisation error of the TCN and SL insertion (eq. 2) per
 # haptic glance primitive, and the insertion classifier (Sec. III-B..F, IV-A, IV-B).
 # One variant per primitive, each with its own collection, TCN, classifier and eval.
-# Choices (the paper gives no values for them): the hand is model_o with the settings in
-# insertctl/scene/model_o.py (the hand study, hand_study.yaml, compares it with others); push
+# Choices (the paper gives no values for them): the hand is model_o with the settings below
+# (insertctl/scene/model_o.py says how they were found; the hand study, hand_study.yaml,
+# compares it with others); push
 # forces, durations and K = 20 bins are chosen; the hole is blind (25 mm), and the push-down
 # stops 10 mm below the surface so the fingertips stay off the board. Reference values are
 # printed beside the table, never used to fit.
@@ -20,13 +21,15 @@ scene:
   # step, 120 solver iterations and a 2 mm contact threshold hold the objects through all 100
   # of the hold bench's episodes with each of this recipe's three primitives; 80 iterations
   # held 100 with finger perturbations, but 97 with arm tilts and 96 with the vertical press;
-  # measured while every lift began with a 185 N press, fixed since: 76 % without it, README)
+  # measured while every lift began with a 185 N press, fixed since: without it that hand
+  # held 76 %, README)
   hand:
     name: model_o
-    # distal springs 0.4 N·m/rad at rest -30 deg keep the distal joints off their limits (the
-    # default's soft springs curl them onto the 110 deg limit: a grasp of rigid hooks); pad
-    # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch): with both the
-    # hold bench keeps all 100 episodes, with lifts fixed (README)
+    # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their
+    # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); pad
+    # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch; 1.5 and 0.5 mm
+    # on the objects' 0.5 friction): with both, the hold bench's 100 episodes of finger
+    # perturbations all held with lifts fixed, 22 of them tipped past 20 deg at some glance (README)
     params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], pad_spin_mm: 3, pad_roll_mm: 1}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,

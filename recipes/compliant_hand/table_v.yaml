@@ -17,10 +17,11 @@ scene:
   # Table III's hand and physics (train.from_recipe checks they match): see table_iii.yaml
   hand:
     name: model_o
-    # distal springs 0.4 N·m/rad at rest -30 deg keep the distal joints off their limits (the
-    # default's soft springs curl them onto the 110 deg limit: a grasp of rigid hooks); pad
-    # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch): with both the
-    # hold bench keeps all 100 episodes, with lifts fixed (README)
+    # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their
+    # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); pad
+    # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch; 1.5 and 0.5 mm
+    # on the objects' 0.5 friction): with both, the hold bench's 100 episodes of finger
+    # perturbations all held with lifts fixed, 22 of them tipped past 20 deg at some glance (README)
     params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], pad_spin_mm: 3, pad_roll_mm: 1}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
