@@ -478,6 +478,7 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
     assert one["episodes"] == 5 and set(one["per_object"]) == {
         "cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid"
     }  # fmt: skip
+    assert one["drifted"] == sum(v["drifted"] for v in one["per_object"].values())
     posture = one["grasp_posture"]
     assert set(posture) == set(one["per_object"])
     assert all(len(p["joints_deg"]) == 6 for p in posture.values())

@@ -206,7 +206,8 @@ def test_readme_quotes_the_hold_bench():
         assert row[name] == f"{rate['held_%']:.0f} %", name
     # the grasp's table: its first row is the same run, with the in-grasp tilt
     i = next(i for i, line in enumerate(lines) if line.startswith("| recipe's hand "))
-    header = [c.strip() for c in lines[i - 2].strip("|").split("|")]
+    h = max(k for k in range(i) if lines[k].startswith("| setting"))
+    header = [c.strip() for c in lines[h].strip("|").split("|")]
     row = dict(zip(header, (c.strip() for c in lines[i].strip("|").split("|")), strict=True))
     assert row["held"] == held and row["tipped"] == str(bench["tipped"])
     assert row["tilt median"] == f"{bench['tilt_median_deg']:.1f}°"

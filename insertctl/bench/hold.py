@@ -17,7 +17,9 @@ Reported: `held_%` with its Wilson 95 % interval, per object and pooled; the los
 cause; the in-grasp tilt under the push-down at every glance (median and 90th percentile of
 sqrt(roll^2 + pitch^2) against the grasp's initial tilt) and the held episodes in which it
 passed `TIPPED_DEG` (`tipped`: a hand that keeps an object it has turned on its side is not
-holding it as the tables need); the grasp's posture per object (finger joint angles after
+holding it as the tables need) and those that ended as drifted (`drifted`: the object's pose
+past the episode's drift limits, 25 mm or 25° from the hole, which a turn in the grasp
+brings about); the grasp's posture per object (finger joint angles after
 the grasp, and which rest on a joint limit, where the finger has no compliance left);
 simulated seconds per wall second per worker (`realtime_factor_per_worker`).
 
@@ -145,12 +147,16 @@ def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dic
     lost = [(r["object_name"], c) for r in records if (c := cause(r))]
     causes = Counter(c for _, c in lost)
     episodes = Counter(r["object_name"] for r in records)  # in episode order: by object
-    per_object = {
-        name: rate(sum(o == name for o, _ in lost), n)
-        | tilt_stats([r for r in records if r["object_name"] == name], glances)
-        for name, n in episodes.items()
-    }
-    pooled = rate(len(lost), len(records)) | tilt_stats(records, glances)
+
+    def drifted(rs) -> dict:  # held, but the object's pose drifted past the episode's limits
+        return {"drifted": sum(r["outcome"] == "drifted" for r in rs)}
+
+    per_object = {}
+    for name, n in episodes.items():
+        mine = [r for r in records if r["object_name"] == name]
+        lost_here = sum(o == name for o, _ in lost)
+        per_object[name] = rate(lost_here, n) | tilt_stats(mine, glances) | drifted(mine)
+    pooled = rate(len(lost), len(records)) | tilt_stats(records, glances) | drifted(records)
     sim = sum(r["sim_time_s"] for r in records)
     return {
         "recipe": str(RECIPE.relative_to(RECIPE.parents[2])),
