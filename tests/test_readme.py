@@ -189,14 +189,25 @@ def test_readme_quotes_the_glances_bench():
     assert bench["replay_max_abs_diff_m"] == 0
 
 
+def _table_row(prefix: str) -> tuple[dict, list[str]]:
+    """The first README table row starting with `prefix`, as {column: cell}, and its table's
+    header (the nearest header row above it)."""
+    lines = README.splitlines()
+    i = next(i for i, line in enumerate(lines) if line.startswith(prefix))
+    h = max(k for k in range(i) if lines[k + 1].startswith("|---"))
+
+    def cells(line: str) -> list[str]:
+        return [c.strip() for c in line.strip("|").split("|")]
+
+    header = cells(lines[h])
+    return dict(zip(header, cells(lines[i]), strict=True)), header
+
+
 def test_readme_quotes_the_hold_bench():
     """The hold table's first row is results/bench/hold.json: the recipe's own settings."""
     bench = json.loads(committed("results/bench/hold.json"))
     assert bench["overrides"] == [] and bench["episodes"] >= 100
-    lines = README.splitlines()
-    i = next(i for i, line in enumerate(lines) if line.startswith("| the recipe's "))
-    header = [c.strip() for c in lines[i - 2].strip("|").split("|")]
-    row = dict(zip(header, (c.strip() for c in lines[i].strip("|").split("|")), strict=True))
+    row, header = _table_row("| the recipe's ")
     held = f"{bench['held_%']:.0f} % [{bench['held_lo_%']:.0f}, {bench['held_hi_%']:.0f}]"
     assert row["held"] == held
     assert row["dropped"] == str(bench["lost"]["dropped"])
@@ -204,11 +215,8 @@ def test_readme_quotes_the_hold_bench():
     assert set(bench["per_object"]) <= set(header)  # each object's column, by its name
     for name, rate in bench["per_object"].items():
         assert row[name] == f"{rate['held_%']:.0f} %", name
-    # the grasp's table: its first row is the same run, with the in-grasp tilt
-    i = next(i for i, line in enumerate(lines) if line.startswith("| recipe's hand "))
-    h = max(k for k in range(i) if lines[k].startswith("| setting"))
-    header = [c.strip() for c in lines[h].strip("|").split("|")]
-    row = dict(zip(header, (c.strip() for c in lines[i].strip("|").split("|")), strict=True))
+    # the grasp's table: its row of the recipe's hand is the same run, with the in-grasp tilt
+    row, _ = _table_row("| recipe's hand ")
     assert row["held"] == held and row["tipped"] == str(bench["tipped"])
     assert row["tilt median"] == f"{bench['tilt_median_deg']:.1f}°"
     assert row["tilt p90"] == f"{bench['tilt_p90_deg']:.1f}°"

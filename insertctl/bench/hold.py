@@ -40,6 +40,7 @@ from insertctl.recipe.loader import load_recipe
 from insertctl.report.stats import wilson
 from insertctl.runner.backend import make_backend
 from insertctl.runner.worker import WorkerSpec
+from insertctl.scene.model_o import FINGER_NAMES
 
 RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_iii.yaml"
 TARGET = 0.99  # compliant-hand issue: the grasp holds in at least 99 % of seeded episodes
@@ -95,7 +96,7 @@ def tilt_stats(records: list[dict], glances: dict[int, list[dict]]) -> dict:
     }
 
 
-JOINT_NAMES = [f"{f}_{j}" for f in ("thumb", "finger_a", "finger_b") for j in ("proximal", "distal")]  # fmt: skip
+JOINT_NAMES = [f"{f}_{j}" for f in FINGER_NAMES for j in ("proximal", "distal")]
 
 
 def at_limit(q_deg, lo: float, hi: float) -> list[str]:

@@ -53,20 +53,19 @@ through presses tilts them by a few degrees; it does not hold them through every
   With heavier links it mostly stays where the press left it. With 70 g (and 2 mm), in 10 of
   12 presses tried (the cuboid and the cylinder, 15-25 mm over the edge, 10 and 14 N) it ended
   more than half its tilt away from where it hung before. With the tables' hand and physics
-  of then (140 g, 1/360 s, 120 iterations), after a first press on the board has seated the object,
-  10 N presses 16 and 20 mm over the edge tilted the five training objects by 0-2.6° (median
+  of then (140 g, 1/360 s, 120 iterations), after a first press on the board has seated the
+  object, 10 N presses 16 and 20 mm over the edge tilted the five training objects by 0-2.6° (median
   1.04°), and none of the 10 came back by half its tilt (`python -m insertctl.bench.tilt`).
 Every figure above was measured while each lift after a press began with a 185 N press (the
 move started from the target below the surface, under the free-space force limit), which
 pushed the object back against the palm every time. With that fixed, the tables' hand of then
-held 76 of the hold bench's 100 episodes (the object sags and tilts glance by glance until it falls
-out), and 4 of its 6 measurable edge-press tilts come back by half (README).
+held 76 of the hold bench's 100 episodes (the object sags and tilts glance by glance until it
+falls out), and 4 of its 6 measurable edge-press tilts come back by half (README).
 The hold bench's posture report then showed what this grasp is: with springs this soft the
 tendon curls the distal joints onto their 110° limit (14 of the 15 over the five objects, the
-last at 108°) before the fingertip meets the object,
-and the proximal joint is pushed open (-12 to -24°), so the object hangs between three rigid
-hooks, touching their ends at one to four points, with no compliance left in the distal
-joints. Measured on the bench's 100 episodes with lifts fixed (README): a distal spring of
+last at 108°) before the fingertip meets the object, and the proximal joint is pushed open
+(-12 to -24°), so the object hangs between three rigid hooks, touching their ends at one to
+four points, with no compliance left in the distal joints. Measured on the bench's 100 episodes with lifts fixed (README): a distal spring of
 0.4 N·m/rad at rest -30° keeps the grasped distal joints off their 110° limit (the rest angle
 is the lower limit, where a slack finger's distal joint lies) and holds 97 %, but 32 of the
 held episodes tip past 20° at some glance; pad torsional and rolling friction of 3 and 1 mm
