@@ -22,7 +22,8 @@ scene:
   # of the hold bench's episodes with each of this recipe's three primitives; 80 iterations
   # held 100 with finger perturbations, but 97 with arm tilts and 96 with the vertical press;
   # measured while every lift began with a 185 N press, fixed since: without it that hand
-  # held 76 %, README)
+  # held 76 %; the redesigned hand below holds 100 % with finger perturbations and 88 % with
+  # this recipe's arm tilts, README)
   hand:
     name: model_o
     # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their

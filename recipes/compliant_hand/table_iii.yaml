@@ -36,7 +36,8 @@ scene:
 # 100 with each primitive, for 18-22 % more wall time, so Tables II-V use 120.
 # All these figures were measured while every lift began with a 185 N press that re-seated the
 # object against the palm (fixed since); with lifts fixed the previous hand (the default springs,
-# no pad friction) held 76 %, this one 100 % (README).
+# no pad friction) held 76 %, this one 100 % with finger perturbations and 88 % with Table II's
+# arm tilts (README).
 # A 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in
 # the solver): 12 % faster steps of the hand, holds as well.
 physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
