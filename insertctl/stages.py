@@ -34,6 +34,9 @@ STAGES = ("collect", "train", "eval", "report")
 DESCRIPTIVE = {"notes", "role", "paper", "other_clearances_mm"}  # object fields with no effect
 WORLD = ("seed", "kind", "scene", "physics")  # and the sections the episode kind reads
 STAGE_SECTIONS = {"collect": ("collect",), "train": ("train",), "eval": ("controller", "eval")}
+# fields added after runs had been fingerprinted: at these values (their defaults) they leave
+# the fingerprints as they were, so earlier runs still resume
+LATER_FIELDS = {("train", "from_recipe"): None, ("episode", "insertion_reward"): 50.0}
 
 
 class Context:
@@ -100,9 +103,9 @@ class Context:
         """Hash per recipe section the stage depends on, per object (the fields that reach the
         simulation, not its notes), and of its inputs."""
         dump = self.recipe.model_dump(mode="json")
-        # train.from_recipe came later: unset, it leaves the fingerprints as they were
-        if dump["train"].get("from_recipe") is None:
-            del dump["train"]["from_recipe"]
+        for (part, key), default in LATER_FIELDS.items():
+            if dump[part].get(key) == default:
+                del dump[part][key]
         parts = {k: section(dump, k) for k in self.sections(stage)}
         if stage != "train":
             parts |= {

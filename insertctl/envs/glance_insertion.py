@@ -5,10 +5,11 @@ One step is one haptic glance: the action (dx, dy, dtheta) in [-1, 1]^3, scaled 
 recipe's step bounds (the SL controller's `max_step_mm` and `max_yaw_step_deg`), moves the
 wrist between glances; the observation is the encoded glance (K × 6) and the previous action,
 flat (or a Dict with `dict_observation=True`). Reward, eq. (3): r_t = -|e_t| + r_i, with |e_t|
-the planar error's norm in mm and degrees after the step and r_i = `insertion_reward` on
-insertion. Terminated when the episode's judge (the classifier where `models` holds one, else
-ground truth) says inserted; truncated after the recipe's glances or past its drift bounds,
-or when the object leaves the hand. `info` carries the true error and tilt, and the
+the planar error's norm in mm and degrees after the step and r_i = lambda on insertion (the
+recipe's `episode.insertion_reward`; the `insertion_reward` keyword overrides it).
+Terminated when the episode's judge (the classifier where `models` holds one, else ground
+truth) says inserted; truncated after the recipe's glances or past its drift bounds, or when
+the object leaves the hand. `info` carries the true error and tilt, and the
 classifier's and ground truth's insertion flags; the last glance itself (raw trace, push-down
 force) is `env.episode.glance`.
 
@@ -42,7 +43,7 @@ class GlanceInsertionEnv(gymnasium.Env):
         object_name: str | None = None,
         overrides: tuple[str, ...] | list[str] = (),
         models: dict | str | Path | None = None,
-        insertion_reward: float = 50.0,
+        insertion_reward: float | None = None,
         dict_observation: bool = False,
     ) -> None:
         from insertctl import parts
@@ -71,12 +72,14 @@ class GlanceInsertionEnv(gymnasium.Env):
         self.scene = InsertionScene(r, {n: self.loaded.objects[n] for n in self.objects})
         self.primitive = parts.GLANCES.get(r.glance.name).load()(r.glance.params)
         self.episode = GlanceEpisode(self.scene, self.primitive, r, self.classifier)
-        self.insertion_reward = float(insertion_reward)
+        self.insertion_reward = float(
+            r.episode.insertion_reward if insertion_reward is None else insertion_reward
+        )
         self.dict_observation = dict_observation
         self._spaces(r)
 
     @classmethod
-    def around(cls, scene, primitive, recipe, classifier=None, insertion_reward: float = 50.0):
+    def around(cls, scene, primitive, recipe, classifier=None):
         """The environment around an existing scene and primitive (the eval stage's worker
         builds them once); its episodes are the stage's."""
         from insertctl.episodes.episode import GlanceEpisode
@@ -84,7 +87,7 @@ class GlanceInsertionEnv(gymnasium.Env):
         env = cls.__new__(cls)
         env.recipe, env.scene, env.primitive, env.classifier = recipe, scene, primitive, classifier
         env.episode = GlanceEpisode(scene, primitive, recipe, classifier)
-        env.insertion_reward = float(insertion_reward)
+        env.insertion_reward = float(recipe.episode.insertion_reward)
         env.dict_observation = False
         env._spaces(recipe)
         return env

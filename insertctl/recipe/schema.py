@@ -170,6 +170,11 @@ class EpisodeConfig(Strict):
         gt=0,
         description="Success: object bottom this far below the board surface, inside the hole outline.",
     )
+    insertion_reward: float = Field(
+        50.0,
+        gt=0,
+        description="Eq. (3)'s lambda (compliant-hand paper): the reward on insertion in the glance environment and for its RL agents.",
+    )
 
 
 class CollectConfig(Strict):

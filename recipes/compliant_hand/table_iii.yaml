@@ -17,6 +17,9 @@ scene:
   robot: {name: floating}
   # 140 g finger links (mass scaling, a numerical device): they let the stiff servo-held
   # tendon run at the 1/360 s step below (omega * dt 0.64; 30 g links need 1/480 s and more)
+  # the seated grasp (gap_mm at its default): in the hand study (hand_study.yaml, README) it
+  # localises with finger perturbations as well as the fingertip grasp 15 mm below the palm
+  # (7.6 against 7.7 mm, intervals overlapping) and kept its object in every episode
   hand:
     name: model_o
     # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their
@@ -44,7 +47,10 @@ physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_thre
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
-episode: {max_glances: 15, max_drift_mm: 25, max_drift_deg: 25, insertion_depth_mm: 5}
+# insertion_reward: eq. (3)'s lambda > 0, the reward on insertion (the paper gives no value;
+# chosen so that one insertion outweighs the error penalties of a few glances)
+episode: {max_glances: 15, max_drift_mm: 25, max_drift_deg: 25, insertion_depth_mm: 5,
+          insertion_reward: 50}
 
 glance:
   name: finger_perturbations
