@@ -9,6 +9,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from insertctl.envs import ENV_ID
+from insertctl.errors import InvalidInput
 
 FAST = (
     "collect.episodes_per_object=1",
@@ -58,16 +59,6 @@ def test_observation_is_one_glance_and_the_previous_action(env):
     )
 
 
-def test_truncated_after_the_recipes_glances(env):
-    env.reset(seed=5, options={"error": [0.014, 0.012, 0.0, 0.0, 0.0]})
-    done, steps = False, 0
-    while not done:
-        _, _, terminated, truncated, info = env.step(np.zeros(3, dtype=np.float32))
-        done, steps = terminated or truncated, steps + 1
-    assert steps <= env.recipe.episode.max_glances
-    assert truncated or terminated
-
-
 def test_same_seed_same_episode(env):
     a = [env.reset(seed=11)[0]] + [env.step(np.full(3, 0.3, np.float32))[0] for _ in range(2)]
     b = [env.reset(seed=11)[0]] + [env.step(np.full(3, 0.3, np.float32))[0] for _ in range(2)]
@@ -83,5 +74,96 @@ def test_dict_observation():
         obs, _ = env.reset(seed=0)
         assert set(obs) == {"glance", "previous_action"}
         assert env.observation_space.contains(obs)
+    finally:
+        env.close()
+
+
+def test_truncated_after_the_recipes_glances_when_nothing_inserts(env):
+    """Standing still 18 mm off the hole: the recipe's 3 glances (the first is the reset's),
+    then truncated, not terminated."""
+    env.reset(seed=5, options={"error": [0.014, 0.012, 0.0, 0.0, 0.0]})
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated) and steps < 10:
+        _, _, terminated, truncated, info = env.step(np.zeros(3, dtype=np.float32))
+        steps += 1
+    n = env.recipe.episode.max_glances
+    assert (steps, info["n_glances"], terminated, truncated) == (n - 1, n, False, True)
+    assert info["outcome"] == "failed"
+
+
+@pytest.mark.parametrize(
+    ("action", "error"),
+    [
+        ((1.0, 1.0, 0.0), (0.010, 0.010, 0.0)),  # 25 mm each way: 35 mm off, past 25 mm
+        ((0.0, 0.0, 1.0), (0.0, 0.0, 0.38)),  # 21.8 deg + 12 deg: past 25 deg
+    ],
+)
+def test_a_step_that_drifts_past_the_recipes_bounds_truncates_without_a_glance(env, action, error):
+    env.reset(seed=6, options={"error": [*error, 0.0, 0.0]})
+    before = env.episode.n_glances
+    _, reward, terminated, truncated, info = env.step(np.asarray(action, dtype=np.float32))
+    assert (terminated, truncated, info["outcome"]) == (False, True, "drifted")
+    assert env.episode.n_glances == before  # the move ended it: no glance taken
+    assert reward < -25.0  # eq. (3) on the drifted pose
+
+
+def test_lambda_is_the_recipes(env):
+    """Eq. (3)'s lambda comes from `episode.insertion_reward`, for the environment and for
+    the stage's episodes (`around`); the keyword overrides it."""
+    from insertctl.envs.glance_insertion import GlanceInsertionEnv
+
+    assert env.insertion_reward == env.recipe.episode.insertion_reward == 50.0
+    seven = env.recipe.model_copy(
+        update={"episode": env.recipe.episode.model_copy(update={"insertion_reward": 7.0})}
+    )
+    assert GlanceInsertionEnv.around(env.scene, env.primitive, seven).insertion_reward == 7.0
+    other = gymnasium.make(
+        "insertctl.envs:" + ENV_ID,
+        object_name="cuboid",
+        overrides=(*FAST, "episode.insertion_reward=7"),
+    ).unwrapped
+    try:
+        assert other.insertion_reward == 7.0
+    finally:
+        other.close()
+    with pytest.raises(InvalidInput, match="episode.insertion_reward"):
+        gymnasium.make("insertctl.envs:" + ENV_ID, overrides=(*FAST, "episode.insertion_reward=0"))
+
+
+def test_lambda_at_its_default_leaves_earlier_runs_fingerprints_as_they_were():
+    """`episode.insertion_reward` came after Table II was run: at its default the collect
+    stage's fingerprint is still the committed run's (so `--resume` goes on), and another
+    value changes it."""
+    import json
+    from pathlib import Path
+
+    from insertctl.recipe.loader import load_variant
+    from insertctl.stages import Context
+
+    run = Path("results/compliant_hand_table_ii/finger_perturbations/manifest.json")
+    committed = json.loads(run.read_text())["stages"]["collect"]["fingerprint"]
+
+    def collect(*overrides):
+        loaded = load_variant(
+            "recipes/compliant_hand/table_ii.yaml", "finger_perturbations", list(overrides)
+        )
+        return Context(loaded, Path("unused"), 1, False, True).fingerprint("collect")
+
+    assert collect() == collect("episode.insertion_reward=50") == committed
+    assert collect("episode.insertion_reward=7") != committed
+
+
+def test_the_default_environment_passes_the_checker():
+    """`gymnasium.make(ENV_ID)` as a user gets it, nothing overridden: Table II's
+    finger-perturbation recipe, its 15 full-length glances and the paper's 25 mm bound (the
+    checker's seeded first action keeps this start inside it)."""
+    env = gymnasium.make("insertctl.envs:" + ENV_ID).unwrapped
+    try:
+        assert (env.recipe.episode.max_glances, env.recipe.glance.name) == (
+            15,
+            "finger_perturbations",
+        )
+        assert env.recipe.episode.max_drift_mm == 25.0
+        check_env(env, skip_render_check=True)
     finally:
         env.close()
