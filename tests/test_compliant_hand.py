@@ -146,7 +146,31 @@ def test_every_primitive_pushes_down_then_explores_with_a_fixed_length(glance):
             assert g.encoded.shape == (12, 6)
             assert g.error[0] == pytest.approx(x, abs=3e-3)
             lengths.append(len(contact))
-    assert lengths[0] == lengths[1]
+        dt = scene.sample_dt
+    # N samples after the last descent sample (N + 1 with it): the hold and the exploration
+    n = round(p.pushdown_hold_s / dt) + round(_exploration_s(glance, p) / dt)
+    assert lengths == [n, n]
+
+
+def _exploration_s(glance: str, p) -> float:
+    """How long a primitive explores after the push-down (three directions, three fingers)."""
+    return {
+        "vertical_press": lambda: p.press_duration_s,
+        "arm_tilts": lambda: len(p.directions_deg) * p.tilt_period_s,
+        "finger_perturbations": lambda: 3 * p.finger_period_s,
+    }[glance]()
+
+
+def test_the_tables_glances_record_n_plus_one_211_samples_at_100_hz():
+    """Every primitive of Table II's recipe: the push-down's 0.3 s and 1.8 s of exploration at
+    100 Hz, with the last descent sample N + 1 = 211 (III-C), as the README says."""
+    from insertctl.recipe.loader import load_variant
+
+    for variant in ("vertical_press", "arm_tilts", "finger_perturbations"):
+        r = typed(load_variant("recipes/compliant_hand/table_ii.yaml", variant, []).recipe)
+        p, rate = r.glance.params, r.scene.ft_sensor.rate_hz
+        n = round(p.pushdown_hold_s * rate) + round(_exploration_s(r.glance.name, p) * rate)
+        assert (rate, n + 1) == (100, 211)
 
 
 def test_arm_tilts_turn_the_wrist_and_finger_perturbations_the_tendons():
