@@ -497,7 +497,18 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
     assert hold.at_limit([-12.0, 110.1, -29.5, 108.2, 50.0, 109.5], -30.0, 110.0) == [
         "thumb_distal", "finger_a_proximal", "finger_b_distal"
     ]  # fmt: skip
+    # a glance that began past 25 mm or 25 deg (the bench runs on; the collect stage stops)
+    from insertctl.recipe.schema import EpisodeConfig
+
+    bounds = EpisodeConfig()  # 25 mm, 25 deg
+    row = {"err_x_mm": 20.0, "err_y_mm": 14.0, "err_yaw_deg": -24.0}  # 24.4 mm, 24 deg
+    assert not hold.past_bounds([row], bounds) and not hold.past_bounds([], bounds)
+    assert hold.past_bounds([row, row | {"err_y_mm": 16.0}], bounds)  # 25.6 mm
+    assert hold.past_bounds([row | {"err_yaw_deg": -25.5}], bounds)
     one = hold.measure(1, 1, ["episode.max_glances=2"])
+    # every episode runs its glances: the drift bounds are lifted
+    assert one["glances_per_episode"] == 2 and one["drift_bounds"] == [25.0, 25.0]
+    assert one["short_episodes"] == 0
     two = hold.measure(1, 2, ["episode.max_glances=2"])
     assert one["episodes"] == 5 and set(one["per_object"]) == {
         "cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid"

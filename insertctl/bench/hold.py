@@ -4,7 +4,9 @@ The episodes are the collect stage's of recipes/compliant_hand/table_iii.yaml (t
 policy: every glance at a fresh error, a fifth of them inside the hole, the object staying in
 the hand throughout): `--episodes-per-object` per training object, seeded by their trial
 numbers, so any two runs with the same settings play the same episodes, whatever the worker
-count. An episode is held when no glance of its 15 ended it as invalid; the lost ones are
+count. The episodes' drift bounds are lifted, so that every episode runs all its 15 glances
+(where the collect stage ends one as drifted, the bench goes on and counts it). An episode is
+held when no glance of its 15 ended it as invalid; the lost ones are
 split by cause: `dropped` (25 mm down or sideways in the grasp), `exploded` (the object past
 `physics.max_speed_m_s`, a blown-up state) and `nan`.
 
@@ -17,9 +19,9 @@ Reported: `held_%` with its Wilson 95 % interval, per object and pooled; the los
 cause; the in-grasp tilt under the push-down at every glance (median and 90th percentile of
 sqrt(roll^2 + pitch^2) against the grasp's initial tilt) and the held episodes in which it
 passed `TIPPED_DEG` (`tipped`: a hand that keeps an object it has turned on its side is not
-holding it as the tables need) and those that ended as drifted (`drifted`: the object's pose
-past the episode's drift limits, 25 mm or 25° from the hole, which a turn in the grasp
-brings about); the grasp's posture per object (finger joint angles after
+holding it as the tables need) and those in which a glance began past the recipe's drift
+bounds (`drifted`: 25 mm or 25° from the hole, which a turn in the grasp brings about; the
+collect stage would have ended them there); the grasp's posture per object (finger joint angles after
 the grasp, and which rest on a joint limit, where the finger has no compliance left);
 simulated seconds per wall second per worker (`realtime_factor_per_worker`).
 
@@ -29,6 +31,7 @@ simulated seconds per wall second per worker (`realtime_factor_per_worker`).
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from collections import Counter
 from pathlib import Path
@@ -46,6 +49,8 @@ RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "t
 TARGET = 0.99  # compliant-hand issue: the grasp holds in at least 99 % of seeded episodes
 TIPPED_DEG = 20.0  # an in-grasp tilt past this counts a held episode as tipped
 LIMIT_DEG = 1.0  # a finger joint this close to a limit rests on it
+DRIFT = ("max_drift_mm", "max_drift_deg")  # lifted to UNBOUNDED: every episode runs 15 glances
+UNBOUNDED = 1e6
 
 
 def cause(record: dict) -> str | None:
@@ -58,6 +63,16 @@ def cause(record: dict) -> str | None:
     if reason.startswith("object speed"):
         return "exploded"
     return "nan" if "NaN" in reason else "other"
+
+
+def past_bounds(rows: list[dict], episode) -> bool:
+    """Whether any glance began with the object past the episode's drift bounds (the pose the
+    collect stage checks after each move, before the glance)."""
+    return any(
+        math.hypot(g["err_x_mm"], g["err_y_mm"]) > episode.max_drift_mm
+        or abs(g["err_yaw_deg"]) > episode.max_drift_deg
+        for g in rows
+    )
 
 
 def rate(lost: int, n: int) -> dict:
@@ -127,15 +142,14 @@ def grasp_posture(loaded, objects: list[str]) -> dict:
 def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dict:
     from insertctl.stages import stage_tasks
 
-    loaded = load_recipe(
-        RECIPE,
-        [
-            f"collect.episodes_per_object={episodes_per_object}",
-            "collect.test_episodes_per_object=0",
-            "collect.test_objects=[]",
-            *overrides,
-        ],
-    )
+    settings = [
+        f"collect.episodes_per_object={episodes_per_object}",
+        "collect.test_episodes_per_object=0",
+        "collect.test_objects=[]",
+        *overrides,
+    ]
+    bounds = load_recipe(RECIPE, settings).recipe.episode  # where the collect stage stops
+    loaded = load_recipe(RECIPE, [*settings, *(f"episode.{k}={UNBOUNDED}" for k in DRIFT)])
     tasks, controllers = stage_tasks(loaded, "collect")
     spec = WorkerSpec.of(loaded, controllers, {})
     start = time.perf_counter()
@@ -149,8 +163,8 @@ def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dic
     causes = Counter(c for _, c in lost)
     episodes = Counter(r["object_name"] for r in records)  # in episode order: by object
 
-    def drifted(rs) -> dict:  # held, but the object's pose drifted past the episode's limits
-        return {"drifted": sum(r["outcome"] == "drifted" for r in rs)}
+    def drifted(rs) -> dict:  # a glance began past the recipe's drift bounds
+        return {"drifted": sum(past_bounds(glances.get(r["episode_id"], []), bounds) for r in rs)}
 
     per_object = {}
     for name, n in episodes.items():
@@ -163,6 +177,12 @@ def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dic
         "recipe": str(RECIPE.relative_to(RECIPE.parents[2])),
         "overrides": overrides,
         "glances_per_episode": loaded.recipe.episode.max_glances,
+        "drift_bounds": [bounds.max_drift_mm, bounds.max_drift_deg],  # counted, not stopped at
+        # held episodes that ended before their last glance (none, with the bounds lifted)
+        "short_episodes": sum(
+            not r["invalid"] and len(glances[r["episode_id"]]) < loaded.recipe.episode.max_glances
+            for r in records
+        ),
         **pooled,
         "lost": {k: causes.get(k, 0) for k in ("dropped", "exploded", "nan", "other")},
         "per_object": per_object,
