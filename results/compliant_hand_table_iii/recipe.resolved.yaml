@@ -31,10 +31,10 @@ scene:
       link_mass_g: 140.0
       spring_nm_rad:
       - 0.12
-      - 0.12
+      - 0.4
       rest_deg:
       - 0.0
-      - 0.0
+      - -30.0
       pulley_mm:
       - 8.0
       - 6.0
@@ -48,6 +48,8 @@ scene:
       servo_speed_mm_s: 60.0
       thumb_tension_ratio: 2.0
       friction: 2.0
+      pad_spin_mm: 3.0
+      pad_roll_mm: 1.0
       gap_mm: 0.0
       tip_clearance_mm: 10.0
       drop_mm: 25.0
