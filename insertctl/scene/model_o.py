@@ -72,8 +72,10 @@ held episodes tip past 20° at some glance; pad torsional and rolling friction o
 (`pad_spin_mm`, `pad_roll_mm`, standing in for a soft pad's contact patch; 1.5 and 0.5 mm on
 the objects' 0.5 friction) hold 89 %; both together hold all 100 (22 tipped) and are the
 tables' hand since (the recipes set them; the defaults stay the first hand's, the tilt test's).
-With Table II's arm tilts this hand holds 88 of the 100 (39 tipped): the pressed object stays
-flat while the wrist turns about it, so it turns in the grasp at every tilt. With lifts fixed
+Run through all 15 glances of every episode (the bench no longer stops at the episodes' drift
+bounds) it holds 99 with finger perturbations (27 tipped), 100 with Table II's vertical press
+and 84 with its arm tilts (52 tipped): the pressed object stays flat while the wrist turns
+about it, so it turns in the grasp at every tilt. With lifts fixed
 the default hand's object, pressed beside the hole edge, no longer comes back when released
 (the tilt test's return is an expected failure).
 """

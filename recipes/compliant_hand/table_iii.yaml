@@ -26,7 +26,7 @@ scene:
     # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); pad
     # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch; 1.5 and 0.5 mm
     # on the objects' 0.5 friction): with both, the hold bench's 100 episodes of finger
-    # perturbations all held with lifts fixed, 22 of them tipped past 20 deg at some glance (README)
+    # perturbations held 99 of 100 through their 15 glances, 27 tipped past 20 deg (README)
     params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], pad_spin_mm: 3, pad_roll_mm: 1}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
@@ -39,8 +39,8 @@ scene:
 # 100 with each primitive, for 18-22 % more wall time, so Tables II-V use 120.
 # All these figures were measured while every lift began with a 185 N press that re-seated the
 # object against the palm (fixed since); with lifts fixed the previous hand (the default springs,
-# no pad friction) held 76 %, this one 100 % with finger perturbations and 88 % with Table II's
-# arm tilts (README).
+# no pad friction) held 76 %, this one (run through all 15 glances of every episode) 99 % with
+# finger perturbations, 100 % with Table II's vertical press and 84 % with its arm tilts (README).
 # A 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in
 # the solver): 12 % faster steps of the hand, holds as well.
 physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}

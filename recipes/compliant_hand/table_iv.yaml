@@ -22,7 +22,7 @@ scene:
     # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); pad
     # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch; 1.5 and 0.5 mm
     # on the objects' 0.5 friction): with both, the hold bench's 100 episodes of finger
-    # perturbations all held with lifts fixed, 22 of them tipped past 20 deg at some glance (README)
+    # perturbations held 99 of 100 through their 15 glances, 27 tipped past 20 deg (README)
     params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], pad_spin_mm: 3, pad_roll_mm: 1}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [gum_box, wire_roll, hollow_box, star_prism, flower_prism]
