@@ -6,8 +6,8 @@ the hand throughout): `--episodes-per-object` per training object, seeded by the
 numbers, so any two runs with the same settings play the same episodes, whatever the worker
 count. The episodes' drift bounds are lifted, so that every episode runs all its 15 glances
 (where the collect stage ends one as drifted, the bench goes on and counts it). An episode is
-held when no glance of its 15 ended it as invalid; the lost ones are
-split by cause: `dropped` (25 mm down or sideways in the grasp), `exploded` (the object past
+held when no glance of its 15 ended it as invalid; the lost ones are split by cause:
+`dropped` (25 mm down or sideways in the grasp), `exploded` (the object past
 `physics.max_speed_m_s`, a blown-up state) and `nan`.
 
 `--set` takes recipe overrides as `insertctl run --set` does, so settings can be compared on
@@ -21,8 +21,9 @@ sqrt(roll^2 + pitch^2) against the grasp's initial tilt) and the held episodes i
 passed `TIPPED_DEG` (`tipped`: a hand that keeps an object it has turned on its side is not
 holding it as the tables need) and those in which a glance began past the recipe's drift
 bounds (`drifted`: 25 mm or 25° from the hole, which a turn in the grasp brings about; the
-collect stage would have ended them there); the grasp's posture per object (finger joint angles after
-the grasp, and which rest on a joint limit, where the finger has no compliance left);
+collect stage would have ended them there); the grasp's posture per object (finger joint
+angles after the grasp, and which rest on a joint limit, where the finger has no compliance
+left);
 simulated seconds per wall second per worker (`realtime_factor_per_worker`).
 
     python -m insertctl.bench.hold --out results/bench/hold.json
