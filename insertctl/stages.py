@@ -34,9 +34,9 @@ STAGES = ("collect", "train", "eval", "report")
 DESCRIPTIVE = {"notes", "role", "paper", "other_clearances_mm"}  # object fields with no effect
 WORLD = ("seed", "kind", "scene", "physics")  # and the sections the episode kind reads
 STAGE_SECTIONS = {"collect": ("collect",), "train": ("train",), "eval": ("controller", "eval")}
-# fields added after runs had been fingerprinted: at these values (their defaults) they leave
-# the fingerprints as they were, so earlier runs still resume
-LATER_FIELDS = {("train", "from_recipe"): None, ("episode", "insertion_reward"): 50.0}
+# fields added after runs had been fingerprinted: at their schema defaults they leave the
+# fingerprints as they were, so earlier runs still resume
+LATER_FIELDS = (("train", "from_recipe"), ("episode", "insertion_reward"))
 
 
 class Context:
@@ -103,8 +103,8 @@ class Context:
         """Hash per recipe section the stage depends on, per object (the fields that reach the
         simulation, not its notes), and of its inputs."""
         dump = self.recipe.model_dump(mode="json")
-        for (part, key), default in LATER_FIELDS.items():
-            if dump[part].get(key) == default:
+        for part, key in LATER_FIELDS:
+            if dump[part][key] == type(getattr(self.recipe, part)).model_fields[key].default:
                 del dump[part][key]
         parts = {k: section(dump, k) for k in self.sections(stage)}
         if stage != "train":
