@@ -63,7 +63,7 @@ def test_a_tiny_recipe_of_each_table_runs_every_stage(tmp_path, table):
     )
     claims = pd.read_csv(root / "tables" / "claims.csv")
     assert len(claims) == {"table_i": 5, "table_ii": 1}[table]
-    assert set(claims["holds"]) <= {"yes", "no"}
+    assert set(claims["reproduced"]) <= {"yes", "no"}
     assert "## Claims" in (root / "tables" / f"{reference}.md").read_text()
     for figure in ("forces.png", "wrench_states.png", "bic.png"):
         assert (root / "figures" / figure).stat().st_size > 1000
@@ -200,7 +200,7 @@ def test_claims_check_says_holds_not_and_whether_intervals_are_apart():
          Beats("success_%", "E", "A"), Beats("success_%", "C", "A")],
         table,
     )  # fmt: skip
-    assert list(out["holds"]) == ["yes", "yes", "no", "yes", "not checked"]
+    assert list(out["reproduced"]) == ["yes", "yes", "no", "yes", "not checked"]
     assert list(out["apart_95"]) == ["yes", "–", "no", "no", "–"]
     assert out["claim"][0] == "D has the highest success"
     assert out["claim"][1] == "D has the shortest completion time"
@@ -228,14 +228,14 @@ def test_claims_check_says_against_when_the_intervals_are_apart_the_other_way():
          AtLeast("accuracy_%", "clf3", 95.0)],
         table,
     )  # fmt: skip
-    assert list(out["holds"]) == ["no", "no", "yes", "yes", "no", "yes", "yes"]
+    assert list(out["reproduced"]) == ["no", "no", "yes", "yes", "no", "yes", "yes"]
     assert list(out["apart_95"]) == ["against", "against", "no", "yes", "against", "yes", "no"]
     # a row without an interval (a model trained before its figures had one) settles nothing
     table.loc["V", "pos_err_mm_lo"] = float("nan")
     table.loc["clf3", "accuracy_%_hi"] = float("nan")
     out = check([Best("pos_err_mm", "F", higher=False, among=("F", "T", "V")),
                  AtLeast("accuracy_%", "clf3", 95.0)], table)  # fmt: skip
-    assert list(out["holds"]) == ["no", "yes"] and list(out["apart_95"]) == ["–", "–"]
+    assert list(out["reproduced"]) == ["no", "yes"] and list(out["apart_95"]) == ["–", "–"]
 
 
 def test_gmm_model_fits_the_chosen_pairs_demonstrations():

@@ -87,7 +87,7 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
     clf = pd.read_csv(root / "tables" / "compliant_hand_classifier.csv")
     assert set(clf["objects"]) == {"train objects", "test objects"}
     claims = pd.read_csv(root / "tables" / "claims.csv")
-    assert len(claims) == 4 and set(claims["holds"]) <= {"yes", "no", "not checked"}
+    assert len(claims) == 4 and set(claims["reproduced"]) <= {"yes", "no", "not checked"}
     # the localisation claim is settled by the clustered intervals the models carry
     assert claims["apart_95"].iloc[0] in {"yes", "no", "against"}
     assert (root / "figures" / "traces.png").stat().st_size > 0

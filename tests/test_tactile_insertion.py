@@ -61,7 +61,7 @@ def test_a_tiny_table_ii_runs_every_stage_and_joins_its_variants(tmp_path):
     assert set(table["vertical vis"].dropna()) <= {"0/1", "1/1"}
     claims = pd.read_csv(root / "tables" / "claims.csv")
     assert len(claims) == 18 + 9 + 1
-    checked = claims[claims["holds"] != "not checked"]
+    checked = claims[claims["reproduced"] != "not checked"]
     assert len(checked) == 3 + 3 + 3 + 1  # the cells of the two variants run, and the L claim
     assert (root / "tables" / "tactile_table_ii.md").read_text().count("/10") >= 6
     assert (root / "figures" / "pivot.png").stat().st_size > 10_000  # the paper's Fig. 4

@@ -60,7 +60,7 @@ def test_a_tiny_table_i_runs_every_stage(tmp_path):
     assert list(table["coordinate"][:3]) == ["dx", "dz", "dθ"]
     assert table.loc[(table["peg"] == "S") & (table["coordinate"] == "dθ"), "paper_contrastive"].item() == 12.0  # fmt: skip
     claims = pd.read_csv(root / "tables" / "claims.csv")
-    assert len(claims) == 9 and set(claims["holds"]) <= {"yes", "no"}
+    assert len(claims) == 9 and set(claims["reproduced"]) <= {"yes", "no"}
     assert set(claims["apart_95"]) <= {"yes", "no", "against"}
     for figure in ("sensor_images.png", "training.png", "estimates.png"):
         assert (root / "figures" / figure).stat().st_size > 5_000

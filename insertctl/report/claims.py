@@ -1,9 +1,9 @@
 """The claims check: a paper's qualitative claims, tested on our table.
 
-A claim compares rows of a table (indexed by controller label) on one column. It holds when
-the comparison holds for the point estimates; the check also says whether the 95 % intervals
-are apart (`apart_95`): the Wilson intervals for success rates, or those a table gives as
-`<column>_lo` and `<column>_hi`. "yes": apart the way the claim says (the simulation
+A claim compares rows of a table (indexed by controller label) on one column. It is
+reproduced when the comparison holds for the point estimates; the check also says whether the
+95 % intervals are apart (`apart_95`): the Wilson intervals for success rates, or those a
+table gives as `<column>_lo` and `<column>_hi`. "yes": apart the way the claim says (the simulation
 establishes it at this number of trials); "against": apart the other way (the simulation
 contradicts it); "no": they overlap (neither); "–": a row has no interval. A claim whose rows
 are missing from the table is not checked.
@@ -17,6 +17,10 @@ from dataclasses import dataclass
 import pandas as pd
 
 from insertctl.report.stats import wilson
+
+# the claims file's columns: `reproduced` compares the point estimates ("yes", "no", or "not
+# checked" when the table lacks a row), `apart_95` the 95 % intervals, `evidence` the numbers
+COLUMNS = ["claim", "reproduced", "apart_95", "evidence"]
 
 WORDS = {
     "success_%": "success",
@@ -105,7 +109,7 @@ def _intervals(table: pd.DataFrame, column: str, names: list) -> dict | None:
 
 
 def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
-    """One row per claim: the claim, whether it holds here, and the numbers behind it.
+    """One row per claim: the claim, whether it is reproduced here, and the numbers behind it.
     `table` is indexed by label, with the claim's column, and `successes` and `trials` for
     success rates."""
     rows = []
@@ -124,7 +128,7 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
             or not others
             or any(n not in table.index for n in names)
         ):
-            rows.append({"claim": claim.text, "holds": "not checked", "apart_95": "–",
+            rows.append({"claim": claim.text, "reproduced": "not checked", "apart_95": "–",
                          "evidence": "rows missing from the table"})  # fmt: skip
             continue
         col = table[claim.column]
@@ -152,9 +156,9 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
                 wrong = any(lo > r_hi for _, r_hi in rival_ci)
             apart = "yes" if right else "against" if wrong else "no"
         evidence = ", ".join(f"{n} {float(col[n]):g}" for n in names)
-        rows.append({"claim": claim.text, "holds": "yes" if holds else "no", "apart_95": apart,
+        rows.append({"claim": claim.text, "reproduced": "yes" if holds else "no", "apart_95": apart,
                      "evidence": f"{WORDS.get(claim.column, claim.column)}: {evidence}"})  # fmt: skip
-    return pd.DataFrame(rows, columns=["claim", "holds", "apart_95", "evidence"])
+    return pd.DataFrame(rows, columns=COLUMNS)
 
 
 def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
@@ -163,7 +167,7 @@ def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
         or claim.column not in table.columns
         or pd.isna(table[claim.column][claim.label])
     ):
-        return {"claim": claim.text, "holds": "not checked", "apart_95": "–",
+        return {"claim": claim.text, "reproduced": "not checked", "apart_95": "–",
                 "evidence": "rows missing from the table"}  # fmt: skip
     value = float(table[claim.column][claim.label])
     apart = "–"
@@ -171,5 +175,5 @@ def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
     if ci is not None:
         lo, hi = ci[claim.label]
         apart = "yes" if lo >= claim.value else "against" if hi < claim.value else "no"
-    return {"claim": claim.text, "holds": "yes" if value >= claim.value else "no",
+    return {"claim": claim.text, "reproduced": "yes" if value >= claim.value else "no",
             "apart_95": apart, "evidence": f"{WORDS.get(claim.column, claim.column)}: {claim.label} {value:g}"}  # fmt: skip

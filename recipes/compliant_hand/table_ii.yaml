@@ -23,8 +23,8 @@ scene:
   # held 100 with finger perturbations, but 97 with arm tilts and 96 with the vertical press;
   # measured while every lift began with a 185 N press, fixed since: without it that hand
   # held 76 %; the redesigned hand below, run through all 15 glances of every episode, holds
-  # 99 % with finger perturbations, 100 % with the vertical press and 84 % with this recipe's
-  # arm tilts, README)
+  # 99 % with finger perturbations, 100 % with the vertical press and 100 % with this
+  # recipe's arm tilts of 2 deg, 84 % with 4 deg, README)
   # the seated grasp (gap_mm at its default): in the hand study (hand_study.yaml, README) it
   # localises with finger perturbations as well as the fingertip grasp 15 mm below the palm
   # (7.6 against 7.7 mm, intervals overlapping) and kept its object in every episode
@@ -87,7 +87,10 @@ variants:
   vertical_press:
     glance.name: vertical_press
     glance.params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
+  # tilts of 2 deg: the hold bench's 100 episodes of 15 glances held 84 % with 4 deg (16
+  # dropped: the pressed object stays flat while the wrist turns about it, so it turns in the
+  # grasp at every tilt) and all 100 with 2 deg (README's hold table)
   arm_tilts:
     glance.name: arm_tilts
-    glance.params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, tilt_deg: 4, tilt_period_s: 0.6}
+    glance.params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, tilt_deg: 2, tilt_period_s: 0.6}
   finger_perturbations: {}
