@@ -8,8 +8,8 @@ name: compliant_hand_hand_study
 description: >-
   Hand study: rigid holder against model_o (seated on the palm; fingertip grasp 15 mm below
   it), vertical press and finger perturbations; 180 collected glances and 60 held-out ones per
-  object, SL over 10 episodes per object (a third of Table II's data and eval, to fit five
-  settings in under half an hour on 2 cores; the same for every setting).
+  object (a third of Table II's data, to fit five settings in about an hour on 2 cores), SL
+  over 30 episodes per object as in Table II; the same for every setting.
 seed: 4
 
 scene:
@@ -56,7 +56,7 @@ train:
       params: {task: localisation, channels: 128, blocks: 3}
 
 eval:
-  episodes_per_object: 10
+  episodes_per_object: 30
 
 report:
   reference: compliant_hand_hand_study
