@@ -90,7 +90,8 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
     assert len(claims) == 4 and set(claims["reproduced"]) <= {"yes", "no", "not checked"}
     # the localisation claim is settled by the clustered intervals the models carry
     assert claims["apart_95"].iloc[0] in {"yes", "no", "against"}
-    assert (root / "figures" / "traces.png").stat().st_size > 0
+    for figure in ("traces.png", "success_95ci.png", "localisation_95ci.png"):
+        assert (root / "figures" / figure).stat().st_size > 0, figure
     for v in ("vertical_press", "arm_tilts", "finger_perturbations"):
         assert (root / v / "figures" / "training_curves.png").exists()
         summary = pd.read_csv(root / v / "tables" / "summary.csv").iloc[0]

@@ -231,11 +231,12 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     error, success, glances}, columns the training objects (and all); the classifier table;
     the claims check; the traces of every primitive in one figure."""
     paper_ii = COMPLIANT_PAPER_II()
-    rows, wide, clf_rows, collected = [], {}, [], {}
+    rows, wide, clf_rows, collected, success = [], {}, [], {}, []
     for ctx in variants:
         prim = ctx.recipe.glance.name
         t = pd.read_csv(ctx.run.tables / "compliant_hand_table_ii.csv")
         t = t[t["controller"] == t["controller"].iloc[0]]  # the recipe's controller (SL)
+        success.append(t.assign(controller=prim))
         s = pd.read_csv(ctx.run.tables / "summary.csv").iloc[0]
         ref = paper_ii.get(prim, {})
         by_obj = t.set_index("object")
@@ -333,6 +334,9 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     )
     if parent.recipe.report.figures:
         traces_figure(collected, parent.run.figures / "traces.png")
+        # the primitives side by side, bars labelled by primitive instead of controller
+        success_interval_figure(pd.concat(success), parent.run.figures / "success_95ci.png")
+        localisation_figure(frame, parent.run.figures / "localisation_95ci.png")
     return table
 
 
@@ -407,6 +411,25 @@ def success_interval_figure(table: pd.DataFrame, path) -> None:
     ax.set_ylabel("success (%), 95 % interval")
     ax.set_ylim(0, 105)
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, path)
+
+
+def localisation_figure(frame: pd.DataFrame, path) -> None:
+    """The TCN's mean position error per primitive (rows of `frame` with `pos_err_mm`), with
+    its 95 % interval clustered by episode."""
+    from insertctl.report.plotting import plt, save
+
+    rows = frame[frame["pos_err_mm"].notna()]
+    v = rows["pos_err_mm"].to_numpy(float)
+    err = np.nan_to_num(
+        np.maximum([v - rows["pos_err_mm_lo"].to_numpy(float), rows["pos_err_mm_hi"] - v], 0.0)
+    )
+    fig, ax = plt().subplots(figsize=(1.6 + 1.2 * len(rows), 3.2), dpi=120)
+    ax.bar(range(len(rows)), v, 0.6, yerr=err, capsize=4)
+    ax.set_xticks(range(len(rows)), list(rows.index), fontsize=8)
+    ax.set_ylabel("position error (mm), 95 % interval")
+    ax.set_ylim(0, None)
     fig.tight_layout()
     save(fig, path)
 
