@@ -524,3 +524,28 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
     assert {k: v for k, v in one.items() if k not in timing} == {
         k: v for k, v in two.items() if k not in timing
     }
+
+
+@pytest.mark.slow  # 100 episodes of 15 glances per primitive: 3.7-4.2 min each on 2 workers
+@pytest.mark.parametrize("primitive", ["vertical_press", "arm_tilts", "finger_perturbations"])
+def test_the_tables_hand_holds_its_object_through_15_glances_in_99_of_100_episodes(primitive):
+    """The hold bench on Table II's glances (each variant's overrides of its recipe): 20
+    seeded collect episodes per training object, every one run through all 15 glances with
+    the recipe's pressing forces; a drop or a blown-up state loses the episode."""
+    import json
+
+    import yaml
+
+    from insertctl.bench import hold
+
+    table_ii = yaml.safe_load((Path(hold.RECIPE).parent / "table_ii.yaml").read_text())
+    table_iii = yaml.safe_load(Path(hold.RECIPE).read_text())
+    # the bench runs Table III's recipe: the same hand and physics as Table II's
+    assert table_ii["scene"]["hand"] == table_iii["scene"]["hand"]
+    assert table_ii["physics"] == table_iii["physics"]
+    overrides = [f"{k}={json.dumps(v)}" for k, v in table_ii["variants"][primitive].items()]
+    if not overrides:  # the recipe's own glance: finger perturbations, as Table III's
+        assert table_ii["glance"] == table_iii["glance"]
+    out = hold.measure(20, 2, overrides)
+    assert out["episodes"] == 100 and out["short_episodes"] == 0
+    assert out["held_%"] >= 100 * hold.TARGET, out["lost"]
