@@ -40,9 +40,9 @@ def _quoted_table_and_clean_manifest(name: str, recipe: str) -> dict:
     (`insertctl run`, or the stage's own). The manifest."""
     text = committed(f"results/{name}/tables/{name}.md")
     rows = [line for line in text.splitlines() if line.startswith("|")]
-    assert "| claim | holds | apart_95 | evidence |" in rows
+    header, *claims = committed(f"results/{name}/tables/claims.csv").splitlines()
+    assert f"| {' | '.join(header.split(','))} |" in rows  # the claims file's own columns
     assert rows and all(row in README for row in rows)
-    claims = committed(f"results/{name}/tables/claims.csv").splitlines()[1:]
     assert claims and all(f"| {c.split(',')[0]} | {c.split(',')[1]} |" in README for c in claims)
     manifest = json.loads(committed(f"results/{name}/manifest.json"))
     assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False

@@ -107,6 +107,7 @@ episode:
   max_drift_deg: 25.0
   hover_height_mm: 5.0
   insertion_depth_mm: 5.0
+  insertion_reward: 50.0
 glance:
   name: finger_perturbations
   label: null
@@ -209,6 +210,6 @@ variants:
       pushdown_force_n: 8
       max_descent_mm: 10
       n_bins: 20
-      tilt_deg: 4
+      tilt_deg: 2
       tilt_period_s: 0.6
   finger_perturbations: {}

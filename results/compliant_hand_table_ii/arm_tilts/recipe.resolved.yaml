@@ -107,6 +107,7 @@ episode:
   max_drift_deg: 25.0
   hover_height_mm: 5.0
   insertion_depth_mm: 5.0
+  insertion_reward: 50.0
 glance:
   name: arm_tilts
   label: null
@@ -117,7 +118,7 @@ glance:
     press_depth_mm: 15.0
     max_descent_mm: 10.0
     n_bins: 20
-    tilt_deg: 4.0
+    tilt_deg: 2.0
     tilt_period_s: 0.6
     directions_deg:
     - 0.0
