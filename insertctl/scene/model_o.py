@@ -74,8 +74,9 @@ the objects' 0.5 friction) hold 89 %; both together hold all 100 (22 tipped) and
 tables' hand since (the recipes set them; the defaults stay the first hand's, the tilt test's).
 Run through all 15 glances of every episode (the bench no longer stops at the episodes' drift
 bounds) it holds 99 with finger perturbations (27 tipped), 100 with Table II's vertical press
-and 84 with its arm tilts (52 tipped): the pressed object stays flat while the wrist turns
-about it, so it turns in the grasp at every tilt. With lifts fixed
+and 84 with arm tilts of 4° (52 tipped): the pressed object stays flat while the wrist turns
+about it, so it turns in the grasp at every tilt; with tilts of 2° (Table II's since) all 100,
+and 233 of Table II's own 240 collection episodes. With lifts fixed
 the default hand's object, pressed beside the hole edge, no longer comes back when released
 (the tilt test's return is an expected failure).
 """

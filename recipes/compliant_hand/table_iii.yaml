@@ -40,7 +40,8 @@ scene:
 # All these figures were measured while every lift began with a 185 N press that re-seated the
 # object against the palm (fixed since); with lifts fixed the previous hand (the default springs,
 # no pad friction) held 76 %, this one (run through all 15 glances of every episode) 99 % with
-# finger perturbations, 100 % with Table II's vertical press and 84 % with its arm tilts (README).
+# finger perturbations, 100 % with Table II's vertical press and 100 % with its arm tilts of
+# 2 deg (84 % with 4 deg; README).
 # A 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in
 # the solver): 12 % faster steps of the hand, holds as well.
 physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
