@@ -99,6 +99,7 @@ episode:
   max_drift_deg: 25.0
   hover_height_mm: 5.0
   insertion_depth_mm: 5.0
+  insertion_reward: 50.0
 glance:
   name: vertical_press
   label: null
@@ -131,6 +132,7 @@ train:
       seed: 0
       n_init: 1
       objects: []
+  from_recipe: null
 eval:
   episodes_per_object: 50
   objects: null

@@ -97,6 +97,7 @@ episode:
   max_drift_deg: 25.0
   hover_height_mm: 5.0
   insertion_depth_mm: 5.0
+  insertion_reward: 50.0
 glance:
   name: vertical_press
   label: null
@@ -138,6 +139,7 @@ train:
       n_init: 1
       objects:
       - wooden_peg
+  from_recipe: null
 eval:
   episodes_per_object: 20
   objects:
