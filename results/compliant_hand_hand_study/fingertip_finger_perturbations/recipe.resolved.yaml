@@ -1,9 +1,9 @@
 name: compliant_hand_hand_study
 description: 'Hand study: rigid holder against model_o (seated on the palm; fingertip
   grasp 15 mm below it), vertical press and finger perturbations; 180 collected glances
-  and 60 held-out ones per object, SL over 10 episodes per object (a third of Table
-  II''s data and eval, to fit five settings in under half an hour on 2 cores; the
-  same for every setting).'
+  and 60 held-out ones per object (a third of Table II''s data, to fit five settings
+  in about an hour on 2 cores), SL over 30 episodes per object as in Table II; the
+  same for every setting.'
 seed: 4
 kind:
   name: glance_loop
@@ -103,6 +103,7 @@ episode:
   max_drift_deg: 25.0
   hover_height_mm: 5.0
   insertion_depth_mm: 5.0
+  insertion_reward: 50.0
 glance:
   name: finger_perturbations
   label: null
@@ -156,7 +157,7 @@ train:
       threads: 0
   from_recipe: null
 eval:
-  episodes_per_object: 10
+  episodes_per_object: 30
   objects: null
   baselines: []
 report:
