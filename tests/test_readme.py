@@ -284,3 +284,19 @@ def test_readme_shows_the_committed_compliant_hand_tables_iv_and_v(table):
     text = committed(f"results/{name}/tables/{name}.md")
     for controller in ("sl", "resrl_cl"):
         assert f"| {controller} | all |" in text
+
+
+def test_every_committed_claims_file_has_the_claims_columns():
+    """The claims check writes `claim, reproduced, apart_95, evidence` (the compliant-hand
+    issue's columns, and `apart_95`); every committed table's claims file was written so."""
+    from insertctl.report.claims import COLUMNS
+
+    tracked = subprocess.run(
+        ["git", "ls-files", "results/*/tables/claims.csv"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    ).stdout.split()
+    assert len(tracked) >= 9  # the three papers' tables and the quickstart
+    for rel in tracked:
+        assert committed(rel).splitlines()[0].split(",") == COLUMNS, rel

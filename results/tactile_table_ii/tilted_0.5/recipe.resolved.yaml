@@ -139,6 +139,7 @@ episode:
   max_drift_deg: 25.0
   hover_height_mm: 5.0
   insertion_depth_mm: 5.0
+  insertion_reward: 50.0
 glance:
   name: vertical_press
   label: null
