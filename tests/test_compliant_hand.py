@@ -538,8 +538,8 @@ def test_the_tables_hand_holds_its_object_through_15_glances_in_99_of_100_episod
 
     from insertctl.bench import hold
 
-    table_ii = yaml.safe_load((Path(hold.RECIPE).parent / "table_ii.yaml").read_text())
-    table_iii = yaml.safe_load(Path(hold.RECIPE).read_text())
+    table_ii = yaml.safe_load((hold.RECIPE.parent / "table_ii.yaml").read_text())
+    table_iii = yaml.safe_load(hold.RECIPE.read_text())
     # the bench runs Table III's recipe: the same hand and physics as Table II's
     assert table_ii["scene"]["hand"] == table_iii["scene"]["hand"]
     assert table_ii["physics"] == table_iii["physics"]

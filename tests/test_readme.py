@@ -19,6 +19,12 @@ def committed(rel: str) -> str:
     return shown.stdout if shown.returncode == 0 else (ROOT / rel).read_text()
 
 
+def tracked(spec: str) -> list[str]:
+    """The files git tracks under `spec` (a path or a pathspec pattern)."""
+    listed = subprocess.run(["git", "ls-files", spec], cwd=ROOT, capture_output=True, text=True)
+    return listed.stdout.split()
+
+
 @pytest.mark.parametrize("name", ["quickstart"])
 def test_readme_tables_are_the_committed_results(name):
     table = committed(f"results/{name}/tables/insertion.md")
@@ -59,11 +65,9 @@ def test_readme_shows_the_committed_collaborative_tables_and_claims(table):
     name = f"collaborative_{table}"
     manifest = _quoted_table_and_clean_manifest(name, f"recipes/collaborative/{table}.yaml")
     assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
-    tracked = subprocess.run(
-        ["git", "ls-files", f"results/{name}/figures"], cwd=ROOT, capture_output=True, text=True
-    ).stdout.split()
+    figures = tracked(f"results/{name}/figures")
     for figure in ("forces.png", "wrench_states.png", "bic.png"):
-        assert f"results/{name}/figures/{figure}" in tracked
+        assert f"results/{name}/figures/{figure}" in figures
 
 
 def test_readme_quotes_the_collaborative_bench():
@@ -131,11 +135,9 @@ def test_readme_shows_the_committed_tactile_tables_and_claims(table):
             sub = json.loads(committed(f"results/{name}/{variant}/manifest.json"))
             assert set(sub["stages"]) == {"collect", "train", "eval", "report"}
             assert sub["code"]["dirty"] is False
-    tracked = subprocess.run(
-        ["git", "ls-files", f"results/{name}/figures"], cwd=ROOT, capture_output=True, text=True
-    ).stdout.split()
+    files = tracked(f"results/{name}/figures")
     for figure in figures:
-        assert f"results/{name}/figures/{figure}" in tracked
+        assert f"results/{name}/figures/{figure}" in files
 
 
 def test_readme_quotes_the_tactile_bench():
@@ -163,16 +165,12 @@ def test_readme_shows_the_committed_compliant_hand_tables_and_claims():
     _variant_manifests(name, manifest, primitives)
     classifier = committed(f"results/{name}/tables/compliant_hand_classifier.md")
     assert all(r in README for r in classifier.splitlines() if r.startswith("|"))
-    tracked = subprocess.run(
-        ["git", "ls-files", "results/compliant_hand_table_ii"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    ).stdout.split()
-    assert f"results/{name}/figures/traces.png" in tracked
+    files = tracked(f"results/{name}")
+    for figure in ("traces.png", "success_95ci.png", "localisation_95ci.png"):
+        assert f"results/{name}/figures/{figure}" in files
     for v in primitives:
         for figure in ("training_curves.png", "success_95ci.png"):
-            assert f"results/{name}/{v}/figures/{figure}" in tracked
+            assert f"results/{name}/{v}/figures/{figure}" in files
 
 
 def test_readme_quotes_the_glances_bench():
@@ -291,12 +289,7 @@ def test_every_committed_claims_file_has_the_claims_columns():
     issue's columns, and `apart_95`); every committed table's claims file was written so."""
     from insertctl.report.claims import COLUMNS
 
-    tracked = subprocess.run(
-        ["git", "ls-files", "results/*/tables/claims.csv"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    ).stdout.split()
-    assert len(tracked) >= 9  # the three papers' tables and the quickstart
-    for rel in tracked:
+    files = tracked("results/*/tables/claims.csv")
+    assert len(files) >= 9  # the three papers' tables and the quickstart
+    for rel in files:
         assert committed(rel).splitlines()[0].split(",") == COLUMNS, rel

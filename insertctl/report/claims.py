@@ -3,10 +3,10 @@
 A claim compares rows of a table (indexed by controller label) on one column. It is
 reproduced when the comparison holds for the point estimates; the check also says whether the
 95 % intervals are apart (`apart_95`): the Wilson intervals for success rates, or those a
-table gives as `<column>_lo` and `<column>_hi`. "yes": apart the way the claim says (the simulation
-establishes it at this number of trials); "against": apart the other way (the simulation
-contradicts it); "no": they overlap (neither); "–": a row has no interval. A claim whose rows
-are missing from the table is not checked.
+table gives as `<column>_lo` and `<column>_hi`. "yes": apart the way the claim says (the
+simulation establishes it at this number of trials); "against": apart the other way (the
+simulation contradicts it); "no": they overlap (neither); "–": a row has no interval. A claim
+whose rows are missing from the table is not checked.
 """
 
 from __future__ import annotations
@@ -21,6 +21,12 @@ from insertctl.report.stats import wilson
 # the claims file's columns: `reproduced` compares the point estimates ("yes", "no", or "not
 # checked" when the table lacks a row), `apart_95` the 95 % intervals, `evidence` the numbers
 COLUMNS = ["claim", "reproduced", "apart_95", "evidence"]
+NOT_CHECKED = ("not checked", "–", "rows missing from the table")
+
+
+def _row(claim, reproduced: str, apart: str, evidence: str) -> dict:
+    return dict(zip(COLUMNS, (claim.text, reproduced, apart, evidence), strict=True))
+
 
 WORDS = {
     "success_%": "success",
@@ -128,8 +134,7 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
             or not others
             or any(n not in table.index for n in names)
         ):
-            rows.append({"claim": claim.text, "reproduced": "not checked", "apart_95": "–",
-                         "evidence": "rows missing from the table"})  # fmt: skip
+            rows.append(_row(claim, *NOT_CHECKED))
             continue
         col = table[claim.column]
         mine = float(col[claim.label])
@@ -156,8 +161,8 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
                 wrong = any(lo > r_hi for _, r_hi in rival_ci)
             apart = "yes" if right else "against" if wrong else "no"
         evidence = ", ".join(f"{n} {float(col[n]):g}" for n in names)
-        rows.append({"claim": claim.text, "reproduced": "yes" if holds else "no", "apart_95": apart,
-                     "evidence": f"{WORDS.get(claim.column, claim.column)}: {evidence}"})  # fmt: skip
+        words = WORDS.get(claim.column, claim.column)
+        rows.append(_row(claim, "yes" if holds else "no", apart, f"{words}: {evidence}"))
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
@@ -167,13 +172,13 @@ def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
         or claim.column not in table.columns
         or pd.isna(table[claim.column][claim.label])
     ):
-        return {"claim": claim.text, "reproduced": "not checked", "apart_95": "–",
-                "evidence": "rows missing from the table"}  # fmt: skip
+        return _row(claim, *NOT_CHECKED)
     value = float(table[claim.column][claim.label])
     apart = "–"
     ci = _intervals(table, claim.column, [claim.label])
     if ci is not None:
         lo, hi = ci[claim.label]
         apart = "yes" if lo >= claim.value else "against" if hi < claim.value else "no"
-    return {"claim": claim.text, "reproduced": "yes" if value >= claim.value else "no",
-            "apart_95": apart, "evidence": f"{WORDS.get(claim.column, claim.column)}: {claim.label} {value:g}"}  # fmt: skip
+    words = WORDS.get(claim.column, claim.column)
+    reproduced = "yes" if value >= claim.value else "no"
+    return _row(claim, reproduced, apart, f"{words}: {claim.label} {value:g}")
