@@ -172,8 +172,11 @@ def stage_tasks(loaded: Loaded, stage: str) -> tuple[list[EpisodeTask], list]:
         for oi, name in enumerate(loaded.objects):
             if name not in objects:
                 continue
-            first = per_object if stage == "collect" and name in r.collect.test_objects else 0
-            for trial in range(first, per_object + held_out):
+            first, last = 0, per_object + held_out
+            if stage == "collect" and name in r.collect.test_objects:
+                first = per_object
+                last = per_object + (r.collect.test_object_episodes or held_out)
+            for trial in range(first, last):
                 tasks.append(EpisodeTask(stage, eid, name, oi, trial, ci))
                 eid += 1
     return tasks, controllers

@@ -300,6 +300,28 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
     assert isinstance(sl.classifier.inserted(g), bool)
 
 
+def test_the_classifiers_training_glances_are_capped_half_inside_and_even_over_objects():
+    from insertctl.model.params import TCNParams
+    from insertctl.model.tcn import fit_tcn
+
+    rng = np.random.default_rng(2)
+    inside = rng.uniform(size=300) < 0.3  # about 90 inside, 210 on the surface
+    rows = _glances(300, 8, rng, inserted=inside)
+    rows["object_name"] = np.where(np.arange(300) < 200, "cylinder", "cuboid")
+    params = TCNParams(task="classifier", channels=8, epochs=2, patience=2, train_glances=60)
+    clf = fit_tcn(rows, params)
+    assert clf["n_train"] + clf["n_val"] == 60
+    uncapped = fit_tcn(rows, params.model_copy(update={"train_glances": None}))
+    assert uncapped["n_train"] + uncapped["n_val"] == 2 * int(inside.sum())
+    # the cap's glances: 30 of each class, 15 per object and class
+    from insertctl.model.tcn import _balanced, _even_over_objects
+
+    for part in _balanced(rows, np.random.default_rng(0)):
+        capped = _even_over_objects(part, 30)
+        assert len(capped) == 30
+        assert capped["object_name"].value_counts().to_dict() == {"cylinder": 15, "cuboid": 15}
+
+
 def test_a_short_object_pushed_up_into_the_hand_still_reaches_the_surface():
     """The gum box (50 mm) is grasped below the palm; a hard press (60 N) pushes it up into
     the hand, as an underactuated finger curls under an upward load. The next glances' floor

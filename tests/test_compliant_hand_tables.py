@@ -25,6 +25,8 @@ def tiny(name: str, tmp_path: Path, objects=("cylinder", "cuboid")) -> Path:
     r["scene"]["objects"] = [*objects, *novel]
     if "collect" in r:  # (not in a recipe whose models come from train.from_recipe)
         r["collect"] |= {"episodes_per_object": 3, "test_episodes_per_object": 1}
+        if "test_object_episodes" in r["collect"]:
+            r["collect"]["test_object_episodes"] = 1
         r["collect"]["policy"]["params"] |= {
             "inside_fraction": 0.5,
             "inside_mm": 0.1,
@@ -202,3 +204,38 @@ def test_in_grasp_tilt_is_measured_from_the_tilt_the_grasp_was_given(tmp_path):
     tilt = in_grasp_tilt(ctx)  # per contact glance: 5 (3-4-5), 0, 8
     assert tilt["tilt_median_deg"] == 5.0
     assert np.isclose(tilt["tilt_p90_deg"], np.percentile([5.0, 0.0, 8.0], 90))
+
+
+def test_table_iis_collection_gives_the_training_objects_their_held_out_episodes_and_the_novel_ones_theirs():
+    from collections import Counter
+
+    from insertctl.recipe.loader import load_variant
+    from insertctl.stages import stage_tasks
+
+    loaded = load_variant(ROOT / "recipes" / "compliant_hand" / "table_ii.yaml", None, [])
+    c = loaded.recipe.collect
+    tasks, _ = stage_tasks(loaded, "collect")
+    trials = {}
+    for t in tasks:
+        trials.setdefault(t.object_name, []).append(t.trial)
+    for name, got in trials.items():
+        if name in c.test_objects:  # trials after the training ones: the held-out seeds
+            assert got == list(
+                range(c.episodes_per_object, c.episodes_per_object + c.test_object_episodes)
+            )
+        else:
+            assert got == list(range(c.episodes_per_object + c.test_episodes_per_object))
+    assert Counter(n in c.test_objects for n in trials) == {False: 5, True: 5}
+    assert c.test_object_episodes != c.test_episodes_per_object  # (the two counts apart)
+
+
+def test_held_out_episodes_for_novel_objects_without_novel_objects_are_refused():
+    import pytest
+
+    from insertctl.errors import InvalidInput
+    from insertctl.recipe.loader import load_variant
+
+    with pytest.raises(InvalidInput, match="collect.test_object_episodes: no collect.test_objects"):
+        load_variant(
+            ROOT / "recipes" / "compliant_hand" / "table_ii.yaml", None, ["collect.test_objects=[]"]
+        )

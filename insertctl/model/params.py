@@ -104,6 +104,11 @@ class TCNParams(BaseModel):
     max_glances_per_object: int | None = Field(
         None, ge=1, description="Training glances per object, the first collected (default: all)."
     )
+    train_glances: int | None = Field(
+        None,
+        ge=2,
+        description="Classifier: training glances in all, half inside the hole and half on its surface, each half spread evenly over the objects, each's first collected (default: the smaller class whole, the larger sampled down to it).",
+    )
     test_glances: int | None = Field(
         None,
         ge=1,

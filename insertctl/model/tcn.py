@@ -128,6 +128,8 @@ def fit_tcn(glances, params: TCNParams) -> dict:
     test_all = _select(glances[split == "test"], params)
     if params.task == "classifier":
         parts = _balanced(train_all, rng)
+        if params.train_glances is not None:
+            parts = tuple(_even_over_objects(p, params.train_glances // 2) for p in parts)
         train_all = pd.concat(parts).sort_index()
         if min(len(p) for p in parts) < 2:
             raise ValueError(

@@ -200,6 +200,12 @@ class CollectConfig(Strict):
         default_factory=list,
         description="Collected objects that get only the held-out episodes (novel objects, for test figures).",
     )
+    test_object_episodes: int | None = Field(
+        None,
+        ge=1,
+        le=100000,
+        description="Held-out episodes per object of test_objects (default: test_episodes_per_object), seeded by the same trial numbers as the first of those.",
+    )
 
 
 class TrainConfig(Strict):

@@ -9,9 +9,9 @@
 # printed beside the table, never used to fit.
 name: compliant_hand_table_ii
 description: >-
-  Table II: TCN localisation error on the held-out glances that met the surface (of 600) and SL
-  success over 30 episodes per training object, per primitive; the insertion classifier on 300
-  held-out glances of the training objects and 300 of the novel ones.
+  Table II: TCN localisation error on 600 held-out glances that met the surface and SL
+  success over 30 episodes per training object, per primitive; the insertion classifier, trained on
+  1,600 balanced glances, on 300 held-out glances of the training objects and 300 of the novel ones.
   Model-O-like hand, x, y ~ U[-15, 15] mm, yaw ~ U[-12, 12] deg.
 seed: 2
 
@@ -60,13 +60,17 @@ controller:
   params: {model: tcn, classifier: insertion_classifier, max_step_mm: 15, max_yaw_step_deg: 12}
 
 collect:
-  # 40 episodes of 15 glances per training object: 600 glances, a fifth of them drawn inside
-  # the hole (classifier data); 8 held-out episodes per object (seeded apart) give the 600
+  # 72 episodes of 15 glances per training object, 22 % of them drawn inside the hole: enough
+  # that each object has the 600 localisation glances (of those that met the surface and did
+  # not go in; arm tilts keep about 76 % of their surface draws, the others about 90 %, as
+  # episodes end where the object drifts in the grasp) and 160 inside the hole (the
+  # classifier's 1,600 balanced); 14 held-out episodes per object (seeded apart) give the 600
   # test glances, and 8 per novel object the classifier's test on novel objects
-  episodes_per_object: 40
-  test_episodes_per_object: 8
+  episodes_per_object: 72
+  test_episodes_per_object: 14
+  test_object_episodes: 8
   test_objects: [gum_box, wire_roll, hollow_box, star_prism, flower_prism]
-  policy: {name: resample, params: {inside_fraction: 0.2}}
+  policy: {name: resample, params: {inside_fraction: 0.22}}
 
 train:
   models:
@@ -75,7 +79,7 @@ train:
       params: {task: localisation, channels: 128, blocks: 3, max_glances_per_object: 600, test_glances: 600}
     - name: tcn
       label: insertion_classifier
-      params: {task: classifier, channels: 128, blocks: 3, test_glances: 300}
+      params: {task: classifier, channels: 128, blocks: 3, train_glances: 1600, test_glances: 300}
 
 eval:
   episodes_per_object: 30
