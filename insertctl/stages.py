@@ -36,7 +36,11 @@ WORLD = ("seed", "kind", "scene", "physics")  # and the sections the episode kin
 STAGE_SECTIONS = {"collect": ("collect",), "train": ("train",), "eval": ("controller", "eval")}
 # fields added after runs had been fingerprinted: at their schema defaults they leave the
 # fingerprints as they were, so earlier runs still resume
-LATER_FIELDS = (("train", "from_recipe"), ("episode", "insertion_reward"))
+LATER_FIELDS = (
+    ("train", "from_recipe"),
+    ("episode", "insertion_reward"),
+    ("collect", "test_object_episodes"),
+)
 
 
 class Context:

@@ -302,24 +302,26 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
 
 def test_the_classifiers_training_glances_are_capped_half_inside_and_even_over_objects():
     from insertctl.model.params import TCNParams
-    from insertctl.model.tcn import fit_tcn
+    from insertctl.model.tcn import classifier_glances, fit_tcn
 
     rng = np.random.default_rng(2)
     inside = rng.uniform(size=300) < 0.3  # about 90 inside, 210 on the surface
     rows = _glances(300, 8, rng, inserted=inside)
     rows["object_name"] = np.where(np.arange(300) < 200, "cylinder", "cuboid")
     params = TCNParams(task="classifier", channels=8, epochs=2, patience=2, train_glances=60)
-    clf = fit_tcn(rows, params)
+    picked = classifier_glances(rows, params, np.random.default_rng(0))
+    assert len(picked) == 60
+    assert picked.groupby(["inserted", "object_name"]).size().to_dict() == {
+        (False, "cuboid"): 15, (False, "cylinder"): 15, (True, "cuboid"): 15, (True, "cylinder"): 15,
+    }  # fmt: skip
+    uncapped = classifier_glances(
+        rows, params.model_copy(update={"train_glances": None}), np.random.default_rng(0)
+    )
+    assert len(uncapped) == 2 * int(inside.sum()) and uncapped["inserted"].mean() == 0.5
+    clf = fit_tcn(rows, params)  # what fit_tcn trains and validates on: the same 60
     assert clf["n_train"] + clf["n_val"] == 60
-    uncapped = fit_tcn(rows, params.model_copy(update={"train_glances": None}))
-    assert uncapped["n_train"] + uncapped["n_val"] == 2 * int(inside.sum())
-    # the cap's glances: 30 of each class, 15 per object and class
-    from insertctl.model.tcn import _balanced, _even_over_objects
-
-    for part in _balanced(rows, np.random.default_rng(0)):
-        capped = _even_over_objects(part, 30)
-        assert len(capped) == 30
-        assert capped["object_name"].value_counts().to_dict() == {"cylinder": 15, "cuboid": 15}
+    with pytest.raises(ValueError, match="multiple of 2"):
+        TCNParams(task="classifier", train_glances=61)
 
 
 def test_a_short_object_pushed_up_into_the_hand_still_reaches_the_surface():

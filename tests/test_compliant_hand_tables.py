@@ -207,35 +207,44 @@ def test_in_grasp_tilt_is_measured_from_the_tilt_the_grasp_was_given(tmp_path):
 
 
 def test_table_iis_collection_gives_the_training_objects_their_held_out_episodes_and_the_novel_ones_theirs():
-    from collections import Counter
-
     from insertctl.recipe.loader import load_variant
     from insertctl.stages import stage_tasks
 
-    loaded = load_variant(ROOT / "recipes" / "compliant_hand" / "table_ii.yaml", None, [])
-    c = loaded.recipe.collect
-    tasks, _ = stage_tasks(loaded, "collect")
-    trials = {}
-    for t in tasks:
-        trials.setdefault(t.object_name, []).append(t.trial)
-    for name, got in trials.items():
-        if name in c.test_objects:  # trials after the training ones: the held-out seeds
-            assert got == list(
-                range(c.episodes_per_object, c.episodes_per_object + c.test_object_episodes)
-            )
-        else:
-            assert got == list(range(c.episodes_per_object + c.test_episodes_per_object))
-    assert Counter(n in c.test_objects for n in trials) == {False: 5, True: 5}
-    assert c.test_object_episodes != c.test_episodes_per_object  # (the two counts apart)
-
-
-def test_held_out_episodes_for_novel_objects_without_novel_objects_are_refused():
-    import pytest
-
-    from insertctl.errors import InvalidInput
-    from insertctl.recipe.loader import load_variant
-
-    with pytest.raises(InvalidInput, match="collect.test_object_episodes: no collect.test_objects"):
-        load_variant(
-            ROOT / "recipes" / "compliant_hand" / "table_ii.yaml", None, ["collect.test_objects=[]"]
+    def trials(*overrides):
+        loaded = load_variant(
+            ROOT / "recipes" / "compliant_hand" / "table_ii.yaml", None, overrides
         )
+        out = {}
+        for t in stage_tasks(loaded, "collect")[0]:
+            out.setdefault(t.object_name, []).append(t.trial)
+        return loaded.recipe.collect, out
+
+    c, got = trials()
+    assert (c.episodes_per_object, c.test_episodes_per_object, c.test_object_episodes) == (
+        72,
+        14,
+        8,
+    )
+    assert sorted(got) == sorted(c.test_objects + ["cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid"])  # fmt: skip
+    for name, seen in got.items():  # held-out trials follow the training ones: their own seeds
+        assert seen == (list(range(72, 80)) if name in c.test_objects else list(range(86)))
+    # unset, the novel objects get as many held-out episodes as the training objects, as before
+    c, got = trials("collect.test_object_episodes=null")
+    assert all(got[name] == list(range(72, 86)) for name in c.test_objects)
+
+
+def test_a_novel_objects_episode_count_at_its_default_leaves_earlier_runs_fingerprints_as_they_were():
+    from insertctl.recipe.loader import load_variant
+    from insertctl.stages import Context
+
+    run = ROOT / "results" / "compliant_hand_table_iii" / "manifest.json"
+    committed = json.loads(run.read_text())["stages"]["collect"]["fingerprint"]
+
+    def collect(*overrides):
+        loaded = load_variant(
+            ROOT / "recipes" / "compliant_hand" / "table_iii.yaml", None, overrides
+        )
+        return Context(loaded, Path("unused"), 1, False, True).fingerprint("collect")
+
+    assert collect() == collect("collect.test_object_episodes=null") == committed
+    assert collect("collect.test_object_episodes=3") != committed

@@ -106,8 +106,9 @@ class TCNParams(BaseModel):
     )
     train_glances: int | None = Field(
         None,
-        ge=2,
-        description="Classifier: training glances in all, half inside the hole and half on its surface, each half spread evenly over the objects, each's first collected (default: the smaller class whole, the larger sampled down to it).",
+        ge=4,
+        multiple_of=2,
+        description="Classifier: at most this many glances in all (training and validation), half inside the hole and half on its surface, each half spread evenly over the objects (default: the smaller class whole, the larger sampled down to it at random).",
     )
     test_glances: int | None = Field(
         None,

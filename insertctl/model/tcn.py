@@ -8,7 +8,8 @@ scaled into tanh's range; the statistics are saved with the weights.
 
 Data: the collect stage's glances. Localisation trains on glances that met the surface and did
 not go in; the classifier on balanced inside / outside glances. Episodes of the held-out split
-(`collect.test_episodes_per_object`, seeded apart) give the test figures; a share of the
+(`collect.test_episodes_per_object`, and `collect.test_object_episodes` for the novel objects, seeded
+apart) give the test figures; a share of the
 training episodes is the validation set of early stopping.
 """
 
@@ -114,6 +115,23 @@ def _even_over_objects(g, cap):
     return g.iloc[np.sort(np.argsort(turn, kind="stable")[:cap])]
 
 
+def classifier_glances(train_all, params: TCNParams, rng: np.random.Generator):
+    """The classifier's training (and validation) glances: balanced inside / outside, at most
+    `params.train_glances` in all, each class spread evenly over the objects."""
+    import pandas as pd
+
+    inside, outside = _balanced(train_all, rng)
+    if min(len(inside), len(outside)) < 2:
+        raise ValueError(
+            "tcn classifier: fewer than 2 glances inside the hole collected; raise collect.policy.params.inside_fraction"
+        )
+    if params.train_glances is not None:
+        inside, outside = (
+            _even_over_objects(p, params.train_glances // 2) for p in (inside, outside)
+        )
+    return pd.concat([inside, outside]).sort_index()
+
+
 def fit_tcn(glances, params: TCNParams) -> dict:
     import pandas as pd
 
@@ -127,14 +145,7 @@ def fit_tcn(glances, params: TCNParams) -> dict:
     train_all = _select(glances[split == "train"], params)
     test_all = _select(glances[split == "test"], params)
     if params.task == "classifier":
-        parts = _balanced(train_all, rng)
-        if params.train_glances is not None:
-            parts = tuple(_even_over_objects(p, params.train_glances // 2) for p in parts)
-        train_all = pd.concat(parts).sort_index()
-        if min(len(p) for p in parts) < 2:
-            raise ValueError(
-                "tcn classifier: fewer than 2 glances inside the hole collected; raise collect.policy.params.inside_fraction"
-            )
+        train_all = classifier_glances(train_all, params, rng)
     else:
         train_all = _cap_per_object(train_all, params.max_glances_per_object)
     if len(train_all) < 4:

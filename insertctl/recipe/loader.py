@@ -236,10 +236,8 @@ def _stage_object_problems(recipe: Recipe) -> list[str]:
         recipe.collect.test_object_episodes or recipe.collect.test_episodes_per_object
     ):
         problems.append(
-            "collect.test_objects: set collect.test_episodes_per_object, the held-out episodes they get"
+            "collect.test_objects: set collect.test_object_episodes (or test_episodes_per_object), the held-out episodes they get"
         )
-    if recipe.collect.test_object_episodes and not recipe.collect.test_objects:
-        problems.append("collect.test_object_episodes: no collect.test_objects to give them to")
     return problems
 
 
