@@ -1,8 +1,9 @@
 name: compliant_hand_table_ii
-description: 'Table II: TCN localisation error on the held-out glances that met the
-  surface (of 600) and SL success over 30 episodes per training object, per primitive;
-  the insertion classifier on 300 held-out glances of the training objects and 300
-  of the novel ones. Model-O-like hand, x, y ~ U[-15, 15] mm, yaw ~ U[-12, 12] deg.'
+description: 'Table II: TCN localisation error on 600 held-out glances that met the
+  surface and SL success over 30 episodes per training object, per primitive; the
+  insertion classifier, trained on 1,600 balanced glances, on 300 held-out glances
+  of the training objects and 300 of the novel ones. Model-O-like hand, x, y ~ U[-15,
+  15] mm, yaw ~ U[-12, 12] deg.'
 seed: 2
 kind:
   name: glance_loop
@@ -133,22 +134,23 @@ controller:
     max_step_mm: 15.0
     max_yaw_step_deg: 12.0
 collect:
-  episodes_per_object: 40
+  episodes_per_object: 72
   policy:
     name: resample
     label: null
     params:
-      inside_fraction: 0.2
+      inside_fraction: 0.22
       inside_mm: 0.4
       inside_deg: 0.5
   objects: null
-  test_episodes_per_object: 8
+  test_episodes_per_object: 14
   test_objects:
   - gum_box
   - wire_roll
   - hollow_box
   - star_prism
   - flower_prism
+  test_object_episodes: 8
 train:
   models:
   - name: tcn
@@ -165,6 +167,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: 600
+      train_glances: null
       test_glances: 600
       seed: 0
       threads: 0
@@ -182,6 +185,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: null
+      train_glances: 1600
       test_glances: 300
       seed: 0
       threads: 0
