@@ -8,9 +8,9 @@ scaled into tanh's range; the statistics are saved with the weights.
 
 Data: the collect stage's glances. Localisation trains on glances that met the surface and did
 not go in; the classifier on balanced inside / outside glances. Episodes of the held-out split
-(`collect.test_episodes_per_object`, and `collect.test_object_episodes` for the novel objects, seeded
-apart) give the test figures; a share of the
-training episodes is the validation set of early stopping.
+(`collect.test_episodes_per_object`, and `collect.test_object_episodes` for the novel objects,
+seeded apart) give the test figures; a share of the training episodes is the validation set of
+early stopping.
 """
 
 from __future__ import annotations

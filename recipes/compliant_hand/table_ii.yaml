@@ -60,12 +60,14 @@ controller:
   params: {model: tcn, classifier: insertion_classifier, max_step_mm: 15, max_yaw_step_deg: 12}
 
 collect:
-  # 72 episodes of 15 glances per training object, 22 % of them drawn inside the hole: enough
-  # that each object has the 600 localisation glances (of those that met the surface and did
-  # not go in; arm tilts keep about 76 % of their surface draws, the others about 90 %, as
-  # episodes end where the object drifts in the grasp) and 160 inside the hole (the
-  # classifier's 1,600 balanced); 14 held-out episodes per object (seeded apart) give the 600
-  # test glances, and 8 per novel object the classifier's test on novel objects
+  # 72 episodes of 15 glances per training object, 22 % of them drawn inside the hole, sized
+  # (from the run before's yields: arm tilts kept about 76 % of their surface draws, the others
+  # about 90 %, as episodes end where the object drifts in the grasp) for 600 localisation
+  # glances per object (those that met the surface and did not go in) and 800 inside the hole
+  # (the classifier's 1,600 balanced); in the run all objects reached 600 but arm tilts'
+  # cylinder and elliptical cylinder (575, 557) and finger perturbations' cylinder (585),
+  # README; 14 held-out episodes per object (seeded apart) give the 600 test glances, and 8
+  # per novel object the classifier's test on novel objects
   episodes_per_object: 72
   test_episodes_per_object: 14
   test_object_episodes: 8
