@@ -40,6 +40,8 @@ LATER_FIELDS = (
     ("train", "from_recipe"),
     ("episode", "insertion_reward"),
     ("collect", "test_object_episodes"),
+    ("physics", "solver"),
+    ("physics", "global_cfm"),
 )
 
 

@@ -127,6 +127,16 @@ class PhysicsConfig(Strict):
         le=1,
         description="Share of a contact's penetration Bullet corrects per step (its contactERP; Bullet's default where unset). Raise it where a tight fit must not be entered by sinking into the walls.",
     )
+    solver: Literal["sequential_impulse", "dantzig"] = Field(
+        "sequential_impulse",
+        description="Bullet's constraint solver: its sequential-impulse iterations (`solver_iterations` of them per step) or the Dantzig pivoting solver of its MLCP solver, which solves each step's contact, friction, limit and motor rows exactly (Bullet falls back to sequential impulse where it fails). Where a stiff grasp needs many iterations to converge (the compliant hand's 120), Dantzig reaches the converged answer at a fraction of the cost.",
+    )
+    global_cfm: float | None = Field(
+        None,
+        ge=0,
+        le=1e-3,
+        description="Bullet's global constraint force mixing (its globalCFM; 0 where unset): a regularisation added to every row's diagonal. A tiny one (1e-8) keeps the Dantzig solver's matrix from being singular where contacts are redundant (several points of one face), so that it does not fall back to sequential impulse on those steps.",
+    )
     cone_friction: bool = Field(
         True,
         description="Bullet's implicit friction cone (true) or its pyramid approximation (false: two orthogonal friction directions per contact, as MuJoCo's default pyramidal cone; about 30 % less solver work where many contacts are active).",

@@ -2,34 +2,44 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import os
+import sys
+import tempfile
 from typing import Any
+
+
+@contextlib.contextmanager
+def held_output(fd: int, drop: tuple[str, ...] = ()):
+    """Hold what C code writes to file descriptor `fd` (1 or 2) inside the block, then pass it
+    on but for the lines that start with one of `drop`: pybullet prints banners straight to
+    the descriptor, which would land in the middle of tables, progress bars and error lines."""
+    stream = sys.stdout if fd == 1 else sys.stderr
+    stream.flush()
+    saved = os.dup(fd)
+    with tempfile.TemporaryFile() as held:
+        os.dup2(held.fileno(), fd)
+        try:
+            yield
+        finally:
+            os.dup2(saved, fd)
+            os.close(saved)
+            held.seek(0)
+            text = held.read().decode(errors="replace")
+            kept = [line for line in text.splitlines(keepends=True) if not line.startswith(drop)]
+            if kept:
+                stream.write("".join(kept))
+                stream.flush()
 
 
 def import_pybullet():
     """Import pybullet without its build-date banner, which its C code writes to stderr at
-    import and which would land in the middle of tables, progress bars and error lines.
-    If the import fails, what it wrote is passed on."""
-    import os
-    import sys
-    import tempfile
-
+    import. If the import fails, what it wrote is passed on."""
     if "pybullet" in sys.modules:
         return sys.modules["pybullet"]
-    sys.stderr.flush()
-    saved = os.dup(2)
-    with tempfile.TemporaryFile() as captured:
-        os.dup2(captured.fileno(), 2)
-        try:
-            import pybullet
-        except BaseException:
-            os.dup2(saved, 2)
-            captured.seek(0)
-            sys.stderr.write(captured.read().decode(errors="replace"))
-            raise
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
+    with held_output(2, drop=("pybullet build time",)):
+        import pybullet
     return pybullet
 
 

@@ -79,6 +79,13 @@ about it, so it turns in the grasp at every tilt; with tilts of 2° (Table II's 
 and 233 of Table II's own 240 collection episodes. With lifts fixed
 the default hand's object, pressed beside the hole edge, no longer comes back when released
 (the tilt test's return is an expected failure).
+Most of that wall time was Bullet's 120 solver iterations (three quarters of a step, by its
+profile timings); the Dantzig solver (`physics.solver`, with a global CFM of 1e-8 so that a
+face's redundant contacts do not make its matrix singular) solves each step's rows exactly,
+2.6x faster per glance, and the tables' hand then held 100 / 99 / 100 of the hold bench's
+episodes with finger perturbations, the vertical press and arm tilts, 1 / 1 / 5 tipped. A
+1/300 s step with it was 1.2x faster again (its hold not measured); at 1/240 s glances ended
+early (objects lost): neither adopted.
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ from shapely import affinity
 from insertctl.objects.spec import ObjectSpec
 from insertctl.recipe.schema import Recipe
 from insertctl.scene.body import ObjectGeometry, create_object_body
-from insertctl.scene.client import BulletClient
+from insertctl.scene.client import BulletClient, held_output
 from insertctl.scene.ft_sensor import FTSensor, to_sensor_frame
 from insertctl.scene.hole import HoleGeometry, create_board
 from insertctl.units import deg_to_rad, mm_to_m
@@ -33,13 +33,19 @@ _ORIGIN = (0.0, 0.0, 0.0)
 
 
 BULLET_CONTACT_THRESHOLD_MM = 20.0  # Bullet's gContactBreakingThreshold
+SOLVER_TYPES = {
+    "sequential_impulse": "CONSTRAINT_SOLVER_LCP_SI",
+    "dantzig": "CONSTRAINT_SOLVER_LCP_DANTZIG",
+}
+SOLVER_BANNERS = ("PyBullet: Constraint Solver", "switched solver")
 
 
 def configure_physics(client, physics, timestep_s: float) -> None:
-    """The recipe's Bullet settings (gravity, step, solver, friction cone, contact ERP and threshold). The contact
-    threshold is a process-wide Bullet global, shared by every client of a process: it is
-    set every time, to the recipe's value or Bullet's default, so that an episode never
-    inherits another recipe's."""
+    """The recipe's Bullet settings (gravity, step, solver and its iterations, friction cone,
+    constraint force mixing, contact ERP and threshold). The contact threshold is a
+    process-wide Bullet global, shared by every client of a process: it is set every time, to
+    the recipe's value or Bullet's default, so that an episode never inherits another
+    recipe's; so is the constraint force mixing (Bullet's default 0)."""
     threshold_mm = physics.contact_threshold_mm or BULLET_CONTACT_THRESHOLD_MM
     client.setGravity(0, 0, -GRAVITY)
     client.setTimeStep(timestep_s)
@@ -48,9 +54,15 @@ def configure_physics(client, physics, timestep_s: float) -> None:
         deterministicOverlappingPairs=1,
         contactBreakingThreshold=threshold_mm * 1e-3,
         enableConeFriction=int(physics.cone_friction),
+        globalCFM=physics.global_cfm or 0.0,
     )
     if physics.contact_erp is not None:  # Bullet's own default stays where unset
         client.setPhysicsEngineParameter(contactERP=physics.contact_erp)
+    # resetSimulation puts Bullet back on sequential impulse; a switch prints to stdout
+    with held_output(1, drop=SOLVER_BANNERS):
+        client.setPhysicsEngineParameter(
+            constraintSolverType=getattr(client, SOLVER_TYPES[physics.solver])
+        )
 
 
 class InvalidEpisode(Exception):
