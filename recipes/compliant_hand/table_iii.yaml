@@ -45,7 +45,14 @@ scene:
 # 2 deg (84 % with 4 deg; README).
 # A 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in
 # the solver): 12 % faster steps of the hand, holds as well.
-physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
+# Bullet's Dantzig solver (physics.solver) solves every step's rows exactly instead of
+# iterating towards them, with a global CFM of 1e-8 so that a face's redundant contact points do
+# not make its matrix singular (without it Bullet falls back to the 120 iterations on about one
+# step in ten): a glance of finger perturbations runs 2.6x faster than with the 120
+# iterations, and the hold bench's 100 episodes held 100 / 99 / 100 with finger perturbations
+# and Table II's vertical press and arm tilts, 1 / 1 / 5 of them tipped past 20 deg (with the
+# iterations 27 tipped with finger perturbations).
+physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 

@@ -27,7 +27,7 @@ scene:
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
+physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 10}
 
