@@ -12,11 +12,16 @@ DT = 1 / 240
 BOXES = 6  # a stack of 1 kg cubes of 10 cm on the ground
 
 
-def stack_sag(client: BulletClient, physics: PhysicsConfig, seconds: float = 1.0) -> float:
+def stack_sag(
+    client: BulletClient, physics: PhysicsConfig, seconds: float = 1.0, before=None
+) -> float:
     """How far a stack of cubes, dropped into place, has sunk below its resting height (m):
     each solver iteration passes a contact impulse one cube further down, so a solver that
-    does not converge lets the stack sink into itself."""
+    does not converge lets the stack sink into itself. `before`: a recipe's physics that
+    configured the same world first."""
     client.resetSimulation()
+    if before is not None:
+        configure_physics(client, before, DT)
     configure_physics(client, physics, DT)
     ground = client.createCollisionShape(client.GEOM_PLANE)
     client.createMultiBody(0, ground)
@@ -43,15 +48,43 @@ def test_the_dantzig_solver_solves_each_step_where_few_iterations_do_not_converg
     assert fallback > 100 * many
 
 
-def test_a_later_recipe_in_the_same_client_gets_bullets_defaults_back():
-    """resetSimulation puts Bullet back on sequential impulse and keeps the constraint force
-    mixing: configure_physics sets both every time, so nothing carries over between recipes."""
+def test_a_later_recipe_gets_bullets_defaults_back():
+    """configure_physics sets the solver and the constraint force mixing every time, so
+    nothing carries over: neither to a world configured again nor across resetSimulation."""
     plain = PhysicsConfig(solver_iterations=2)
+    other = PhysicsConfig(solver_iterations=2, solver="dantzig", global_cfm=1e-3)
     with BulletClient() as fresh:
         expected = stack_sag(fresh, plain)
     with BulletClient() as client:
-        stack_sag(client, PhysicsConfig(solver_iterations=2, solver="dantzig", global_cfm=1e-3))
-        assert stack_sag(client, plain) == expected
+        assert stack_sag(client, plain, before=other) == expected  # the same world
+        stack_sag(client, other)
+        assert stack_sag(client, plain) == expected  # after a reset
+
+
+def test_the_dantzig_solver_leaves_torsional_friction_unsolved():
+    """Why the recipe check refuses the hand's pad torsional and rolling friction with it: a
+    ball (one contact point, so lateral friction cannot resist a turn about the normal) with
+    spinning friction, under a yaw torque below that friction's limit, stays put with
+    sequential impulse and turns with Dantzig."""
+
+    def turned(physics: PhysicsConfig) -> float:
+        with BulletClient() as c:
+            configure_physics(c, physics, DT)
+            ground = c.createMultiBody(0, c.createCollisionShape(c.GEOM_PLANE))
+            ball = c.createMultiBody(
+                1.0, c.createCollisionShape(c.GEOM_SPHERE, radius=0.05), basePosition=[0, 0, 0.05]
+            )
+            # Bullet multiplies the two bodies' values: up to 0.05 m * 9.81 N about the normal
+            c.changeDynamics(ground, -1, spinningFriction=1.0)
+            c.changeDynamics(ball, -1, lateralFriction=1.0, spinningFriction=0.05)
+            for _ in range(120):
+                c.applyExternalTorque(ball, -1, [0, 0, 0.3], c.WORLD_FRAME)
+                c.stepSimulation()
+            return abs(c.getBaseVelocity(ball)[1][2])
+
+    held = turned(PhysicsConfig(solver_iterations=50))
+    spun = turned(PhysicsConfig(solver="dantzig", global_cfm=1e-8))
+    assert held < 0.01 and spun > 1.0  # yaw rate (rad/s) after half a second
 
 
 def test_global_cfm_softens_the_contacts():
@@ -61,11 +94,49 @@ def test_global_cfm_softens_the_contacts():
     assert soft > stiff + 1e-3
 
 
-def test_switching_the_solver_prints_nothing(capfd):
-    with BulletClient() as client:
-        stack_sag(client, PhysicsConfig(solver="dantzig"), seconds=0.05)
-    out, err = capfd.readouterr()
-    assert out == "" and err == ""
+def test_switching_the_solver_prints_nothing():
+    """Bullet prints a banner at a switch, one line of it without flushing: C's stdio holds
+    that back where stdout is a pipe (a worker's, CI's log) until the process ends, unless
+    the block flushes it. Run in a process of its own, stdout piped."""
+    import os
+    import subprocess
+    import sys
+    import textwrap
+
+    from tests.conftest import ROOT
+
+    script = textwrap.dedent(
+        """
+        from insertctl.recipe.schema import PhysicsConfig
+        from insertctl.scene.client import BulletClient
+        from insertctl.scene.scene import configure_physics
+        with BulletClient() as c:
+            for _ in range(2):
+                c.resetSimulation()
+                configure_physics(c, PhysicsConfig(solver="dantzig"), 1 / 240)
+                print("configured", flush=True)
+        """
+    )
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True
+    )
+    assert out.stdout == "configured\nconfigured\n" and out.stderr == ""
+
+
+def test_the_recipe_check_refuses_pad_friction_the_dantzig_solver_would_ignore():
+    from insertctl.errors import InvalidInput
+    from insertctl.recipe.loader import load_recipe
+    from tests.conftest import ROOT
+
+    recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
+    with pytest.raises(InvalidInput) as err:
+        load_recipe(recipe, ["scene.hand.params.pad_spin_mm=3"])
+    assert str(err.value).count("scene.hand.params.pad_spin_mm: Bullet's Dantzig solver") == 1
+    assert "pad_roll_mm" not in str(err.value)
+    # with the iterations they are solved
+    load_recipe(recipe, ["scene.hand.params.pad_spin_mm=3", "physics.solver=sequential_impulse"])
 
 
 def test_the_solver_fields_at_their_defaults_leave_earlier_runs_fingerprints_as_they_were():

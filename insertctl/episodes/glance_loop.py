@@ -127,7 +127,14 @@ class GlanceLoop(EpisodeKind):
         if recipe.scene.hand.name == "model_o":
             from insertctl.scene.model_o import max_timestep
 
-            longest = max_timestep(recipe.scene.hand.params)
+            hand = recipe.scene.hand.params
+            if recipe.physics.solver == "dantzig":
+                out += [
+                    f"scene.hand.params.{key}: Bullet's Dantzig solver (physics.solver) leaves torsional and rolling friction unsolved, so {getattr(hand, key):g} mm would do nothing; set it to 0, or physics.solver to sequential_impulse"
+                    for key in ("pad_spin_mm", "pad_roll_mm")
+                    if getattr(hand, key) > 0
+                ]
+            longest = max_timestep(hand)
             if longest is not None and recipe.physics.timestep_s > longest:
                 out.append(
                     f"physics.timestep_s: {recipe.physics.timestep_s:.4g} s is too long for model_o's servo-held tendon (at most {longest:.4g} s; or soften scene.hand.params.tendon_stiffness_n_m)"

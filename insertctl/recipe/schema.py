@@ -113,7 +113,10 @@ class SceneConfig(Strict):
 class PhysicsConfig(Strict):
     timestep_s: float = Field(1 / 240, gt=0, le=0.02, description="Physics step.")
     solver_iterations: int = Field(
-        50, ge=1, le=1000, description="Bullet solver iterations per step."
+        50,
+        ge=1,
+        le=1000,
+        description="Bullet solver iterations per step (with the Dantzig solver: on the steps where it falls back to them).",
     )
     contact_threshold_mm: float | None = Field(
         None,
@@ -129,7 +132,7 @@ class PhysicsConfig(Strict):
     )
     solver: Literal["sequential_impulse", "dantzig"] = Field(
         "sequential_impulse",
-        description="Bullet's constraint solver: its sequential-impulse iterations (`solver_iterations` of them per step) or the Dantzig pivoting solver of its MLCP solver, which solves each step's contact, friction, limit and motor rows exactly (Bullet falls back to sequential impulse where it fails). Where a stiff grasp needs many iterations to converge (the compliant hand's 120), Dantzig reaches the converged answer at a fraction of the cost.",
+        description="Bullet's constraint solver: its sequential-impulse iterations (`solver_iterations` of them per step) or the Dantzig pivoting solver of its MLCP solver, which solves each step's normal contact, lateral friction and joint rows at once (friction as a box, each of two directions within mu times the normal force; torsional and rolling friction not at all), falling back to the iterations on a step where it fails (a singular matrix: see global_cfm). Where a stiff grasp needs many iterations to converge, Dantzig reaches the solved step at a fraction of the cost.",
     )
     global_cfm: float | None = Field(
         None,

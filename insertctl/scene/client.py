@@ -10,25 +10,55 @@ import tempfile
 from typing import Any
 
 
+@functools.cache
+def _libc():
+    import ctypes
+
+    return ctypes.CDLL(None)
+
+
+def _flush_c_stdio() -> None:
+    """C's stdio buffers what goes to a file or pipe; flush it while the descriptor is held,
+    or a line printed inside the block would come out after it."""
+    _libc().fflush(None)
+
+
 @contextlib.contextmanager
 def held_output(fd: int, drop: tuple[str, ...] = ()):
     """Hold what C code writes to file descriptor `fd` (1 or 2) inside the block, then pass it
     on but for the lines that start with one of `drop`: pybullet prints banners straight to
-    the descriptor, which would land in the middle of tables, progress bars and error lines."""
+    the descriptor, which would land in the middle of tables, progress bars and error lines.
+    Where the descriptor cannot be held (a closed stream), the block runs as it is."""
     stream = sys.stdout if fd == 1 else sys.stderr
-    stream.flush()
-    saved = os.dup(fd)
-    with tempfile.TemporaryFile() as held:
+    held = saved = None
+    try:
+        if stream is not None:
+            stream.flush()
+        _flush_c_stdio()
+        held = tempfile.TemporaryFile()
+        saved = os.dup(fd)
+    except (OSError, ValueError):
+        if held is not None:
+            held.close()
+        saved = None
+    if saved is None:
+        yield
+        return
+    try:
         os.dup2(held.fileno(), fd)
         try:
             yield
         finally:
+            _flush_c_stdio()
             os.dup2(saved, fd)
-            os.close(saved)
+    finally:
+        os.close(saved)
+        with held:
             held.seek(0)
             text = held.read().decode(errors="replace")
-            kept = [line for line in text.splitlines(keepends=True) if not line.startswith(drop)]
-            if kept:
+        kept = [line for line in text.splitlines(keepends=True) if not line.startswith(drop)]
+        if kept and stream is not None:
+            with contextlib.suppress(OSError, ValueError):
                 stream.write("".join(kept))
                 stream.flush()
 

@@ -45,7 +45,9 @@ def configure_physics(client, physics, timestep_s: float) -> None:
     constraint force mixing, contact ERP and threshold). The contact threshold is a
     process-wide Bullet global, shared by every client of a process: it is set every time, to
     the recipe's value or Bullet's default, so that an episode never inherits another
-    recipe's; so is the constraint force mixing (Bullet's default 0)."""
+    recipe's. The solver and the constraint force mixing belong to the world (resetSimulation
+    puts both back to Bullet's sequential impulse and 0) and are set every time too, so a
+    world configured twice has the later recipe's."""
     threshold_mm = physics.contact_threshold_mm or BULLET_CONTACT_THRESHOLD_MM
     client.setGravity(0, 0, -GRAVITY)
     client.setTimeStep(timestep_s)
