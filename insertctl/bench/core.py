@@ -166,9 +166,28 @@ def record_script(
     return tuple(ticks)
 
 
+# physics settings the bare build does not make (it keeps Bullet's defaults for them); the
+# insertctl-side object speed check is not Bullet's
+REPLAYED = ("timestep_s", "solver_iterations", "max_speed_m_s")
+
+
+def _unreplayed_physics(physics) -> list[str]:
+    defaults = type(physics)()
+    return [
+        k
+        for k in type(physics).model_fields
+        if k not in REPLAYED and getattr(physics, k) != getattr(defaults, k)
+    ]
+
+
 def raw_spec(scene: InsertionScene, name: str, glance: VerticalPress, glances: int) -> RawSpec:
     """Everything the bare build needs, read from insertctl right after a reset (same math as
     `InsertionScene.reset`, so the bare world starts bit-identical)."""
+    unreplayed = _unreplayed_physics(scene.recipe.physics)
+    if unreplayed:
+        raise ValueError(
+            f"the bare build sets Bullet's step and solver iterations only; the recipe also sets physics.{', physics.'.join(unreplayed)}"
+        )
     script = record_script(scene, name, glance, glances)
     final = scene.client.getBasePositionAndOrientation(scene.obj)[0]
     scene.reset(name, ERROR, np.random.default_rng(SEED))
@@ -589,7 +608,8 @@ def main(argv: list[str] | None = None) -> int:
         )
     print(f"insertctl --help: {res['cli_help_s']:.2f} s (target < 1 s)")
     print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
-    return 0 if math.isfinite(res["ratio_vs_raw"]) else 1
+    # the two sides must integrate the same trajectory, or the ratio compares different work
+    return 0 if math.isfinite(res["ratio_vs_raw"]) and res["replay_max_abs_diff_m"] == 0 else 1
 
 
 if __name__ == "__main__":
