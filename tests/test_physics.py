@@ -131,12 +131,19 @@ def test_the_recipe_check_refuses_pad_friction_the_dantzig_solver_would_ignore()
     from tests.conftest import ROOT
 
     recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
+    dantzig = ["physics.solver=dantzig", "physics.global_cfm=1e-8"]
+    with pytest.raises(InvalidInput) as err:  # the recipe's pads (3 and 1 mm) under Dantzig
+        load_recipe(recipe, dantzig)
+    for key in ("pad_spin_mm", "pad_roll_mm"):
+        assert str(err.value).count(f"scene.hand.params.{key}: Bullet's Dantzig solver") == 1
     with pytest.raises(InvalidInput) as err:
-        load_recipe(recipe, ["scene.hand.params.pad_spin_mm=3"])
-    assert str(err.value).count("scene.hand.params.pad_spin_mm: Bullet's Dantzig solver") == 1
-    assert "pad_roll_mm" not in str(err.value)
-    # with the iterations they are solved
-    load_recipe(recipe, ["scene.hand.params.pad_spin_mm=3", "physics.solver=sequential_impulse"])
+        load_recipe(recipe, [*dantzig, "scene.hand.params.pad_roll_mm=0"])
+    assert "pad_spin_mm" in str(err.value) and "pad_roll_mm" not in str(err.value)
+    # without the pads' friction Dantzig is accepted, and with the iterations the pads are solved
+    load_recipe(
+        recipe, [*dantzig, "scene.hand.params.pad_spin_mm=0", "scene.hand.params.pad_roll_mm=0"]
+    )
+    load_recipe(recipe, [])
 
 
 def test_the_solver_fields_at_their_defaults_leave_earlier_runs_fingerprints_as_they_were():
