@@ -180,3 +180,24 @@ def test_the_core_bench_refuses_physics_its_bare_build_would_not_make():
         "global_cfm",
     ]
     assert _unreplayed_physics(PhysicsConfig(cone_friction=False)) == ["cone_friction"]
+
+
+def test_the_glances_bench_compares_solvers_by_override():
+    """`python -m insertctl.bench.glances --set ...` builds its scenes with the overrides after
+    the variant's own: Table II's recipe under Dantzig without the pads, as Table III's says."""
+    from insertctl.bench import glances
+
+    dantzig = [
+        "physics.solver=dantzig",
+        "physics.global_cfm=1e-8",
+        "scene.hand.params.pad_spin_mm=0",
+        "scene.hand.params.pad_roll_mm=0",
+    ]
+    for overrides, solver, pad in (([], "sequential_impulse", 3.0), (dantzig, "dantzig", 0.0)):
+        scene, glance = glances._scene("arm_tilts", overrides)
+        try:
+            assert scene.recipe.physics.solver == solver
+            assert scene.recipe.scene.hand.params.pad_spin_mm == pad
+            assert type(glance).__name__ == "ArmTilts"
+        finally:
+            scene.close()

@@ -14,6 +14,9 @@
   time spent inside Bullet's `stepSimulation`, and its cost per physics step (one more replay
   round, timed step by step): what is left once Python is gone.
 
+`--set` takes recipe overrides as `insertctl run --set` does (after each variant's own), so
+settings can be compared on the same glances; the replay runs in the world they built.
+
 Sides are interleaved round by round and each side's best round is kept (the machine's speed
 drifts between minutes).
 
@@ -41,11 +44,16 @@ OBJECT = "cuboid"
 SEED = 0
 
 
-def _scene(variant: str):
+def _scene(variant: str, overrides: list[str] = ()):
     loaded = load_variant(
         RECIPE,
         variant,
-        [f"scene.objects=[{OBJECT}]", "collect.test_objects=[]", f"eval.objects=[{OBJECT}]"],
+        [
+            f"scene.objects=[{OBJECT}]",
+            "collect.test_objects=[]",
+            f"eval.objects=[{OBJECT}]",
+            *overrides,
+        ],
     )
     r = typed(loaded.recipe)
     scene = InsertionScene(r, loaded.objects)
@@ -141,11 +149,12 @@ def time_raw(scene, script, in_step: list | None = None) -> tuple[float, float, 
     return wall, steps * scene.dt, c.getBasePositionAndOrientation(scene.obj)[0]
 
 
-def measure(rounds: int, glances: int) -> dict:
+def measure(rounds: int, glances: int, overrides: list[str] = ()) -> dict:
     out: dict = {"object": OBJECT, "glances_per_round": glances, "rounds": rounds}
+    out["overrides"] = list(overrides)
     per_primitive = {}
     for variant in ("vertical_press", "arm_tilts", "finger_perturbations"):
-        scene, glance = _scene(variant)
+        scene, glance = _scene(variant, overrides)
         try:
             time_insertctl(scene, glance, 1)  # warm-up
             best = math.inf
@@ -191,8 +200,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("results/bench/glances.json"))
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--glances", type=int, default=4)
+    ap.add_argument("--set", dest="overrides", action="append", default=[])
     args = ap.parse_args(argv)
-    result = measure(args.rounds, args.glances)
+    result = measure(args.rounds, args.glances, args.overrides)
     write_json(args.out, result)
     print(result)
     return 0
