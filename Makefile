@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench lint format clean install
+.PHONY: demo test test-slow test-hold bench lint format clean install
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -25,7 +25,11 @@ test: $(STAMP)
 
 # heavy runs: kill-anywhere resume, 1,000+ fuzzing cases, a Ray cluster losing its last node
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q -m slow -rP
+	$(BIN)/python -m pytest -q -m 'slow and not hold' -rP
+
+# the hold test with Table II's vertical press and arm tilts too (finger perturbations run above)
+test-hold: $(STAMP)
+	$(BIN)/python -m pytest -q -m hold -rP
 
 bench: $(STAMP)
 	$(BIN)/python -m insertctl.bench --out-dir results/bench

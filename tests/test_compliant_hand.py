@@ -550,8 +550,17 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
     }
 
 
-@pytest.mark.slow  # 100 episodes of 15 glances per primitive: 3.7-4.2 min each on 2 workers
-@pytest.mark.parametrize("primitive", ["vertical_press", "arm_tilts", "finger_perturbations"])
+# 100 episodes of 15 glances per primitive: 3.7-4.2 min each on 2 workers (up to 19 min on a
+# machine 4x slower); CI's test-slow runs the tables' own primitive, make test-hold all three
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "primitive",
+    [
+        pytest.param("vertical_press", marks=pytest.mark.hold),
+        pytest.param("arm_tilts", marks=pytest.mark.hold),
+        "finger_perturbations",
+    ],
+)
 def test_the_tables_hand_holds_its_object_through_15_glances_in_99_of_100_episodes(primitive):
     """The hold bench on Table II's glances (each variant's overrides of its recipe): 20
     seeded collect episodes per training object, every one run through all 15 glances with
