@@ -125,13 +125,23 @@ def test_switching_the_solver_prints_nothing():
     assert out.stdout == "configured\nconfigured\n" and out.stderr == ""
 
 
+# the compliant-hand recipes under Dantzig, as Table III's recipe gives them: the solver with
+# its regularisation, and the pads' torsional and rolling friction off (it leaves them unsolved)
+DANTZIG = [
+    "physics.solver=dantzig",
+    "physics.global_cfm=1e-8",
+    "scene.hand.params.pad_spin_mm=0",
+    "scene.hand.params.pad_roll_mm=0",
+]
+
+
 def test_the_recipe_check_refuses_pad_friction_the_dantzig_solver_would_ignore():
     from insertctl.errors import InvalidInput
     from insertctl.recipe.loader import load_recipe
     from tests.conftest import ROOT
 
     recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
-    dantzig = ["physics.solver=dantzig", "physics.global_cfm=1e-8"]
+    dantzig = DANTZIG[:2]  # the solver, the pads left at the recipe's
     with pytest.raises(InvalidInput) as err:  # the recipe's pads (3 and 1 mm) under Dantzig
         load_recipe(recipe, dantzig)
     for key in ("pad_spin_mm", "pad_roll_mm"):
@@ -140,9 +150,7 @@ def test_the_recipe_check_refuses_pad_friction_the_dantzig_solver_would_ignore()
         load_recipe(recipe, [*dantzig, "scene.hand.params.pad_roll_mm=0"])
     assert "pad_spin_mm" in str(err.value) and "pad_roll_mm" not in str(err.value)
     # without the pads' friction Dantzig is accepted, and with the iterations the pads are solved
-    load_recipe(
-        recipe, [*dantzig, "scene.hand.params.pad_spin_mm=0", "scene.hand.params.pad_roll_mm=0"]
-    )
+    load_recipe(recipe, DANTZIG)
     load_recipe(recipe, [])
 
 
@@ -187,13 +195,7 @@ def test_the_glances_bench_compares_solvers_by_override():
     the variant's own: Table II's recipe under Dantzig without the pads, as Table III's says."""
     from insertctl.bench import glances
 
-    dantzig = [
-        "physics.solver=dantzig",
-        "physics.global_cfm=1e-8",
-        "scene.hand.params.pad_spin_mm=0",
-        "scene.hand.params.pad_roll_mm=0",
-    ]
-    for overrides, solver, pad in (([], "sequential_impulse", 3.0), (dantzig, "dantzig", 0.0)):
+    for overrides, solver, pad in (([], "sequential_impulse", 3.0), (DANTZIG, "dantzig", 0.0)):
         scene, glance = glances._scene("arm_tilts", overrides)
         try:
             assert scene.recipe.physics.solver == solver

@@ -44,7 +44,7 @@ OBJECT = "cuboid"
 SEED = 0
 
 
-def _scene(variant: str, overrides: list[str] = ()):
+def _scene(variant: str, overrides: list[str]):
     loaded = load_variant(
         RECIPE,
         variant,
@@ -149,9 +149,13 @@ def time_raw(scene, script, in_step: list | None = None) -> tuple[float, float, 
     return wall, steps * scene.dt, c.getBasePositionAndOrientation(scene.obj)[0]
 
 
-def measure(rounds: int, glances: int, overrides: list[str] = ()) -> dict:
-    out: dict = {"object": OBJECT, "glances_per_round": glances, "rounds": rounds}
-    out["overrides"] = list(overrides)
+def measure(rounds: int, glances: int, overrides: list[str]) -> dict:
+    out: dict = {
+        "object": OBJECT,
+        "glances_per_round": glances,
+        "rounds": rounds,
+        "overrides": overrides,
+    }
     per_primitive = {}
     for variant in ("vertical_press", "arm_tilts", "finger_perturbations"):
         scene, glance = _scene(variant, overrides)
