@@ -61,3 +61,28 @@ def test_dfc_gain_recovers_a_known_gain():
     assert model["clipped"] == [False, False]
     flipped = frame.assign(err_x_mm=-frame["err_x_mm"])
     assert fit_dfc_gain(flipped, DFCGainParams())["clipped"] == [True, False]
+
+
+def test_dfc_gain_is_fitted_on_the_training_split_only():
+    """The held-out episodes are the ones the tables score: their glances cannot move K_p."""
+    rng = np.random.default_rng(1)
+    n = 100
+    f = rng.normal(size=(n, 2))
+    train = pd.DataFrame(
+        {
+            "split": "train",
+            "contact": True,
+            "inserted": False,
+            "flange_yaw_rad": 0.0,
+            "f_x_n": f[:, 0],
+            "f_y_n": f[:, 1],
+            "err_x_mm": 2.0 * f[:, 0],
+            "err_y_mm": 3.0 * f[:, 1],
+        }
+    )
+    held_out = train.assign(split="test", err_x_mm=-5.0 * f[:, 0], err_y_mm=9.0 * f[:, 1])
+    both = fit_dfc_gain(pd.concat([train, held_out], ignore_index=True), DFCGainParams())
+    assert both["kp_mm_per_n"] == pytest.approx([2.0, 3.0])
+    assert both["n_glances"] == n
+    with pytest.raises(ValueError, match="training split"):
+        fit_dfc_gain(held_out, DFCGainParams())

@@ -125,13 +125,21 @@ def test_switching_the_solver_prints_nothing():
     assert out.stdout == "configured\nconfigured\n" and out.stderr == ""
 
 
-# the compliant-hand recipes under Dantzig, as Table III's recipe gives them: the solver with
-# its regularisation, and the pads' torsional and rolling friction off (it leaves them unsolved)
+# the compliant-hand recipes under Dantzig: the solver with its regularisation, and the pads'
+# torsional and rolling friction off (it leaves them unsolved); and under the iterations with
+# the pads of 3 and 1 mm. The tests set every field themselves, so they hold whichever of the
+# two the recipes use.
 DANTZIG = [
     "physics.solver=dantzig",
     "physics.global_cfm=1e-8",
     "scene.hand.params.pad_spin_mm=0",
     "scene.hand.params.pad_roll_mm=0",
+]
+ITERATED = [
+    "physics.solver=sequential_impulse",
+    "physics.global_cfm=null",
+    "scene.hand.params.pad_spin_mm=3",
+    "scene.hand.params.pad_roll_mm=1",
 ]
 
 
@@ -141,17 +149,17 @@ def test_the_recipe_check_refuses_pad_friction_the_dantzig_solver_would_ignore()
     from tests.conftest import ROOT
 
     recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
-    dantzig = DANTZIG[:2]  # the solver, the pads left at the recipe's
-    with pytest.raises(InvalidInput) as err:  # the recipe's pads (3 and 1 mm) under Dantzig
-        load_recipe(recipe, dantzig)
+    dantzig, pads = DANTZIG[:2], ITERATED[2:]
+    with pytest.raises(InvalidInput) as err:  # pads of 3 and 1 mm under Dantzig
+        load_recipe(recipe, [*pads, *dantzig])
     for key in ("pad_spin_mm", "pad_roll_mm"):
         assert str(err.value).count(f"scene.hand.params.{key}: Bullet's Dantzig solver") == 1
     with pytest.raises(InvalidInput) as err:
-        load_recipe(recipe, [*dantzig, "scene.hand.params.pad_roll_mm=0"])
+        load_recipe(recipe, [*pads, *dantzig, "scene.hand.params.pad_roll_mm=0"])
     assert "pad_spin_mm" in str(err.value) and "pad_roll_mm" not in str(err.value)
     # without the pads' friction Dantzig is accepted, and with the iterations the pads are solved
     load_recipe(recipe, DANTZIG)
-    load_recipe(recipe, [])
+    load_recipe(recipe, ITERATED)
 
 
 def test_the_solver_fields_at_their_defaults_leave_earlier_runs_fingerprints_as_they_were():
@@ -192,10 +200,11 @@ def test_the_core_bench_refuses_physics_its_bare_build_would_not_make():
 
 def test_the_glances_bench_compares_solvers_by_override():
     """`python -m insertctl.bench.glances --set ...` builds its scenes with the overrides after
-    the variant's own: Table II's recipe under Dantzig without the pads, as Table III's says."""
+    the variant's own: Table II's recipe under the iterations with pads, and under Dantzig
+    without them."""
     from insertctl.bench import glances
 
-    for overrides, solver, pad in (([], "sequential_impulse", 3.0), (DANTZIG, "dantzig", 0.0)):
+    for overrides, solver, pad in ((ITERATED, "sequential_impulse", 3.0), (DANTZIG, "dantzig", 0.0)):
         scene, glance = glances._scene("arm_tilts", overrides)
         try:
             assert scene.recipe.physics.solver == solver

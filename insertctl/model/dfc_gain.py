@@ -1,8 +1,10 @@
 """Fit the diagonal gain K_p of eq. (1) from collected glances.
 
 Eq. (1) is meant to send the object to the hole: a = -e, so K_p is the least-squares fit of
-e_xy = K_p (R_z f_t) per axis, over glances that touched the surface. A negative fit (force
-carrying no usable direction) is clipped to `min_kp_mm_per_n` and flagged.
+e_xy = K_p (R_z f_t) per axis, over the training split's glances that touched the surface
+(the held-out split's episodes are the ones the tables score, so they stay out of the fit, as
+they stay out of the TCN's). A negative fit (force carrying no usable direction) is clipped to
+`min_kp_mm_per_n` and flagged.
 """
 
 from __future__ import annotations
@@ -16,10 +18,14 @@ from insertctl.model.params import DFCGainParams
 
 
 def fit_dfc_gain(glances: pd.DataFrame, params: DFCGainParams) -> dict:
-    g = glances[glances["contact"] & ~glances["inserted"]]
+    keep = glances["contact"] & ~glances["inserted"]
+    if "split" in glances:
+        keep &= glances["split"] == "train"
+    g = glances[keep]
     if len(g) < 2:
         raise ValueError(
-            "dfc_gain: fewer than 2 contact glances collected; raise collect.episodes_per_object"
+            "dfc_gain: fewer than 2 contact glances in the training split; raise "
+            "collect.episodes_per_object"
         )
     c, s = np.cos(g["flange_yaw_rad"].to_numpy()), np.sin(g["flange_yaw_rad"].to_numpy())
     fx, fy = g["f_x_n"].to_numpy(), g["f_y_n"].to_numpy()
