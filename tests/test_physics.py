@@ -204,7 +204,10 @@ def test_the_glances_bench_compares_solvers_by_override():
     without them."""
     from insertctl.bench import glances
 
-    for overrides, solver, pad in ((ITERATED, "sequential_impulse", 3.0), (DANTZIG, "dantzig", 0.0)):
+    for overrides, solver, pad in (
+        (ITERATED, "sequential_impulse", 3.0),
+        (DANTZIG, "dantzig", 0.0),
+    ):
         scene, glance = glances._scene("arm_tilts", overrides)
         try:
             assert scene.recipe.physics.solver == solver
