@@ -107,6 +107,25 @@ def test_the_hand_drops_an_object_without_tension_and_says_so():
         assert scene.dropped().startswith("dropped:")
 
 
+def test_an_object_lost_between_glances_ends_the_episode_invalid_even_where_it_drifted():
+    """The tables count lost objects: one that left the grasp during the lift and move is an
+    invalid episode with its reason, not a drifted one, though it lies past the drift bound."""
+    from insertctl.episodes.episode import GlanceEpisode
+
+    recipe = make_recipe("cylinder", glance="vertical_press")
+    primitive = parts.GLANCES.get("vertical_press").load()(recipe.glance.params)
+    with make_scene(recipe) as scene:
+        episode = GlanceEpisode(scene, primitive, recipe)
+        episode.begin("cylinder", np.array([0.024, 0, 0, 0, 0]), np.random.default_rng(0))
+        assert not episode.done and scene.dropped() == ""
+        # out of the fingers, 70 mm beside the hole (the grasp 24 mm): past the 25 mm bound
+        _, orn = scene.client.getBasePositionAndOrientation(scene.obj)
+        scene.client.resetBasePositionAndOrientation(scene.obj, [0.07, 0.0, 0.03], orn)
+        assert episode.advance(np.zeros(3)) is None
+        assert scene.evaluate()["drifted"]
+        assert episode.outcome == "invalid" and episode.reason.startswith("dropped:")
+
+
 def test_the_pads_grip_with_their_set_friction_only_once_closed():
     """Lateral, torsional and rolling pad friction are off while the fingers slide closed on
     the object in its jig, and as set (Bullet's spinning and rolling friction, m) once the
@@ -209,6 +228,21 @@ def test_arm_tilts_turn_the_wrist_and_finger_perturbations_the_tendons():
         assert ((peaks > 1e-6).sum(axis=1) <= 1).all()
         assert peaks[-1] == pytest.approx([0, 0, 0])
         assert hand.servo == pytest.approx(held)
+
+
+def test_the_exploration_turns_the_object_in_the_compliant_grasp_and_not_in_the_rigid_holder():
+    """A glance's explore_tilt: the largest (roll, pitch) turn in the grasp during the
+    exploration, from the pose under the push-down (the hand study reports it)."""
+    turned = {}
+    for hand, glance in (("model_o", "finger_perturbations"), ("rigid_holder", "vertical_press")):
+        recipe = make_recipe("cuboid", hand=hand, glance=glance)
+        primitive = parts.GLANCES.get(glance).load()(recipe.glance.params)
+        with make_scene(recipe) as scene:
+            scene.reset("cuboid", np.array([0.012, 0.004, 0.05, 0, 0]), np.random.default_rng(1))
+            g = primitive.run(scene)
+            assert g.contact
+            turned[hand] = math.degrees(g.explore_tilt)
+    assert turned["model_o"] > MEASURABLE_DEG and turned["rigid_holder"] < 0.2
 
 
 def test_the_rigid_holder_keeps_its_object_where_the_grasp_put_it():

@@ -192,6 +192,7 @@ def test_in_grasp_tilt_is_measured_from_the_tilt_the_grasp_was_given(tmp_path):
         "contact": [True, False, True, True],
         "grasp_roll_deg": [3.0, 40.0, 5.0, 5.0],
         "grasp_pitch_deg": [4.0, 0.0, 2.0, 10.0],
+        "explore_tilt_deg": [1.0, 9.0, 2.0, 3.0],
     })  # fmt: skip
     glances.to_parquet(stage / "glances.parquet")
     pd.DataFrame(
@@ -204,6 +205,9 @@ def test_in_grasp_tilt_is_measured_from_the_tilt_the_grasp_was_given(tmp_path):
     tilt = in_grasp_tilt(ctx)  # per contact glance: 5 (3-4-5), 0, 8
     assert tilt["tilt_median_deg"] == 5.0
     assert np.isclose(tilt["tilt_p90_deg"], np.percentile([5.0, 0.0, 8.0], 90))
+    # the exploration's further turn, over the same contact glances
+    assert tilt["explore_tilt_median_deg"] == 2.0
+    assert np.isclose(tilt["explore_tilt_p90_deg"], np.percentile([1.0, 2.0, 3.0], 90))
 
 
 def test_table_iis_collection_gives_the_training_objects_their_held_out_episodes_and_the_novel_ones_theirs():

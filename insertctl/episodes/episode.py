@@ -111,8 +111,8 @@ class GlanceEpisode:
         return bool(self.outcome)
 
     def advance(self, action: np.ndarray, aim=None):
-        """Lift, move by the action (m, m, rad, hole frame), glance; None when the move drifted
-        out of bounds (the episode ends there). `aim(scene)`, where given, replaces the action
+        """Lift, move by the action (m, m, rad, hole frame), glance; None when the object was
+        lost on the way (invalid) or the move drifted out of bounds (the episode ends there). `aim(scene)`, where given, replaces the action
         once the object hangs free above the surface (data collection aiming at an error)."""
         scene = self.scene
         self.move = action  # the move made, logged beside the glance it follows
@@ -122,6 +122,10 @@ class GlanceEpisode:
         if aim is not None:
             action = self.move = aim(scene)
         scene.move_to([pos[0] + action[0], pos[1] + action[1], hover], yaw + action[2])
+        dropped = scene.dropped()
+        if dropped:  # lost on the way: invalid (as in a glance), even where it also drifted
+            self.outcome, self.reason = "invalid", dropped
+            return None
         if scene.evaluate()["drifted"]:
             self.outcome = "drifted"
             return None
@@ -200,7 +204,8 @@ def run_episode(
 
 def _glance_row(task: EpisodeTask, episode: GlanceEpisode, split: str) -> dict:
     """Errors are the object's pose in the hole frame (object minus hole), before the glance;
-    the in-grasp pose is the object's in the palm frame under the push-down."""
+    the in-grasp pose is the object's in the palm frame under the push-down, and
+    explore_tilt_deg how far the exploration then turned it in the grasp (at most)."""
     glance, before = episode.glance, episode.before
     ig = glance.in_grasp
     return {
@@ -219,6 +224,7 @@ def _glance_row(task: EpisodeTask, episode: GlanceEpisode, split: str) -> dict:
         "grasp_roll_deg": rad_to_deg(ig[3]),
         "grasp_pitch_deg": rad_to_deg(ig[4]),
         "grasp_yaw_deg": rad_to_deg(ig[5]),
+        "explore_tilt_deg": rad_to_deg(glance.explore_tilt),
         "contact": glance.contact,
         "inserted": episode.inserted,
         "predicted_inserted": episode.predicted,

@@ -22,6 +22,7 @@ GLANCE_COLUMNS = [
     "grasp_roll_deg",
     "grasp_pitch_deg",
     "grasp_yaw_deg",
+    "explore_tilt_deg",
     "contact",
     "inserted",
     "predicted_inserted",

@@ -22,6 +22,9 @@ class Glance:
     error: tuple[float, float, float] = (0.0, 0.0, 0.0)  # e = (x_m, y_m, theta_rad) before
     tilt: tuple[float, float] = (0.0, 0.0)  # (alpha, gamma) rad, roll and pitch before
     in_grasp: tuple[float, ...] = (0.0,) * 6  # object in the palm frame under the push-down
+    # rad: the largest turn sqrt(droll^2 + dpitch^2) of the object in the grasp during the
+    # exploration, from its pose under the push-down (the compliance the exploration moves)
+    explore_tilt: float = 0.0
     inserted: bool = False  # after the glance
 
 

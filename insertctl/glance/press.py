@@ -14,6 +14,8 @@ surface (the object went down into the hole) encodes its descent instead.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from insertctl.glance.base import (
@@ -73,6 +75,7 @@ class PressGlance:
                 break
         pushdown_from = len(samples)
         in_grasp = None
+        explore_tilt = 0.0
         if contact:
             z_contact = scene.flange()[0][2]
             target = [pos[0], pos[1], z_contact - mm_to_m(p.press_depth_mm)]
@@ -80,7 +83,16 @@ class PressGlance:
             for _ in range(max(1, round(p.pushdown_hold_s / scene.sample_dt))):
                 record(PHASE_PUSHDOWN)
             in_grasp = scene.in_grasp()  # loaded by the push-down
-            self.explore(scene, target, record)
+            roll0, pitch0 = in_grasp[3], in_grasp[4]
+
+            def record_explore(phase: int) -> np.ndarray:
+                nonlocal explore_tilt
+                s = record(phase)
+                now = scene.in_grasp()
+                explore_tilt = max(explore_tilt, math.hypot(now[3] - roll0, now[4] - pitch0))
+                return s
+
+            self.explore(scene, target, record_explore)
             scene.command(target, yaw, limit)
 
         tared = np.asarray(samples) - tare
@@ -100,5 +112,6 @@ class PressGlance:
             error=truth["error"],
             tilt=truth["tilt"],
             in_grasp=in_grasp if in_grasp is not None else scene.in_grasp(),
+            explore_tilt=explore_tilt,
             inserted=bool(scene.evaluate()["success"]),
         )

@@ -166,8 +166,14 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
     if tilt:
         text += (
             f"In-grasp tilt under the push-down: median {tilt['tilt_median_deg']:.1f}°, "
-            f"90th percentile {tilt['tilt_p90_deg']:.1f}° (collected glances).\n"
+            f"90th percentile {tilt['tilt_p90_deg']:.1f}° (collected glances)"
         )
+        if "explore_tilt_median_deg" in tilt:
+            text += (
+                f"; turned further by the exploration: median {tilt['explore_tilt_median_deg']:.1f}°, "
+                f"90th percentile {tilt['explore_tilt_p90_deg']:.1f}°"
+            )
+        text += ".\n"
     if reference in POLICY_TABLES:
         pooled = table[table["object"] == "all"].set_index("controller")
         verdicts = _check(reference, pooled)
@@ -206,7 +212,9 @@ def in_grasp_tilt(ctx) -> dict:
     in-grasp pose relative to the tilt the episode's grasp was given (`init_roll_deg`,
     `init_pitch_deg`: uncertainty.roll_pitch_deg). Not relative to the episode's first
     contact glance: that glance would count as 0 by construction, and in a grasp that seldom
-    meets the surface (one contact glance in most episodes) the median would be 0."""
+    meets the surface (one contact glance in most episodes) the median would be 0. Beside it,
+    where the glances have it, the same of `explore_tilt_deg`: how far the exploration (the
+    press, the tilts, the finger perturbations) then turned the object in the grasp."""
     from insertctl.rundir import read_table
 
     g = _collected(ctx)
@@ -219,10 +227,14 @@ def in_grasp_tilt(ctx) -> dict:
     tilt = np.hypot(g["grasp_roll_deg"] - g["init_roll_deg"], g["grasp_pitch_deg"] - g["init_pitch_deg"])  # fmt: skip
     if not len(tilt):
         return {}
-    return {
+    out = {
         "tilt_median_deg": float(np.median(tilt)),
         "tilt_p90_deg": float(np.percentile(tilt, 90)),
     }
+    if "explore_tilt_deg" in g:
+        out["explore_tilt_median_deg"] = float(np.median(g["explore_tilt_deg"]))
+        out["explore_tilt_p90_deg"] = float(np.percentile(g["explore_tilt_deg"], 90))
+    return out
 
 
 # ---- recipes with variants ---------------------------------------------------------------
@@ -348,7 +360,8 @@ def REFERENCES_CLF() -> dict:  # noqa: N802
 
 def hand_study_join(parent, variants: list) -> pd.DataFrame:
     """One row per setting (hand × primitive): localisation error, SL success pooled over the
-    objects with its interval, and the in-grasp tilt under the push-down."""
+    objects with its interval, and the in-grasp tilt under the push-down and during the
+    exploration."""
     rows = []
     for ctx in variants:
         t = pd.read_csv(ctx.run.tables / "compliant_hand_hand_study.csv")
@@ -370,6 +383,8 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
             "invalid": int(pooled["invalid"]),
             "tilt_median_deg": s.get("tilt_median_deg", math.nan),
             "tilt_p90_deg": s.get("tilt_p90_deg", math.nan),
+            "explore_tilt_median_deg": s.get("explore_tilt_median_deg", math.nan),
+            "explore_tilt_p90_deg": s.get("explore_tilt_p90_deg", math.nan),
         })  # fmt: skip
     table = pd.DataFrame(rows)
     tables = parent.run.tables
@@ -380,7 +395,8 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
         "mean's 95 % interval, clustered by episode); sl_success: SL "
         "over valid episodes on the training objects, Wilson 95 % interval; invalid: episodes "
         "whose object left the hand; tilt: the object's tilt in the grasp under the push-down "
-        "(median and 90th percentile over the collected glances).\n"
+        "(median and 90th percentile over the collected glances); explore_tilt: the largest "
+        "further turn in the grasp during each glance's exploration (the same statistics).\n"
     )
     write_text(tables / "compliant_hand_hand_study.md", text)
     return table
