@@ -84,10 +84,15 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
         "mean error, orientation",
         "success",
         "glances",
+        "classifier false positives / negatives",
     }
     assert "(paper 93 %)" in table[table["metric"] == "success"]["cylinder"].iloc[-1]
     clf = pd.read_csv(root / "tables" / "compliant_hand_classifier.csv")
     assert set(clf["objects"]) == {"train objects", "test objects"}
+    # the baseline of answering "on the surface" to every scored glance
+    np.testing.assert_allclose(
+        clf["always_surface_%"], 100 * (clf["glances"] - clf["inside"]) / clf["glances"]
+    )
     claims = pd.read_csv(root / "tables" / "claims.csv")
     assert len(claims) == 4 and set(claims["reproduced"]) <= {"yes", "no", "not checked"}
     # the localisation claim is settled by the clustered intervals the models carry
@@ -98,6 +103,18 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
         assert (root / v / "figures" / "training_curves.png").exists()
         summary = pd.read_csv(root / v / "tables" / "summary.csv").iloc[0]
         assert summary["primitive"] == v and summary["loc_n"] > 0
+        # each training object's cell: its own glances' mean error, as its setting's model has it
+        rows = table[table["primitive"] == v].set_index("metric")
+        scored = [o for o in ("cylinder", "cuboid") if f"loc_obj_{o}_pos_mm" in summary]
+        assert scored
+        for obj in scored:
+            want = summary[f"loc_obj_{obj}_pos_mm"]
+            assert rows.loc["mean error, position", obj] == f"{want:.1f} mm"
+        # false positives / negatives: the setting's own SL episodes, per object
+        own = pd.read_csv(root / v / "tables" / "compliant_hand_table_ii.csv")
+        own = own[own["controller"] == own["controller"].iloc[0]].set_index("object")
+        fp, fn = int(own["false_positives"]["all"]), int(own["false_negatives"]["all"])
+        assert rows.loc["classifier false positives / negatives", "all"] == f"{fp} / {fn}"
         assert (
             summary["loc_pos_err_lo_mm"] < summary["loc_pos_err_mm"] < summary["loc_pos_err_hi_mm"]
         )

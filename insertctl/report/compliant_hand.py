@@ -100,10 +100,12 @@ def _header(ctx, title: str) -> str:
     return head + (f"{r.description.strip()}\n\n" if r.description else "")
 
 
-CLASSIFIER_SHOWN = ["primitive", "objects", "glances", "inside", "accuracy"]
+CLASSIFIER_SHOWN = ["primitive", "objects", "glances", "inside", "accuracy", "always_surface"]
 CLASSIFIER_NOTE = (
     "\nglances: the held-out test glances scored, spread evenly over the group's objects; "
-    "inside: how many of them went into the hole (the rest pressed on the surface).\n"
+    "inside: how many of them went into the hole (the rest pressed on the surface); "
+    'always_surface: the accuracy of answering "on the surface" to every one of them, the '
+    "baseline a classifier has to beat where few glances go in.\n"
 )
 
 
@@ -124,6 +126,11 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
         "primitive": ctx.recipe.glance.name,
         "hand": ctx.recipe.scene.hand.name,
         **{f"loc_{k}": v for k, v in loc.items() if not isinstance(v, dict)},
+        **{
+            f"loc_obj_{obj}_{k}": v
+            for obj, figures in loc.get("per_object", {}).items()
+            for k, v in figures.items()
+        },
         **{f"clf_{k}_accuracy_%": 100.0 * v["accuracy"] for k, v in clf.items()},
         **{f"clf_{k}_n": v["n"] for k, v in clf.items()},
         **{f"clf_{k}_inside": v["inside"] for k, v in clf.items() if "inside" in v},
@@ -238,6 +245,13 @@ def in_grasp_tilt(ctx) -> dict:
 
 
 # ---- recipes with variants ---------------------------------------------------------------
+def _object_mean(summary, obj: str, key: str, unit: str) -> str:
+    """One training object's mean localisation error from a setting's summary ('' where the
+    model has none for it)."""
+    v = summary.get(f"loc_obj_{obj}_{key}", math.nan)
+    return "" if v != v else f"{v:.1f}{unit}"
+
+
 def table_ii_join(parent, variants: list) -> pd.DataFrame:
     """Table II from one variant per primitive: rows primitive × {position error, orientation
     error, success, glances}, columns the training objects (and all); the classifier table;
@@ -262,14 +276,14 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
             {
                 "primitive": prim,
                 "metric": "mean error, position",
-                **{o: pos if o == "all" else "" for o in objs},
+                **{o: pos if o == "all" else _object_mean(s, o, "pos_mm", " mm") for o in objs},
             }
         )
         rows.append(
             {
                 "primitive": prim,
                 "metric": "mean error, orientation",
-                **{o: orn if o == "all" else "" for o in objs},
+                **{o: orn if o == "all" else _object_mean(s, o, "orn_deg", "°") for o in objs},
             }
         )
         rows.append(
@@ -283,6 +297,11 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
                 f" (paper {pg})" if pg is not None else ""
             )
         rows.append({"primitive": prim, "metric": "glances", **glances})
+        if {"false_positives", "false_negatives"} <= set(by_obj.columns):
+            rows.append({
+                "primitive": prim, "metric": "classifier false positives / negatives",
+                **{o: f"{int(by_obj['false_positives'][o])} / {int(by_obj['false_negatives'][o])}" for o in objs},
+            })  # fmt: skip
         k, n = int(by_obj["successes"]["all"]), int(by_obj["trials"]["all"])
         wide[prim] = {
             "pos_err_mm": float(s.get("loc_pos_err_mm", math.nan)),
@@ -297,11 +316,15 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
             acc = s.get(f"clf_{where}_accuracy_%", math.nan)
             n_clf = s.get(f"clf_{where}_n", math.nan)
             ok = int(round(acc * n_clf / 100)) if acc == acc else 0
+            inside = s.get(f"clf_{where}_inside", math.nan)
+            surface = 100.0 * (n_clf - inside) / n_clf if n_clf and inside == inside else math.nan
             clf_rows.append({
                 "primitive": prim, "objects": where.replace("_", " "),
-                "glances": n_clf, "inside": s.get(f"clf_{where}_inside", math.nan),
+                "glances": n_clf, "inside": inside,
                 "accuracy_%": acc,
                 "accuracy": _cell(ok, int(n_clf), REFERENCES_CLF()[where]) if acc == acc else "–",
+                "always_surface_%": surface,
+                "always_surface": "–" if surface != surface else f"{surface:.0f} %",
             })  # fmt: skip
         collected[prim] = _collected(ctx)
     table = pd.DataFrame(rows).fillna("")
@@ -328,7 +351,10 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     text = _header(parent, "compliant-hand paper, Table II") + to_markdown(table)
     text += (
         "\nMean error: the TCN's localisation error on the held-out glances (mean ± std of the "
-        "planar position error's norm, and of the yaw error). Success: SL (eq. 2) over valid "
+        "planar position error's norm, and of the yaw error, over all of them; per object the "
+        "mean over that object's glances; the paper gives one value per primitive). "
+        "Classifier false positives / negatives: SL's episodes' glances the insertion "
+        "classifier called in while not in (ending the episode) or not in while in. Success: SL (eq. 2) over valid "
         "episodes, with the Wilson 95 % interval; glances: mean over valid episodes. The "
         "claims compare the mean position errors by their 95 % intervals clustered by episode "
         "(the glances of an episode share its grasp), and the classifiers' accuracies by "
