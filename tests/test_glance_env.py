@@ -48,6 +48,8 @@ def test_observation_is_one_glance_and_the_previous_action(env):
     assert obs.shape == (k * 6 + 3,) and env.observation_space.contains(obs)
     assert np.all(obs[-3:] == 0)
     assert set(info) >= {"error", "tilt_deg", "inserted", "classifier_inserted"}
+    # no models given: no classifier, and info says its flag is the ground truth's
+    assert info["classified"] is False and info["classifier_inserted"] == info["inserted"]
     action = np.array([0.2, -0.1, 0.05], dtype=np.float32)
     obs, reward, terminated, truncated, info = env.step(action)
     assert np.allclose(obs[-3:], action)

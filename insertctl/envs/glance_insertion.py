@@ -10,7 +10,8 @@ recipe's `episode.insertion_reward`; the `insertion_reward` keyword overrides it
 Terminated when the episode's judge (the classifier where `models` holds one, else ground
 truth) says inserted; truncated after the recipe's glances or past its drift bounds, or when
 the object leaves the hand. `info` carries the true error and tilt, and the
-classifier's and ground truth's insertion flags; the last glance itself (raw trace, push-down
+classifier's and ground truth's insertion flags (`classified` False where no classifier was
+given: its flag is then the ground truth's); the last glance itself (raw trace, push-down
 force) is `env.episode.glance`.
 
 The eval stage drives its episodes through the same `GlanceEpisode`, so an external agent
@@ -218,6 +219,8 @@ class GlanceInsertionEnv(gymnasium.Env):
             "tilt_deg": np.array([rad_to_deg(glance.tilt[0]), rad_to_deg(glance.tilt[1])]),
             "inserted": bool(ep.inserted),
             "classifier_inserted": bool(ep.predicted),
+            # False: no classifier was given (`models`), and classifier_inserted is the truth
+            "classified": self.classifier is not None,
             "outcome": ep.outcome,
             "reason": ep.reason,
             "n_glances": ep.n_glances,
