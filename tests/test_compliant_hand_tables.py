@@ -269,3 +269,46 @@ def test_a_novel_objects_episode_count_at_its_default_leaves_earlier_runs_finger
 
     assert collect() == collect("collect.test_object_episodes=null") == committed
     assert collect("collect.test_object_episodes=3") != committed
+
+
+def test_the_hand_study_joins_one_row_per_setting_from_each_settings_tables(tmp_path):
+    """hand_study_join: a setting's row takes its localisation, pooled SL success, invalid
+    count and in-grasp tilts (under the push-down and during the exploration) from the
+    setting's own tables; a setting whose glances lack the explore tilt shows none."""
+    from types import SimpleNamespace
+
+    from insertctl.report.compliant_hand import hand_study_join
+
+    def setting(name, hand, primitive, pos, success, invalid, explore):
+        tables = tmp_path / name / "tables"
+        tables.mkdir(parents=True)
+        pd.DataFrame({
+            "controller": ["sl", "sl"], "object": ["cylinder", "all"],
+            "success": ["x", success], "success_%": [0.0, 10.0], "invalid": [0, invalid],
+        }).to_csv(tables / "compliant_hand_hand_study.csv", index=False)  # fmt: skip
+        summary = {"hand": hand, "primitive": primitive, "loc_pos_err_mm": pos,
+                   "tilt_median_deg": 1.5, "tilt_p90_deg": 4.0}  # fmt: skip
+        if explore is not None:
+            summary |= {"explore_tilt_median_deg": explore, "explore_tilt_p90_deg": 2 * explore}
+        pd.DataFrame([summary]).to_csv(tables / "summary.csv", index=False)
+        return SimpleNamespace(variant=name, run=SimpleNamespace(tables=tables))
+
+    parent_tables = tmp_path / "parent"
+    parent_tables.mkdir()
+    parent = SimpleNamespace(
+        run=SimpleNamespace(tables=parent_tables),
+        recipe=SimpleNamespace(name="compliant_hand_hand_study", description="d"),
+    )
+    variants = [
+        setting("rigid_vertical_press", "rigid_holder", "vertical_press", 7.4, "9 % [6, 15]", 0, None),
+        setting("seated_finger_perturbations", "model_o", "finger_perturbations", 7.6, "12 % [8, 18]", 1, 3.0),
+    ]  # fmt: skip
+    table = hand_study_join(parent, variants).set_index("setting")
+    assert list(table.index) == ["rigid_vertical_press", "seated_finger_perturbations"]
+    row = table.loc["seated_finger_perturbations"]
+    assert (row["hand"], row["primitive"], row["pos_err_mm"]) == ("model_o", "finger_perturbations", 7.6)  # fmt: skip
+    assert (row["sl_success"], row["invalid"]) == ("12 % [8, 18]", 1)
+    assert (row["explore_tilt_median_deg"], row["explore_tilt_p90_deg"]) == (3.0, 6.0)
+    assert np.isnan(table.loc["rigid_vertical_press", "explore_tilt_median_deg"])
+    md = (parent_tables / "compliant_hand_hand_study.md").read_text()
+    assert "| seated_finger_perturbations | model_o | finger_perturbations |" in md
