@@ -169,3 +169,13 @@ def test_the_default_environment_passes_the_checker():
         check_env(env, skip_render_check=True)
     finally:
         env.close()
+
+
+def test_without_its_default_recipe_on_disk_the_env_says_to_pass_one(monkeypatch, tmp_path):
+    """An installed copy of the package has no recipes/: the default recipe is looked up
+    when the environment is made, and a missing one is a clear error, not a loader trace."""
+    from insertctl.envs import glance_insertion
+
+    monkeypatch.setattr(glance_insertion, "DEFAULT_RECIPE", tmp_path / "table_ii.yaml")
+    with pytest.raises(FileNotFoundError, match="pass recipe=<path>"):
+        glance_insertion.GlanceInsertionEnv()

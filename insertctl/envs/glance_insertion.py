@@ -39,7 +39,7 @@ class GlanceInsertionEnv(gymnasium.Env):
 
     def __init__(
         self,
-        recipe: str | Path = DEFAULT_RECIPE,
+        recipe: str | Path | None = None,
         variant: str | None = "finger_perturbations",
         object_name: str | None = None,
         overrides: tuple[str, ...] | list[str] = (),
@@ -53,6 +53,14 @@ class GlanceInsertionEnv(gymnasium.Env):
         from insertctl.recipe.loader import load_recipe, load_variant, typed
         from insertctl.scene.scene import InsertionScene
 
+        if recipe is None:  # the finger-perturbation recipe of Table II, from the checkout
+            recipe = DEFAULT_RECIPE
+            if not recipe.is_file():
+                raise FileNotFoundError(
+                    f"GlanceInsertion-v0's default recipe is the repository's "
+                    f"recipes/compliant_hand/table_ii.yaml, not found at {recipe} (an "
+                    "installed copy of the package carries no recipes): pass recipe=<path>"
+                )
         if variant is not None and variant not in load_recipe(recipe).recipe.variants:
             variant = None  # a recipe without that variant: the recipe itself
         self.loaded = load_variant(recipe, variant, list(overrides))
