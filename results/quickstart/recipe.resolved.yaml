@@ -51,6 +51,8 @@ physics:
   solver_iterations: 50
   contact_threshold_mm: null
   contact_erp: null
+  solver: sequential_impulse
+  global_cfm: null
   cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
@@ -101,6 +103,7 @@ collect:
   objects: null
   test_episodes_per_object: 0
   test_objects: []
+  test_object_episodes: null
 train:
   models:
   - name: dfc_gain
