@@ -97,14 +97,21 @@ class GlanceEpisode:
             self.false_positives += 1
         if self.inserted and not self.predicted:
             self.false_negatives += 1
-        dropped = scene.dropped()
-        if dropped:
-            self.outcome, self.reason = "invalid", dropped
-        elif self.predicted:
+        if self._lost():
+            return glance
+        if self.predicted:
             self.outcome = "success" if self.inserted else "false_positive"
         elif self.n_glances >= self.recipe.episode.max_glances:
             self.outcome = "failed"
         return glance
+
+    def _lost(self) -> bool:
+        """A lost object ends the episode as invalid with its reason (the tables count it),
+        found after a glance or after the move between glances, drifted or not."""
+        dropped = self.scene.dropped()
+        if dropped:
+            self.outcome, self.reason = "invalid", dropped
+        return bool(dropped)
 
     @property
     def done(self) -> bool:
@@ -112,8 +119,9 @@ class GlanceEpisode:
 
     def advance(self, action: np.ndarray, aim=None):
         """Lift, move by the action (m, m, rad, hole frame), glance; None when the object was
-        lost on the way (invalid) or the move drifted out of bounds (the episode ends there). `aim(scene)`, where given, replaces the action
-        once the object hangs free above the surface (data collection aiming at an error)."""
+        lost on the way (invalid) or the move drifted out of bounds (the episode ends there).
+        `aim(scene)`, where given, replaces the action once the object hangs free above the
+        surface (data collection aiming at an error)."""
         scene = self.scene
         self.move = action  # the move made, logged beside the glance it follows
         pos, yaw = scene.flange()
@@ -122,9 +130,7 @@ class GlanceEpisode:
         if aim is not None:
             action = self.move = aim(scene)
         scene.move_to([pos[0] + action[0], pos[1] + action[1], hover], yaw + action[2])
-        dropped = scene.dropped()
-        if dropped:  # lost on the way: invalid (as in a glance), even where it also drifted
-            self.outcome, self.reason = "invalid", dropped
+        if self._lost():
             return None
         if scene.evaluate()["drifted"]:
             self.outcome = "drifted"

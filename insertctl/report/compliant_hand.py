@@ -234,14 +234,17 @@ def in_grasp_tilt(ctx) -> dict:
     tilt = np.hypot(g["grasp_roll_deg"] - g["init_roll_deg"], g["grasp_pitch_deg"] - g["init_pitch_deg"])  # fmt: skip
     if not len(tilt):
         return {}
-    out = {
-        "tilt_median_deg": float(np.median(tilt)),
-        "tilt_p90_deg": float(np.percentile(tilt, 90)),
-    }
+    out = _median_p90("tilt", tilt)
     if "explore_tilt_deg" in g:
-        out["explore_tilt_median_deg"] = float(np.median(g["explore_tilt_deg"]))
-        out["explore_tilt_p90_deg"] = float(np.percentile(g["explore_tilt_deg"], 90))
+        out |= _median_p90("explore_tilt", g["explore_tilt_deg"])
     return out
+
+
+def _median_p90(name: str, deg) -> dict:
+    return {
+        f"{name}_median_deg": float(np.median(deg)),
+        f"{name}_p90_deg": float(np.percentile(deg, 90)),
+    }
 
 
 # ---- recipes with variants ---------------------------------------------------------------
@@ -354,8 +357,8 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
         "planar position error's norm, and of the yaw error, over all of them; per object the "
         "mean over that object's glances; the paper gives one value per primitive). "
         "Classifier false positives / negatives: SL's episodes' glances the insertion "
-        "classifier called in while not in (ending the episode) or not in while in. Success: SL (eq. 2) over valid "
-        "episodes, with the Wilson 95 % interval; glances: mean over valid episodes. The "
+        "classifier called in while not in (ending the episode) or not in while in. "
+        "Success: SL (eq. 2) over valid episodes, with the Wilson 95 % interval; glances: mean over valid episodes. The "
         "claims compare the mean position errors by their 95 % intervals clustered by episode "
         "(the glances of an episode share its grasp), and the classifiers' accuracies by "
         "Wilson intervals.\n"
