@@ -15,6 +15,7 @@ import json
 import shutil
 import sys
 import time
+from datetime import datetime, timezone
 from pathlib import Path
 
 import pandas as pd
@@ -26,7 +27,7 @@ from insertctl.episodes.episode import EpisodeTask
 from insertctl.episodes.kind import kind_of
 from insertctl.errors import DamagedFile, InvalidInput, RunFailure
 from insertctl.recipe.loader import Loaded, resolved_yaml, section
-from insertctl.rundir import RunDir, read_json, read_models, read_table, write_model
+from insertctl.rundir import RunDir, git_commit, read_json, read_models, read_table, write_model
 from insertctl.runner.backend import Backend, make_backend
 from insertctl.runner.worker import WorkerSpec
 
@@ -194,12 +195,13 @@ def _shard_paths(shards: Path, key: str, rows: str) -> tuple[Path, Path]:
 
 def _finished_shards(
     shards: Path, tasks: list[EpisodeTask], fingerprint: str, rows: str
-) -> set[str]:
-    """Keys of the episodes whose shards read back whole. An episode's glances are written
+) -> dict[str, dict | None]:
+    """Keys of the episodes whose shards read back whole, each with its shard's `made` (how
+    it was made: see `_made`). An episode's glances are written
     before its record, so a record marks a finished episode; a damaged pair (truncated, empty
     or garbage, as a crash or a full disk leaves it) is removed, to be run again. A shard made
     with other settings refuses the resume."""
-    done, damaged = set(), []
+    done, damaged = {}, []
     for task in tasks:
         record_path, glances_path = _shard_paths(shards, task.key, rows)
         if not record_path.exists():
@@ -224,7 +226,7 @@ def _finished_shards(
                 ]
             )
         else:
-            done.add(task.key)
+            done[task.key] = shard.get("made")
     if damaged:
         shown = ", ".join(damaged[:5]) + (", …" if len(damaged) > 5 else "")
         print(
@@ -250,9 +252,54 @@ def _read_settings_for_resume(stored: Path, settings: dict, fingerprint: str) ->
         )
 
 
+def _kept(ctx: Context, stage: str, fingerprint: str, *outputs: Path) -> bool:
+    """--resume keeps a stage that finished with the same settings (its manifest record is
+    there and its merged files read back): it is not run again, and its record (wall time,
+    code) stays. A damaged merged file is rebuilt from the shards instead."""
+    record = ctx.run.manifest().get("stages", {}).get(stage) or {}
+    if not (ctx.resume and record.get("fingerprint") == fingerprint):
+        return False
+    try:
+        for path in outputs:
+            pq.read_metadata(path)
+    except (OSError, pa.ArrowException):
+        return False
+    if not ctx.quiet:
+        print(f"{stage}: finished with the same settings; kept (--resume)", file=sys.stderr)
+    return True
+
+
+def _settings_match(stored: Path, fingerprint: str) -> bool:
+    try:
+        return _stored_fingerprint(stored) == fingerprint
+    except DamagedFile:
+        return False
+
+
+def _made(done: dict[str, dict | None]) -> dict:
+    """What the shards of earlier invocations say about how they were made: the stage's wall
+    time before this invocation (each earlier invocation's time up to its last finished
+    episode), how many invocations there were, and the code commits that made the episodes
+    (where more than one). Shards written before they carried this are counted as untimed."""
+    spans, codes, untimed = {}, set(), 0
+    for made in done.values():
+        if not isinstance(made, dict):
+            untimed += 1
+            continue
+        inv = made.get("invocation")
+        spans[inv] = max(spans.get(inv, 0.0), float(made.get("elapsed_s", 0.0)))
+        codes.add(made.get("code"))
+    return {"before_s": sum(spans.values()), "invocations": len(spans), "codes": codes,
+            "untimed": untimed}  # fmt: skip
+
+
 def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None:
     started = time.time()
     fingerprint = _hash(settings)
+    if _settings_match(ctx.run.stage_dir(stage) / "settings.json", fingerprint) and _kept(
+        ctx, stage, fingerprint, ctx.episodes_path(stage), ctx.rows_path(stage)
+    ):
+        return
     tasks, controllers = stage_tasks(ctx.loaded, stage)
     data = ctx.run.stage_dir(stage)
     shards = data / "shards"
@@ -261,13 +308,16 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     if resuming:
         _read_settings_for_resume(stored, settings, fingerprint)
     kind = ctx.kind
-    done = _finished_shards(shards, tasks, fingerprint, kind.rows) if resuming else set()
+    done = _finished_shards(shards, tasks, fingerprint, kind.rows) if resuming else {}
     ctx.start()
     if not ctx.resume and data.exists():
         shutil.rmtree(data)
     shards.mkdir(parents=True, exist_ok=True)
     write_json(stored, {"fingerprint": fingerprint, "parts": settings})
     todo = [t for t in tasks if t.key not in done]
+    invocation = datetime.fromtimestamp(started, timezone.utc).isoformat(timespec="milliseconds")
+    before = _made(done)
+    code = git_commit()
     spec = WorkerSpec.of(ctx.loaded, controllers, models)
     from insertctl.progress import progress_bar
 
@@ -278,7 +328,9 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
         for task, record, rows in ctx.backend.run(spec, todo) if todo else ():
             record_path, rows_path = _shard_paths(shards, task.key, kind.rows)
             write_parquet(rows_path, pd.DataFrame(rows, columns=kind.columns_for(stage)))
-            write_json(record_path, {"fingerprint": fingerprint, "record": record})
+            made = {"invocation": invocation, "elapsed_s": round(time.time() - started, 3),
+                    "code": code.get("commit")}  # fmt: skip
+            write_json(record_path, {"fingerprint": fingerprint, "record": record, "made": made})
             advance()
     remedy = f"run `{stage} --resume` to run its episode again"
     paths = [_shard_paths(shards, t.key, kind.rows) for t in tasks]
@@ -288,9 +340,16 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     rows = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
     write_parquet(ctx.episodes_path(stage), episodes.sort_values("episode_id", kind="stable"))
     write_parquet(ctx.rows_path(stage), rows.sort_values(list(kind.row_order), kind="stable"))
+    # wall_s counts every invocation that ran this stage's episodes, resumes included
+    resumed = {"invocations": before["invocations"] + 1}
+    if before["untimed"]:
+        resumed["untimed_episodes"] = before["untimed"]
+    if before["codes"] - {code.get("commit")}:
+        resumed["episode_codes"] = sorted(str(c) for c in before["codes"] | {code.get("commit")})
     ctx.run.record_stage(
         stage,
-        started,
+        started - before["before_s"],
+        **resumed,
         workers=workers,
         backend=backend,
         episodes=len(tasks),
@@ -435,6 +494,8 @@ def train(ctx: Context) -> None:
     if ctx.recipe.train.models:
         _require(data, collected, "collect")
     settings = ctx.train_settings()
+    if ctx.recipe.train.models and _finished(ctx, "train") and _kept(ctx, "train", _hash(settings)):
+        return
     if ctx.recipe.train.models and _reuse(ctx, "train", _hash(settings)):
         return
     from insertctl.runner.worker import set_thread_budget

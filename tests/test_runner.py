@@ -148,6 +148,8 @@ def test_resume_after_kill_gives_the_uninterrupted_table(tiny_recipe, tmp_path):
     finished = len(list(shards.glob("*.episode.json")))
     assert 3 <= finished < 16, "the kill must land mid-stage"
     assert not (shards.parent / "episodes.parquet").exists()
+    # each shard says when in its invocation it finished: the killed invocation's time counts
+    killed_s = max(json.loads(p.read_text())["made"]["elapsed_s"] for p in shards.glob("*.json"))
 
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "killed"), "--resume", *more)
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "whole"), *more)
@@ -160,11 +162,37 @@ def test_resume_after_kill_gives_the_uninterrupted_table(tiny_recipe, tmp_path):
         )
         pdt.assert_frame_equal(killed, whole)
     manifest = json.loads((tmp_path / "killed" / "tiny" / "manifest.json").read_text())
-    assert manifest["stages"]["collect"]["resumed_from"] == finished
+    record = manifest["stages"]["collect"]
+    assert record["resumed_from"] == finished
+    assert record["invocations"] == 2 and "untimed_episodes" not in record
+    assert record["wall_s"] > killed_s > 0
     for out in ("killed", "whole"):
         for stage in ("train", "eval", "report"):
             run_cli(stage, str(tiny_recipe), "--out", str(tmp_path / out), *more)
     assert frames(tmp_path / "killed")[2] == frames(tmp_path / "whole")[2]
+
+
+def test_resume_keeps_finished_stages_and_rebuilds_a_damaged_merged_file(tiny_recipe, tmp_path):
+    more = ["--out", str(tmp_path), "--workers", "1"]
+    run_cli("run", str(tiny_recipe), *more, "--quiet")
+    manifest = tmp_path / "tiny" / "manifest.json"
+    first = json.loads(manifest.read_text())["stages"]
+    resumed = run_cli("run", str(tiny_recipe), *more, "--resume")
+    for stage in ("collect", "train", "eval"):
+        assert f"{stage}: finished with the same settings; kept (--resume)" in resumed.stderr
+    again = json.loads(manifest.read_text())["stages"]
+    for stage in ("collect", "train", "eval"):
+        assert again[stage] == first[stage], stage  # not run again: its wall time stays
+    assert again["report"]["finished_utc"] >= first["report"]["finished_utc"]
+
+    merged = tmp_path / "tiny" / "data" / "collect" / "episodes.parquet"
+    whole = pd.read_parquet(merged)
+    merged.write_bytes(b"PAR1 cut short")
+    resumed = run_cli("collect", str(tiny_recipe), *more, "--resume")
+    assert "kept" not in resumed.stderr
+    pdt.assert_frame_equal(pd.read_parquet(merged), whole)
+    record = json.loads(manifest.read_text())["stages"]["collect"]
+    assert record["resumed_from"] == record["episodes"] and record["invocations"] == 2
 
 
 def test_resume_refuses_changed_settings(tiny_recipe, tmp_path):
