@@ -131,6 +131,14 @@ class RunDir:
         m.setdefault("stages", {})
         write_json(self.manifest_path, m)
 
+    def drop_stages(self, stages) -> None:
+        """Remove these stages' records: a stage that runs again makes them stale."""
+        m = self.manifest()
+        if any(stage in m.get("stages", {}) for stage in stages):
+            for stage in stages:
+                m["stages"].pop(stage, None)
+            write_json(self.manifest_path, m)
+
     def record_stage(self, stage: str, started: float, **info) -> None:
         m = self.manifest()
         code = git_commit()

@@ -101,6 +101,11 @@ class Context:
         """The stage's merged episode records, one row per episode."""
         return self.run.stage_dir(stage) / "episodes.parquet"
 
+    def forget(self, stage: str) -> None:
+        """The stage runs again: its record and those of the stages after it are dropped, so
+        that `--resume` keeps none of them on the strength of an older run's record."""
+        self.run.drop_stages(STAGES[STAGES.index(stage) :])
+
     def start(self) -> None:
         """Called by a stage once its inputs are checked: nothing is written before."""
         objects = {k: v.model_dump(mode="json") for k, v in self.loaded.objects.items()}
@@ -253,15 +258,16 @@ def _read_settings_for_resume(stored: Path, settings: dict, fingerprint: str) ->
 
 
 def _kept(ctx: Context, stage: str, fingerprint: str, *outputs: Path) -> bool:
-    """--resume keeps a stage that finished with the same settings (its manifest record is
-    there and its merged files read back): it is not run again, and its record (wall time,
-    code) stays. A damaged merged file is rebuilt from the shards instead."""
+    """--resume keeps a stage that finished with the same settings: its manifest record is
+    there (a stage that runs again drops it first, with the records of the stages after it:
+    `RunDir.forget`) and its merged files read back whole. It is not run again, and its
+    record (wall time, code) stays. A damaged merged file is rebuilt from the shards."""
     record = ctx.run.manifest().get("stages", {}).get(stage) or {}
     if not (ctx.resume and record.get("fingerprint") == fingerprint):
         return False
     try:
         for path in outputs:
-            pq.read_metadata(path)
+            pq.read_table(path)
     except (OSError, pa.ArrowException):
         return False
     if not ctx.quiet:
@@ -269,18 +275,28 @@ def _kept(ctx: Context, stage: str, fingerprint: str, *outputs: Path) -> bool:
     return True
 
 
-def _settings_match(stored: Path, fingerprint: str) -> bool:
+def _episodes_kept(ctx: Context, stage: str, fingerprint: str) -> bool:
+    """`_kept` for an episode stage, whose settings.json must also still say its settings."""
     try:
-        return _stored_fingerprint(stored) == fingerprint
+        stored = _stored_fingerprint(ctx.run.stage_dir(stage) / "settings.json")
     except DamagedFile:
         return False
+    return stored == fingerprint and _kept(
+        ctx, stage, fingerprint, ctx.episodes_path(stage), ctx.rows_path(stage)
+    )
+
+
+def _code_id(code: dict) -> str | None:
+    commit = code.get("commit")
+    return f"{commit} (uncommitted changes)" if commit and code.get("dirty") else commit
 
 
 def _made(done: dict[str, dict | None]) -> dict:
     """What the shards of earlier invocations say about how they were made: the stage's wall
     time before this invocation (each earlier invocation's time up to its last finished
-    episode), how many invocations there were, and the code commits that made the episodes
-    (where more than one). Shards written before they carried this are counted as untimed."""
+    episode), how many invocations there were, and the code that made the episodes (commit,
+    and whether it had uncommitted changes). Shards written before they carried this are
+    counted as untimed."""
     spans, codes, untimed = {}, set(), 0
     for made in done.values():
         if not isinstance(made, dict):
@@ -296,9 +312,7 @@ def _made(done: dict[str, dict | None]) -> dict:
 def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None:
     started = time.time()
     fingerprint = _hash(settings)
-    if _settings_match(ctx.run.stage_dir(stage) / "settings.json", fingerprint) and _kept(
-        ctx, stage, fingerprint, ctx.episodes_path(stage), ctx.rows_path(stage)
-    ):
+    if _episodes_kept(ctx, stage, fingerprint):
         return
     tasks, controllers = stage_tasks(ctx.loaded, stage)
     data = ctx.run.stage_dir(stage)
@@ -310,6 +324,7 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     kind = ctx.kind
     done = _finished_shards(shards, tasks, fingerprint, kind.rows) if resuming else {}
     ctx.start()
+    ctx.forget(stage)
     if not ctx.resume and data.exists():
         shutil.rmtree(data)
     shards.mkdir(parents=True, exist_ok=True)
@@ -317,7 +332,7 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     todo = [t for t in tasks if t.key not in done]
     invocation = datetime.fromtimestamp(started, timezone.utc).isoformat(timespec="milliseconds")
     before = _made(done)
-    code = git_commit()
+    code = _code_id(git_commit())
     spec = WorkerSpec.of(ctx.loaded, controllers, models)
     from insertctl.progress import progress_bar
 
@@ -329,7 +344,7 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
             record_path, rows_path = _shard_paths(shards, task.key, kind.rows)
             write_parquet(rows_path, pd.DataFrame(rows, columns=kind.columns_for(stage)))
             made = {"invocation": invocation, "elapsed_s": round(time.time() - started, 3),
-                    "code": code.get("commit")}  # fmt: skip
+                    "code": code}  # fmt: skip
             write_json(record_path, {"fingerprint": fingerprint, "record": record, "made": made})
             advance()
     remedy = f"run `{stage} --resume` to run its episode again"
@@ -344,8 +359,8 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     resumed = {"invocations": before["invocations"] + 1}
     if before["untimed"]:
         resumed["untimed_episodes"] = before["untimed"]
-    if before["codes"] - {code.get("commit")}:
-        resumed["episode_codes"] = sorted(str(c) for c in before["codes"] | {code.get("commit")})
+    if before["codes"] - {code}:
+        resumed["episode_codes"] = sorted(str(c) for c in before["codes"] | {code})
     ctx.run.record_stage(
         stage,
         started - before["before_s"],
@@ -402,6 +417,7 @@ def _reuse(ctx: Context, stage: str, fingerprint: str) -> bool:
             for k, v in record.items()
             if k not in ("command", "finished_utc", "wall_s", "code")
         }
+        ctx.forget(stage)
         ctx.run.record_stage(stage, started, **(info | {"reused_from": sib.variant}))
         if not ctx.quiet:
             print(
@@ -471,6 +487,7 @@ def _from_upstream(ctx: Context, stage: str) -> None:
     else:
         fingerprint = _hash(maker.train_settings())
         _link_models(up.run.models, ctx.run.models, maker.recipe.train.models)
+    ctx.forget(stage)
     ctx.run.record_stage(stage, started, from_recipe=str(up.run.root), fingerprint=fingerprint)
 
 
@@ -478,7 +495,7 @@ def collect(ctx: Context) -> None:
     if ctx.upstream is not None:
         return _from_upstream(ctx, "collect")
     settings = ctx.settings("collect")
-    if _reuse(ctx, "collect", _hash(settings)):
+    if _episodes_kept(ctx, "collect", _hash(settings)) or _reuse(ctx, "collect", _hash(settings)):
         return
     run_episodes(ctx, "collect", models={}, settings=settings)
 
@@ -498,6 +515,7 @@ def train(ctx: Context) -> None:
         return
     if ctx.recipe.train.models and _reuse(ctx, "train", _hash(settings)):
         return
+    ctx.forget("train")
     from insertctl.runner.worker import set_thread_budget
 
     set_thread_budget(ctx.workers)

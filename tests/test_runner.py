@@ -149,7 +149,8 @@ def test_resume_after_kill_gives_the_uninterrupted_table(tiny_recipe, tmp_path):
     assert 3 <= finished < 16, "the kill must land mid-stage"
     assert not (shards.parent / "episodes.parquet").exists()
     # each shard says when in its invocation it finished: the killed invocation's time counts
-    killed_s = max(json.loads(p.read_text())["made"]["elapsed_s"] for p in shards.glob("*.json"))
+    before = [json.loads(p.read_text())["made"] for p in shards.glob("*.json")]
+    killed_s = max(m["elapsed_s"] for m in before)
 
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "killed"), "--resume", *more)
     run_cli("collect", str(tiny_recipe), "--out", str(tmp_path / "whole"), *more)
@@ -165,7 +166,9 @@ def test_resume_after_kill_gives_the_uninterrupted_table(tiny_recipe, tmp_path):
     record = manifest["stages"]["collect"]
     assert record["resumed_from"] == finished
     assert record["invocations"] == 2 and "untimed_episodes" not in record
-    assert record["wall_s"] > killed_s > 0
+    resumed = [json.loads(p.read_text())["made"] for p in shards.glob("*.json")]
+    resumed_s = max(m["elapsed_s"] for m in resumed if m["invocation"] != before[0]["invocation"])
+    assert record["wall_s"] >= killed_s + resumed_s and killed_s > 0
     for out in ("killed", "whole"):
         for stage in ("train", "eval", "report"):
             run_cli(stage, str(tiny_recipe), "--out", str(tmp_path / out), *more)
@@ -177,6 +180,7 @@ def test_resume_keeps_finished_stages_and_rebuilds_a_damaged_merged_file(tiny_re
     run_cli("run", str(tiny_recipe), *more, "--quiet")
     manifest = tmp_path / "tiny" / "manifest.json"
     first = json.loads(manifest.read_text())["stages"]
+    first_table = frames(tmp_path)[2]
     resumed = run_cli("run", str(tiny_recipe), *more, "--resume")
     for stage in ("collect", "train", "eval"):
         assert f"{stage}: finished with the same settings; kept (--resume)" in resumed.stderr
@@ -193,6 +197,18 @@ def test_resume_keeps_finished_stages_and_rebuilds_a_damaged_merged_file(tiny_re
     pdt.assert_frame_equal(pd.read_parquet(merged), whole)
     record = json.loads(manifest.read_text())["stages"]["collect"]
     assert record["resumed_from"] == record["episodes"] and record["invocations"] == 2
+    shards = merged.parent / "shards"
+    ran_s = max(json.loads(p.read_text())["made"]["elapsed_s"] for p in shards.glob("*.json"))
+    assert record["wall_s"] >= ran_s > 0  # the first invocation's time, not the rebuild's
+
+    # a stage run again without --resume (as after a change of code) drops the records of
+    # the stages after it: the next --resume trains and evaluates again instead of keeping them
+    run_cli("collect", str(tiny_recipe), *more, "--quiet")
+    assert set(json.loads(manifest.read_text())["stages"]) == {"collect"}
+    resumed = run_cli("run", str(tiny_recipe), *more, "--resume")
+    assert "collect: finished with the same settings; kept" in resumed.stderr
+    assert "train: finished" not in resumed.stderr and "eval: finished" not in resumed.stderr
+    assert frames(tmp_path)[2] == first_table
 
 
 def test_resume_refuses_changed_settings(tiny_recipe, tmp_path):
