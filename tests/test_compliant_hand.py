@@ -584,8 +584,8 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
     }
 
 
-# 100 episodes of 15 glances per primitive: 3.7-4.2 min each on 2 workers (up to 19 min on a
-# machine 4x slower); CI's test-slow runs the tables' own primitive, make test-hold all three
+# 100 episodes of 15 glances per primitive: about 2 min each on 2 workers with Dantzig (about
+# 4 with the iterations; up to 4x that on a machine 4x slower); CI's test-slow runs the tables' own primitive, make test-hold all three
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "primitive",
@@ -596,7 +596,8 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
     ],
 )
 def test_the_tables_hand_holds_its_object_through_15_glances_in_99_of_100_episodes(primitive):
-    """The hold bench on Table II's glances (each variant's overrides of its recipe): 20
+    """The hold bench on Table II's hand, physics and glances (each variant's overrides of its
+    recipe): 20
     seeded collect episodes per training object, every one run through all 15 glances with
     the recipe's pressing forces; a drop or a blown-up state loses the episode."""
     import json
@@ -607,11 +608,12 @@ def test_the_tables_hand_holds_its_object_through_15_glances_in_99_of_100_episod
 
     table_ii = yaml.safe_load((hold.RECIPE.parent / "table_ii.yaml").read_text())
     table_iii = yaml.safe_load(hold.RECIPE.read_text())
-    # the bench runs Table III's recipe: the same hand and physics as Table II's
-    assert table_ii["scene"]["hand"] == table_iii["scene"]["hand"]
-    assert table_ii["physics"] == table_iii["physics"]
-    overrides = [f"{k}={json.dumps(v)}" for k, v in table_ii["variants"][primitive].items()]
-    if not overrides:  # the recipe's own glance: finger perturbations, as Table III's
+    # the bench runs Table III's episodes with Table II's hand and physics (Table II moved to
+    # Bullet's Dantzig solver first) and each variant's glance
+    variant = table_ii["variants"][primitive]
+    same = {"physics": table_ii["physics"], "scene.hand": table_ii["scene"]["hand"]}
+    overrides = [f"{k}={json.dumps(v)}" for k, v in (same | variant).items()]
+    if not variant:  # the recipe's own glance: finger perturbations, as Table III's
         assert table_ii["glance"] == table_iii["glance"]
     out = hold.measure(20, 2, overrides)
     assert out["episodes"] == 100 and out["short_episodes"] == 0

@@ -225,10 +225,10 @@ def test_readme_quotes_the_hold_bench():
 
 
 def test_readme_quotes_the_tilt_bench():
-    """The tilt table's first row is results/bench/tilt.json: the tables' hand, seated."""
+    """The tilt table's first row is results/bench/tilt.json: Table III's hand, seated."""
     bench = json.loads(committed("results/bench/tilt.json"))
     assert bench["overrides"] == [] and bench["seated_first"] and bench["n"] >= 10
-    row = next(line for line in README.splitlines() if line.startswith("| the tables' (140 g"))
+    row = next(line for line in README.splitlines() if line.startswith("| Table III's (140 g"))
     cells = [c.strip() for c in row.strip("|").split("|")]
 
     def count(key: str) -> str:

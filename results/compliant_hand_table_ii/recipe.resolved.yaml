@@ -50,8 +50,8 @@ scene:
       servo_speed_mm_s: 60.0
       thumb_tension_ratio: 2.0
       friction: 2.0
-      pad_spin_mm: 3.0
-      pad_roll_mm: 1.0
+      pad_spin_mm: 0.0
+      pad_roll_mm: 0.0
       gap_mm: 0.0
       tip_clearance_mm: 10.0
       drop_mm: 25.0
@@ -95,6 +95,8 @@ physics:
   solver_iterations: 120
   contact_threshold_mm: 2.0
   contact_erp: null
+  solver: dantzig
+  global_cfm: 1.0e-08
   cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
@@ -130,7 +132,7 @@ controller:
     max_step_mm: 15.0
     max_yaw_step_deg: 12.0
 collect:
-  episodes_per_object: 72
+  episodes_per_object: 76
   policy:
     name: resample
     label: null
