@@ -225,16 +225,16 @@ def test_table_iis_collection_gives_the_training_objects_their_held_out_episodes
 
     c, got = trials()
     assert (c.episodes_per_object, c.test_episodes_per_object, c.test_object_episodes) == (
-        72,
+        76,
         14,
         8,
     )
     assert sorted(got) == sorted(c.test_objects + ["cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid"])  # fmt: skip
     for name, seen in got.items():  # held-out trials follow the training ones: their own seeds
-        assert seen == (list(range(72, 80)) if name in c.test_objects else list(range(86)))
+        assert seen == (list(range(76, 84)) if name in c.test_objects else list(range(90)))
     # unset, the novel objects get as many held-out episodes as the training objects, as before
     c, got = trials("collect.test_object_episodes=null")
-    assert all(got[name] == list(range(72, 86)) for name in c.test_objects)
+    assert all(got[name] == list(range(76, 90)) for name in c.test_objects)
 
 
 def test_a_novel_objects_episode_count_at_its_default_leaves_earlier_runs_fingerprints_as_they_were():

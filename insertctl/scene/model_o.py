@@ -83,11 +83,10 @@ Most of that wall time was Bullet's 120 solver iterations (three quarters of a s
 profile timings). Bullet's Dantzig solver (`physics.solver`, with a global CFM of 1e-8 so that
 a face's redundant contacts do not make its matrix singular) solves each step's normal,
 friction and joint rows at once, but leaves torsional and rolling friction unsolved (the pads'
-3 and 1 mm did nothing under it: the same trajectory to the last digit; the recipe check
-refuses them with Dantzig). With the distal springs alone it held 100 / 99 / 100 of the hold
-bench's episodes with finger perturbations, the vertical press and arm tilts, 1 / 1 / 5 tipped
-past 20°, with glances 3x faster; the tables' recipes keep the iterations and the pads until
-their tables are re-run with it (README, Speed). A 1/300 s step with it was 1.2x faster again
+3 and 1 mm did nothing under it: the same trajectory to the last digit), so the tables' hand
+has them no more (the recipe check refuses them with Dantzig). With the distal springs alone
+it held 100 / 99 / 100 of the hold bench's episodes with finger perturbations, the vertical
+press and arm tilts, 1 / 1 / 5 tipped past 20°. A 1/300 s step with it was 1.2x faster again
 (its hold not measured); at 1/240 s glances ended early (objects lost): neither adopted.
 """
 

@@ -24,7 +24,9 @@ scene:
   # measured while every lift began with a 185 N press, fixed since: without it that hand
   # held 76 %; the redesigned hand below, run through all 15 glances of every episode, holds
   # 99 % with finger perturbations, 100 % with the vertical press and 100 % with this
-  # recipe's arm tilts of 2 deg, 84 % with 4 deg, README)
+  # recipe's arm tilts of 2 deg, 84 % with 4 deg, README; since then Bullet's Dantzig solver
+  # in place of the iterations, without the pads' torsional and rolling friction, which it
+  # does not solve: about 3x faster glances, and 100 / 99 / 100 held)
   # the seated grasp (gap_mm at its default): in the hand study (hand_study.yaml, README) it
   # localises with finger perturbations as well as the fingertip grasp 15 mm below the palm
   # (7.6 against 7.7 mm, intervals overlapping), inserts as often or more (SL 12 % against 6 %)
@@ -32,17 +34,17 @@ scene:
   hand:
     name: model_o
     # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their
-    # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); pad
-    # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch; 1.5 and 0.5 mm
-    # on the objects' 0.5 friction): with both, the hold bench's 100 episodes of finger
-    # perturbations held 99 of 100 through their 15 glances, 27 tipped past 20 deg (README)
-    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], pad_spin_mm: 3, pad_roll_mm: 1}
+    # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); no
+    # pad torsional or rolling friction: Bullet's Dantzig solver (physics below) leaves those
+    # rows unsolved (the recipe check refuses them), and without them the hold bench's 100
+    # episodes held 100 / 99 / 100 with finger perturbations, the vertical press and arm tilts
+    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30]}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
             gum_box, wire_roll, hollow_box, star_prism, flower_prism]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
+physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
@@ -60,15 +62,14 @@ controller:
   params: {model: tcn, classifier: insertion_classifier, max_step_mm: 15, max_yaw_step_deg: 12}
 
 collect:
-  # 72 episodes of 15 glances per training object, 22 % of them drawn inside the hole, sized
-  # (from the run before's yields: arm tilts kept about 76 % of their surface draws, the others
-  # about 90 %, as episodes end where the object drifts in the grasp) for 600 localisation
-  # glances per object (those that met the surface and did not go in) and 800 inside the hole
-  # (the classifier's 1,600 balanced); in the run all objects reached 600 but arm tilts'
-  # cylinder and elliptical cylinder (575, 557) and finger perturbations' cylinder (585),
-  # README; 14 held-out episodes per object (seeded apart) give the 600 test glances, and 8
-  # per novel object the classifier's test on novel objects
-  episodes_per_object: 72
+  # 76 episodes of 15 glances per training object, 22 % of them drawn inside the hole, sized
+  # for 600 localisation glances per object (those that met the surface and did not go in) and
+  # 800 inside the hole (the classifier's 1,600 balanced): with 72, the run before (on the
+  # iterated solver) reached 600 on every object but arm tilts' cylinder and elliptical
+  # cylinder (575, 557) and finger perturbations' cylinder (585), as episodes end where the
+  # object drifts in the grasp; 14 held-out episodes per object (seeded apart) give the 600
+  # test glances, and 8 per novel object the classifier's test on novel objects
+  episodes_per_object: 76
   test_episodes_per_object: 14
   test_object_episodes: 8
   test_objects: [gum_box, wire_roll, hollow_box, star_prism, flower_prism]
