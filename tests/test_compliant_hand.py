@@ -334,6 +334,20 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
     assert isinstance(sl.classifier.inserted(g), bool)
 
 
+def test_the_classifiers_probability_of_a_far_off_glance_is_0_or_1_without_overflow():
+    import warnings
+
+    from insertctl.model.tcn import TCNEstimator
+
+    est = TCNEstimator.__new__(TCNEstimator)
+    est._forward = lambda x: np.array([[-1e4], [-50.0], [0.0], [1e4]], np.float32)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # float32's exp overflows past 88
+        p = est.probability(np.zeros((4, 8, 6)))
+    assert p[0] == pytest.approx(0.0, abs=1e-30) and p[3] == 1.0 and p[2] == 0.5
+    assert 0.0 < p[1] < 1e-20
+
+
 def test_the_classifiers_training_glances_are_capped_half_inside_and_even_over_objects():
     from insertctl.model.params import TCNParams
     from insertctl.model.tcn import classifier_glances, fit_tcn

@@ -326,5 +326,5 @@ class TCNEstimator:
 
     def probability(self, x: np.ndarray) -> np.ndarray:
         """P(inside the hole) for a batch of encoded glances."""
-        # logits clipped: a far-off glance's exp would overflow (to the same 0 or 1)
-        return 1.0 / (1.0 + np.exp(-np.clip(self._forward(x)[:, 0], -500.0, 500.0)))
+        # logits clipped where float32's exp overflows (beyond 88): the same 0 or 1, no warning
+        return 1.0 / (1.0 + np.exp(-np.clip(self._forward(x)[:, 0], -80.0, 80.0)))
