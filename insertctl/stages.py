@@ -312,8 +312,6 @@ def _made(done: dict[str, dict | None]) -> dict:
 def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None:
     started = time.time()
     fingerprint = _hash(settings)
-    if _episodes_kept(ctx, stage, fingerprint):
-        return
     tasks, controllers = stage_tasks(ctx.loaded, stage)
     data = ctx.run.stage_dir(stage)
     shards = data / "shards"
@@ -495,6 +493,7 @@ def collect(ctx: Context) -> None:
     if ctx.upstream is not None:
         return _from_upstream(ctx, "collect")
     settings = ctx.settings("collect")
+    # a finished collection is kept before a sibling's would be linked over it
     if _episodes_kept(ctx, "collect", _hash(settings)) or _reuse(ctx, "collect", _hash(settings)):
         return
     run_episodes(ctx, "collect", models={}, settings=settings)
@@ -623,7 +622,10 @@ def _eval_settings(ctx: Context, models: dict) -> dict:
 
 def evaluate(ctx: Context) -> None:
     models = load_models(ctx)
-    run_episodes(ctx, "eval", models=models, settings=_eval_settings(ctx, models))
+    settings = _eval_settings(ctx, models)
+    if _episodes_kept(ctx, "eval", _hash(settings)):
+        return
+    run_episodes(ctx, "eval", models=models, settings=settings)
 
 
 def report(ctx: Context) -> pd.DataFrame:

@@ -599,7 +599,8 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
 
 
 # 100 episodes of 15 glances per primitive: about 2 min each on 2 workers with Dantzig (about
-# 4 with the iterations; up to 4x that on a machine 4x slower); CI's test-slow runs the tables' own primitive, make test-hold all three
+# 4 with the iterations; up to 4x that on a machine 4x slower); CI's test-slow runs the
+# tables' own primitive, make test-hold all three
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "primitive",
