@@ -24,11 +24,11 @@ scene:
   hand:
     name: model_o
     # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their
-    # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); pad
-    # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch; 1.5 and 0.5 mm
-    # on the objects' 0.5 friction): with both, the hold bench's 100 episodes of finger
-    # perturbations held 99 of 100 through their 15 glances, 27 tipped past 20 deg (README)
-    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], pad_spin_mm: 3, pad_roll_mm: 1}
+    # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); no
+    # pad torsional or rolling friction: Bullet's Dantzig solver (physics below) leaves those
+    # rows unsolved (the recipe check refuses them), and without them the hold bench's 100
+    # episodes held 100 / 99 / 100 with finger perturbations, the vertical press and arm tilts
+    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30]}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
@@ -45,13 +45,16 @@ scene:
 # 2 deg (84 % with 4 deg; README).
 # A 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in
 # the solver): 12 % faster steps of the hand, holds as well.
-# Bullet's Dantzig solver runs a glance of this hand about 3x faster and, without the pads'
-# torsional and rolling friction (which it leaves unsolved; the recipe check refuses them with
-# it), held 100 / 99 / 100 of the hold bench's episodes with finger perturbations, Table II's
-# vertical press and its arm tilts: --set physics.solver=dantzig --set physics.global_cfm=1e-8
-# --set scene.hand.params.pad_spin_mm=0 --set scene.hand.params.pad_roll_mm=0. The tables
-# below are not yet re-run with it (README, Speed), so the recipe keeps the iterations.
-physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
+# Bullet's Dantzig solver (physics.solver) solves every step's normal, friction and joint rows
+# at once instead of iterating towards them (friction as a box: each of two directions within
+# mu N; torsional and rolling friction not at all), with a global CFM of 1e-8 so that a face's
+# redundant contact points do not make its matrix singular (without it Bullet falls back to
+# the 120 iterations on those steps). With the 120 iterations the grasp needed pad torsional and
+# rolling friction (3 and 1 mm) as well as the distal springs to hold 99-100 % (README); with
+# Dantzig and the springs alone the hold bench's 100 episodes held 100 / 99 / 100 with finger
+# perturbations, Table II's vertical press and its arm tilts, 1 / 1 / 5 of them tipped past
+# 20 deg (27 with finger perturbations before), and a glance runs about 3x faster.
+physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
