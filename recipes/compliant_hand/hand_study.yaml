@@ -14,7 +14,8 @@ seed: 4
 
 scene:
   robot: {name: floating}
-  # the hand of Tables II-V (table_iii.yaml says why)
+  # the hand of Tables III-V before their re-run on Bullet's Dantzig solver (table_iii.yaml
+  # says why); this study is not yet re-run on it
   hand:
     name: model_o
     # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their
@@ -27,7 +28,7 @@ scene:
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-# Tables II-V's physics (the study compares holders under one physics, the tables')
+# Tables III-V's physics before Dantzig (the study compares holders under one physics)
 physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}

@@ -26,8 +26,8 @@ scene:
   # 99 % with finger perturbations, 100 % with the vertical press and 100 % with this
   # recipe's arm tilts of 2 deg, 84 % with 4 deg, README; since then Bullet's Dantzig solver
   # in place of the iterations, without the pads' torsional and rolling friction, which it
-  # does not solve: about 3x faster glances, and 100 / 99 / 100 held; Table III's recipe
-  # keeps the iterations and the pads until its own re-run on Dantzig is done)
+  # does not solve: about 3x faster glances, and 100 / 99 / 100 held; Tables III-V have it
+  # too since their re-run)
   # the seated grasp (gap_mm at its default): in the hand study (hand_study.yaml, README) it
   # localises with finger perturbations as well as the fingertip grasp 15 mm below the palm
   # (7.6 against 7.7 mm, intervals overlapping), inserts as often or more (SL 12 % against 6 %)
