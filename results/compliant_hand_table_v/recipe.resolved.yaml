@@ -49,8 +49,8 @@ scene:
       servo_speed_mm_s: 60.0
       thumb_tension_ratio: 2.0
       friction: 2.0
-      pad_spin_mm: 3.0
-      pad_roll_mm: 1.0
+      pad_spin_mm: 0.0
+      pad_roll_mm: 0.0
       gap_mm: 0.0
       tip_clearance_mm: 10.0
       drop_mm: 25.0
@@ -89,6 +89,8 @@ physics:
   solver_iterations: 120
   contact_threshold_mm: 2.0
   contact_erp: null
+  solver: dantzig
+  global_cfm: 1.0e-08
   cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
@@ -135,6 +137,7 @@ collect:
   objects: null
   test_episodes_per_object: 0
   test_objects: []
+  test_object_episodes: null
 train:
   models: []
   from_recipe: table_iii.yaml
