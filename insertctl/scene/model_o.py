@@ -45,7 +45,8 @@ through presses tilts them by a few degrees; it does not hold them through every
   and 80 held all. With 140 g links at 1/360 s (the tendon's omega * dt 0.64), 80 iterations
   held all 100 with finger perturbations but 97 with Table II's arm tilts and 96 with its
   vertical press; 120 iterations held all 100 with each, at 18-22 % more wall time, so Tables
-  II-V's recipes set 140 g links, a 1/360 s step and 120 iterations (the hand study too). A 1/240 s step
+  II-V's recipes set 140 g links, a 1/360 s step and 120 iterations (the hand study too; the
+  iterations until their re-run on Dantzig). A 1/240 s step
   held at most 90 % of 30 episodes, with 280 g links and 200 iterations. An inextensible
   tendon (a Bullet gear constraint per finger, no stiffness limit on the step) held fewer:
   70-77 % of 30 episodes at 1/480 and 1/240 s. The default stays 30 g, the hand of the
@@ -70,8 +71,8 @@ four points, with no compliance left in the distal joints. Measured on the bench
 is the lower limit, where a slack finger's distal joint lies) and holds 97 %, but 32 of the
 held episodes tip past 20° at some glance; pad torsional and rolling friction of 3 and 1 mm
 (`pad_spin_mm`, `pad_roll_mm`, standing in for a soft pad's contact patch; 1.5 and 0.5 mm on
-the objects' 0.5 friction) hold 89 %; both together hold all 100 (22 tipped) and are the
-tables' hand since (the recipes set them; the defaults stay the first hand's, the tilt test's).
+the objects' 0.5 friction) hold 89 %; both together hold all 100 (22 tipped) and were the
+tables' hand until their re-run on Dantzig (the hand study's recipe still sets them; the defaults stay the first hand's, the tilt test's).
 Run through all 15 glances of every episode (the bench no longer stops at the episodes' drift
 bounds) it holds 99 with finger perturbations (27 tipped), 100 with Table II's vertical press
 and 84 with arm tilts of 4° (52 tipped): the pressed object stays flat while the wrist turns
@@ -87,7 +88,8 @@ friction and joint rows at once, but leaves torsional and rolling friction unsol
 II-V has them no more (the recipe check refuses them with Dantzig; the hand study keeps the
 iterations and the pads until its re-run on it is done). With the distal springs alone
 it held 100 / 99 / 100 of the hold bench's episodes with finger perturbations, the vertical
-press and arm tilts, 1 / 1 / 5 tipped past 20°. A 1/300 s step with it was 1.2x faster again
+press and arm tilts, 1 / 1 / 5 tipped past 20° (code 58db9cd; Table III's recipe at c14c0c0,
+on another machine, 99 with finger perturbations, none tipped). A 1/300 s step with it was 1.2x faster again
 (its hold not measured); at 1/240 s glances ended early (objects lost): neither adopted.
 """
 

@@ -41,7 +41,8 @@ scene:
 # Dantzig solver below).
 # All these figures were measured while every lift began with a 185 N press that re-seated the
 # object against the palm (fixed since); with lifts fixed the previous hand (the default springs,
-# no pad friction) held 76 %, this one (run through all 15 glances of every episode) 99 % with
+# no pad friction) held 76 %, this one with the pads and 120 iterations (run through all 15
+# glances of every episode) 99 % with
 # finger perturbations, 100 % with Table II's vertical press and 100 % with its arm tilts of
 # 2 deg (84 % with 4 deg; README).
 # A 2 mm contact threshold (Bullet's default 20 mm keeps contact points of pieces 2 cm apart in
@@ -54,7 +55,9 @@ scene:
 # rolling friction (3 and 1 mm) as well as the distal springs to hold 99-100 % (README); with
 # Dantzig and the springs alone the hold bench's 100 episodes held 100 / 99 / 100 with finger
 # perturbations, Table II's vertical press and its arm tilts, 1 / 1 / 5 of them tipped past
-# 20 deg (27 with finger perturbations before), and a glance runs about 3x faster.
+# 20 deg (27 with finger perturbations before; code 58db9cd), and a glance runs about 3x
+# faster. This recipe on another machine at c14c0c0: 99 with finger perturbations, the cuboid
+# dropped once, none tipped (results/bench/hold.json).
 physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
