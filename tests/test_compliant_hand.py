@@ -611,8 +611,7 @@ def test_the_hold_bench_sorts_lost_episodes_by_cause_and_gives_the_same_rate_on_
     ],
 )
 def test_the_tables_hand_holds_its_object_through_15_glances_in_99_of_100_episodes(primitive):
-    """The hold bench on Table II's hand, physics and glances (each variant's overrides of its
-    recipe): 20
+    """The hold bench on Table II's glances (each variant's overrides of its recipe): 20
     seeded collect episodes per training object, every one run through all 15 glances with
     the recipe's pressing forces; a drop or a blown-up state loses the episode."""
     import json
@@ -623,12 +622,12 @@ def test_the_tables_hand_holds_its_object_through_15_glances_in_99_of_100_episod
 
     table_ii = yaml.safe_load((hold.RECIPE.parent / "table_ii.yaml").read_text())
     table_iii = yaml.safe_load(hold.RECIPE.read_text())
-    # the bench runs Table III's episodes with Table II's hand and physics (Table II moved to
-    # Bullet's Dantzig solver first) and each variant's glance
-    variant = table_ii["variants"][primitive]
-    same = {"physics": table_ii["physics"], "scene.hand": table_ii["scene"]["hand"]}
-    overrides = [f"{k}={json.dumps(v)}" for k, v in (same | variant).items()]
-    if not variant:  # the recipe's own glance: finger perturbations, as Table III's
+    # the bench runs Table III's recipe: since both moved to Bullet's Dantzig solver, the same
+    # hand and physics as Table II's again
+    assert table_ii["scene"]["hand"] == table_iii["scene"]["hand"]
+    assert table_ii["physics"] == table_iii["physics"]
+    overrides = [f"{k}={json.dumps(v)}" for k, v in table_ii["variants"][primitive].items()]
+    if not overrides:  # the recipe's own glance: finger perturbations, as Table III's
         assert table_ii["glance"] == table_iii["glance"]
     out = hold.measure(20, 2, overrides)
     assert out["episodes"] == 100 and out["short_episodes"] == 0

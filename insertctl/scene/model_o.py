@@ -72,7 +72,8 @@ is the lower limit, where a slack finger's distal joint lies) and holds 97 %, bu
 held episodes tip past 20° at some glance; pad torsional and rolling friction of 3 and 1 mm
 (`pad_spin_mm`, `pad_roll_mm`, standing in for a soft pad's contact patch; 1.5 and 0.5 mm on
 the objects' 0.5 friction) hold 89 %; both together hold all 100 (22 tipped) and were the
-tables' hand until their re-run on Dantzig (the hand study's recipe still sets them; the defaults stay the first hand's, the tilt test's).
+tables' hand until their re-run on Dantzig (the hand study's recipe still sets them; the
+defaults stay the first hand's, the tilt test's).
 Run through all 15 glances of every episode (the bench no longer stops at the episodes' drift
 bounds) it holds 99 with finger perturbations (27 tipped), 100 with Table II's vertical press
 and 84 with arm tilts of 4° (52 tipped): the pressed object stays flat while the wrist turns
@@ -89,8 +90,8 @@ II-V has them no more (the recipe check refuses them with Dantzig; the hand stud
 iterations and the pads until its re-run on it is done). With the distal springs alone
 it held 100 / 99 / 100 of the hold bench's episodes with finger perturbations, the vertical
 press and arm tilts, 1 / 1 / 5 tipped past 20° (code 58db9cd; Table III's recipe at c14c0c0,
-on another machine, 99 with finger perturbations, none tipped). A 1/300 s step with it was 1.2x faster again
-(its hold not measured); at 1/240 s glances ended early (objects lost): neither adopted.
+on another machine, 99 with finger perturbations, none tipped). A 1/300 s step with it was 1.2x
+faster again (its hold not measured); at 1/240 s glances ended early (objects lost): neither adopted.
 """
 
 from __future__ import annotations
