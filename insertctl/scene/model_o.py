@@ -72,7 +72,7 @@ is the lower limit, where a slack finger's distal joint lies) and holds 97 %, bu
 held episodes tip past 20° at some glance; pad torsional and rolling friction of 3 and 1 mm
 (`pad_spin_mm`, `pad_roll_mm`, standing in for a soft pad's contact patch; 1.5 and 0.5 mm on
 the objects' 0.5 friction) hold 89 %; both together hold all 100 (22 tipped) and were the
-tables' hand until their re-run on Dantzig (the hand study's recipe still sets them; the
+tables' hand until their re-run on Dantzig (and the hand study's until its re-run; the
 defaults stay the first hand's, the tilt test's).
 Run through all 15 glances of every episode (the bench no longer stops at the episodes' drift
 bounds) it holds 99 with finger perturbations (27 tipped), 100 with Table II's vertical press
@@ -86,8 +86,8 @@ profile timings). Bullet's Dantzig solver (`physics.solver`, with a global CFM o
 a face's redundant contacts do not make its matrix singular) solves each step's normal,
 friction and joint rows at once, but leaves torsional and rolling friction unsolved (the pads'
 3 and 1 mm did nothing under it: the same trajectory to the last digit), so the hand of Tables
-II-V has them no more (the recipe check refuses them with Dantzig; the hand study keeps the
-iterations and the pads until its re-run on it is done). With the distal springs alone
+II-V and of the hand study has them no more (the recipe check refuses them with Dantzig).
+With the distal springs alone
 it held 100 / 99 / 100 of the hold bench's episodes with finger perturbations, the vertical
 press and arm tilts, 1 / 1 / 5 tipped past 20° (code 58db9cd; Table III's recipe at c14c0c0,
 on another machine, 99 with finger perturbations, none tipped). A 1/300 s step with it was 1.2x

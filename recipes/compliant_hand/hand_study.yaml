@@ -14,22 +14,21 @@ seed: 4
 
 scene:
   robot: {name: floating}
-  # the hand of Tables III-V before their re-run on Bullet's Dantzig solver (table_iii.yaml
-  # says why); this study is not yet re-run on it
+  # the hand of Tables II-V (table_iii.yaml says why)
   hand:
     name: model_o
     # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their
-    # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); pad
-    # torsional and rolling friction of 3 and 1 mm (a soft pad's contact patch; 1.5 and 0.5 mm
-    # on the objects' 0.5 friction): with both, the hold bench's 100 episodes of finger
-    # perturbations held 99 of 100 through their 15 glances, 27 tipped past 20 deg (README)
-    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], pad_spin_mm: 3, pad_roll_mm: 1}
+    # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); no
+    # pad torsional or rolling friction: Bullet's Dantzig solver (physics below) leaves those
+    # rows unsolved (the recipe check refuses them), and without them the hold bench's 100
+    # episodes held 100 / 99 / 100 with finger perturbations, the vertical press and arm tilts
+    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30]}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
 
-# Tables III-V's physics before Dantzig (the study compares holders under one physics)
-physics: {timestep_s: 0.002777777777777778, solver_iterations: 120, contact_threshold_mm: 2}
+# Tables II-V's physics (the study compares holders under one physics, the tables')
+physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 

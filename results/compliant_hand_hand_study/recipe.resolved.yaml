@@ -50,8 +50,8 @@ scene:
       servo_speed_mm_s: 60.0
       thumb_tension_ratio: 2.0
       friction: 2.0
-      pad_spin_mm: 3.0
-      pad_roll_mm: 1.0
+      pad_spin_mm: 0.0
+      pad_roll_mm: 0.0
       gap_mm: 0.0
       tip_clearance_mm: 10.0
       drop_mm: 25.0
@@ -90,6 +90,8 @@ physics:
   solver_iterations: 120
   contact_threshold_mm: 2.0
   contact_erp: null
+  solver: dantzig
+  global_cfm: 1.0e-08
   cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
@@ -136,6 +138,7 @@ collect:
   objects: null
   test_episodes_per_object: 4
   test_objects: []
+  test_object_episodes: null
 train:
   models:
   - name: tcn
@@ -152,6 +155,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: null
+      train_glances: null
       test_glances: null
       seed: 0
       threads: 0

@@ -56,6 +56,8 @@ physics:
   solver_iterations: 120
   contact_threshold_mm: 2.0
   contact_erp: null
+  solver: dantzig
+  global_cfm: 1.0e-08
   cone_friction: true
   max_speed_m_s: 2.0
 uncertainty:
@@ -104,6 +106,7 @@ collect:
   objects: null
   test_episodes_per_object: 4
   test_objects: []
+  test_object_episodes: null
 train:
   models:
   - name: tcn
@@ -120,6 +123,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: null
+      train_glances: null
       test_glances: null
       seed: 0
       threads: 0
