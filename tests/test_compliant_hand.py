@@ -75,6 +75,61 @@ def test_tendon_torque_law_is_one_batched_call_per_step():
             assert tau[j] == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
 
+def test_the_written_out_torque_law_holds_slack_saturated_and_in_force_mode():
+    """actuate spells the three fingers out for speed: over random joint angles and servo
+    set-points, slack (T = 0), saturated (T = the limit) and holding tendons, and in force
+    mode, its torques are the law's tau_j = r_j T_f - k_j (q_j - q0_j)."""
+    from insertctl.scene.model_o import ModelO, ModelOParams
+
+    class Client:  # what actuate uses of a Bullet client
+        TORQUE_CONTROL = 1
+
+        def __init__(self, q):
+            self.states, self.written = [(v, 0.0, None, 0.0) for v in q], None
+
+        def getJointStates(self, body, joints):  # noqa: N802 (Bullet's name)
+            return self.states
+
+        def setJointMotorControlArray(self, body, joints, mode, forces):  # noqa: N802
+            self.written = (body, list(joints), mode, list(forces))
+
+    rng = np.random.default_rng(0)
+    seen = set()
+    for actuator in ("servo", "force"):
+        p = ModelOParams(actuator=actuator, spring_nm_rad=(0.12, 0.4), rest_deg=(0, -30))
+        hand = ModelO(p)
+        hand.body = 7
+        for _ in range(200):
+            q = rng.uniform(-0.6, 2.0, 6)
+            hand.servo = list(rng.uniform(-0.004, 0.012, 3))
+            hand.tension = list(rng.uniform(0.0, 120.0, 3))
+            set_tension = list(hand.tension)
+            client = Client(q)
+            hand.actuate(client)
+            body, joints, mode, tau = client.written
+            assert (body, joints, mode) == (7, hand.finger_joints, Client.TORQUE_CONTROL)
+            for f in range(3):
+                ratio = p.thumb_tension_ratio if f == 0 else 1.0
+                if actuator == "force":
+                    t = set_tension[f]
+                else:
+                    e = sum(
+                        p.pulley_mm[i] * 1e-3 * (q[2 * f + i] - math.radians(p.rest_deg[i]))
+                        for i in (0, 1)
+                    )
+                    raw = p.tendon_stiffness_n_m * ratio * (hand.servo[f] - e)
+                    t = min(max(raw, 0.0), p.max_tension_n * ratio)
+                    seen.add("slack" if raw <= 0 else "saturated" if t < raw else "holding")
+                assert hand.tension[f] == pytest.approx(t, rel=1e-9, abs=1e-9)
+            for j in range(6):
+                scale = p.thumb_tension_ratio if j < 2 else 1.0
+                law = p.pulley_mm[j % 2] * 1e-3 * hand.tension[j // 2] - p.spring_nm_rad[
+                    j % 2
+                ] * scale * (q[j] - math.radians(p.rest_deg[j % 2]))
+                assert tau[j] == pytest.approx(law, rel=1e-9, abs=1e-12)
+    assert seen == {"slack", "saturated", "holding"}
+
+
 @pytest.mark.parametrize("obj", ["cylinder", "cuboid"])
 def test_the_hand_holds_its_object_by_contact_alone(obj):
     """After the grasp no constraint links object and hand (only the wrist's), the fingers
