@@ -37,6 +37,25 @@ def make_scene(recipe) -> InsertionScene:
     return InsertionScene(recipe, resolve(recipe, Path(".")))
 
 
+def law_tension(p, servo: float, q, f: int) -> tuple[float, float]:
+    """The servo-held tendon's T_f = k_t (s_f - e_f(q)) unclamped, and within [0, the servo's
+    limit], from the hand's parameters (the thumb's k_t and limit scaled by its ratio)."""
+    ratio = p.thumb_tension_ratio if f == 0 else 1.0
+    e = sum(p.pulley_mm[i] * 1e-3 * (q[2 * f + i] - math.radians(p.rest_deg[i])) for i in (0, 1))
+    raw = p.tendon_stiffness_n_m * ratio * (servo - e)
+    return raw, min(max(raw, 0.0), p.max_tension_n * ratio)
+
+
+def assert_law_torques(p, tension, q, tau) -> None:
+    """tau_j = r_j T_f - k_j (q_j - q0_j) on the six finger joints (the thumb's springs scaled)."""
+    for j in range(6):
+        scale = p.thumb_tension_ratio if j < 2 else 1.0
+        law = p.pulley_mm[j % 2] * 1e-3 * tension[j // 2] - p.spring_nm_rad[j % 2] * scale * (
+            q[j] - math.radians(p.rest_deg[j % 2])
+        )
+        assert tau[j] == pytest.approx(law, rel=1e-9, abs=1e-12)
+
+
 def test_tendon_torque_law_is_one_batched_call_per_step():
     """tau_j = r_j T_f - k_j (q_j - q0_j) on all six finger joints, written in one call, with
     the servo-held tendon's T_f = k_t (s_f - e_f(q)) within [0, the servo's limit]."""
@@ -59,20 +78,11 @@ def test_tendon_torque_law_is_one_batched_call_per_step():
         assert joints == hand.finger_joints and mode == c.TORQUE_CONTROL
         p = hand.params
         for f in range(3):
-            ratio = p.thumb_tension_ratio if f == 0 else 1.0
-            e = sum(
-                p.pulley_mm[i] * 1e-3 * (q[2 * f + i] - math.radians(p.rest_deg[i])) for i in (0, 1)
+            assert hand.tension[f] == pytest.approx(
+                law_tension(p, hand.servo[f], q, f)[1], rel=1e-9
             )
-            stretch = hand.servo[f] - e
-            t = min(max(p.tendon_stiffness_n_m * ratio * stretch, 0.0), p.max_tension_n * ratio)
-            assert hand.tension[f] == pytest.approx(t, rel=1e-9)
         assert 0 < hand.tension[1] < p.max_tension_n  # holding, neither slack nor saturated
-        for j in range(6):
-            scale = p.thumb_tension_ratio if j < 2 else 1.0
-            expected = p.pulley_mm[j % 2] * 1e-3 * hand.tension[j // 2] - p.spring_nm_rad[
-                j % 2
-            ] * scale * (q[j] - math.radians(p.rest_deg[j % 2]))
-            assert tau[j] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+        assert_law_torques(p, hand.tension, q, tau)
 
 
 def test_the_written_out_torque_law_holds_slack_saturated_and_in_force_mode():
@@ -109,24 +119,13 @@ def test_the_written_out_torque_law_holds_slack_saturated_and_in_force_mode():
             body, joints, mode, tau = client.written
             assert (body, joints, mode) == (7, hand.finger_joints, Client.TORQUE_CONTROL)
             for f in range(3):
-                ratio = p.thumb_tension_ratio if f == 0 else 1.0
                 if actuator == "force":
                     t = set_tension[f]
                 else:
-                    e = sum(
-                        p.pulley_mm[i] * 1e-3 * (q[2 * f + i] - math.radians(p.rest_deg[i]))
-                        for i in (0, 1)
-                    )
-                    raw = p.tendon_stiffness_n_m * ratio * (hand.servo[f] - e)
-                    t = min(max(raw, 0.0), p.max_tension_n * ratio)
+                    raw, t = law_tension(p, hand.servo[f], q, f)
                     seen.add("slack" if raw <= 0 else "saturated" if t < raw else "holding")
                 assert hand.tension[f] == pytest.approx(t, rel=1e-9, abs=1e-9)
-            for j in range(6):
-                scale = p.thumb_tension_ratio if j < 2 else 1.0
-                law = p.pulley_mm[j % 2] * 1e-3 * hand.tension[j // 2] - p.spring_nm_rad[
-                    j % 2
-                ] * scale * (q[j] - math.radians(p.rest_deg[j % 2]))
-                assert tau[j] == pytest.approx(law, rel=1e-9, abs=1e-12)
+            assert_law_torques(p, hand.tension, q, tau)
     assert seen == {"slack", "saturated", "holding"}
 
 
