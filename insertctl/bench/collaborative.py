@@ -255,13 +255,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.rounds < 1:
         ap.error("--rounds must be >= 1")
-    from insertctl.rundir import git_commit
+    from insertctl.bench.provenance import stamp
 
     t0 = time.perf_counter()
     res = measure(args.recipe, args.rounds) | gmm_step_us()
-    res["command"] = "make bench"
-    res["code"] = git_commit()
-    res["bench_wall_s"] = round(time.perf_counter() - t0, 1)
+    stamp(res, t0, argv, "insertctl.bench.collaborative")
     write_json(args.out, res)
     print(
         f"collaborative insertion loop: ratio_vs_raw {res['ratio_vs_raw']} (target >= 0.8), "

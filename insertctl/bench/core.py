@@ -595,11 +595,9 @@ def main(argv: list[str] | None = None) -> int:
         args.recipe, max(2, args.rounds // 2), args.glances, max(1, args.repetitions // 2)
     )
     res["cli_help_s"] = cli_help_seconds()
-    from insertctl.rundir import git_commit
+    from insertctl.bench.provenance import stamp
 
-    res["command"] = "make bench"
-    res["code"] = git_commit()
-    res["bench_wall_s"] = time.perf_counter() - t0
+    stamp(res, t0, argv, "insertctl.bench.core")
     write_json(args.out, res)
     print_summary(res)
     for name, b in res["board_construction"].items():

@@ -35,6 +35,7 @@ import numpy as np
 
 from insertctl import parts
 from insertctl.atomic import write_json
+from insertctl.bench.provenance import stamp
 from insertctl.recipe.loader import load_variant, typed
 from insertctl.scene.scene import InsertionScene
 
@@ -206,7 +207,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--glances", type=int, default=4)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     args = ap.parse_args(argv)
+    t0 = time.perf_counter()
     result = measure(args.rounds, args.glances, args.overrides)
+    stamp(result, t0, argv, "insertctl.bench.glances")
     write_json(args.out, result)
     print(result)
     return 0

@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from insertctl.atomic import write_json
+from insertctl.bench.provenance import stamp
 from insertctl.recipe.loader import load_recipe
 from insertctl.report.stats import wilson
 from insertctl.runner.backend import make_backend
@@ -204,7 +205,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     args = ap.parse_args(argv)
+    t0 = time.perf_counter()
     result = measure(args.episodes_per_object, args.workers, args.overrides)
+    stamp(result, t0, argv, "insertctl.bench.hold")
     write_json(args.out, result)
     print(result)
     return 0

@@ -146,13 +146,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=8, help="Timed training episodes.")
     ap.add_argument("--updates", type=int, default=100)
     args = ap.parse_args(argv)
-    from insertctl.rundir import git_commit
+    from insertctl.bench.provenance import stamp
 
     t0 = time.perf_counter()
     res = measure(args.episodes, args.updates) | measure_workers(args.episodes)
-    res["command"] = "make bench"
-    res["code"] = git_commit()
-    res["bench_wall_s"] = round(time.perf_counter() - t0, 1)
+    stamp(res, t0, argv, "insertctl.bench.rl")
     write_json(args.out, res)
     print(
         f"rl training loop: {res['updates_per_s']} updates/s, {res['glances_per_s']} glances/s, "

@@ -122,13 +122,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if min(args.episodes_per_object, args.rounds) < 1:
         ap.error("--episodes-per-object and --rounds must be >= 1")
-    from insertctl.rundir import git_commit
+    from insertctl.bench.provenance import stamp
 
     t0 = time.perf_counter()
     res = measure(args.recipe, args.episodes_per_object, args.rounds)
-    res["command"] = "make bench"
-    res["code"] = git_commit()
-    res["bench_wall_s"] = round(time.perf_counter() - t0, 1)
+    stamp(res, t0, argv, "insertctl.bench.scale")
     write_json(args.out, res)
     rates = res["episodes_per_s"]
     print(

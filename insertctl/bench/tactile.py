@@ -208,14 +208,12 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.rounds < 1 or args.pairs < 1:
         ap.error("--rounds and --pairs must be >= 1")
-    from insertctl.rundir import git_commit
+    from insertctl.bench.provenance import stamp
 
     t0 = time.perf_counter()
     res = images_and_ratio(args.recipe, args.pairs, args.rounds)
     res |= infer_ms(args.recipe, args.rounds) | pivot_solve_s()
-    res["command"] = "make bench"
-    res["code"] = git_commit()
-    res["bench_wall_s"] = round(time.perf_counter() - t0, 1)
+    stamp(res, t0, argv, "insertctl.bench.tactile")
     write_json(args.out, res)
     print(
         f"tactile: {res['images_per_s']} image pairs/s per worker at {res['image_px'][0]} x {res['image_px'][1]} "

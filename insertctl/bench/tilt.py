@@ -18,11 +18,13 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import time
 from pathlib import Path
 
 import numpy as np
 
 from insertctl.atomic import write_json
+from insertctl.bench.provenance import stamp
 from insertctl.recipe.loader import load_recipe
 
 RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_iii.yaml"
@@ -124,7 +126,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-seat", dest="seat", action="store_false")
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     args = ap.parse_args(argv)
+    t0 = time.perf_counter()
     result = measure(args.offsets_mm, args.force_n, args.seat, args.overrides)
+    stamp(result, t0, argv, "insertctl.bench.tilt")
     write_json(args.out, result)
     print({k: v for k, v in result.items() if k != "presses"})
     return 0
