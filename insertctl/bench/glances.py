@@ -10,6 +10,8 @@
   the step and the wrist-constraint read. Everything insertctl does beyond that (F/T
   averaging, frames and noise, the primitive's bookkeeping, move interpolation) is overhead.
 * ``realtime_factor``: simulated seconds per wall second of insertctl's finger perturbations.
+* ``realtime_factor_per_object``: the same for each of Table II's training objects (the ones
+  above use the cuboid): a table's collection and evaluation run at their mix.
 * ``bullet_step_share_of_raw``, ``bullet_us_per_step``: the share of the bare replay's wall
   time spent inside Bullet's `stepSimulation`, and its cost per physics step (one more replay
   round, timed step by step): what is left once Python is gone.
@@ -45,20 +47,25 @@ OBJECT = "cuboid"
 SEED = 0
 
 
-def _scene(variant: str, overrides: list[str]):
+def _scene(variant: str, overrides: list[str], obj: str = OBJECT):
     loaded = load_variant(
         RECIPE,
         variant,
         [
-            f"scene.objects=[{OBJECT}]",
+            f"scene.objects=[{obj}]",
             "collect.test_objects=[]",
-            f"eval.objects=[{OBJECT}]",
+            f"eval.objects=[{obj}]",
             *overrides,
         ],
     )
     r = typed(loaded.recipe)
     scene = InsertionScene(r, loaded.objects)
     return scene, parts.GLANCES.get(r.glance.name).load()(r.glance.params)
+
+
+def _reset(scene) -> None:
+    """The scene's one object at ERROR, seeded: every round starts from the same state."""
+    scene.reset(scene.recipe.scene.objects[0], ERROR, np.random.default_rng(SEED))
 
 
 def run_glances(scene, glance, n: int) -> None:
@@ -69,7 +76,7 @@ def run_glances(scene, glance, n: int) -> None:
 
 
 def time_insertctl(scene, glance, n: int) -> tuple[float, float, tuple]:
-    scene.reset(OBJECT, ERROR, np.random.default_rng(SEED))
+    _reset(scene)
     gc.collect()
     t0, s0 = time.perf_counter(), scene.time_s
     run_glances(scene, glance, n)
@@ -79,7 +86,7 @@ def time_insertctl(scene, glance, n: int) -> tuple[float, float, tuple]:
 
 def record(scene, glance, n: int) -> list:
     """Per F/T sample: (wrist commands issued, servo set-points, steps, compensation)."""
-    scene.reset(OBJECT, ERROR, np.random.default_rng(SEED))
+    _reset(scene)
     robot, hand = scene.robot, scene.hand
     real_command, real_tick = robot.command, scene.tick
     pending, ticks = [], []
@@ -107,7 +114,7 @@ def time_raw(scene, script, in_step: list | None = None) -> tuple[float, float, 
     """The bare replay in the world of a fresh reset (same seed: the same start). With
     `in_step`, the wall time inside Bullet's steps is added to its first element (a separate
     round: the clock calls cost a little)."""
-    scene.reset(OBJECT, ERROR, np.random.default_rng(SEED))
+    _reset(scene)
     c, hand = scene.client, scene.hand
     body, joints, wrist, palm = hand.body, hand.finger_joints, scene.robot.constraint, scene.palm
     change, push, step, state = c.changeConstraint, c.applyExternalForce, c.stepSimulation, c.getConstraintState  # fmt: skip
@@ -196,6 +203,18 @@ def measure(rounds: int, glances: int, overrides: list[str]) -> dict:
         finally:
             scene.close()
     out["glances_per_s"] = per_primitive
+    # what a table's collection costs: its objects' glances differ (their board meshes, hulls)
+    per_object = {}
+    for obj in typed(load_variant(RECIPE, "finger_perturbations").recipe).eval.objects:
+        scene, glance = _scene("finger_perturbations", overrides, obj)
+        try:
+            time_insertctl(scene, glance, 1)  # warm-up
+            runs = [time_insertctl(scene, glance, glances)[:2] for _ in range(rounds)]
+            wall, sim = min(runs)
+            per_object[obj] = round(sim / wall, 1)
+        finally:
+            scene.close()
+    out["realtime_factor_per_object"] = per_object
     out["targets"] = {"ratio_vs_raw": ">= 0.8", "realtime_factor": ">= 30"}
     return out
 
