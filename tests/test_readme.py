@@ -184,6 +184,15 @@ def test_readme_quotes_the_glances_bench():
         assert any(
             line.startswith(f"| `{prim}` ") and f" | {rate:g} |" in line for line in lines
         ), prim
+    # every training object's own rate, the figure a table's collection runs at
+    assert len(bench["realtime_factor_per_object"]) == 5
+    for obj, rate in bench["realtime_factor_per_object"].items():
+        assert any(
+            line.startswith(f"| `realtime_factor`, {obj} ") and f" | {rate:g} |" in line
+            for line in lines
+        ), obj
+    assert bench["machine"]["reference_bullet_steps_per_s"] > 0
+    assert f"{bench['machine']['reference_bullet_steps_per_s']:,}" in README
     assert bench["replay_max_abs_diff_m"] == 0
 
 
