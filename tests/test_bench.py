@@ -16,9 +16,9 @@ def test_stamp_gives_the_command_the_code_and_the_machine_with_its_reference_spe
     assert res["command"] == "python -m insertctl.bench.tilt --out x.json"
     assert set(res["code"]) == {"commit", "dirty"}
     assert 0 <= res["bench_wall_s"] < 60
+    assert res["versions"]["pybullet"].startswith("3.") and res["versions"]["python"]
     m = res["machine"]
     assert m["cpu_count"] >= 1 and m["cpu_model"]
-    assert m["pybullet"].startswith("3.")
     for key in ("reference_bullet_steps_per_s", "reference_python_loops_per_s"):
         assert math.isfinite(m[key]) and m[key] > 100, key
 

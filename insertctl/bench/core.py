@@ -30,9 +30,7 @@ from __future__ import annotations
 
 import argparse
 import gc
-import importlib.metadata
 import math
-import os
 import statistics
 import sys
 import time
@@ -532,10 +530,6 @@ def summarize(
         "repetitions": repetitions,
         "rounds": rounds,
         "error": ERROR.tolist(),
-        "python": sys.version.split()[0],
-        "pybullet": importlib.metadata.version("pybullet"),
-        "numpy": np.__version__,
-        "cpu_count": os.cpu_count(),
         "method": (
             "per object: reset (untimed), then glances x (VerticalPress.run + lift to hover); raw = the same "
             "scene built with plain pybullet, replaying insertctl's recorded per-tick constraint commands with "

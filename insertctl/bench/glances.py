@@ -84,6 +84,12 @@ def time_insertctl(scene, glance, n: int) -> tuple[float, float, tuple]:
     return wall, scene.time_s - s0, scene.client.getBasePositionAndOrientation(scene.obj)[0]
 
 
+def best_round(scene, glance, n: int, rounds: int) -> tuple[float, float]:
+    """A warm-up glance, then the fastest of `rounds` rounds of `n` glances: (wall s, sim s)."""
+    time_insertctl(scene, glance, 1)
+    return min(time_insertctl(scene, glance, n)[:2] for _ in range(rounds))
+
+
 def record(scene, glance, n: int) -> list:
     """Per F/T sample: (wrist commands issued, servo set-points, steps, compensation)."""
     _reset(scene)
@@ -168,11 +174,9 @@ def measure(rounds: int, glances: int, overrides: list[str]) -> dict:
     for variant in ("vertical_press", "arm_tilts", "finger_perturbations"):
         scene, glance = _scene(variant, overrides)
         try:
-            time_insertctl(scene, glance, 1)  # warm-up
-            best = math.inf
-            for _ in range(rounds):
-                best = min(best, time_insertctl(scene, glance, glances)[0])
-            per_primitive[variant] = round(glances / best, 2)
+            per_primitive[variant] = round(
+                glances / best_round(scene, glance, glances, rounds)[0], 2
+            )
             if variant == "finger_perturbations":
                 script = record(scene, glance, glances)
                 final = scene.client.getBasePositionAndOrientation(scene.obj)[0]
@@ -208,9 +212,7 @@ def measure(rounds: int, glances: int, overrides: list[str]) -> dict:
     for obj in typed(load_variant(RECIPE, "finger_perturbations").recipe).eval.objects:
         scene, glance = _scene("finger_perturbations", overrides, obj)
         try:
-            time_insertctl(scene, glance, 1)  # warm-up
-            runs = [time_insertctl(scene, glance, glances)[:2] for _ in range(rounds)]
-            wall, sim = min(runs)
+            wall, sim = best_round(scene, glance, glances, rounds)
             per_object[obj] = round(sim / wall, 1)
         finally:
             scene.close()

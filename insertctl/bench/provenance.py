@@ -1,4 +1,5 @@
-"""Where a bench file's figures came from: the command, the code, the machine and the wall time.
+"""Where a bench file's figures came from: the command, the code, the versions, the machine and
+the wall time.
 
 Machines differ by factors of two and more (and one machine from day to day), so a bench
 figure means something only beside a measure of the machine it ran on, taken in the same run.
@@ -78,26 +79,24 @@ def _cpu_model() -> str:
 
 def machine() -> dict:
     """The machine this process runs on, with its reference speeds measured now."""
-    from importlib.metadata import version
-
     return {
         "cpu_count": os.cpu_count(),
         "cpu_model": _cpu_model(),
-        "python": platform.python_version(),
-        "pybullet": version("pybullet"),
         "reference_bullet_steps_per_s": reference_bullet_steps_per_s(),
         "reference_python_loops_per_s": reference_python_loops_per_s(),
     }
 
 
 def stamp(res: dict, t0: float, argv: list[str] | None, module: str) -> dict:
-    """`res` with the command that made it, the code commit, the machine and the wall time
-    since `t0` (perf_counter), as every bench file carries them."""
-    from insertctl.rundir import git_commit
+    """`res` with the command that made it, the code commit, the package versions (a run
+    manifest's), the machine and the wall time since `t0` (perf_counter), as every bench
+    file carries them."""
+    from insertctl.rundir import git_commit, versions
 
     args = sys.argv[1:] if argv is None else argv
     res["command"] = shlex.join(["python", "-m", module, *args])
     res["code"] = git_commit()
+    res["versions"] = versions()
     res["bench_wall_s"] = round(time.perf_counter() - t0, 1)
     res["machine"] = machine()
     return res
