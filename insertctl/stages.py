@@ -515,9 +515,6 @@ def train(ctx: Context) -> None:
     if ctx.recipe.train.models and _reuse(ctx, "train", _hash(settings)):
         return
     ctx.forget("train")
-    from insertctl.runner.worker import set_thread_budget
-
-    set_thread_budget(ctx.workers)
     summary, arrays = {}, {}
     entries = [parts.MODELS.get(comp.name) for comp in ctx.recipe.train.models]
     if any(e.meta.get("session") for e in entries):

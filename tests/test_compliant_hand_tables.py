@@ -128,6 +128,33 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
         np.testing.assert_allclose(g["action_dyaw_deg"][moved], turned[moved], atol=1e-6)
 
 
+def test_a_models_weights_are_the_same_on_one_worker_and_on_two(tmp_path):
+    """torch's CPU kernels add up in an order set by the thread count: a fit's threads come
+    from its params, so --workers changes the train stage's wall time, not the weights."""
+    import shutil
+
+    path = tiny("table_iii", tmp_path)
+    r = yaml.safe_load(path.read_text())
+    r["train"]["models"] = [
+        m | {"params": m["params"] | {"channels": 64, "epochs": 2}}
+        for m in r["train"]["models"]
+        if m.get("label") in ("tcn", "insertion_classifier")
+    ]
+    r["eval"]["baselines"] = []
+    path.write_text(yaml.safe_dump(r, sort_keys=False))
+    run_cli("collect", str(path), "--out", str(tmp_path / "one"), "--workers", "1", "--quiet")
+    shutil.copytree(tmp_path / "one", tmp_path / "two")
+    weights = {}
+    for out, workers in (("one", "1"), ("two", "2")):
+        run_cli("train", str(path), "--out", str(tmp_path / out), "--workers", workers, "--quiet")
+        models = tmp_path / out / "compliant_hand_table_iii" / "models"
+        weights[out] = [
+            json.loads((models / f"{m}.json").read_text())["arrays_sha256"]
+            for m in ("tcn", "insertion_classifier")
+        ]
+    assert weights["one"] == weights["two"]
+
+
 def test_table_iii_runs_with_its_claims(tmp_path):
     out = tmp_path / "out"
     run_cli("run", str(tiny("table_iii", tmp_path)), "--out", str(out), "--workers", "2", "--quiet")

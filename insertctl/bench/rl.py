@@ -37,9 +37,7 @@ def _agent_and_env(episodes: int):
     from insertctl.model.rl_training import RLTrainer, training_env
     from insertctl.model.td3 import TD3
     from insertctl.recipe.loader import load_recipe, typed
-    from insertctl.runner.worker import set_thread_budget
 
-    set_thread_budget(1)
     torch.set_num_threads(1)  # one process, one core (as the train stage runs it)
     loaded = load_recipe(RECIPE)
     recipe = typed(loaded.recipe)

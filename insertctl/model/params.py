@@ -4,6 +4,10 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+# torch threads of a model fit unless its params say otherwise: fixed, so that a table does not
+# depend on --workers or on the machine's cores (the committed tables were fitted on 2)
+TRAIN_THREADS = 2
+
 
 class DFCGainParams(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -63,7 +67,12 @@ class PoseViTParams(BaseModel):
         20, ge=1, description="The last collected episodes (by id) are the validation set."
     )
     seed: int = Field(0, ge=0, description="Initialisation and batch order.")
-    threads: int = Field(0, ge=0, le=256, description="torch threads (0: one per core).")
+    threads: int = Field(
+        TRAIN_THREADS,
+        ge=1,
+        le=256,
+        description="torch threads of the fit, set here and not by --workers or the machine's cores: torch's CPU kernels add up in an order that depends on the thread count, so fits on 1 and 2 threads differ in their last bits, and the tables after them.",
+    )
     objects: list[str] = Field(
         default_factory=list, description="Pairs of these objects only (default: all collected)."
     )
@@ -116,4 +125,9 @@ class TCNParams(BaseModel):
         description="Held-out test glances used (per group of objects for the classifier), spread evenly over the objects, each's first collected (default: all).",
     )
     seed: int = Field(0, ge=0, description="Initialisation, split and batch order.")
-    threads: int = Field(0, ge=0, le=256, description="torch threads (0: the worker budget).")
+    threads: int = Field(
+        TRAIN_THREADS,
+        ge=1,
+        le=256,
+        description="torch threads of the fit, set here and not by --workers or the machine's cores: torch's CPU kernels add up in an order that depends on the thread count, so fits on 1 and 2 threads differ in their last bits, and the tables after them.",
+    )

@@ -114,8 +114,7 @@ def fit_pose_vit(rows, params) -> dict:
     from insertctl.episodes.tactile_pose import decode_images
 
     torch, nn = _torch()
-    if params.threads:
-        torch.set_num_threads(params.threads)
+    torch.set_num_threads(params.threads)
     torch.manual_seed(params.seed)
     rng = np.random.default_rng(params.seed)
     started = time.perf_counter()

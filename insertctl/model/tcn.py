@@ -136,9 +136,7 @@ def fit_tcn(glances, params: TCNParams) -> dict:
     import pandas as pd
 
     torch, nn = _torch()
-    from insertctl.runner.worker import torch_threads
-
-    torch.set_num_threads(params.threads or torch_threads())
+    torch.set_num_threads(params.threads)
     torch.manual_seed(params.seed)
     rng = np.random.default_rng(params.seed)
     split = glances["split"] if "split" in glances else pd.Series("train", index=glances.index)

@@ -128,18 +128,3 @@ def _exit_with_parent() -> None:
         os._exit(1)
 
     threading.Thread(target=watch, daemon=True, name="insertctl-parent-watch").start()
-
-
-_THREAD_BUDGET = [0]
-
-
-def set_thread_budget(n: int) -> None:
-    """The cores the current stage may use (the run's --workers): the train stage sets it."""
-    _THREAD_BUDGET[0] = int(n)
-
-
-def torch_threads() -> int:
-    """Threads for a model fit: the stage's budget, else the machine's cores."""
-    import os
-
-    return _THREAD_BUDGET[0] or len(os.sched_getaffinity(0))
