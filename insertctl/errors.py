@@ -29,4 +29,7 @@ class DamagedFile(RunFailure):
 
     def __init__(self, path, reason: str, remedy: str) -> None:
         super().__init__(f"{path}: damaged ({reason}); {remedy}")
-        self.path = path
+        self.path, self.reason, self.remedy = path, reason, remedy
+
+    def __reduce__(self):  # from a fit's process back to the stage (insertctl.runner.fits)
+        return type(self), (self.path, self.reason, self.remedy)

@@ -29,6 +29,7 @@ from insertctl.errors import DamagedFile, InvalidInput, RunFailure
 from insertctl.recipe.loader import Loaded, resolved_yaml, section
 from insertctl.rundir import RunDir, git_commit, read_json, read_models, read_table, write_model
 from insertctl.runner.backend import Backend, make_backend
+from insertctl.runner.fits import REMEDY, fit_all
 from insertctl.runner.worker import WorkerSpec
 
 STAGES = ("collect", "train", "eval", "report")
@@ -516,22 +517,26 @@ def train(ctx: Context) -> None:
         return
     ctx.forget("train")
     summary, arrays = {}, {}
-    entries = [parts.MODELS.get(comp.name) for comp in ctx.recipe.train.models]
+    models = ctx.recipe.train.models
+    entries = [parts.MODELS.get(comp.name) for comp in models]
     if any(e.meta.get("session") for e in entries):
         ctx.start()  # a model that plays episodes keeps checkpoints in the run folder
-    for comp, entry in zip(ctx.recipe.train.models, entries, strict=True):
-        fit = entry.load()  # all are fitted before any is written
-        table = read_table(data, "run `collect --resume` to rebuild it")
-        try:
-            if entry.meta.get("session"):
+    alone = [i for i, e in enumerate(entries) if not e.meta.get("session")]
+    try:  # all are fitted before any is written
+        jobs = [(models[i].name, models[i].params) for i in alone]
+        fits = fit_all(jobs, data, ctx.workers)
+        fitted_alone = dict(zip(alone, fits, strict=True))
+        for i, (comp, entry) in enumerate(zip(models, entries, strict=True)):
+            if i in fitted_alone:
+                model = fitted_alone[i]
+            else:  # it plays episodes with the models listed before it
                 fitted = {k: v | {"arrays": arrays[k]} for k, v in summary.items()}
-                model = fit(table, comp.params, TrainSession(ctx, comp.key, fitted))
-            else:
-                model = fit(table, comp.params)
-        except ValueError as exc:
-            raise RunFailure(str(exc)) from None
-        summary[comp.key] = model | {"fingerprint": _hash(settings), "parts": settings}
-        arrays[comp.key] = summary[comp.key].pop("arrays", None)
+                session = TrainSession(ctx, comp.key, fitted)
+                model = entry.load()(read_table(data, REMEDY), comp.params, session)
+            summary[comp.key] = model | {"fingerprint": _hash(settings), "parts": settings}
+            arrays[comp.key] = summary[comp.key].pop("arrays", None)
+    except ValueError as exc:
+        raise RunFailure(str(exc)) from None
     ctx.start()
     for name, model in summary.items():
         write_model(ctx.run.models, name, model, arrays[name])

@@ -250,10 +250,10 @@ def _start_worker(setup: dict) -> None:
 
     import torch
 
-    from insertctl.runner.worker import _exit_with_parent, unpack_recipe
+    from insertctl.runner.worker import exit_with_parent, unpack_recipe
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the learner stops the pool on Ctrl-C
-    _exit_with_parent()
+    exit_with_parent()
     torch.set_num_threads(1)
     env = training_env(*unpack_recipe(setup["recipe_json"], setup["objects_json"]))
     policy = Policy.build(setup["arch"], tuple(setup["hidden"]), setup["noise"])

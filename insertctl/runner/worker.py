@@ -98,7 +98,7 @@ def serve(conn, spec: WorkerSpec) -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops the pool on Ctrl-C
-    _exit_with_parent()
+    exit_with_parent()
     worker, start_error = Worker.build(spec)
     try:
         while True:
@@ -114,7 +114,7 @@ def serve(conn, spec: WorkerSpec) -> None:
             worker.close()
 
 
-def _exit_with_parent() -> None:
+def exit_with_parent() -> None:
     """A worker whose parent was killed (SIGKILL leaves no chance to stop the pool) exits."""
     import os
     import threading
