@@ -523,7 +523,7 @@ def train(ctx: Context) -> None:
         ctx.start()  # a model that plays episodes keeps checkpoints in the run folder
     alone = [i for i, e in enumerate(entries) if not e.meta.get("session")]
     try:  # all are fitted before any is written
-        jobs = [(models[i].name, models[i].params) for i in alone]
+        jobs = [(models[i].key, models[i].name, models[i].params) for i in alone]
         fits = fit_all(jobs, data, ctx.workers)
         fitted_alone = dict(zip(alone, fits, strict=True))
         for i, (comp, entry) in enumerate(zip(models, entries, strict=True)):

@@ -298,6 +298,20 @@ def test_a_novel_objects_episode_count_at_its_default_leaves_earlier_runs_finger
     assert collect("collect.test_object_episodes=3") != committed
 
 
+def test_the_train_stages_fingerprints_are_the_committed_runs():
+    """A changed default of a model's params changes the train stage's fingerprint, and
+    `--resume` would then fit the committed runs' models again."""
+    from insertctl.recipe.loader import load_variant
+    from insertctl.stages import Context, _hash
+
+    for name, variant in (("table_iii", None), ("table_ii", "arm_tilts")):
+        loaded = load_variant(ROOT / "recipes" / "compliant_hand" / f"{name}.yaml", variant, [])
+        run = ROOT / "results" / f"compliant_hand_{name}" / (variant or "") / "manifest.json"
+        committed = json.loads(run.read_text())["stages"]["train"]["fingerprint"]
+        ctx = Context(loaded, Path("unused"), 1, False, True)
+        assert _hash(ctx.train_settings()) == committed, name
+
+
 def test_the_hand_study_joins_one_row_per_setting_from_each_settings_tables(tmp_path):
     """hand_study_join: a setting's row takes its localisation, pooled SL success, invalid
     count and in-grasp tilts (under the push-down and during the exploration) from the

@@ -359,32 +359,43 @@ def test_labels_tell_one_controller_apart_and_eval_objects_pick_a_subset(tmp_pat
     assert set(collected["object_name"]) == {"cuboid", "cylinder"}
 
 
+class _EndsItsProcess:
+    """Unpickled in a fit's process, it ends that process (as a kill or a native crash does)."""
+
+    def __reduce__(self):
+        return (os._exit, (3,))
+
+
 def test_fits_in_processes_come_back_in_order_and_a_failing_one_stops_the_stage(tmp_path):
     """insertctl.runner.fits: the models of fits run side by side are those of fits run one
     after the other, in the recipe's order; a fit's error (and a damaged data file) comes back
-    as it was raised, with the other fits stopped."""
+    as it was raised, with the other fits stopped; a fit whose process ends without an answer
+    fails the stage, naming the model."""
     import numpy as np
     import pytest
 
-    from insertctl.errors import DamagedFile
+    from insertctl.errors import DamagedFile, RunFailure
     from insertctl.model.params import TCNParams
     from insertctl.runner.fits import fit_all
     from tests.test_compliant_hand import _glances
 
     data = tmp_path / "glances.parquet"
     _glances(60, 8, np.random.default_rng(0), signal="linear").to_parquet(data)
-    jobs = [("tcn", TCNParams(channels=8, epochs=2, seed=s)) for s in (0, 1, 2)]
+    jobs = [(f"tcn_{s}", "tcn", TCNParams(channels=8, epochs=2, seed=s)) for s in (0, 1, 2)]
     apart, together = fit_all(jobs, data, 1), fit_all(jobs, data, 2)
     for a, b in zip(apart, together, strict=True):
         assert a["curve"] == b["curve"]
         assert all(np.array_equal(a["arrays"][k], b["arrays"][k]) for k in a["arrays"])
     assert apart[0]["curve"] != apart[1]["curve"]  # each seed its own fit, in order
-    slow = ("tcn", TCNParams(channels=64, epochs=10000, patience=10000))
-    failing = ("tcn", TCNParams(task="classifier", channels=8, epochs=2))  # no glance inside
+    # alone, the slow fit would run for hours
+    slow = ("slow", "tcn", TCNParams(channels=64, epochs=100000, patience=10000))
+    failing = ("clf", "tcn", TCNParams(task="classifier", channels=8, epochs=2))  # none inside
     started = time.perf_counter()
     with pytest.raises(ValueError, match="fewer than 2 glances inside the hole"):
         fit_all([slow, failing], data, 2)
     assert time.perf_counter() - started < 60  # the slow fit was stopped, not waited for
+    with pytest.raises(RunFailure, match="the fit of gone ended without an answer .*code 3"):
+        fit_all([slow, ("gone", "tcn", _EndsItsProcess())], data, 2)
     (tmp_path / "empty.parquet").write_bytes(b"")
     with pytest.raises(DamagedFile, match="empty file"):
         fit_all(jobs[:2], tmp_path / "empty.parquet", 2)

@@ -4,8 +4,9 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-# torch threads of a model fit unless its params say otherwise: fixed, so that a table does not
-# depend on --workers or on the machine's cores (the committed tables were fitted on 2)
+# torch threads of a model fit whose params leave `threads` at 0: fixed, so that a table does
+# not depend on --workers or on the machine's cores (the committed tables were fitted on 2; 0
+# stays the default so that their runs' recipes and fingerprints are as they were)
 TRAIN_THREADS = 2
 
 
@@ -68,10 +69,10 @@ class PoseViTParams(BaseModel):
     )
     seed: int = Field(0, ge=0, description="Initialisation and batch order.")
     threads: int = Field(
-        TRAIN_THREADS,
-        ge=1,
+        0,
+        ge=0,
         le=256,
-        description="torch threads of the fit, set here and not by --workers or the machine's cores: torch's CPU kernels add up in an order that depends on the thread count, so fits on 1 and 2 threads differ in their last bits, and the tables after them.",
+        description="torch threads of the fit (0: TRAIN_THREADS, 2), set here and not by --workers or the machine's cores: torch's CPU kernels add up in an order that depends on the thread count, so fits on 1 and 2 threads differ in their last bits, and the tables after them.",
     )
     objects: list[str] = Field(
         default_factory=list, description="Pairs of these objects only (default: all collected)."
@@ -126,8 +127,8 @@ class TCNParams(BaseModel):
     )
     seed: int = Field(0, ge=0, description="Initialisation, split and batch order.")
     threads: int = Field(
-        TRAIN_THREADS,
-        ge=1,
+        0,
+        ge=0,
         le=256,
-        description="torch threads of the fit, set here and not by --workers or the machine's cores: torch's CPU kernels add up in an order that depends on the thread count, so fits on 1 and 2 threads differ in their last bits, and the tables after them.",
+        description="torch threads of the fit (0: TRAIN_THREADS, 2), set here and not by --workers or the machine's cores: torch's CPU kernels add up in an order that depends on the thread count, so fits on 1 and 2 threads differ in their last bits, and the tables after them.",
     )

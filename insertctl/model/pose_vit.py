@@ -29,6 +29,7 @@ import time
 
 import numpy as np
 
+from insertctl.model.params import TRAIN_THREADS
 from insertctl.model.training import EarlyStopping
 
 TARGETS = ("dx_mm", "dz_mm", "dtheta_deg")
@@ -114,7 +115,7 @@ def fit_pose_vit(rows, params) -> dict:
     from insertctl.episodes.tactile_pose import decode_images
 
     torch, nn = _torch()
-    torch.set_num_threads(params.threads)
+    torch.set_num_threads(params.threads or TRAIN_THREADS)
     torch.manual_seed(params.seed)
     rng = np.random.default_rng(params.seed)
     started = time.perf_counter()

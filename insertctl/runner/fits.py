@@ -1,11 +1,16 @@
 """The train stage's model fits that play no episodes: independent of one another, so with
-more than one worker each runs in a process of its own, and the recipe's order is kept.
+more than one worker each runs in a process of its own (at most `workers` at once), and the
+models come back in the recipe's order.
 
 A fit sets its own torch threads (its params' `threads`), so where it runs changes its wall
 time, not its weights (tests/test_compliant_hand_tables.py). Fits that share the cores wait
 for one another passively (`OMP_WAIT_POLICY`, unless set already): torch's OpenMP threads
 otherwise spin while the fit beside them holds the cores, and two 2-thread fits side by side
 on 2 cores each took 3.5x as long as alone, where with passive waits they took 1.4x.
+
+The first fit to fail stops the others; its error is raised here as it was raised there. A fit
+whose process ends without an answer (killed, out of memory, a crash in native code) fails
+the stage, naming the model.
 """
 
 from __future__ import annotations
@@ -24,40 +29,76 @@ def fit_one(name: str, params, data: Path) -> dict:
     return parts.MODELS.get(name).load()(read_table(data, REMEDY), params)
 
 
-def _start_process() -> None:
+def _fit_in_process(name: str, params, data: Path, conn, parent: int) -> None:
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before anything imports torch
     import signal
+    import traceback
 
     from insertctl.runner.worker import exit_with_parent
 
-    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # read when torch is first imported
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the stage stops the pool on Ctrl-C
-    exit_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the stage stops its fits on Ctrl-C
+    exit_with_parent(parent)
+    try:
+        answer = ("done", fit_one(name, params, data), "")
+    except Exception as exc:
+        answer = ("error", exc, traceback.format_exc())
+    try:
+        conn.send(answer)
+    except Exception as exc:  # an error that does not pickle: its text
+        from insertctl.errors import RunFailure
+
+        conn.send(("error", RunFailure(f"{type(exc).__name__}: {exc}"), answer[2]))
 
 
-def fit_all(jobs: list[tuple[str, object]], data: Path, workers: int) -> list[dict]:
-    """Each (model name, params) of `jobs` fitted, on up to `workers` processes; the models
-    in the order of `jobs`. The first fit to fail stops the others and raises its error."""
+def fit_all(jobs: list[tuple[str, str, object]], data: Path, workers: int) -> list[dict]:
+    """Each (label, model name, params) of `jobs` fitted on the rows at `data`, on up to
+    `workers` processes; the models in the order of `jobs`."""
     n = min(workers, len(jobs))
     if n <= 1:
-        return [fit_one(name, params, data) for name, params in jobs]
-    import queue
-    from multiprocessing import get_context
+        return [fit_one(name, params, data) for _, name, params in jobs]
+    import multiprocessing as mp
+    from multiprocessing.connection import wait
 
-    ended: queue.SimpleQueue = queue.SimpleQueue()  # None per fit that ended well, else its error
-    pool = get_context("spawn").Pool(n, initializer=_start_process)
+    from insertctl.errors import RunFailure
+
+    spawn = mp.get_context("spawn")
+    models: list[dict | None] = [None] * len(jobs)
+    waiting, running = list(range(len(jobs))), {}  # job index -> (process, its answer's end)
     try:
-        pending = [
-            pool.apply_async(
-                fit_one, job_args, callback=lambda _: ended.put(None), error_callback=ended.put
-            )
-            for job_args in ((name, params, data) for name, params in jobs)
-        ]
-        for _ in pending:
-            error = ended.get()
-            if error is not None:
-                raise error
-        pool.close()
-        return [p.get() for p in pending]
+        while waiting or running:
+            while waiting and len(running) < n:
+                i = waiting.pop(0)
+                answers, send = spawn.Pipe(duplex=False)
+                args = (*jobs[i][1:], data, send, os.getpid())
+                proc = spawn.Process(target=_fit_in_process, args=args, daemon=True)
+                proc.start()
+                send.close()
+                running[i] = (proc, answers)
+            wait([a for _, a in running.values()] + [p.sentinel for p, _ in running.values()])
+            for i, (proc, answers) in list(running.items()):
+                if answers.poll():
+                    try:
+                        status, value, where = answers.recv()
+                    except EOFError:
+                        status = "died"
+                else:
+                    if proc.is_alive():
+                        continue
+                    status = "died"
+                del running[i]
+                proc.join()
+                if status == "died":
+                    raise RunFailure(
+                        f"train.models: the fit of {jobs[i][0]} ended without an answer"
+                        f" (its process's exit code {proc.exitcode})"
+                    )
+                if status == "error":
+                    value.add_note(f"in the fit's process:\n{where}")
+                    raise value
+                models[i] = value
+        return models  # type: ignore[return-value]
     finally:
-        pool.terminate()
-        pool.join()
+        for proc, _ in running.values():
+            proc.terminate()
+        for proc, _ in running.values():
+            proc.join()

@@ -114,13 +114,14 @@ def serve(conn, spec: WorkerSpec) -> None:
             worker.close()
 
 
-def exit_with_parent() -> None:
-    """A worker whose parent was killed (SIGKILL leaves no chance to stop the pool) exits."""
+def exit_with_parent(parent: int | None = None) -> None:
+    """A worker whose parent (`parent`, a pid, else the one it has now) was killed (SIGKILL
+    leaves no chance to stop the pool) exits; also one whose parent died while it started."""
     import os
     import threading
     import time
 
-    parent = os.getppid()
+    parent = os.getppid() if parent is None else parent
 
     def watch() -> None:
         while os.getppid() == parent:
