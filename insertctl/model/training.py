@@ -24,3 +24,10 @@ class EarlyStopping:
 
     def restore(self, net) -> None:
         net.load_state_dict(self.state)
+
+
+def set_threads(torch, n: int) -> None:
+    """torch's threads for a fit: set only where they differ. Setting them where they are
+    already n gave the same weights, but the ViT's fits took 8-25 % longer (2 cores)."""
+    if torch.get_num_threads() != n:
+        torch.set_num_threads(n)
