@@ -166,6 +166,10 @@ def read_json(path: Path, remedy: str):
         raise DamagedFile(path, f"not JSON: {exc.msg} at line {exc.lineno}", remedy) from None
 
 
+# what to do about damaged collected rows (the stages that read them say it)
+COLLECT_REMEDY = "run `collect --resume` to rebuild it"
+
+
 def read_table(path: Path, remedy: str):
     """A parquet file written by a stage; truncated, empty or garbage is `DamagedFile`."""
     import pandas as pd

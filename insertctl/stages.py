@@ -27,9 +27,17 @@ from insertctl.episodes.episode import EpisodeTask
 from insertctl.episodes.kind import kind_of
 from insertctl.errors import DamagedFile, InvalidInput, RunFailure
 from insertctl.recipe.loader import Loaded, resolved_yaml, section
-from insertctl.rundir import RunDir, git_commit, read_json, read_models, read_table, write_model
+from insertctl.rundir import (
+    COLLECT_REMEDY,
+    RunDir,
+    git_commit,
+    read_json,
+    read_models,
+    read_table,
+    write_model,
+)
 from insertctl.runner.backend import Backend, make_backend
-from insertctl.runner.fits import REMEDY, fit_all
+from insertctl.runner.fits import fit_all
 from insertctl.runner.worker import WorkerSpec
 
 STAGES = ("collect", "train", "eval", "report")
@@ -532,7 +540,7 @@ def train(ctx: Context) -> None:
             else:  # it plays episodes with the models listed before it
                 fitted = {k: v | {"arrays": arrays[k]} for k, v in summary.items()}
                 session = TrainSession(ctx, comp.key, fitted)
-                model = entry.load()(read_table(data, REMEDY), comp.params, session)
+                model = entry.load()(read_table(data, COLLECT_REMEDY), comp.params, session)
             summary[comp.key] = model | {"fingerprint": _hash(settings), "parts": settings}
             arrays[comp.key] = summary[comp.key].pop("arrays", None)
     except ValueError as exc:

@@ -10,6 +10,16 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 TRAIN_THREADS = 2
 
 
+def fit_threads():
+    """The `threads` field of a torch model's params (insertctl.model.training.set_threads)."""
+    return Field(
+        0,
+        ge=0,
+        le=256,
+        description="torch threads of the fit (0: TRAIN_THREADS, 2), set here and not by --workers or the machine's cores: torch's CPU kernels add up in an order that depends on the thread count, so fits on 1 and 2 threads differ in their last bits, and the tables after them.",
+    )
+
+
 class DFCGainParams(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     min_kp_mm_per_n: float = Field(
@@ -68,12 +78,7 @@ class PoseViTParams(BaseModel):
         20, ge=1, description="The last collected episodes (by id) are the validation set."
     )
     seed: int = Field(0, ge=0, description="Initialisation and batch order.")
-    threads: int = Field(
-        0,
-        ge=0,
-        le=256,
-        description="torch threads of the fit (0: TRAIN_THREADS, 2), set here and not by --workers or the machine's cores: torch's CPU kernels add up in an order that depends on the thread count, so fits on 1 and 2 threads differ in their last bits, and the tables after them.",
-    )
+    threads: int = fit_threads()
     objects: list[str] = Field(
         default_factory=list, description="Pairs of these objects only (default: all collected)."
     )
@@ -126,9 +131,4 @@ class TCNParams(BaseModel):
         description="Held-out test glances used (per group of objects for the classifier), spread evenly over the objects, each's first collected (default: all).",
     )
     seed: int = Field(0, ge=0, description="Initialisation, split and batch order.")
-    threads: int = Field(
-        0,
-        ge=0,
-        le=256,
-        description="torch threads of the fit (0: TRAIN_THREADS, 2), set here and not by --workers or the machine's cores: torch's CPU kernels add up in an order that depends on the thread count, so fits on 1 and 2 threads differ in their last bits, and the tables after them.",
-    )
+    threads: int = fit_threads()

@@ -29,7 +29,6 @@ import time
 
 import numpy as np
 
-from insertctl.model.params import TRAIN_THREADS
 from insertctl.model.training import EarlyStopping, set_threads
 
 TARGETS = ("dx_mm", "dz_mm", "dtheta_deg")
@@ -115,7 +114,7 @@ def fit_pose_vit(rows, params) -> dict:
     from insertctl.episodes.tactile_pose import decode_images
 
     torch, nn = _torch()
-    set_threads(torch, params.threads or TRAIN_THREADS)
+    set_threads(torch, params.threads)
     torch.manual_seed(params.seed)
     rng = np.random.default_rng(params.seed)
     started = time.perf_counter()

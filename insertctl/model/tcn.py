@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from insertctl.model.params import TRAIN_THREADS, TCNParams
+from insertctl.model.params import TCNParams
 from insertctl.model.training import EarlyStopping, set_threads
 
 TARGETS = ("err_x_mm", "err_y_mm", "err_yaw_deg")
@@ -136,7 +136,7 @@ def fit_tcn(glances, params: TCNParams) -> dict:
     import pandas as pd
 
     torch, nn = _torch()
-    set_threads(torch, params.threads or TRAIN_THREADS)
+    set_threads(torch, params.threads)
     torch.manual_seed(params.seed)
     rng = np.random.default_rng(params.seed)
     split = glances["split"] if "split" in glances else pd.Series("train", index=glances.index)

@@ -26,8 +26,12 @@ class EarlyStopping:
         net.load_state_dict(self.state)
 
 
-def set_threads(torch, n: int) -> None:
-    """torch's threads for a fit: set only where they differ. Setting them where they are
-    already n gave the same weights, but the ViT's fits took 8-25 % longer (2 cores)."""
+def set_threads(torch, threads: int) -> None:
+    """torch's threads for a fit: its params' `threads`, 0 meaning TRAIN_THREADS. Set only
+    where they differ: setting them where they already were gave the same weights, but the
+    ViT's fits took 8-25 % longer (2 cores)."""
+    from insertctl.model.params import TRAIN_THREADS
+
+    n = threads or TRAIN_THREADS
     if torch.get_num_threads() != n:
         torch.set_num_threads(n)

@@ -75,7 +75,7 @@ def with_paper(table: pd.DataFrame, reference: str) -> pd.DataFrame:
 def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     from insertctl.report.claims import check
     from insertctl.report.references import REFERENCES, claims
-    from insertctl.rundir import read_table
+    from insertctl.rundir import COLLECT_REMEDY, read_table
 
     r = ctx.recipe
     reference = r.report.reference
@@ -102,7 +102,7 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     write_text(tables / f"{name}.md", text)
     figures = [ctx.run.figures / f for f in ("forces.png", "wrench_states.png", "bic.png")]
     if r.report.figures:
-        collected = read_table(ctx.rows_path("collect"), "run `collect --resume` to rebuild it")
+        collected = read_table(ctx.rows_path("collect"), COLLECT_REMEDY)
         _forces_figure(episodes, samples, figures[0])
         _wrench_states_figure(episodes, samples, collected, models, r, figures[1])
         _bic_figure(models, figures[2])

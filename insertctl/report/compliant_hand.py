@@ -207,10 +207,10 @@ def _check(reference: str, frame: pd.DataFrame) -> pd.DataFrame:
 
 
 def _collected(ctx) -> pd.DataFrame | None:
-    from insertctl.rundir import read_table
+    from insertctl.rundir import COLLECT_REMEDY, read_table
 
     path = ctx.rows_path("collect")
-    return read_table(path, "run `collect --resume` to rebuild it") if path.exists() else None
+    return read_table(path, COLLECT_REMEDY) if path.exists() else None
 
 
 def in_grasp_tilt(ctx) -> dict:
@@ -222,13 +222,13 @@ def in_grasp_tilt(ctx) -> dict:
     meets the surface (one contact glance in most episodes) the median would be 0. Beside it,
     where the glances have it, the same of `explore_tilt_deg`: how far the exploration (the
     press, the tilts, the finger perturbations) then turned the object in the grasp."""
-    from insertctl.rundir import read_table
+    from insertctl.rundir import COLLECT_REMEDY, read_table
 
     g = _collected(ctx)
     episodes = ctx.episodes_path("collect")
     if g is None or "grasp_roll_deg" not in g or not len(g) or not episodes.exists():
         return {}
-    init = read_table(episodes, "run `collect --resume` to rebuild it")
+    init = read_table(episodes, COLLECT_REMEDY)
     init = init[["episode_id", "init_roll_deg", "init_pitch_deg"]]
     g = g[g["contact"]].merge(init, on="episode_id", how="left", validate="many_to_one")
     tilt = np.hypot(g["grasp_roll_deg"] - g["init_roll_deg"], g["grasp_pitch_deg"] - g["init_pitch_deg"])  # fmt: skip

@@ -18,15 +18,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-REMEDY = "run `collect --resume` to rebuild it"
-
 
 def fit_one(name: str, params, data: Path) -> dict:
     """Model `name` (insertctl.parts.MODELS) fitted on the collected rows at `data`."""
     from insertctl import parts
-    from insertctl.rundir import read_table
+    from insertctl.rundir import COLLECT_REMEDY, read_table
 
-    return parts.MODELS.get(name).load()(read_table(data, REMEDY), params)
+    return parts.MODELS.get(name).load()(read_table(data, COLLECT_REMEDY), params)
 
 
 def _fit_in_process(name: str, params, data: Path, conn, parent: int) -> None:
