@@ -118,7 +118,8 @@ class Context:
     def start(self) -> None:
         """Called by a stage once its inputs are checked: nothing is written before."""
         objects = {k: v.model_dump(mode="json") for k, v in self.loaded.objects.items()}
-        self.run.begin(resolved_yaml(self.recipe), self.recipe.seed, objects)
+        resolved = resolved_yaml(self.recipe, self.loaded.path.parent, self.run.root)
+        self.run.begin(resolved, self.recipe.seed, objects)
 
     def settings(self, stage: str, *inputs: str) -> dict:
         """Hash per recipe section the stage depends on, per object (the fields that reach the

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import json
 from pathlib import Path
 
 import pytest
@@ -300,3 +301,74 @@ def test_a_recipe_taking_its_models_from_another_is_checked_against_it():
         with pytest.raises(InvalidInput) as err:
             load_recipe(iv, [override])
         assert any(p.startswith(expected) for p in err.value.problems), (override, err.value)
+
+
+def _fingerprints(loaded) -> dict:
+    """The collect and train stages' fingerprints of a loaded recipe (its maker's where it
+    takes its models from train.from_recipe), as the manifest records them."""
+    from insertctl.stages import Context, _hash
+
+    maker = Context(loaded, Path("unused"), 1, False, True).maker()
+    return {"collect": maker.fingerprint("collect"), "train": _hash(maker.train_settings())}
+
+
+def test_a_resolved_recipe_loads_again_from_its_run_folder_with_the_same_settings(tmp_path):
+    """recipe.resolved.yaml is a recipe: every shipped recipe and variant, resolved into a
+    folder elsewhere, loads from there to the same settings and fingerprints; the sections its
+    episode kind does not read are left out (the loader refuses them), and so is `collect`
+    where train.from_recipe collects; train.from_recipe and scene.objects_dir, relative to the
+    recipe's folder, are rewritten relative to the run folder."""
+    from insertctl.recipe.loader import load_variants, resolved_yaml
+
+    kinds, upstreams = set(), 0
+    for path in sorted((ROOT / "recipes").rglob("*.yaml")):
+        for name, loaded in load_variants(path):
+            dest = tmp_path / "out" / path.stem / (name or "")
+            dest.mkdir(parents=True, exist_ok=True)
+            resolved = dest / "recipe.resolved.yaml"
+            resolved.write_text(resolved_yaml(loaded.recipe, path.parent, dest))
+            again = load_recipe(resolved)
+            mine, theirs = loaded.recipe.model_dump(), again.recipe.model_dump()
+            mine["train"].pop("from_recipe"), theirs["train"].pop("from_recipe")
+            assert mine == theirs, (path, name)
+            assert _fingerprints(again) == _fingerprints(loaded), (path, name)
+            kinds.add(loaded.recipe.kind.name)
+            if loaded.upstream is not None:
+                upstreams += 1
+                assert again.upstream.path.resolve() == loaded.upstream.path.resolve()
+    assert {"glance_loop", "collaborative", "tactile_pose", "tactile_insertion"} <= kinds
+    assert upstreams >= 2  # Tables IV and V
+    # a user's objects folder beside the recipe
+    (tmp_path / "mine" / "objs").mkdir(parents=True)
+    (tmp_path / "mine" / "objs" / "bolt.yaml").write_text(
+        "name: bolt\npaper: user\nshape: {type: prism, n_sides: 6, across_flats_mm: 13}\n"
+        "height_mm: 40\nmass_g: 30\nfriction: 0.4\nclearance_mm: 0.8\n"
+    )
+    data = _mutated(scene__objects=["bolt"])
+    data["scene"]["objects_dir"] = "objs"
+    loaded = load_recipe(write_recipe(tmp_path / "mine" / "r.yaml", data))
+    dest = tmp_path / "runs" / "r"
+    dest.mkdir(parents=True)
+    text = resolved_yaml(loaded.recipe, loaded.path.parent, dest)
+    assert "objects_dir: ../../mine/objs" in text
+    (dest / "recipe.resolved.yaml").write_text(text)
+    again = load_recipe(dest / "recipe.resolved.yaml")
+    assert again.objects == loaded.objects
+
+
+def test_every_committed_resolved_recipe_loads_and_gives_its_runs_fingerprints():
+    """Each committed run's recipe.resolved.yaml loads from where it lies, and gives the
+    collect and train fingerprints its manifest recorded: it says what made the tables, and
+    `insertctl run results/<run>/recipe.resolved.yaml --resume` would keep the run's stages."""
+    checked = 0
+    for path in sorted((ROOT / "results").rglob("recipe.resolved.yaml")):
+        loaded = load_recipe(path)
+        stages = json.loads((path.parent / "manifest.json").read_text())["stages"]
+        recorded = {s: stages[s]["fingerprint"] for s in ("collect", "train") if s in stages}
+        if loaded.recipe.variants:
+            assert not recorded, path  # a recipe with variants: its variants' runs hold them
+            continue
+        assert recorded, path
+        assert {s: _fingerprints(loaded)[s] for s in recorded} == recorded, path
+        checked += 1
+    assert checked >= 20

@@ -506,5 +506,24 @@ def section(dump: dict, dotted: str):
     return node
 
 
-def resolved_yaml(recipe: Recipe) -> str:
-    return yaml.safe_dump(recipe.model_dump(mode="json"), sort_keys=False)
+# settings that name a path relative to the recipe's folder
+RELATIVE_PATHS = (("train", "from_recipe"), ("scene", "objects_dir"))
+
+
+def resolved_yaml(recipe: Recipe, source: Path | None = None, dest: Path | None = None) -> str:
+    """The recipe with every default filled in, written so that it loads again from the folder
+    `dest` as the recipe in the folder `source` did: the sections its episode kind does not
+    read are left out, and `collect` where train.from_recipe collects (the loader refuses
+    them), and paths relative to `source` are rewritten relative to `dest`."""
+    import os
+
+    from insertctl.episodes.kind import kind_of
+
+    unread = set(kind_of(recipe).unused) | ({"collect"} if recipe.train.from_recipe else set())
+    dump = recipe.model_dump(mode="json", exclude=unread)
+    if source is not None and dest is not None:
+        for part, key in RELATIVE_PATHS:
+            value = dump[part].get(key)
+            if value is not None and not Path(value).is_absolute():
+                dump[part][key] = os.path.relpath(Path(source, value).resolve(), dest.resolve())
+    return yaml.safe_dump(dump, sort_keys=False)

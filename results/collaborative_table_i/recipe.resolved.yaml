@@ -88,22 +88,6 @@ physics:
   contact_erp: 0.5
   cone_friction: false
   max_speed_m_s: 2.0
-uncertainty:
-  x_range_mm: 15.0
-  y_range_mm: 15.0
-  yaw_deg: 12.0
-  roll_pitch_deg: 0.0
-episode:
-  max_glances: 15
-  max_drift_mm: 25.0
-  max_drift_deg: 25.0
-  hover_height_mm: 5.0
-  insertion_depth_mm: 5.0
-  insertion_reward: 50.0
-glance:
-  name: vertical_press
-  label: null
-  params: {}
 controller:
   name: gmm_sample
   label: D

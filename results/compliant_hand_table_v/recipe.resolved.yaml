@@ -125,22 +125,9 @@ controller:
     model: tcn
     max_step_mm: 15.0
     max_yaw_step_deg: 12.0
-collect:
-  episodes_per_object: 10
-  policy:
-    name: random
-    label: null
-    params:
-      classifier: null
-      max_step_mm: 5.0
-      max_yaw_step_deg: 3.0
-  objects: null
-  test_episodes_per_object: 0
-  test_objects: []
-  test_object_episodes: null
 train:
   models: []
-  from_recipe: table_iii.yaml
+  from_recipe: ../../recipes/compliant_hand/table_iii.yaml
 eval:
   episodes_per_object: 30
   objects: null
