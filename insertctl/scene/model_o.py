@@ -91,7 +91,9 @@ With the distal springs alone
 it held 100 / 99 / 100 of the hold bench's episodes with finger perturbations, the vertical
 press and arm tilts, 1 / 1 / 5 tipped past 20° (code 58db9cd; Table III's recipe at c14c0c0,
 on another machine, 99 with finger perturbations, none tipped). A 1/300 s step with it was 1.2x
-faster again (its hold not measured); at 1/240 s glances ended early (objects lost): neither adopted.
+faster again, but held 97 of 100 with arm tilts of 2° (12 tipped; 99 with finger perturbations,
+100 with the vertical press: README, hold table); at 1/240 s glances ended early (objects lost):
+neither adopted.
 """
 
 from __future__ import annotations
