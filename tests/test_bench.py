@@ -30,3 +30,61 @@ def test_a_bench_file_is_stamped(tmp_path):
     assert res["command"] == f"python -m insertctl.bench.tilt --out {out} --offsets-mm 16"
     assert res["machine"]["reference_bullet_steps_per_s"] > 0
     assert res["bench_wall_s"] > 0
+
+
+def _state(link_pos, obj_pos, touch=(0.0, 0.01, 0.0)):
+    ident = (0.0, 0.0, 0.0, 1.0)
+    return {"links": [(link_pos, ident)], "object": (obj_pos, ident), "touch": [touch]}
+
+
+def test_pad_slip_is_the_pads_travel_over_the_object_not_their_travel_together():
+    """A pad and object that move together have not slipped; a pad that moves 2 mm against
+    the object has slipped 2 mm; a turned pair turns its touch point with it."""
+    import pybullet as p
+
+    c = p.connect(p.DIRECT)
+    try:
+        client = type(
+            "C",
+            (),
+            {n: staticmethod(getattr(p, n)) for n in ("multiplyTransforms", "invertTransform")},
+        )
+        before = _state((0.0, 0.0, 0.1), (0.0, 0.0, 0.05))
+        assert tilt.pad_slip_mm(client, before, _state((0.01, 0.0, 0.1), (0.01, 0.0, 0.05))) == 0.0
+        assert tilt.pad_slip_mm(client, before, _state((0.0, 0.0, 0.102), (0.0, 0.0, 0.05))) == 2.0
+        turn = p.getQuaternionFromEuler([0.3, 0.0, 0.0])
+        # both turned 0.3 rad about the object's origin: the touch point rides with the object
+        link = p.multiplyTransforms((0, 0, 0.05), turn, (0, 0, 0.05), (0, 0, 0, 1))[0]
+        turned = {
+            "links": [(link, turn)],
+            "object": ((0.0, 0.0, 0.05), turn),
+            "touch": [(0.0, 0.01, 0.0)],
+        }
+        assert tilt.pad_slip_mm(client, before, turned) == 0.0
+    finally:
+        p.disconnect(c)
+
+
+def test_the_tilt_bench_splits_the_tilt_into_slip_and_yield_and_times_the_no_load_creep(tmp_path):
+    """On one object: the compliant hand's press slides its pads or turns its joints (one of
+    them measurably), and the rigid holder does neither and does not creep."""
+    hand = tilt.measure([20.0], 10.0, True, ["scene.objects=[cuboid]"], settle_s=0.5, hang_s=1.0)
+    rigid = tilt.measure(
+        [20.0],
+        10.0,
+        True,
+        [
+            "scene.objects=[cuboid]",
+            "scene.hand={name: rigid_holder, params: {mass_g: 300}}",
+            "glance.name=vertical_press",
+            "glance.params={pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20}",
+        ],
+        settle_s=0.5,
+        hang_s=1.0,
+    )
+    (press,) = hand["presses"]
+    assert hand["lost"] == 0 and press["slide_mm"] + press["yield_deg"] > 0.5
+    assert set(hand["hang"]) == {"cuboid"} and math.isfinite(hand["hang"]["cuboid"]["sink_mm"])
+    (still,) = rigid["presses"]
+    assert still["slide_mm"] == still["yield_deg"] == still["tilt_deg"] == 0.0
+    assert rigid["hang"]["cuboid"] == {"tilt_deg": 0.0, "sink_mm": 0.0}

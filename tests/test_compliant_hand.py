@@ -541,7 +541,9 @@ def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp():
     strict=True,
     reason="with the default hand, not seated first, the lifted cuboid stays about where the "
     "press left it (python -m insertctl.bench.tilt: none of that hand's unseated presses come "
-    "back); it came back only while every lift began with a 185 N press that re-seated it",
+    "back; the press slides the pads over the object, `slide_mm`, and the grasp creeps even "
+    "with no load, `hang`); it came back only while every lift began with a 185 N press that "
+    "re-seated it",
 )
 def test_pressed_beside_the_hole_edge_the_tilted_object_comes_back_when_released():
     before, pressed, after = _edge_press_cuboid()

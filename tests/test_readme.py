@@ -244,6 +244,22 @@ def test_readme_quotes_the_tilt_bench():
         return "none" if bench[key] == 0 else f"{bench[key]} of {bench['n']}"
 
     assert cells[1:] == [count("tilted"), f"{bench['median_tilt_deg']:.2f}°", count("came_back")]
+    # where the tilt goes: the same run's pads, joints, further drift and no-load hang
+    row, _ = _table_row("| Table III's, seated first (`results/bench/tilt.json`)")
+    presses = bench["presses"]
+    slid = [p["slide_mm"] for p in presses]
+    assert row["pads slid (median, range)"] == (
+        f"{bench['median_slide_mm']:.2f} mm ({min(slid):.1f}–{max(slid):.1f})"
+    )
+    assert row["joints turned (median)"] == f"{bench['median_yield_deg']:.2f}°"
+    further = sum(p["settled_back_deg"] > p["back_deg"] for p in presses)
+    assert row["further off after 3 s more hanging"] == f"{further} of {bench['n']} presses"
+    assert bench["settle_s"] == 3 and bench["hang_s"] == 5
+    cuboid = bench["hang"]["cuboid"]["sink_mm"]
+    assert row["no load, 5 s: turned / sank (median)"] == (
+        f"{bench['hang_median_tilt_deg']:.2f}° / {bench['hang_median_sink_mm']:.2f} mm"
+        f" (cuboid {cuboid:.2f} mm)"
+    )
 
 
 def test_readme_shows_the_committed_hand_study():
