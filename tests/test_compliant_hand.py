@@ -688,3 +688,26 @@ def test_the_tables_hand_holds_its_object_through_15_glances_in_99_of_100_episod
     out = hold.measure(20, 2, overrides)
     assert out["episodes"] == 100 and out["short_episodes"] == 0
     assert out["held_%"] >= 100 * hold.TARGET, out["lost"]
+
+
+def test_a_grasp_that_never_held_its_object_is_lost_at_the_reset_with_its_reason():
+    """Table V's hand on a hex prism tilted 6.3 and 8.3 deg: the fingers close but do not
+    hold it, and the reset says so (it used to fall a second unseen, until the first
+    sample found it metres down); the same object upright is held. Through the environment
+    the episode ends invalid at once, with the reason."""
+    from insertctl.envs.glance_insertion import GlanceInsertionEnv
+    from insertctl.recipe.loader import load_recipe
+    from insertctl.scene.scene import InvalidEpisode
+
+    loaded = load_recipe(Path("recipes/compliant_hand/table_v.yaml"), ["scene.objects=[hex_prism]"])
+    tilted = np.array([0.0, 0.0, 0.0, math.radians(6.3), math.radians(8.3)])
+    with InsertionScene(loaded.recipe, loaded.objects) as scene:
+        with pytest.raises(InvalidEpisode, match=r"^dropped: .* as the fingers closed on it"):
+            scene.reset("hex_prism", tilted, np.random.default_rng(2))
+        scene.reset("hex_prism", np.zeros(5), np.random.default_rng(2))
+        assert scene.dropped() == ""
+        primitive = parts.GLANCES.get(loaded.recipe.glance.name).load()(loaded.recipe.glance.params)
+        env = GlanceInsertionEnv.around(scene, primitive, typed(loaded.recipe))
+        _, info = env.reset(options={"object_name": "hex_prism", "error": tilted})
+        assert info["outcome"] == "invalid" and "as the fingers closed" in info["reason"]
+        assert info["n_glances"] == 0

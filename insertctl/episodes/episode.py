@@ -76,10 +76,10 @@ class GlanceEpisode:
         self.classifier = classifier
 
     def begin(self, object_name: str, error0: np.ndarray, rng: np.random.Generator, hole=None):
-        self.scene.reset(object_name, error0, rng, hole=hole)
         self.n_glances = 0
         self.outcome, self.reason = "", ""
         self.false_positives = self.false_negatives = 0
+        self.scene.reset(object_name, error0, rng, hole=hole)  # a grasp that failed: invalid
         return self._glance()
 
     def _glance(self):

@@ -151,6 +151,10 @@ class InsertionScene:
         self._grasped = self.in_grasp()  # where the grasp puts the object
         if hasattr(self.hand, "close"):  # a hand whose fingers close on the object
             self.hand.close(self)
+            # a grasp that never held (a tilted object the fingers did not close around) is
+            # lost here, not at the first sample, a second of free fall later
+            if lost := self.dropped(" as the fingers closed on it"):
+                raise InvalidEpisode(lost)
         self.time_s = 0.0
         self._tick_index = 0
         self._step_index = 0
@@ -281,10 +285,11 @@ class InsertionScene:
         up = self.in_grasp()[2] - self._grasped[2]
         return up if up > 1e-4 else 0.0
 
-    def dropped(self) -> str:
+    def dropped(self, when: str = "") -> str:
         """Why the hand no longer holds the object ('' while it does): it has fallen below, or
         moved sideways from, where the grasp put it by more than the hand's `drop_mm` (in the
-        palm frame). Sliding up into the hand is not a drop: the palm stops it."""
+        palm frame). Sliding up into the hand is not a drop: the palm stops it. `when` says
+        when, in the reason."""
         limit = getattr(self.hand, "drop_distance", None)
         if limit is None:
             return ""
@@ -293,7 +298,9 @@ class InsertionScene:
         side = math.hypot(now[0] - then[0], now[1] - then[1])
         if down > limit or side > limit:
             what = f"{down * 1e3:.0f} mm down" if down > limit else f"{side * 1e3:.0f} mm sideways"
-            return f"dropped: the object moved {what} in the grasp (limit {limit * 1e3:.0f} mm)"
+            return (
+                f"dropped: the object moved {what} in the grasp{when} (limit {limit * 1e3:.0f} mm)"
+            )
         return ""
 
     def evaluate(self) -> dict:
