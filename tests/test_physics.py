@@ -215,3 +215,24 @@ def test_the_glances_bench_compares_solvers_by_override():
             assert type(glance).__name__ == "ArmTilts"
         finally:
             scene.close()
+
+
+def test_two_clients_in_one_process_keep_their_worlds_apart_and_a_closed_one_fails():
+    """The first client calls pybullet unbound (its id is the default 0), any other through
+    its id; a closed client's calls fail, even once a new client has taken its id."""
+    import pybullet
+
+    with BulletClient() as a, BulletClient() as b:
+        assert a.id != b.id
+        shape = b.createCollisionShape(b.GEOM_SPHERE, radius=0.1)
+        b.createMultiBody(1.0, shape)
+        assert (a.getNumBodies(), b.getNumBodies()) == (0, 1)
+        first = min((a, b), key=lambda c: c.id)
+        first.getNumBodies()  # cached
+        first.close()
+        with BulletClient() as c:  # takes the freed id
+            c.createMultiBody(1.0, c.createCollisionShape(c.GEOM_SPHERE, radius=0.1))
+            c.createMultiBody(1.0, c.createCollisionShape(c.GEOM_SPHERE, radius=0.1))
+            with pytest.raises(pybullet.error):
+                first.getNumBodies()
+            assert c.getNumBodies() == 2

@@ -76,8 +76,10 @@ def import_pybullet():
 class BulletClient:
     """`client.stepSimulation()` calls `pybullet.stepSimulation(physicsClientId=client.id)`.
 
-    Bound functions are cached on first use so hot loops pay one attribute lookup.
-    Use as a context manager; nothing is kept in module globals.
+    Bound functions are cached on first use so hot loops pay one attribute lookup. The
+    process's first client (id 0, every worker's one) calls pybullet's functions as they are,
+    whose client id defaults to 0: a bound partial costs 0.2-0.4 us a call, five times per
+    physics step of a hand. Use as a context manager; nothing is kept in module globals.
     """
 
     def __init__(self, gui: bool = False) -> None:
@@ -89,7 +91,7 @@ class BulletClient:
 
     def __getattr__(self, name: str) -> Any:
         attr = getattr(self._pb, name)
-        if callable(attr):
+        if callable(attr) and self.id != 0:
             attr = functools.partial(attr, physicsClientId=self.id)
         self.__dict__[name] = attr
         return attr
@@ -98,6 +100,10 @@ class BulletClient:
         if self.id >= 0:
             self._pb.disconnect(physicsClientId=self.id)
             self.id = -1
+            # the cached functions named the closed client's id: a later call must fail, not
+            # reach whichever client has that id next
+            for name in [k for k in self.__dict__ if k not in ("_pb", "id")]:
+                del self.__dict__[name]
 
     def __enter__(self) -> BulletClient:
         return self
