@@ -13,8 +13,8 @@ tilted measurably (at least 1°) and whether it then came back by more than half
 where the tilt went: how far the object moved against the finger pads under the press
 (`slide_mm`: where each distal link touched it before the press, carried with the link, against
 the object's surface; the largest over the fingers: the pads slipping) and how far the finger
-joints turned (`yield_deg`, the largest change of a joint angle: the fingers giving way). Over all presses: the median tilt and the counts that tilted and came
-back.
+joints turned (`yield_deg`, the largest change of a joint angle: the fingers giving way). Over
+all presses: the median tilt and the counts that tilted and came back.
 
 `hang` is the grasp with no load at all: each object grasped and hung `--hang-s` over the
 board, out of contact, and how far it turned (`tilt_deg`) and sank (`sink_mm`) in the grasp
@@ -148,6 +148,11 @@ def hang_creep(scene, obj: str, ticks: int) -> dict:
     }
 
 
+def _turn_deg(rp0: np.ndarray, rp1: np.ndarray) -> float:
+    """The in-grasp turn from one (roll, pitch) in degrees to another, both together."""
+    return float(np.hypot(*(rp1 - rp0)))
+
+
 def _yield_deg(before: dict, after: dict) -> float:
     """The largest turn of a finger joint between two grasp states (0 without fingers)."""
     a, b = before["joints"], after["joints"]
@@ -180,15 +185,15 @@ def measure(
                 except InvalidEpisode as e:  # lost from the grasp: counted, not measured
                     presses.append({"object": obj, "offset_mm": off, "lost": str(e)})
                     continue
-                tilt = float(np.hypot(*(pressed["rp"] - before["rp"])))
-                back = float(np.hypot(*(after["rp"] - before["rp"])))
+                tilt = _turn_deg(before["rp"], pressed["rp"])
+                back = _turn_deg(before["rp"], after["rp"])
                 presses.append(
                     {
                         "object": obj,
                         "offset_mm": off,
                         "tilt_deg": round(tilt, 2),
                         "back_deg": round(back, 2),
-                        "settled_back_deg": round(float(np.hypot(*(settled - before["rp"]))), 2),
+                        "settled_back_deg": round(_turn_deg(before["rp"], settled), 2),
                         "tilted": tilt >= MEASURABLE_DEG,
                         "came_back": tilt >= MEASURABLE_DEG and back < 0.5 * tilt,
                         "slide_mm": pad_slip_mm(scene.client, before, pressed),
