@@ -26,6 +26,7 @@ from insertctl.atomic import write_json, write_parquet
 from insertctl.episodes.episode import EpisodeTask
 from insertctl.episodes.kind import kind_of
 from insertctl.errors import DamagedFile, InvalidInput, RunFailure
+from insertctl.later import drop_later_defaults
 from insertctl.recipe.loader import Loaded, resolved_yaml, section
 from insertctl.rundir import (
     COLLECT_REMEDY,
@@ -44,15 +45,6 @@ STAGES = ("collect", "train", "eval", "report")
 DESCRIPTIVE = {"notes", "role", "paper", "other_clearances_mm"}  # object fields with no effect
 WORLD = ("seed", "kind", "scene", "physics")  # and the sections the episode kind reads
 STAGE_SECTIONS = {"collect": ("collect",), "train": ("train",), "eval": ("controller", "eval")}
-# fields added after runs had been fingerprinted: at their schema defaults they leave the
-# fingerprints as they were, so earlier runs still resume
-LATER_FIELDS = (
-    ("train", "from_recipe"),
-    ("episode", "insertion_reward"),
-    ("collect", "test_object_episodes"),
-    ("physics", "solver"),
-    ("physics", "global_cfm"),
-)
 
 
 class Context:
@@ -125,9 +117,7 @@ class Context:
         """Hash per recipe section the stage depends on, per object (the fields that reach the
         simulation, not its notes), and of its inputs."""
         dump = self.recipe.model_dump(mode="json")
-        for part, key in LATER_FIELDS:
-            if dump[part][key] == type(getattr(self.recipe, part)).model_fields[key].default:
-                del dump[part][key]
+        drop_later_defaults(self.recipe, dump)  # fields added later leave old runs' hashes
         parts = {k: section(dump, k) for k in self.sections(stage)}
         if stage != "train":
             parts |= {

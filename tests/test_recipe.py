@@ -372,3 +372,33 @@ def test_every_committed_resolved_recipe_loads_and_gives_its_runs_fingerprints()
         assert {s: _fingerprints(loaded)[s] for s in recorded} == recorded, path
         checked += 1
     assert checked >= 20
+
+
+def test_a_field_added_later_leaves_fingerprints_at_its_default_only():
+    """`added_later` fields are left out of the hashed dump where they hold their default, at
+    any depth (a section, a list of parts, their params), and kept where set."""
+    from pydantic import BaseModel
+
+    from insertctl.later import added_later, drop_later_defaults
+
+    class Params(BaseModel):
+        old: int = 1
+        new: float = added_later(0.5)
+
+    class Part(BaseModel):
+        name: str
+        params: Params
+
+    class Section(BaseModel):
+        parts: list[Part]
+        flag: str | None = added_later(None)
+
+    value = Section(parts=[Part(name="a", params=Params()), Part(name="b", params=Params(new=2.0))])
+    dump = value.model_dump(mode="json")
+    drop_later_defaults(value, dump)
+    assert dump == {"parts": [{"name": "a", "params": {"old": 1}},
+                              {"name": "b", "params": {"old": 1, "new": 2.0}}]}  # fmt: skip
+    value = Section(parts=[], flag="x")
+    dump = value.model_dump(mode="json")
+    drop_later_defaults(value, dump)
+    assert dump == {"parts": [], "flag": "x"}

@@ -11,6 +11,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from insertctl.later import added_later
 from insertctl.scene.ft_sensor import FTSensorConfig
 
 
@@ -130,11 +131,11 @@ class PhysicsConfig(Strict):
         le=1,
         description="Share of a contact's penetration Bullet corrects per step (its contactERP; Bullet's default where unset). Raise it where a tight fit must not be entered by sinking into the walls.",
     )
-    solver: Literal["sequential_impulse", "dantzig"] = Field(
+    solver: Literal["sequential_impulse", "dantzig"] = added_later(
         "sequential_impulse",
         description="Bullet's constraint solver: its sequential-impulse iterations (`solver_iterations` of them per step) or the Dantzig pivoting solver of its MLCP solver, which solves each step's normal contact, lateral friction and joint rows at once (friction as a box, each of two directions within mu times the normal force; torsional and rolling friction not at all), falling back to the iterations on a step where it fails (a singular matrix: see global_cfm). Where a stiff grasp needs many iterations to converge, Dantzig reaches the solved step at a fraction of the cost.",
     )
-    global_cfm: float | None = Field(
+    global_cfm: float | None = added_later(
         None,
         ge=0,
         le=1e-3,
@@ -183,7 +184,7 @@ class EpisodeConfig(Strict):
         gt=0,
         description="Success: object bottom this far below the board surface, inside the hole outline.",
     )
-    insertion_reward: float = Field(
+    insertion_reward: float = added_later(
         50.0,
         gt=0,
         description="Eq. (3)'s lambda (compliant-hand paper): the reward on insertion in the glance environment and for its RL agents.",
@@ -213,7 +214,7 @@ class CollectConfig(Strict):
         default_factory=list,
         description="Collected objects that get only the held-out episodes (novel objects, for test figures).",
     )
-    test_object_episodes: int | None = Field(
+    test_object_episodes: int | None = added_later(
         None,
         ge=1,
         le=100000,
@@ -225,7 +226,7 @@ class TrainConfig(Strict):
     models: list[Component] = Field(
         default_factory=list, description="Models fitted on the collected glances."
     )
-    from_recipe: Path | None = Field(
+    from_recipe: Path | None = added_later(
         None,
         description="A recipe (path relative to this one's folder) whose collect and train stages give this recipe's models, for tables that evaluate models trained elsewhere: its run folder under the same --out is used where it finished with its current settings, and its stages run first otherwise. This recipe then has no collect or train settings of its own.",
     )
