@@ -388,6 +388,30 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
     assert isinstance(sl.classifier.inserted(g), bool)
 
 
+def test_the_early_stops_min_delta_ends_a_separable_classifiers_fit_sooner():
+    """A loss falling towards zero falls on by more than the default 1e-9 for ever; with a
+    min_delta the fit stops once an epoch gains less, keeping the best weights it had."""
+    from insertctl.model.params import TCNParams
+    from insertctl.model.tcn import fit_tcn
+
+    rng = np.random.default_rng(1)
+    inside = rng.uniform(size=160) < 0.5
+    rows = _glances(160, 8, rng, inserted=inside, signal="linear")
+    obs = np.stack([np.asarray(o).reshape(8, 6) for o in rows["obs"]])
+    obs[inside, :, 2] += 3.0
+    rows["obs"] = [o.ravel().tolist() for o in obs]
+    base = {"task": "classifier", "channels": 16, "epochs": 80, "patience": 5}
+    fine = fit_tcn(rows, TCNParams(**base))
+    coarse = fit_tcn(rows, TCNParams(**base, min_delta=1e-2))
+    assert coarse["epochs"] < fine["epochs"]
+    # the kept epoch is the last that gained min_delta; none after it gained as much on it
+    losses = [c["val_loss"] for c in coarse["curve"]]
+    kept = losses.index(coarse["best_val_loss"])
+    assert len(losses) - 1 - kept == 5  # patience
+    assert all(v > losses[kept] - 1e-2 for v in losses[kept:])
+    assert min(losses[:kept], default=np.inf) > losses[kept]
+
+
 def test_the_classifiers_probability_of_a_far_off_glance_is_0_or_1_without_overflow():
     import warnings
 

@@ -199,3 +199,24 @@ def test_degenerate_polygons_are_input_errors(tmp_path, vertices, message):
     result = CliRunner().invoke(app, ["validate", str(recipe)])
     assert result.exit_code == 2, result.output
     assert f"bad.yaml: {message}" in result.stderr, result.stderr
+
+
+def test_scene_curve_segments_sets_the_sides_of_an_ellipses_hull_and_no_round_ones():
+    recipe = Recipe.model_validate(
+        {
+            "name": "probe",
+            "scene": {"objects": ["elliptical_cylinder", "cylinder"], "curve_segments": 32},
+            "controller": {"name": "random"},
+        }
+    )
+    scene = InsertionScene(recipe, resolve(recipe, Path(".")))
+    (hull,) = scene.geometry["elliptical_cylinder"].parts
+    assert hull.kind == "mesh" and len(hull.polygon.exterior.coords) == 32 + 1
+    (round_part,) = scene.geometry["cylinder"].parts
+    assert round_part.kind == "cylinder"
+    default = scene_for("elliptical_cylinder", 1.5).geometry["elliptical_cylinder"].parts[0]
+    assert len(default.polygon.exterior.coords) == 64 + 1
+    # the hole keeps the sides its clearance asks for
+    assert scene.holes["elliptical_cylinder"].outline.equals(
+        scene_for("elliptical_cylinder", 1.5).holes["elliptical_cylinder"].outline
+    )

@@ -4,6 +4,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from insertctl.later import added_later
+
 # torch threads of a model fit whose params leave `threads` at 0: fixed, so that a table does
 # not depend on --workers or on the machine's cores (the committed tables were fitted on 2; 0
 # stays the default so that their runs' recipes and fingerprints are as they were)
@@ -110,6 +112,12 @@ class TCNParams(BaseModel):
         ge=1,
         le=10000,
         description="Early stop after this many epochs without a better validation loss.",
+    )
+    min_delta: float = added_later(
+        1e-9,
+        ge=0,
+        lt=1,
+        description="Early stop: the least fall of the validation loss that counts as better. A classifier whose classes separate drives its loss towards zero, falling on by more than 1e-9 for its every epoch, and then trains to `epochs` with no better accuracy.",
     )
     batch_size: int = Field(64, ge=2, le=8192, description="Glances per step.")
     lr: float = Field(1e-3, gt=0, le=1, description="Adam learning rate.")

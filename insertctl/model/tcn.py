@@ -187,7 +187,7 @@ def fit_tcn(glances, params: TCNParams) -> dict:
     loss_fn = nn.BCEWithLogitsLoss() if params.task == "classifier" else nn.MSELoss()
     opt = torch.optim.Adam(net.parameters(), lr=params.lr)
     gen = torch.Generator().manual_seed(params.seed)
-    stopper, curve = EarlyStopping(params.patience, 1e-9), []
+    stopper, curve = EarlyStopping(params.patience, params.min_delta), []
     for epoch in range(params.epochs):
         net.train()
         order = torch.randperm(len(xt), generator=gen)

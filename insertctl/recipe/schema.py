@@ -105,6 +105,13 @@ class SceneConfig(Strict):
         None, description="Extra folder of object YAML files, relative to the recipe file."
     )
     hole: HoleConfig = Field(default_factory=HoleConfig, description="Hole board.")
+    curve_segments: int = added_later(
+        64,
+        ge=8,
+        le=512,
+        multiple_of=4,
+        description="Sides of the polygon that stands for a curved outline in a grasped object's convex collision hull: an ellipse (round objects are Bullet cylinders; a hole takes its sides from its clearance). Bullet's collision queries on a hull cost about its vertex count (two per side): the elliptical cylinder's 64 sides make its glance about 2.6 of the cuboid's, 32 sides keep its chords within 0.1 mm of the ellipse.",
+    )
     tactile: Component | None = Field(
         None,
         description="Tactile sensor on each finger (a registered sensor), where the hand has pads.",

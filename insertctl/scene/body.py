@@ -37,8 +37,12 @@ class ObjectGeometry:
     mass: float
 
     @classmethod
-    def from_spec(cls, spec: S.ObjectSpec) -> ObjectGeometry:
-        poly = geometry.outline(spec.shape)
+    def from_spec(
+        cls, spec: S.ObjectSpec, segments: int = geometry.CURVE_SEGMENTS
+    ) -> ObjectGeometry:
+        """`segments`: sides of the polygon standing for a curved outline (recipe
+        `scene.curve_segments`; a round one is a Bullet cylinder, whatever it says)."""
+        poly = geometry.outline(spec.shape, segments)
         h = mm_to_m(spec.height_mm)
         parts = _section_parts(spec.shape, poly, 0.0, h)
         total = h

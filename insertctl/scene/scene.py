@@ -78,7 +78,10 @@ class InsertionScene:
 
         self.recipe = typed(recipe)
         sc = recipe.scene
-        self.geometry = {name: ObjectGeometry.from_spec(spec) for name, spec in objects.items()}
+        self.geometry = {
+            name: ObjectGeometry.from_spec(spec, sc.curve_segments)
+            for name, spec in objects.items()
+        }
         self.holes = {
             name: HoleGeometry.for_shape(
                 g.spec.shape,
