@@ -45,6 +45,10 @@ scene:
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
             gum_box, wire_roll, hollow_box, star_prism, flower_prism]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
+  # the elliptical cylinder's hull of 32 sides, not 64: chords within 0.1 mm of the ellipse
+  # (its hole, 40 sides from its 1.5 mm clearance, keeps within 0.15 mm), and its glances about
+  # a quarter faster (the glances bench's realtime_factor_per_object, README Speed)
+  curve_segments: 32
 
 physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
@@ -84,7 +88,9 @@ train:
       params: {task: localisation, channels: 128, blocks: 3, max_glances_per_object: 600, test_glances: 600}
     - name: tcn
       label: insertion_classifier
-      params: {task: classifier, channels: 128, blocks: 3, train_glances: 1600, test_glances: 300}
+      # min_delta 1e-4: the early stop's least gain; with 1e-9 the classes that separate (arm
+      # tilts, finger perturbations) drive the loss on towards zero for all 200 epochs
+      params: {task: classifier, channels: 128, blocks: 3, train_glances: 1600, test_glances: 300, min_delta: 1.0e-4}
 
 eval:
   episodes_per_object: 30

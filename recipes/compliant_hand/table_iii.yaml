@@ -33,6 +33,10 @@ scene:
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
+  # the elliptical cylinder's hull of 32 sides, not 64: chords within 0.1 mm of the ellipse
+  # (its hole, 40 sides from its 1.5 mm clearance, keeps within 0.15 mm), and its glances about
+  # a quarter faster (the glances bench's realtime_factor_per_object, README Speed)
+  curve_segments: 32
 
 # The grasp is as good as Bullet's solver converges: on the hold bench's 100 episodes
 # (python -m insertctl.bench.hold) 50 solver iterations at 1/480 s with 70 g links held 95 %,
@@ -90,7 +94,8 @@ train:
       params: {task: localisation, channels: 128, blocks: 3, max_glances_per_object: 960, test_glances: 600}
     - name: tcn
       label: insertion_classifier
-      params: {task: classifier, channels: 128, blocks: 3, test_glances: 300}
+      # min_delta 1e-4: the early stop's least gain (table_ii.yaml says why)
+      params: {task: classifier, channels: 128, blocks: 3, test_glances: 300, min_delta: 1.0e-4}
     - {name: dfc_gain}
     # the RL actors start from an SL policy on 350 collected glances (IV-C: "350 samples
     # collected under a random policy"; here the resample policy's, which draws every glance
