@@ -82,6 +82,7 @@ scene:
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
+  curve_segments: 32
   tactile: null
 physics:
   timestep_s: 0.002777777777777778
@@ -149,6 +150,7 @@ train:
       dropout: 0.1
       epochs: 200
       patience: 20
+      min_delta: 1.0e-09
       batch_size: 64
       lr: 0.001
       validation_fraction: 0.15
@@ -167,6 +169,7 @@ train:
       dropout: 0.1
       epochs: 200
       patience: 20
+      min_delta: 0.0001
       batch_size: 64
       lr: 0.001
       validation_fraction: 0.15
@@ -189,6 +192,7 @@ train:
       dropout: 0.1
       epochs: 200
       patience: 20
+      min_delta: 1.0e-09
       batch_size: 64
       lr: 0.001
       validation_fraction: 0.15

@@ -82,6 +82,7 @@ scene:
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
+  curve_segments: 32
   tactile: null
 physics:
   timestep_s: 0.002777777777777778
