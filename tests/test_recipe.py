@@ -290,6 +290,7 @@ def test_a_recipe_taking_its_models_from_another_is_checked_against_it():
     cases = {
         "glance.params.n_bins=10": "glance: differs from that of table_iii.yaml (train.from_recipe)",
         "physics.timestep_s=0.004": "physics: differs from that of table_iii.yaml",
+        "scene.curve_segments=64": "scene.curve_segments: differs from that of table_iii.yaml",
         "controller.params.model=tcn2": "controller.params: needs model 'tcn2', which",
         "collect.episodes_per_object=3": "collect: the data and models come from train.from_recipe",
         "train.from_recipe=table_iv.yaml": "train.from_recipe: table_iv.yaml: takes its models from this recipe again (a loop)",

@@ -298,7 +298,15 @@ def _model_problems(recipe: Recipe, upstream: Loaded | None = None) -> list[str]
 
 
 # what the models of train.from_recipe were trained in: a recipe that evaluates them keeps these
-MODEL_WORLD = ("kind", "scene.robot", "scene.hand", "scene.ft_sensor", "physics", "glance")
+MODEL_WORLD = (
+    "kind",
+    "scene.robot",
+    "scene.hand",
+    "scene.ft_sensor",
+    "scene.curve_segments",
+    "physics",
+    "glance",
+)
 
 
 def _upstream(recipe: Recipe, path: Path, chain: tuple[Path, ...]) -> Loaded | None:

@@ -35,7 +35,8 @@ scene:
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
   # the elliptical cylinder's hull of 32 sides, not 64: chords within 0.1 mm of the ellipse
   # (its hole, 40 sides from its 1.5 mm clearance, keeps within 0.15 mm), and its glances about
-  # a quarter faster (the glances bench's realtime_factor_per_object, README Speed)
+  # a quarter faster (the glances bench's realtime_factor_per_object, README Speed); Tables IV
+  # and V, on these models, keep it (train.from_recipe checks)
   curve_segments: 32
 
 # The grasp is as good as Bullet's solver converges: on the hold bench's 100 episodes

@@ -26,9 +26,7 @@ scene:
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
-  # the elliptical cylinder's hull of 32 sides, not 64: chords within 0.1 mm of the ellipse
-  # (its hole, 40 sides from its 1.5 mm clearance, keeps within 0.15 mm), and its glances about
-  # a quarter faster (the glances bench's realtime_factor_per_object, README Speed)
+  # Table III's hull sides (train.from_recipe checks they match): see table_iii.yaml
   curve_segments: 32
 
 physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
