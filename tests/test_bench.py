@@ -87,4 +87,8 @@ def test_the_tilt_bench_splits_the_tilt_into_slip_and_yield_and_times_the_no_loa
     assert set(hand["hang"]) == {"cuboid"} and math.isfinite(hand["hang"]["cuboid"]["sink_mm"])
     (still,) = rigid["presses"]
     assert still["slide_mm"] == still["yield_deg"] == still["tilt_deg"] == 0.0
-    assert rigid["hang"]["cuboid"] == {"tilt_deg": 0.0, "sink_mm": 0.0}
+    assert rigid["hang"]["cuboid"] == {
+        "tilt_deg": 0.0,
+        "sink_mm": 0.0,
+        "finger_speed_rms_rad_s": 0.0,
+    }

@@ -574,6 +574,25 @@ def test_pressed_beside_the_hole_edge_the_tilted_object_comes_back_when_released
     assert np.hypot(*(after - before)) < 0.5 * np.hypot(*(pressed - before))
 
 
+def test_undamped_fingers_ring_and_walk_the_object_down_joint_damping_stills_them():
+    """Table III's hand (140 g links, the distal springs) hung out of contact for 2 s: without
+    joint damping the fingers ring with the object in a sustained limit cycle (joint speeds
+    of rad/s with nothing touching the object but the pads) and it sinks in the grasp; with
+    0.002 N·m·s/rad the grasp is at rest and the object stays where the fingers put it."""
+    from insertctl.bench.tilt import hang_creep
+
+    hand = {"link_mass_g": 140, "spring_nm_rad": (0.12, 0.4), "rest_deg": (0, -30)}
+    hung = {}
+    for damping in (0.0, 0.002):
+        recipe = make_recipe(
+            "cuboid", glance="vertical_press", joint_damping_nms_rad=damping, **hand
+        )
+        with make_scene(recipe) as scene:
+            hung[damping] = hang_creep(scene, "cuboid", 200)
+    assert hung[0.0]["finger_speed_rms_rad_s"] > 1.0 and hung[0.0]["sink_mm"] > 0.3, hung
+    assert hung[0.002]["finger_speed_rms_rad_s"] < 0.01 and abs(hung[0.002]["sink_mm"]) < 0.05
+
+
 def test_the_rigid_holder_does_not_tilt_where_the_hand_does():
     recipe = make_recipe("cuboid", hand="rigid_holder", glance="vertical_press")
     with make_scene(recipe) as scene:

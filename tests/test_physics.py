@@ -162,6 +162,31 @@ def test_the_recipe_check_refuses_pad_friction_the_dantzig_solver_would_ignore()
     load_recipe(recipe, ITERATED)
 
 
+def test_the_recipe_check_refuses_joint_damping_an_explicit_step_would_blow_up():
+    """c dt / I <= 0.4: Table III's 140 g links at 1/360 s take up to 0.0045 N·m·s/rad, the
+    default 30 g links at the same step a fifth of that."""
+    from insertctl.errors import InvalidInput
+    from insertctl.recipe.loader import load_recipe
+    from tests.conftest import ROOT
+
+    recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
+    load_recipe(recipe, ["scene.hand.params.joint_damping_nms_rad=0.0045"])
+    with pytest.raises(InvalidInput) as err:
+        load_recipe(recipe, ["scene.hand.params.joint_damping_nms_rad=0.0046"])
+    assert "scene.hand.params.joint_damping_nms_rad: 0.0046 is more than" in str(err.value)
+    assert "at most 0.00454" in str(err.value)
+    with pytest.raises(InvalidInput) as err:  # lighter links, the same damping
+        load_recipe(
+            recipe,
+            [
+                "scene.hand.params.joint_damping_nms_rad=0.002",
+                "scene.hand.params.link_mass_g=30",
+                "physics.timestep_s=0.0020833333333333333",
+            ],
+        )
+    assert "with 30 g links (at most 0.0013" in str(err.value)
+
+
 def test_the_solver_fields_at_their_defaults_leave_earlier_runs_fingerprints_as_they_were():
     """`physics.solver` and `physics.global_cfm` came after the quickstart was run: at their
     defaults its collect fingerprint is still the committed run's (so `--resume` goes on),

@@ -6,7 +6,7 @@
   hand and commands. The replay runs in the world insertctl's reset built (same seed, so the
   same trajectory: checked by `replay_max_abs_diff_m`), with only the calls that drive it:
   per F/T sample the recorded wrist commands and tendon-servo set-points, per physics step the
-  payload compensation, the tendon and spring torques (one joint read and one batched write),
+  payload compensation, the tendon, spring and damping torques (one joint read and one batched write),
   the step and the wrist-constraint read. Everything insertctl does beyond that (F/T
   averaging, frames and noise, the primitive's bookkeeping, move interpolation) is overhead.
 * ``realtime_factor``: simulated seconds per wall second of insertctl's finger perturbations.
@@ -135,6 +135,7 @@ def time_raw(scene, script, in_step: list | None = None) -> tuple[float, float, 
     read, write, torque = c.getJointStates, c.setJointMotorControlArray, c.TORQUE_CONTROL
     frame, origin = c.LINK_FRAME, (0.0, 0.0, 0.0)
     r, k, rest, e0, kt, tmax = hand.r, hand.k, hand._rest_torque, hand._e0, hand.kt, hand.t_max
+    d = hand.c
     gc.collect()
     t0 = time.perf_counter()
     steps = 0
@@ -143,7 +144,8 @@ def time_raw(scene, script, in_step: list | None = None) -> tuple[float, float, 
             change(wrist, jointChildPivot=pos, jointChildFrameOrientation=orn, maxForce=force)
         for _ in range(n):
             push(palm, -1, comp, origin, frame)
-            q = [s[0] for s in read(body, joints)]
+            states = read(body, joints)
+            q = [s[0] for s in states]
             t = []
             for f in range(3):
                 v = kt[f] * (servo[f] - (r[2 * f] * q[2 * f] + r[2 * f + 1] * q[2 * f + 1] - e0[f]))
@@ -152,7 +154,9 @@ def time_raw(scene, script, in_step: list | None = None) -> tuple[float, float, 
                 body,
                 joints,
                 torque,
-                forces=[r[j] * t[j // 2] + rest[j] - k[j] * q[j] for j in range(6)],
+                forces=[
+                    r[j] * t[j // 2] + rest[j] - k[j] * q[j] - d[j] * states[j][1] for j in range(6)
+                ],
             )
             step()
             state(wrist)

@@ -18,7 +18,10 @@ all presses: the median tilt and the counts that tilted and came back.
 
 `hang` is the grasp with no load at all: each object grasped and hung `--hang-s` over the
 board, out of contact, and how far it turned (`tilt_deg`) and sank (`sink_mm`) in the grasp
-meanwhile; a grasp that held it still would read 0.
+meanwhile, and how fast the finger joints moved (`finger_speed_rms_rad_s`); a grasp that held
+it still would read 0 for all three. Without joint damping (`joint_damping_nms_rad`, default 0)
+the fingers ring: a sustained limit cycle of about 30 Hz with the object in the grasp, which
+walks it through the pads' friction.
 
     python -m insertctl.bench.tilt --out results/bench/tilt.json
 """
@@ -26,6 +29,7 @@ meanwhile; a grasp that held it still would read 0.
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 from pathlib import Path
@@ -137,14 +141,24 @@ def edge_press(
 def hang_creep(scene, obj: str, ticks: int) -> dict:
     """`obj` grasped and hung over the board, out of contact, for `ticks` F/T sample
     periods: how far it turned (degrees of roll and pitch together) and sank (mm) in the
-    grasp meanwhile."""
+    grasp meanwhile, and how fast the finger joints moved (the RMS over the joints of their
+    speeds read at every sample, rad/s; 0 without fingers): a grasp at rest reads about 0,
+    a ringing one (undamped fingers, `joint_damping_nms_rad`) several rad/s."""
     scene.reset(obj, np.array([HANG_OFFSET_M, 0.0, 0.0, 0.0, 0.0]), np.random.default_rng(0))
     _, _, z0, r0, p0, _ = scene.in_grasp()
-    _ticks(scene, ticks)
+    joints = getattr(scene.hand, "finger_joints", None) or []
+    read, body = scene.client.getJointStates, getattr(scene.hand, "body", None)
+    squares = 0.0
+    for _ in range(ticks):
+        scene.tick()
+        if joints:
+            squares += sum(s[1] * s[1] for s in read(body, joints))
     _, _, z1, r1, p1, _ = scene.in_grasp()
+    rms = math.sqrt(squares / (ticks * len(joints))) if joints and ticks else 0.0
     return {
         "tilt_deg": round(float(np.degrees(np.hypot(r1 - r0, p1 - p0))), 2),
         "sink_mm": round((z0 - z1) * 1e3, 2),
+        "finger_speed_rms_rad_s": round(rms, 3),
     }
 
 
@@ -230,6 +244,7 @@ def measure(
         "hang_lost": len(hang) - len(held),
         "hang_median_tilt_deg": median("tilt_deg", held),
         "hang_median_sink_mm": median("sink_mm", held),
+        "hang_median_finger_speed_rad_s": median("finger_speed_rms_rad_s", held),
     }
 
 

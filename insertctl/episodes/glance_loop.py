@@ -126,7 +126,7 @@ class GlanceLoop(EpisodeKind):
                 f"glance.name: finger_perturbations needs a hand with tendons (model_o), not {recipe.scene.hand.name!r}"
             )
         if recipe.scene.hand.name == "model_o":
-            from insertctl.scene.model_o import max_timestep
+            from insertctl.scene.model_o import max_damping, max_timestep
 
             hand = recipe.scene.hand.params
             if recipe.physics.solver == "dantzig":
@@ -139,6 +139,11 @@ class GlanceLoop(EpisodeKind):
             if longest is not None and recipe.physics.timestep_s > longest:
                 out.append(
                     f"physics.timestep_s: {recipe.physics.timestep_s:.4g} s is too long for model_o's servo-held tendon (at most {longest:.4g} s; or soften scene.hand.params.tendon_stiffness_n_m)"
+                )
+            most = max_damping(hand, recipe.physics.timestep_s)
+            if hand.joint_damping_nms_rad > most:
+                out.append(
+                    f"scene.hand.params.joint_damping_nms_rad: {hand.joint_damping_nms_rad:g} is more than an explicit step of {recipe.physics.timestep_s:.4g} s keeps stable with {hand.link_mass_g:g} g links (at most {most:.3g}; or heavier links, or a shorter step)"
                 )
         return out
 

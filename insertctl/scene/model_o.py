@@ -94,6 +94,17 @@ on another machine, 99 with finger perturbations, none tipped). A 1/300 s step w
 faster again, but held 97 of 100 with arm tilts of 2° (12 tipped; 99 with finger perturbations,
 100 with the vertical press: README, hold table); at 1/240 s glances ended early (objects lost):
 neither adopted.
+Every hand above had undamped joints, and its grasp was never at rest: hung out of contact,
+Table III's hand rang in a sustained limit cycle of about 30 Hz (the proximal and distal joints
+counter-rotating by about 2°, 3-8 rad/s RMS, the pads' normal forces swinging by a third),
+with the servo-held tendon and with a constant tension alike, on Dantzig and on the
+iterations, at half the step too; the ringing walked the object through the pads' friction
+(the cuboid sank 2.3 mm in 2 s with no load), and this, not the friction itself, was the
+creep the tilt bench's `hang` had measured. Joint damping of 0.002 N·m·s/rad
+(`joint_damping_nms_rad`) stops it dead: the joints' RMS speed falls to 0.000 rad/s and no
+object turns or sinks in 5 s of hanging (`python -m insertctl.bench.tilt`); the grasp is then
+rigid below the pads' friction limit (an external torque of 0.1 N·m turned the cuboid by under
+0.01°) and slides beyond it, so an edge press still leaves the object where it put it.
 """
 
 from __future__ import annotations
@@ -103,7 +114,13 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from insertctl.later import added_later
 from insertctl.units import deg_to_rad, g_to_kg, mm_to_m
+
+# explicit viscous joint damping stays stable while c dt / I <= this, I the distal link's
+# inertia about its joint: 30 g links at 1/480 s ran at 0.31 and blew up at 0.61, 140 g links
+# at 1/360 s ran at 0.44 and blew up at 0.88 (tests/test_compliant_hand.py)
+DAMPING_DT_PER_INERTIA = 0.4
 
 N_FINGERS = 3
 FINGER_NAMES = ("thumb", "finger_a", "finger_b")
@@ -195,6 +212,11 @@ class ModelOParams(BaseModel):
         le=20,
         description="Finger pad rolling friction: each pad contact resists the object rolling over it with up to this lever times its normal force (Bullet's rolling friction, multiplied with the object's friction).",
     )
+    joint_damping_nms_rad: float = added_later(
+        0.0,
+        ge=0,
+        description="Viscous damping c of every finger joint (the thumb's times thumb_tension_ratio, as its springs and links): tau_j -= c dq_j/dt, the losses of a real finger's flexures and tendon sheaths. Without it the grasped fingers and object ring in a sustained 30 Hz limit cycle (joint speeds of 3-8 rad/s RMS with the object hanging still in the hand) that walks the object through the pads' friction: the grasp creeps with no load. Applied explicitly, so at most max_damping (the recipe check says so).",
+    )
     gap_mm: float = Field(
         0.0,
         ge=0,
@@ -228,6 +250,14 @@ def max_timestep(p: ModelOParams) -> float | None:
     return 1.1 / omega
 
 
+def max_damping(p: ModelOParams, timestep_s: float) -> float:
+    """The largest joint damping (N·m·s/rad) an explicit step of `timestep_s` keeps stable:
+    c dt / I <= DAMPING_DT_PER_INERTIA, I the distal link's inertia about its joint (a rod
+    about its end; the finger's, the thumb's damping and inertia scale alike)."""
+    inertia = g_to_kg(p.link_mass_g) * mm_to_m(p.distal_mm) ** 2 / 3
+    return DAMPING_DT_PER_INERTIA * inertia / timestep_s
+
+
 class ModelO:
     """The hand's bodies and tendon actuation; built into each fresh Bullet world."""
 
@@ -241,6 +271,7 @@ class ModelO:
         self.drop_distance = mm_to_m(p.drop_mm)
         scale = [p.thumb_tension_ratio, 1.0, 1.0]
         self.k = [p.spring_nm_rad[i % 2] * scale[i // 2] for i in range(2 * N_FINGERS)]
+        self.c = [p.joint_damping_nms_rad * scale[i // 2] for i in range(2 * N_FINGERS)]
         self.q0 = [deg_to_rad(p.rest_deg[i % 2]) for i in range(2 * N_FINGERS)]
         self.r = [mm_to_m(p.pulley_mm[i % 2]) for i in range(2 * N_FINGERS)]
         # joint indices: thumb 0, 1; spread a 2; finger a 3, 4; spread b 5; finger b 6, 7
@@ -414,8 +445,8 @@ class ModelO:
             self.set_tension([grasp[f] * (1.0 + extra[f]) for f in range(N_FINGERS)])
 
     def actuate(self, client) -> None:
-        """Tendon and spring torques on the six finger joints, one read and one batched
-        write: tau_j = r_j T_f - k_j (q_j - q0_j); in servo mode T_f = k_t (s_f - e_f(q)),
+        """Tendon, spring and damping torques on the six finger joints, one read and one
+        batched write: tau_j = r_j T_f - k_j (q_j - q0_j) - c_j dq_j/dt; in servo mode T_f = k_t (s_f - e_f(q)),
         between 0 (slack) and the servo's limit, with e_f(q) = sum_j r_j (q_j - q0_j). Bullet
         clears applied torques after each step, so this runs before every step: the fingers
         are written out rather than looped, which cuts its Python time by two thirds."""
@@ -436,17 +467,18 @@ class ModelO:
             t0, t1, t2 = self.tension
         k0, k1, k2, k3, k4, k5 = self.k
         b0, b1, b2, b3, b4, b5 = self._rest_torque
+        c0, c1, c2, c3, c4, c5 = self.c  # 0 * a finite speed subtracts nothing: undamped as before
         client.setJointMotorControlArray(
             self.body,
             self.finger_joints,
             client.TORQUE_CONTROL,
             forces=[
-                r0 * t0 + b0 - k0 * q0,
-                r1 * t0 + b1 - k1 * q1,
-                r2 * t1 + b2 - k2 * q2,
-                r3 * t1 + b3 - k3 * q3,
-                r4 * t2 + b4 - k4 * q4,
-                r5 * t2 + b5 - k5 * q5,
+                r0 * t0 + b0 - k0 * q0 - c0 * s0[1],
+                r1 * t0 + b1 - k1 * q1 - c1 * s1[1],
+                r2 * t1 + b2 - k2 * q2 - c2 * s2[1],
+                r3 * t1 + b3 - k3 * q3 - c3 * s3[1],
+                r4 * t2 + b4 - k4 * q4 - c4 * s4[1],
+                r5 * t2 + b5 - k5 * q5 - c5 * s5[1],
             ],
         )
 
