@@ -170,9 +170,10 @@ def test_the_recipe_check_refuses_joint_damping_an_explicit_step_would_blow_up()
     from tests.conftest import ROOT
 
     recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
-    load_recipe(recipe, ["scene.hand.params.joint_damping_nms_rad=0.0045"])
+    at_360 = ["physics.timestep_s=0.002777777777777778", "scene.hand.params.link_mass_g=140"]
+    load_recipe(recipe, [*at_360, "scene.hand.params.joint_damping_nms_rad=0.0045"])
     with pytest.raises(InvalidInput) as err:
-        load_recipe(recipe, ["scene.hand.params.joint_damping_nms_rad=0.0046"])
+        load_recipe(recipe, [*at_360, "scene.hand.params.joint_damping_nms_rad=0.0046"])
     assert "scene.hand.params.joint_damping_nms_rad: 0.0046 is more than" in str(err.value)
     assert "at most 0.00454" in str(err.value)
     with pytest.raises(InvalidInput) as err:  # lighter links, the same damping
