@@ -40,7 +40,8 @@ scene:
     # pad torsional or rolling friction: Bullet's Dantzig solver (physics below) leaves those
     # rows unsolved (the recipe check refuses them), and without them the hold bench's 100
     # episodes held 100 / 99 / 100 with finger perturbations, the vertical press and arm tilts
-    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30]}
+    # joint damping: see table_iii.yaml
+    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], joint_damping_nms_rad: 0.002}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
             gum_box, wire_roll, hollow_box, star_prism, flower_prism]
@@ -50,7 +51,8 @@ scene:
   # a quarter faster (the glances bench's realtime_factor_per_object, README Speed)
   curve_segments: 32
 
-physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
+# Table III's physics: see table_iii.yaml (the 1/300 s step with the damped joints)
+physics: {timestep_s: 0.0033333333333333335, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 

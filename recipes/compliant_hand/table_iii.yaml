@@ -29,7 +29,11 @@ scene:
     # pad torsional or rolling friction: Bullet's Dantzig solver (physics below) leaves those
     # rows unsolved (the recipe check refuses them), and without them the hold bench's 100
     # episodes held 100 / 99 / 100 with finger perturbations, the vertical press and arm tilts
-    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30]}
+    # joint damping 0.002 N·m·s/rad: without it the grasped fingers ring in a 30 Hz limit
+    # cycle (3-8 rad/s RMS at the joints with the object hanging still) that walks the object
+    # through the pads' friction; with it the hold bench's 100 episodes held 100 / 100 / 100
+    # at this 1/360 s step and at the 1/300 s below (README, hold table)
+    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], joint_damping_nms_rad: 0.002}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
@@ -64,7 +68,11 @@ scene:
 # 20 deg (27 with finger perturbations before; code 58db9cd), and a glance runs about 3x
 # faster. This recipe on another machine at c14c0c0: 99 with finger perturbations, the cuboid
 # dropped once, none tipped (results/bench/hold.json).
-physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
+# A 1/300 s step since the joint damping (code a95aeea): undamped it held 97 of the hold bench's
+# 100 episodes with Table II's arm tilts (12 tipped past 20 deg), damped all 100 with each of
+# Table II's three primitives, none tipped, in 0.8x the wall time of 1/360 s (1/240 s held all
+# 100 too, but tipped one with the vertical press: not adopted).
+physics: {timestep_s: 0.0033333333333333335, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
