@@ -565,9 +565,11 @@ def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp():
     strict=True,
     reason="with the default hand, not seated first, the lifted cuboid stays about where the "
     "press left it (python -m insertctl.bench.tilt: none of that hand's unseated presses come "
-    "back; the press slides the pads over the object, `slide_mm`, and the grasp creeps even "
-    "with no load, `hang`); it came back only while every lift began with a 185 N press that "
-    "re-seated it",
+    "back; the press slides the pads over the object, `slide_mm`). Undamped, the fingers ring "
+    "and walk the object further; damped (joint_damping_nms_rad) the grasp is rigid below the "
+    "pads' friction limit (0.1 N·m turns the cuboid under 0.01°) and slides beyond it, with no "
+    "elastic range for the press to load (README, in-grasp tilt); it came back only while "
+    "every lift began with a 185 N press that re-seated it",
 )
 def test_pressed_beside_the_hole_edge_the_tilted_object_comes_back_when_released():
     before, pressed, after = _edge_press_cuboid()
