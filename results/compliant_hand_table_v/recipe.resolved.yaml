@@ -51,6 +51,7 @@ scene:
       friction: 2.0
       pad_spin_mm: 0.0
       pad_roll_mm: 0.0
+      joint_damping_nms_rad: 0.002
       gap_mm: 0.0
       tip_clearance_mm: 10.0
       drop_mm: 25.0
@@ -86,7 +87,7 @@ scene:
   curve_segments: 32
   tactile: null
 physics:
-  timestep_s: 0.002777777777777778
+  timestep_s: 0.0033333333333333335
   solver_iterations: 120
   contact_threshold_mm: 2.0
   contact_erp: null
