@@ -119,7 +119,8 @@ from insertctl.units import deg_to_rad, g_to_kg, mm_to_m
 
 # explicit viscous joint damping stays stable while c dt / I <= this, I the distal link's
 # inertia about its joint: 30 g links at 1/480 s ran at 0.31 and blew up at 0.61, 140 g links
-# at 1/360 s ran at 0.44 and blew up at 0.88 (tests/test_compliant_hand.py)
+# at 1/360 s ran at 0.44 and blew up at 0.88 (throw-away grasps and hangs; the recipe check's
+# test is in tests/test_physics.py)
 DAMPING_DT_PER_INERTIA = 0.4
 
 N_FINGERS = 3
@@ -238,6 +239,11 @@ class ModelOParams(BaseModel):
     settle_s: float = Field(1.0, ge=0, description="Settling under gravity after closing.")
 
 
+def _rod_inertia(mass_g: float, length_mm: float) -> float:
+    """A finger link's inertia about its joint (kg m^2), as a rod about its end."""
+    return g_to_kg(mass_g) * mm_to_m(length_mm) ** 2 / 3
+
+
 def max_timestep(p: ModelOParams) -> float | None:
     """The longest physics step that resolves the servo-held tendon: its stiffness on the
     proximal joint, k_t r^2, against the link's inertia (a rod about its end), at
@@ -245,7 +251,7 @@ def max_timestep(p: ModelOParams) -> float | None:
     leave less). None for the constant-tension actuator."""
     if p.actuator != "servo":
         return None
-    inertia = g_to_kg(p.link_mass_g) * mm_to_m(p.proximal_mm) ** 2 / 3
+    inertia = _rod_inertia(p.link_mass_g, p.proximal_mm)
     omega = math.sqrt(p.tendon_stiffness_n_m * mm_to_m(p.pulley_mm[0]) ** 2 / inertia)
     return 1.1 / omega
 
@@ -254,8 +260,7 @@ def max_damping(p: ModelOParams, timestep_s: float) -> float:
     """The largest joint damping (N·m·s/rad) an explicit step of `timestep_s` keeps stable:
     c dt / I <= DAMPING_DT_PER_INERTIA, I the distal link's inertia about its joint (a rod
     about its end; the finger's, the thumb's damping and inertia scale alike)."""
-    inertia = g_to_kg(p.link_mass_g) * mm_to_m(p.distal_mm) ** 2 / 3
-    return DAMPING_DT_PER_INERTIA * inertia / timestep_s
+    return DAMPING_DT_PER_INERTIA * _rod_inertia(p.link_mass_g, p.distal_mm) / timestep_s
 
 
 class ModelO:

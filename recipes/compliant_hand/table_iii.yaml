@@ -70,8 +70,10 @@ scene:
 # dropped once, none tipped (results/bench/hold.json).
 # A 1/300 s step since the joint damping (code a95aeea): undamped it held 97 of the hold bench's
 # 100 episodes with Table II's arm tilts (12 tipped past 20 deg), damped all 100 with each of
-# Table II's three primitives, none tipped, in 0.8x the wall time of 1/360 s (1/240 s held all
-# 100 too, but tipped one with the vertical press: not adopted).
+# Table II's three primitives, none tipped, the bench's glances in about 0.8x the wall time of
+# 1/360 s (the tables' own collections at 54f7fa9 took about what they took at 1/360 s
+# undamped: README); 1/240 s held all 100 too, but tipped one with the vertical press: not
+# adopted.
 physics: {timestep_s: 0.0033333333333333335, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
