@@ -21,14 +21,17 @@ scene:
     # 110 deg limit (the default's soft springs curl them onto it: a grasp of rigid hooks); no
     # pad torsional or rolling friction: Bullet's Dantzig solver (physics below) leaves those
     # rows unsolved (the recipe check refuses them), and without them the hold bench's 100
-    # episodes held 100 / 99 / 100 with finger perturbations, the vertical press and arm tilts
-    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30]}
+    # episodes held 100 / 99 / 100 with finger perturbations, the vertical press and arm tilts;
+    # joint damping 0.002 N·m·s/rad stills the undamped joints' 30 Hz ringing (table_iii.yaml)
+    params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], joint_damping_nms_rad: 0.002}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
+  # the elliptical cylinder's hull of 32 sides, as in Tables II-V (table_ii.yaml)
+  curve_segments: 32
 
 # Tables II-V's physics (the study compares holders under one physics, the tables')
-physics: {timestep_s: 0.002777777777777778, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
+physics: {timestep_s: 0.0033333333333333335, solver: dantzig, global_cfm: 1.0e-8, solver_iterations: 120, contact_threshold_mm: 2}
 
 uncertainty: {x_range_mm: 15, y_range_mm: 15, yaw_deg: 12, roll_pitch_deg: 0}
 
