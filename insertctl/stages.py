@@ -80,6 +80,28 @@ class Context:
             if loaded.upstream is not None
             else None
         )
+        # collect.from_recipe: the recipe (variant) whose collect stage gives this one's data
+        self.source = (
+            Context(
+                loaded.source,
+                out,
+                workers,
+                resume,
+                quiet,
+                command,
+                self.backend,
+                variant=self.recipe.collect.from_variant,
+            )  # fmt: skip
+            if loaded.source is not None
+            else None
+        )
+
+    def lock(self):
+        """The run lock of this context's recipe (a variant's is its recipe's)."""
+        from insertctl.rundir import RunLock
+
+        out = self.run.root.parent.parent if self.variant else self.run.root.parent
+        return RunLock(out, self.recipe.name, self.run.command)
 
     def maker(self) -> Context:
         """The context whose collect and train stages made this recipe's data and models."""
@@ -87,6 +109,10 @@ class Context:
 
     def sections(self, stage: str) -> tuple[str, ...]:
         """The recipe sections (dotted paths) a stage's outputs depend on."""
+        if stage == "train" and self.source is not None:
+            # the data's fingerprint leaves out this recipe's seed and world, which models
+            # that play episodes (and every model's seed) read
+            return (*WORLD, *self.kind.sections, *STAGE_SECTIONS[stage])
         if stage == "train":
             return STAGE_SECTIONS[stage]
         narrowed = self.kind.stage_sections(stage)
@@ -115,7 +141,9 @@ class Context:
 
     def settings(self, stage: str, *inputs: str) -> dict:
         """Hash per recipe section the stage depends on, per object (the fields that reach the
-        simulation, not its notes), and of its inputs."""
+        simulation, not its notes), and of its inputs; collect.from_recipe's for its data."""
+        if stage == "collect" and self.source is not None:
+            return self.source.settings(stage, *inputs)
         dump = self.recipe.model_dump(mode="json")
         drop_later_defaults(self.recipe, dump)  # fields added later leave old runs' hashes
         parts = {k: section(dump, k) for k in self.sections(stage)}
@@ -400,30 +428,32 @@ def _reuse(ctx: Context, stage: str, fingerprint: str) -> bool:
     """An earlier variant of this run that finished `stage` with the same settings lends its
     output (hard links): variants that differ only in what a later stage reads collect and
     train once."""
-    started = time.time()
     for sib in ctx.siblings:
         record = sib.run.manifest().get("stages", {}).get(stage)
         if not record or record.get("fingerprint") != fingerprint:
             continue
-        ctx.start()
-        if stage == "train":
-            _link_models(sib.run.models, ctx.run.models, ctx.recipe.train.models)
-        else:
-            _link_tree(sib.run.stage_dir(stage), ctx.run.stage_dir(stage))
-        info = {
-            k: v
-            for k, v in record.items()
-            if k not in ("command", "finished_utc", "wall_s", "code")
-        }
-        ctx.forget(stage)
-        ctx.run.record_stage(stage, started, **(info | {"reused_from": sib.variant}))
-        if not ctx.quiet:
-            print(
-                f"{stage}: the same settings as variant {sib.variant!r}; its output is reused",
-                file=sys.stderr,
-            )
+        message = f"{stage}: the same settings as variant {sib.variant!r}; its output is reused"
+        _borrow(ctx, stage, sib, record, message, reused_from=sib.variant)
         return True
     return False
+
+
+def _borrow(ctx: Context, stage: str, lender: Context, record: dict, message: str, **mark) -> None:
+    """`lender`'s output of `stage` becomes this run's (hard links), recorded as the lender
+    recorded it (its fingerprint, counts) plus `mark`."""
+    started = time.time()
+    ctx.start()
+    if stage == "train":
+        _link_models(lender.run.models, ctx.run.models, ctx.recipe.train.models)
+    else:
+        _link_tree(lender.run.stage_dir(stage), ctx.run.stage_dir(stage))
+    info = {
+        k: v for k, v in record.items() if k not in ("command", "finished_utc", "wall_s", "code")
+    }
+    ctx.forget(stage)
+    ctx.run.record_stage(stage, started, **(info | mark))
+    if not ctx.quiet:
+        print(message, file=sys.stderr)
 
 
 def _link_models(src: Path, dst: Path, models) -> None:
@@ -464,14 +494,13 @@ def _finished(ctx: Context, stage: str) -> bool:
 def _from_upstream(ctx: Context, stage: str) -> None:
     """train.from_recipe: the named recipe's `stage` runs (under its own run lock) unless it
     finished with its current settings; its models are then linked into this run's models/."""
-    from insertctl.rundir import RunLock
 
     started = time.time()
     up = ctx.upstream
     if not _finished(up, stage):
         if not ctx.quiet:
             print(f"{stage}: {up.loaded.path} (train.from_recipe) first", file=sys.stderr)
-        with RunLock(up.run.root.parent, up.recipe.name, ctx.run.command):
+        with up.lock():
             run_stage(up, stage)
     elif not ctx.quiet:
         print(
@@ -489,9 +518,31 @@ def _from_upstream(ctx: Context, stage: str) -> None:
     ctx.run.record_stage(stage, started, from_recipe=str(up.run.root), fingerprint=fingerprint)
 
 
+def _from_source(ctx: Context) -> None:
+    """collect.from_recipe: the named recipe's (variant's) collect stage runs (under its own
+    run lock) unless it finished with its current settings; its data is then linked into this
+    run's data/collect/, where train reads it as its own."""
+    src = ctx.source
+    named = f"{src.run.root} (collect.from_recipe)"
+    if _finished(ctx, "collect"):
+        if not ctx.quiet:
+            print(f"collect: the data of {named} is here; kept", file=sys.stderr)
+        return
+    if not _finished(src, "collect"):
+        if not ctx.quiet:
+            print(f"collect: {src.loaded.path} (collect.from_recipe) first", file=sys.stderr)
+        with src.lock():
+            run_stage(src, "collect")
+    record = src.run.manifest().get("stages", {}).get("collect") or {}
+    message = f"collect: the data of {named} is used"
+    _borrow(ctx, "collect", src, record, message, from_recipe=str(src.run.root))
+
+
 def collect(ctx: Context) -> None:
     if ctx.upstream is not None:
         return _from_upstream(ctx, "collect")
+    if ctx.source is not None:
+        return _from_source(ctx)
     settings = ctx.settings("collect")
     # a finished collection is kept before a sibling's would be linked over it
     if _episodes_kept(ctx, "collect", _hash(settings)) or _reuse(ctx, "collect", _hash(settings)):

@@ -450,6 +450,25 @@ def test_the_classifiers_training_glances_are_capped_half_inside_and_even_over_o
         TCNParams(task="classifier", train_glances=61)
 
 
+def test_a_tcn_trains_on_each_objects_first_episodes_where_capped():
+    """max_episodes_per_object: the glances of each object's first n training episodes (by
+    episode id), whatever their glances, then max_glances_per_object within them."""
+    from insertctl.model.params import TCNParams
+    from insertctl.model.tcn import fit_tcn
+
+    rows = _glances(200, 8, np.random.default_rng(3))  # 5 glances per episode, 40 episodes
+    rows["object_name"] = np.where(np.arange(200) < 120, "cylinder", "cuboid")  # 24 and 16
+    rows.loc[rows["episode_id"] == 1, "contact"] = False  # none of episode 1's glances count
+    params = TCNParams(channels=8, epochs=1, patience=1, max_episodes_per_object=3)
+    fit = fit_tcn(rows, params)
+    # cylinder: episodes 0-2 (episode 1's glances unused), cuboid: 24-26
+    assert fit["n_train"] + fit["n_val"] == 2 * 5 + 3 * 5
+    assert set(fit["validation_episodes"]) <= {0, 2, 24, 25, 26}
+    capped = fit_tcn(rows, params.model_copy(update={"max_glances_per_object": 4}))
+    assert capped["n_train"] + capped["n_val"] == 8
+    assert fit_tcn(rows, TCNParams(channels=8, epochs=1, patience=1))["n_train"] > 25
+
+
 def test_a_short_object_pushed_up_into_the_hand_still_reaches_the_surface():
     """The gum box (50 mm) is grasped below the palm; a hard press (60 N) pushes it up into
     the hand, as an underactuated finger curls under an upward load. The next glances' floor

@@ -17,13 +17,21 @@ from tests.conftest import run_cli
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def tiny(name: str, tmp_path: Path, objects=("cylinder", "cuboid")) -> Path:
+def tiny(name: str, tmp_path: Path, objects=("cylinder", "cuboid"), collect=None) -> Path:
     # (2 objects, 3 + 1 collected and 2 eval episodes of at most 3 short glances each)
-    """The committed recipe with small numbers (the same stages, parts and layout)."""
+    """The committed recipe with small numbers (the same stages, parts and layout); `collect`
+    replaces its collect section. A recipe whose data comes from collect.from_recipe gets that
+    recipe beside it, made tiny with the same objects, and its objects."""
     r = yaml.safe_load((ROOT / "recipes" / "compliant_hand" / f"{name}.yaml").read_text())
+    if collect is not None:
+        r["collect"] = collect
+    source = r.get("collect", {}).get("from_recipe")
     novel = [o for o in r.get("collect", {}).get("test_objects", [])][:1]
     r["scene"]["objects"] = [*objects, *novel]
-    if "collect" in r:  # (not in a recipe whose models come from train.from_recipe)
+    if source:
+        made = yaml.safe_load(tiny(Path(source).stem, tmp_path, objects).read_text())
+        r["scene"]["objects"], r["eval"]["objects"] = made["scene"]["objects"], list(objects)
+    elif "collect" in r:  # (not in a recipe whose models come from train.from_recipe)
         r["collect"] |= {"episodes_per_object": 3, "test_episodes_per_object": 1}
         if "test_object_episodes" in r["collect"]:
             r["collect"]["test_object_episodes"] = 1
@@ -126,6 +134,58 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
         moved = turned.notna() & (g["glance"].shift(-1) == g["glance"] + 1)
         assert moved.sum() > 0
         np.testing.assert_allclose(g["action_dyaw_deg"][moved], turned[moved], atol=1e-6)
+
+
+def test_a_recipe_trains_on_the_collection_of_another_ones_variant(tmp_path):
+    """collect.from_recipe: Table III on Table II's finger-perturbation glances. Its collect
+    stage runs that variant's collection first (only that variant's) and links it in, the same
+    files; run again, it keeps them; its models train on the first episodes of each object
+    that the recipe names, and their fingerprint follows this recipe's seed."""
+    out = tmp_path / "out"
+    iii = tiny("table_iii", tmp_path, collect=SOURCED)
+    r = yaml.safe_load(iii.read_text())
+    for m in r["train"]["models"]:
+        if m.get("label") == "tcn":
+            m["params"]["max_episodes_per_object"] = 2
+    r["train"]["models"] = [m for m in r["train"]["models"] if m["name"] != "td3"]
+    r["eval"]["baselines"] = [b for b in r["eval"]["baselines"] if b["name"] != "rl"]
+    iii.write_text(yaml.safe_dump(r, sort_keys=False))
+    run_cli("collect", str(iii), "--out", str(out), "--workers", "2", "--quiet")
+    source = out / "compliant_hand_table_ii" / "finger_perturbations"
+    lent = json.loads((source / "manifest.json").read_text())["stages"]["collect"]
+    mine = out / "compliant_hand_table_iii"
+    record = json.loads((mine / "manifest.json").read_text())["stages"]["collect"]
+    assert record["from_recipe"] == str(source)
+    assert record["fingerprint"] == lent["fingerprint"] and record["episodes"] == lent["episodes"]
+    glances = Path("data", "collect", "glances.parquet")
+    assert (mine / glances).stat().st_ino == (source / glances).stat().st_ino
+    assert sorted(p.name for p in (out / "compliant_hand_table_ii").iterdir()) == [
+        "finger_perturbations"
+    ]
+    result = run_cli("collect", str(iii), "--out", str(out), "--workers", "2")
+    assert "is here; kept" in result.stderr
+    assert json.loads((source / "manifest.json").read_text())["stages"]["collect"] == lent
+    run_cli("train", str(iii), "--out", str(out), "--workers", "2", "--quiet")
+    tcn = json.loads((mine / "models" / "tcn.json").read_text())
+    collected = pd.read_parquet(mine / glances)
+    train = collected[(collected["split"] == "train")]
+    firsts = {
+        e for _, g in train.groupby("object_name") for e in sorted(g["episode_id"].unique())[:2]
+    }
+    assert set(tcn["validation_episodes"]) <= firsts
+    assert tcn["n_train"] + tcn["n_val"] < len(train)
+    from typer.testing import CliRunner
+
+    from insertctl.cli import app
+
+    # the data's fingerprint leaves this recipe's seed out; its models' carries it
+    moved = ["eval", str(iii), "--out", str(out), "--quiet", "--set", "seed=9"]
+    result = CliRunner().invoke(app, moved)
+    assert result.exit_code != 0
+    assert "tcn.json: trained with other settings (seed differ)" in result.stderr
+
+
+SOURCED = {"from_recipe": "table_ii.yaml", "from_variant": "finger_perturbations"}
 
 
 def test_a_models_weights_are_the_same_on_one_worker_and_on_two(tmp_path):

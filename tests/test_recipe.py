@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 from insertctl.cli import app
@@ -298,10 +299,74 @@ def test_a_recipe_taking_its_models_from_another_is_checked_against_it():
         "train.from_recipe=none.yaml": "train.from_recipe: none.yaml: no such recipe file",
         "train.models=[{name: dfc_gain}]": "train: give train.models or train.from_recipe, not both",
     }
+    _refused(iv, cases)
+
+
+def _refused(path: Path, cases: dict[str, str]) -> None:
+    """Each override makes the recipe fail to load with a problem starting as given."""
     for override, expected in cases.items():
         with pytest.raises(InvalidInput) as err:
-            load_recipe(iv, [override])
+            load_recipe(path, [override])
         assert any(p.startswith(expected) for p in err.value.problems), (override, err.value)
+
+
+def sourced_table_iii(folder: Path) -> Path:
+    """Table III's recipe training on Table II's finger-perturbation collection
+    (collect.from_recipe), with Table II's objects, in `folder` beside copies of Tables II and IV."""
+    hand = ROOT / "recipes" / "compliant_hand"
+    for name in ("table_ii", "table_iv"):
+        (folder / f"{name}.yaml").write_text((hand / f"{name}.yaml").read_text())
+    ii, r = (yaml.safe_load((hand / f"{n}.yaml").read_text()) for n in ("table_ii", "table_iii"))
+    r["collect"] = {"from_recipe": "table_ii.yaml", "from_variant": "finger_perturbations"}
+    r["scene"]["objects"], r["eval"]["objects"] = ii["scene"]["objects"], ii["eval"]["objects"]
+    path = folder / "table_iii.yaml"
+    path.write_text(yaml.safe_dump(r, sort_keys=False))
+    return path
+
+
+def test_a_recipe_training_on_another_ones_data_is_checked_against_it(tmp_path):
+    """collect.from_recipe: the named recipe (its variant) is loaded and its collect settings
+    become this recipe's; the world its data was collected in (scene, physics, the sections
+    the episodes read; not the seed) must be this one's; no own collect settings beside it, a
+    variant where it has variants, one that it has, no loop."""
+    iii = sourced_table_iii(tmp_path)
+    loaded = load_recipe(iii)
+    source = loaded.source
+    assert (source.recipe.name, loaded.recipe.collect.from_variant) == (
+        "compliant_hand_table_ii",
+        "finger_perturbations",
+    )
+    assert loaded.recipe.collect.episodes_per_object == source.recipe.collect.episodes_per_object
+    assert loaded.recipe.collect.test_objects == source.recipe.collect.test_objects
+    load_recipe(iii, ["seed=9", "eval.episodes_per_object=3"])  # not the data's world
+    cases = {
+        "physics.timestep_s=0.002": "physics: differs from that of table_ii.yaml's variant finger_perturbations (collect.from_recipe)",
+        "glance.params.n_bins=10": "glance: differs from that of table_ii.yaml's variant",
+        "episode.max_glances=5": "episode: differs from",
+        "scene.hole.depth_mm=20": "scene: differs from",
+        "collect.from_variant=nope": "collect.from_recipe: table_ii.yaml: has no variant 'nope' (vertical_press, arm_tilts, finger_perturbations)",
+        "collect.from_variant=null": "collect.from_recipe: table_ii.yaml: has variants (vertical_press, arm_tilts, finger_perturbations); name one with collect.from_variant",
+        "collect.episodes_per_object=3": "collect: give collect.from_recipe or collect settings, not both (episodes_per_object)",
+        "collect.from_recipe=table_iii.yaml": "collect.from_recipe: table_iii.yaml: takes its data from this recipe again (a loop)",
+        "collect.from_recipe=table_iv.yaml": "collect.from_recipe: table_iv.yaml: train.from_recipe: table_iii.yaml: takes its models from this recipe again (a loop)",
+        "collect.from_recipe=none.yaml": "collect.from_recipe: none.yaml: no such recipe file",
+        "collect={from_variant: arm_tilts}": "collect: collect.from_variant names a variant of collect.from_recipe",
+    }
+    _refused(iii, cases)
+    # resolved, it names the data's recipe alone and loads again from its run folder
+    from insertctl.recipe.loader import resolved_yaml
+
+    dest = tmp_path / "out" / "compliant_hand_table_iii"
+    dest.mkdir(parents=True)
+    text = resolved_yaml(loaded.recipe, iii.parent, dest)
+    assert yaml.safe_load(text)["collect"] == {
+        "from_recipe": "../../table_ii.yaml",
+        "from_variant": "finger_perturbations",
+    }
+    (dest / "recipe.resolved.yaml").write_text(text)
+    again = load_recipe(dest / "recipe.resolved.yaml")
+    assert again.source.path.resolve() == loaded.source.path.resolve()
+    assert _fingerprints(again) == _fingerprints(loaded)
 
 
 def _fingerprints(loaded) -> dict:
@@ -317,11 +382,13 @@ def test_a_resolved_recipe_loads_again_from_its_run_folder_with_the_same_setting
     """recipe.resolved.yaml is a recipe: every shipped recipe and variant, resolved into a
     folder elsewhere, loads from there to the same settings and fingerprints; the sections its
     episode kind does not read are left out (the loader refuses them), and so is `collect`
-    where train.from_recipe collects; train.from_recipe and scene.objects_dir, relative to the
-    recipe's folder, are rewritten relative to the run folder."""
+    where train.from_recipe collects, and `collect` is its reference alone where
+    collect.from_recipe collects; train.from_recipe, collect.from_recipe and
+    scene.objects_dir, relative to the recipe's folder, are rewritten relative to the run
+    folder."""
     from insertctl.recipe.loader import load_variants, resolved_yaml
 
-    kinds, upstreams = set(), 0
+    kinds, upstreams, sources = set(), 0, 0
     for path in sorted((ROOT / "recipes").rglob("*.yaml")):
         for name, loaded in load_variants(path):
             dest = tmp_path / "out" / path.stem / (name or "")
@@ -330,13 +397,17 @@ def test_a_resolved_recipe_loads_again_from_its_run_folder_with_the_same_setting
             resolved.write_text(resolved_yaml(loaded.recipe, path.parent, dest))
             again = load_recipe(resolved)
             mine, theirs = loaded.recipe.model_dump(), again.recipe.model_dump()
-            mine["train"].pop("from_recipe"), theirs["train"].pop("from_recipe")
+            for part in ("train", "collect"):
+                mine[part].pop("from_recipe"), theirs[part].pop("from_recipe")
             assert mine == theirs, (path, name)
             assert _fingerprints(again) == _fingerprints(loaded), (path, name)
             kinds.add(loaded.recipe.kind.name)
             if loaded.upstream is not None:
                 upstreams += 1
                 assert again.upstream.path.resolve() == loaded.upstream.path.resolve()
+            if loaded.source is not None:
+                sources += 1
+                assert again.source.path.resolve() == loaded.source.path.resolve()
     assert {"glance_loop", "collaborative", "tactile_pose", "tactile_insertion"} <= kinds
     assert upstreams >= 2  # Tables IV and V
     # a user's objects folder beside the recipe

@@ -127,6 +127,11 @@ class TCNParams(BaseModel):
     max_glances_per_object: int | None = Field(
         None, ge=1, description="Training glances per object, the first collected (default: all)."
     )
+    max_episodes_per_object: int | None = added_later(
+        None,
+        ge=1,
+        description="Training glances only from each object's first this many collected training episodes (default: all), before max_glances_per_object: a model trained on a share of a collection shared with another recipe (collect.from_recipe).",
+    )
     train_glances: int | None = Field(
         None,
         ge=4,

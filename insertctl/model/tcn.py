@@ -99,6 +99,13 @@ def _balanced(g, rng: np.random.Generator):
     return pick(inside), pick(outside)
 
 
+def _first_episodes(g, n):
+    """The rows of each object's first `n` episodes (by episode id, the collection's order)."""
+    if n is None:
+        return g
+    return g[g.groupby("object_name", sort=False)["episode_id"].rank(method="dense") <= n]
+
+
 def _cap_per_object(g, cap):
     if cap is None:
         return g
@@ -140,7 +147,9 @@ def fit_tcn(glances, params: TCNParams) -> dict:
     torch.manual_seed(params.seed)
     rng = np.random.default_rng(params.seed)
     split = glances["split"] if "split" in glances else pd.Series("train", index=glances.index)
-    train_all = _select(glances[split == "train"], params)
+    train_all = _select(
+        _first_episodes(glances[split == "train"], params.max_episodes_per_object), params
+    )
     test_all = _select(glances[split == "test"], params)
     if params.task == "classifier":
         train_all = classifier_glances(train_all, params, rng)

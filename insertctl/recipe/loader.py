@@ -31,6 +31,7 @@ class Loaded:
     objects: dict[str, ObjectSpec]  # the recipe's objects, in recipe order
     path: Path
     upstream: Loaded | None = None  # the recipe named by train.from_recipe, loaded
+    source: Loaded | None = None  # the recipe (variant) named by collect.from_recipe, loaded
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -158,7 +159,7 @@ def _fit_problems(comp: Component, entry, registry, where: str, kind: str) -> li
 
 
 def resolve(
-    recipe: Recipe, base_dir: Path, upstream: Loaded | None = None
+    recipe: Recipe, base_dir: Path, upstream: Loaded | None = None, source: Loaded | None = None
 ) -> dict[str, ObjectSpec]:
     from insertctl import parts
 
@@ -185,6 +186,8 @@ def resolve(
         else:
             chosen[name] = library[name]
     problems += _board_problems(recipe, chosen) + _stage_object_problems(recipe)
+    if source is not None and not problems:
+        problems += _source_problems(recipe, chosen, source, kind)
     if kind is not None and not problems:
         problems += kind.problems(recipe, chosen)
     if problems:
@@ -313,22 +316,62 @@ def _upstream(recipe: Recipe, path: Path, chain: tuple[Path, ...]) -> Loaded | N
     """The recipe named by train.from_recipe, loaded (its problems prefixed with the key)."""
     if recipe.train.from_recipe is None:
         return None
-    given = recipe.train.from_recipe
+    return _linked(
+        recipe, path, chain, "train.from_recipe", recipe.train.from_recipe, None, "models"
+    )
+
+
+def _source(recipe: Recipe, path: Path, chain: tuple[Path, ...]) -> Loaded | None:
+    """The recipe (or its variant) named by collect.from_recipe, loaded; this recipe's collect
+    section becomes its (the reference kept, for the resolved recipe)."""
+    c = recipe.collect
+    if c.from_recipe is None:
+        return None
+    src = _linked(recipe, path, chain, "collect.from_recipe", c.from_recipe, c.from_variant, "data")
+    if src.recipe.train.from_recipe is not None:
+        raise InvalidInput(
+            [f"collect.from_recipe: {c.from_recipe} collects nothing (its train.from_recipe does)"]
+        )
+    ref = {"from_recipe": c.from_recipe, "from_variant": c.from_variant}
+    recipe.collect = src.recipe.collect.model_copy(update=ref)
+    return src
+
+
+def _linked(
+    recipe: Recipe,
+    path: Path,
+    chain: tuple[Path, ...],
+    key: str,
+    given: Path,
+    variant: str | None,
+    what: str,
+) -> Loaded:
+    """Another recipe a stage of this one takes its output from, loaded (one variant of it
+    where `variant` names one); its problems are prefixed with `key`."""
     up_path = given if given.is_absolute() else path.parent / given
-    key = f"train.from_recipe: {given}"
+    where = f"{key}: {given}"
     if not up_path.is_file():
-        raise InvalidInput([f"{key}: no such recipe file"])
+        raise InvalidInput([f"{where}: no such recipe file"])
     if up_path.resolve() in chain:
-        raise InvalidInput([f"{key}: takes its models from this recipe again (a loop)"])
+        raise InvalidInput([f"{where}: takes its {what} from this recipe again (a loop)"])
+    chained = (*chain, up_path.resolve())
     try:
-        up = load_recipe(up_path, _chain=(*chain, up_path.resolve()))
+        up = load_recipe(up_path, _chain=chained)
+        names = list(up.recipe.variants)
+        if variant is not None and variant not in names:
+            raise InvalidInput(
+                [f"has no variant {variant!r} ({', '.join(names) or 'it has none'})"]
+            )
+        if variant is not None:
+            up = dict(_variants(up_path, (), up, only=variant, chain=chained))[variant]
     except InvalidInput as exc:
-        raise InvalidInput([f"{key}: {p}" for p in exc.problems]) from None
+        raise InvalidInput([f"{where}: {p}" for p in exc.problems]) from None
     problems = []
-    if up.recipe.variants:
-        problems.append(f"{key}: has variants; name a recipe of one setting")
+    if variant is None and up.recipe.variants:
+        hint = "; name one with collect.from_variant" if key.startswith("collect") else ""
+        problems.append(f"{where}: has variants ({', '.join(up.recipe.variants)}){hint}")
     if up.recipe.name == recipe.name:
-        problems.append(f"{key}: has this recipe's name; its run folder would be this one")
+        problems.append(f"{where}: has this recipe's name; its run folder would be this one")
     if problems:
         raise InvalidInput(problems)
     return up
@@ -346,6 +389,26 @@ def _world_problems(recipe: Recipe, up: Loaded) -> list[str]:
         if section(mine, dotted) != section(theirs, dotted):
             problems.append(
                 f"{dotted}: differs from that of {recipe.train.from_recipe} (train.from_recipe), whose models would see other inputs"
+            )
+    return problems
+
+
+def _source_problems(recipe: Recipe, objects: dict, source: Loaded, kind) -> list[str]:
+    """A recipe training on collect.from_recipe's data lives in the world it was collected in:
+    the sections its episodes read, all but the seed, and the objects' specs."""
+    mine, theirs = recipe.model_dump(mode="json"), source.recipe.model_dump(mode="json")
+    where = f"{recipe.collect.from_recipe}" + (
+        f"'s variant {recipe.collect.from_variant}" if recipe.collect.from_variant else ""
+    )
+    problems = [
+        f"{dotted}: differs from that of {where} (collect.from_recipe), whose data it would train on"
+        for dotted in ("kind", "scene", "physics", *(kind.sections if kind is not None else ()))
+        if section(mine, dotted) != section(theirs, dotted)
+    ]
+    for i, name in enumerate(objects):
+        if objects[name] != source.objects.get(name):
+            problems.append(
+                f"scene.objects.{i}: {name!r} is another object than in {where} (collect.from_recipe)"
             )
     return problems
 
@@ -402,7 +465,7 @@ def load_variant(
     return dict(_variants(path, overrides, base, only=name))[name]
 
 
-def _variants(path, overrides, base, only: str | None = None):
+def _variants(path, overrides, base, only: str | None = None, chain: tuple[Path, ...] = ()):
     base = base or load_recipe(path, overrides)
     names = list(base.recipe.variants)
     problems = []
@@ -418,7 +481,7 @@ def _variants(path, overrides, base, only: str | None = None):
         sets = [f"{k}={yaml.safe_dump(v, default_flow_style=True).strip().removesuffix('...').strip()}"
                 for k, v in base.recipe.variants[name].items()]  # fmt: skip
         try:
-            out.append((name, load_recipe(path, [*sets, *overrides], _variant=True)))
+            out.append((name, load_recipe(path, [*sets, *overrides], _variant=True, _chain=chain)))
         except InvalidInput as exc:
             problems += [f"variants.{name}: {p}" for p in exc.problems]
     if problems:
@@ -463,9 +526,11 @@ def load_recipe(
             raise InvalidInput(lines + _raw_name_problems(data, path.parent, lines)) from None
     if _variant:
         recipe.variants = {}  # a variant is one setting
-    upstream = _upstream(recipe, path, _chain or (path.resolve(),))
-    objects = resolve(recipe, path.parent, upstream)
-    return Loaded(recipe, objects, path, upstream)
+    chain = _chain or (path.resolve(),)
+    upstream = _upstream(recipe, path, chain)
+    source = _source(recipe, path, chain)
+    objects = resolve(recipe, path.parent, upstream, source)
+    return Loaded(recipe, objects, path, upstream, source)
 
 
 def _raw_name_problems(data: dict, base_dir: Path, already: list[str]) -> list[str]:
@@ -515,23 +580,26 @@ def section(dump: dict, dotted: str):
 
 
 # settings that name a path relative to the recipe's folder
-RELATIVE_PATHS = (("train", "from_recipe"), ("scene", "objects_dir"))
+RELATIVE_PATHS = (("train", "from_recipe"), ("collect", "from_recipe"), ("scene", "objects_dir"))
 
 
 def resolved_yaml(recipe: Recipe, source: Path | None = None, dest: Path | None = None) -> str:
     """The recipe with every default filled in, written so that it loads again from the folder
     `dest` as the recipe in the folder `source` did: the sections its episode kind does not
     read are left out, and `collect` where train.from_recipe collects (the loader refuses
-    them), and paths relative to `source` are rewritten relative to `dest`."""
+    them), `collect` is its reference alone where collect.from_recipe collects, and paths
+    relative to `source` are rewritten relative to `dest`."""
     import os
 
     from insertctl.episodes.kind import kind_of
 
     unread = set(kind_of(recipe).unused) | ({"collect"} if recipe.train.from_recipe else set())
     dump = recipe.model_dump(mode="json", exclude=unread)
+    if recipe.collect.from_recipe is not None and "collect" in dump:  # the reference alone
+        dump["collect"] = {k: dump["collect"][k] for k in ("from_recipe", "from_variant")}
     if source is not None and dest is not None:
         for part, key in RELATIVE_PATHS:
-            value = dump[part].get(key)
+            value = dump.get(part, {}).get(key)
             if value is not None and not Path(value).is_absolute():
                 dump[part][key] = os.path.relpath(Path(source, value).resolve(), dest.resolve())
     return yaml.safe_dump(dump, sort_keys=False)

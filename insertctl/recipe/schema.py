@@ -227,6 +227,25 @@ class CollectConfig(Strict):
         le=100000,
         description="Held-out episodes per object of test_objects (default: test_episodes_per_object), seeded by the same trial numbers as the first of those.",
     )
+    from_recipe: Path | None = added_later(
+        None,
+        description="A recipe (path relative to this one's folder) whose collected data this recipe trains on, for tables that share one collection: its collect stage's output under the same --out is linked in where it finished with its current settings, and it runs first otherwise. The data's world (scene, physics and the sections the episodes read, all but the seed) must be this recipe's; its collect settings become this recipe's, which sets no others.",
+    )
+    from_variant: str | None = added_later(
+        None,
+        description="The variant of collect.from_recipe whose data is used (required where that recipe has variants).",
+    )
+
+    @model_validator(mode="after")
+    def _own_or_borrowed(self) -> CollectConfig:
+        own = self.model_fields_set - {"from_recipe", "from_variant"}
+        if self.from_recipe is not None and own:
+            raise ValueError(
+                f"give collect.from_recipe or collect settings, not both ({', '.join(sorted(own))})"
+            )
+        if self.from_variant is not None and self.from_recipe is None:
+            raise ValueError("collect.from_variant names a variant of collect.from_recipe; give it")
+        return self
 
 
 class TrainConfig(Strict):
