@@ -90,8 +90,8 @@ class Context:
                 quiet,
                 command,
                 self.backend,
-                variant=self.recipe.collect.from_variant,
-            )  # fmt: skip
+                variant=loaded.collect_from.from_variant,
+            )
             if loaded.source is not None
             else None
         )
@@ -136,7 +136,9 @@ class Context:
     def start(self) -> None:
         """Called by a stage once its inputs are checked: nothing is written before."""
         objects = {k: v.model_dump(mode="json") for k, v in self.loaded.objects.items()}
-        resolved = resolved_yaml(self.recipe, self.loaded.path.parent, self.run.root)
+        resolved = resolved_yaml(
+            self.recipe, self.loaded.path.parent, self.run.root, self.loaded.collect_from
+        )
         self.run.begin(resolved, self.recipe.seed, objects)
 
     def settings(self, stage: str, *inputs: str) -> dict:

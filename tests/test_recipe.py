@@ -332,13 +332,19 @@ def test_a_recipe_training_on_another_ones_data_is_checked_against_it(tmp_path):
     iii = sourced_table_iii(tmp_path)
     loaded = load_recipe(iii)
     source = loaded.source
-    assert (source.recipe.name, loaded.recipe.collect.from_variant) == (
+    assert (source.recipe.name, loaded.collect_from.from_variant) == (
         "compliant_hand_table_ii",
         "finger_perturbations",
     )
     assert loaded.recipe.collect.episodes_per_object == source.recipe.collect.episodes_per_object
     assert loaded.recipe.collect.test_objects == source.recipe.collect.test_objects
     load_recipe(iii, ["seed=9", "eval.episodes_per_object=3"])  # not the data's world
+    # the workers' copy (as JSON) validates: the recipe holds the source's settings alone
+    from insertctl.recipe.schema import Recipe
+
+    again = Recipe.model_validate_json(loaded.recipe.model_dump_json())
+    dumps = [r.collect.model_dump(mode="json") for r in (again, loaded.recipe, source.recipe)]
+    assert dumps[0] == dumps[1] == dumps[2]
     cases = {
         "physics.timestep_s=0.002": "physics: differs from that of table_ii.yaml's variant finger_perturbations (collect.from_recipe)",
         "glance.params.n_bins=10": "glance: differs from that of table_ii.yaml's variant",
@@ -358,7 +364,7 @@ def test_a_recipe_training_on_another_ones_data_is_checked_against_it(tmp_path):
 
     dest = tmp_path / "out" / "compliant_hand_table_iii"
     dest.mkdir(parents=True)
-    text = resolved_yaml(loaded.recipe, iii.parent, dest)
+    text = resolved_yaml(loaded.recipe, iii.parent, dest, loaded.collect_from)
     assert yaml.safe_load(text)["collect"] == {
         "from_recipe": "../../table_ii.yaml",
         "from_variant": "finger_perturbations",
@@ -394,11 +400,12 @@ def test_a_resolved_recipe_loads_again_from_its_run_folder_with_the_same_setting
             dest = tmp_path / "out" / path.stem / (name or "")
             dest.mkdir(parents=True, exist_ok=True)
             resolved = dest / "recipe.resolved.yaml"
-            resolved.write_text(resolved_yaml(loaded.recipe, path.parent, dest))
+            resolved.write_text(
+                resolved_yaml(loaded.recipe, path.parent, dest, loaded.collect_from)
+            )
             again = load_recipe(resolved)
             mine, theirs = loaded.recipe.model_dump(), again.recipe.model_dump()
-            for part in ("train", "collect"):
-                mine[part].pop("from_recipe"), theirs[part].pop("from_recipe")
+            mine["train"].pop("from_recipe"), theirs["train"].pop("from_recipe")
             assert mine == theirs, (path, name)
             assert _fingerprints(again) == _fingerprints(loaded), (path, name)
             kinds.add(loaded.recipe.kind.name)

@@ -32,6 +32,9 @@ class Loaded:
     path: Path
     upstream: Loaded | None = None  # the recipe named by train.from_recipe, loaded
     source: Loaded | None = None  # the recipe (variant) named by collect.from_recipe, loaded
+    # the collect section as written where it names collect.from_recipe (the recipe's own is
+    # then the source's, so that every reader, and the workers' copy, sees those settings)
+    collect_from: Any = None
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -159,7 +162,11 @@ def _fit_problems(comp: Component, entry, registry, where: str, kind: str) -> li
 
 
 def resolve(
-    recipe: Recipe, base_dir: Path, upstream: Loaded | None = None, source: Loaded | None = None
+    recipe: Recipe,
+    base_dir: Path,
+    upstream: Loaded | None = None,
+    source: Loaded | None = None,
+    collect_from=None,
 ) -> dict[str, ObjectSpec]:
     from insertctl import parts
 
@@ -187,7 +194,7 @@ def resolve(
             chosen[name] = library[name]
     problems += _board_problems(recipe, chosen) + _stage_object_problems(recipe)
     if source is not None and not problems:
-        problems += _source_problems(recipe, chosen, source, kind)
+        problems += _source_problems(recipe, chosen, source, kind, collect_from)
     if kind is not None and not problems:
         problems += kind.problems(recipe, chosen)
     if problems:
@@ -323,7 +330,7 @@ def _upstream(recipe: Recipe, path: Path, chain: tuple[Path, ...]) -> Loaded | N
 
 def _source(recipe: Recipe, path: Path, chain: tuple[Path, ...]) -> Loaded | None:
     """The recipe (or its variant) named by collect.from_recipe, loaded; this recipe's collect
-    section becomes its (the reference kept, for the resolved recipe)."""
+    section becomes its."""
     c = recipe.collect
     if c.from_recipe is None:
         return None
@@ -332,8 +339,7 @@ def _source(recipe: Recipe, path: Path, chain: tuple[Path, ...]) -> Loaded | Non
         raise InvalidInput(
             [f"collect.from_recipe: {c.from_recipe} collects nothing (its train.from_recipe does)"]
         )
-    ref = {"from_recipe": c.from_recipe, "from_variant": c.from_variant}
-    recipe.collect = src.recipe.collect.model_copy(update=ref)
+    recipe.collect = src.recipe.collect.model_copy()
     return src
 
 
@@ -393,13 +399,12 @@ def _world_problems(recipe: Recipe, up: Loaded) -> list[str]:
     return problems
 
 
-def _source_problems(recipe: Recipe, objects: dict, source: Loaded, kind) -> list[str]:
+def _source_problems(recipe: Recipe, objects: dict, source: Loaded, kind, own) -> list[str]:
     """A recipe training on collect.from_recipe's data lives in the world it was collected in:
-    the sections its episodes read, all but the seed, and the objects' specs."""
+    the sections its episodes read, all but the seed, and the objects' specs (`own`: its
+    collect section as written)."""
     mine, theirs = recipe.model_dump(mode="json"), source.recipe.model_dump(mode="json")
-    where = f"{recipe.collect.from_recipe}" + (
-        f"'s variant {recipe.collect.from_variant}" if recipe.collect.from_variant else ""
-    )
+    where = f"{own.from_recipe}" + (f"'s variant {own.from_variant}" if own.from_variant else "")
     problems = [
         f"{dotted}: differs from that of {where} (collect.from_recipe), whose data it would train on"
         for dotted in ("kind", "scene", "physics", *(kind.sections if kind is not None else ()))
@@ -528,9 +533,10 @@ def load_recipe(
         recipe.variants = {}  # a variant is one setting
     chain = _chain or (path.resolve(),)
     upstream = _upstream(recipe, path, chain)
+    collect_from = recipe.collect if recipe.collect.from_recipe is not None else None
     source = _source(recipe, path, chain)
-    objects = resolve(recipe, path.parent, upstream, source)
-    return Loaded(recipe, objects, path, upstream, source)
+    objects = resolve(recipe, path.parent, upstream, source, collect_from)
+    return Loaded(recipe, objects, path, upstream, source, collect_from)
 
 
 def _raw_name_problems(data: dict, base_dir: Path, already: list[str]) -> list[str]:
@@ -583,20 +589,25 @@ def section(dump: dict, dotted: str):
 RELATIVE_PATHS = (("train", "from_recipe"), ("collect", "from_recipe"), ("scene", "objects_dir"))
 
 
-def resolved_yaml(recipe: Recipe, source: Path | None = None, dest: Path | None = None) -> str:
+def resolved_yaml(
+    recipe: Recipe, source: Path | None = None, dest: Path | None = None, collect_from=None
+) -> str:
     """The recipe with every default filled in, written so that it loads again from the folder
     `dest` as the recipe in the folder `source` did: the sections its episode kind does not
     read are left out, and `collect` where train.from_recipe collects (the loader refuses
-    them), `collect` is its reference alone where collect.from_recipe collects, and paths
-    relative to `source` are rewritten relative to `dest`."""
+    them), `collect` is its reference alone where collect.from_recipe collects
+    (`collect_from`, the section as written), and paths relative to `source` are rewritten
+    relative to `dest`."""
     import os
 
     from insertctl.episodes.kind import kind_of
 
     unread = set(kind_of(recipe).unused) | ({"collect"} if recipe.train.from_recipe else set())
     dump = recipe.model_dump(mode="json", exclude=unread)
-    if recipe.collect.from_recipe is not None and "collect" in dump:  # the reference alone
-        dump["collect"] = {k: dump["collect"][k] for k in ("from_recipe", "from_variant")}
+    if collect_from is not None and "collect" in dump:  # the reference alone
+        dump["collect"] = collect_from.model_dump(
+            mode="json", include={"from_recipe", "from_variant"}
+        )
     if source is not None and dest is not None:
         for part, key in RELATIVE_PATHS:
             value = dump.get(part, {}).get(key)
