@@ -52,6 +52,7 @@ scene:
       friction: 2.0
       pad_spin_mm: 0.0
       pad_roll_mm: 0.0
+      joint_damping_nms_rad: 0.002
       gap_mm: 15.0
       tip_clearance_mm: 10.0
       drop_mm: 25.0
@@ -84,9 +85,10 @@ scene:
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
+  curve_segments: 32
   tactile: null
 physics:
-  timestep_s: 0.002777777777777778
+  timestep_s: 0.0033333333333333335
   solver_iterations: 120
   contact_threshold_mm: 2.0
   contact_erp: null
@@ -153,6 +155,7 @@ train:
       dropout: 0.1
       epochs: 200
       patience: 20
+      min_delta: 1.0e-09
       batch_size: 64
       lr: 0.001
       validation_fraction: 0.15

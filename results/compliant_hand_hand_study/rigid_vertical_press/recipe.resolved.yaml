@@ -50,9 +50,10 @@ scene:
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
+  curve_segments: 32
   tactile: null
 physics:
-  timestep_s: 0.002777777777777778
+  timestep_s: 0.0033333333333333335
   solver_iterations: 120
   contact_threshold_mm: 2.0
   contact_erp: null
@@ -119,6 +120,7 @@ train:
       dropout: 0.1
       epochs: 200
       patience: 20
+      min_delta: 1.0e-09
       batch_size: 64
       lr: 0.001
       validation_fraction: 0.15
