@@ -28,11 +28,12 @@ scene:
   # in place of the iterations, without the pads' torsional and rolling friction, which it
   # does not solve: about 3x faster glances, and 100 / 99 / 100 held; Tables III-V have it
   # too since their re-run)
-  # the seated grasp (gap_mm at its default): in the hand study (hand_study.yaml, README, on
-  # Dantzig) it localises with finger perturbations as well as the fingertip grasp 15 mm below
-  # the palm (7.8 against 7.8 mm) and with the press better (7.7 against 8.4), inserts as often
-  # (SL 5 % against 2 %, intervals overlapping) and kept its object in every episode (the
-  # fingertip grasp lost one); the rigid holder localises better (6.7 mm) but is not the hand
+  # the seated grasp (gap_mm at its default): in the hand study (hand_study.yaml, README; this
+  # damped hand at 1/300 s, code 0e18519a) its finger perturbations localise as well as those of
+  # the fingertip grasp 15 mm below the palm (6.7 against 6.9 mm, 3.3 against 3.0 deg) and
+  # insert as often (SL 9 % against 13 %), every interval overlapping, and neither grasp lost an
+  # object; both match the rigid holder's press on position (6.7 mm) and beat it on yaw (4.7
+  # deg, intervals apart); the seated grasp is the one these tables were made with
   hand:
     name: model_o
     # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their
