@@ -566,6 +566,85 @@ def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
     )
 
 
+PADS = {"pad_shear_n_m": 700, "pad_travel_mm": 6}  # soft pads on slides (pad_shear_n_m)
+
+
+def test_the_pads_slide_on_sprung_joints_written_with_the_fingers():
+    """pad_shear_n_m: each distal link carries a pad on a prismatic joint along it; actuate reads and writes the six finger joints and the three slides in one call
+    each, the slides' force -k_p x - c_p dx/dt (the thumb's times its ratio)."""
+    from insertctl.scene.model_o import ModelO, ModelOParams
+
+    recipe = make_recipe(**PADS)
+    with make_scene(recipe) as scene:
+        scene.reset("cylinder", np.zeros(5), np.random.default_rng(0))
+        hand, c = scene.hand, scene.client
+        assert len(hand.pad_joints) == 3
+        for j in hand.pad_joints:
+            info = c.getJointInfo(hand.body, j)
+            assert info[2] == c.JOINT_PRISMATIC and info[13] == (0.0, 0.0, 1.0)  # along the link
+            assert c.getJointInfo(hand.body, info[16])[0] in hand.finger_joints[1::2]  # distal
+            assert c.getDynamicsInfo(hand.body, j)[1] == pytest.approx(PADS_FRICTION)
+    p = ModelOParams(**PADS, pad_damping_ns_m=3.0)
+    hand = ModelO(p)
+    hand.body = 7
+
+    class Client:
+        TORQUE_CONTROL = 1
+
+        def __init__(self, states):
+            self.states, self.calls = states, []
+
+        def getJointStates(self, body, joints):  # noqa: N802 (Bullet's name)
+            self.calls.append(("read", list(joints)))
+            return self.states
+
+        def setJointMotorControlArray(self, body, joints, mode, forces):  # noqa: N802
+            self.calls.append(("write", list(joints), list(forces)))
+
+    rng = np.random.default_rng(1)
+    fingers = [(q, 0.0, None, 0.0) for q in rng.uniform(-0.5, 1.5, 6)]
+    slides = [(x, v, None, 0.0) for x, v in rng.uniform(-0.005, 0.005, (3, 2))]
+    client = Client(fingers + slides)
+    hand.actuate(client)
+    (_, read), (_, wrote, forces) = client.calls
+    assert read == wrote == hand.finger_joints + hand.pad_joints
+    plain = ModelO(ModelOParams())
+    plain.body, plain.servo, plain.tension = 7, hand.servo, hand.tension
+    alone = Client(fingers)
+    plain.actuate(alone)
+    assert forces[:6] == alone.calls[1][2]  # the fingers' law as without the pads
+    for f, (x, v, *_) in enumerate(slides):
+        ratio = p.thumb_tension_ratio if f == 0 else 1.0
+        assert forces[6 + f] == pytest.approx(-ratio * (700 * x + 3.0 * v), rel=1e-12)
+
+
+PADS_FRICTION = 2.0  # ModelOParams.friction's default, the pads' as the links'
+
+
+def _tables_hand_edge_press(obj: str, offset_m: float, **hand):
+    """Table III's hand and physics (the damped joints, Dantzig at 1/300 s), with `hand`'s
+    settings on top, pressing `obj` beside the hole edge at 10 N, not seated first."""
+    from insertctl.bench.tilt import RECIPE
+    from insertctl.recipe.loader import load_recipe
+
+    loaded = load_recipe(RECIPE, [f"scene.hand.params.{k}={v}" for k, v in hand.items()])
+    with InsertionScene(loaded.recipe, loaded.objects) as scene:
+        return edge_press(scene, obj, offset_m, 10.0, seat=False)
+
+
+@pytest.mark.parametrize("obj, offset_m", [("cuboid", 0.020), ("cylinder", 0.016)])
+def test_on_soft_pads_the_tilted_object_comes_back_when_released(obj, offset_m):
+    """The tables' hand on soft pads (pad_shear_n_m 700 N/m): pressed beside the hole edge the
+    object tilts in the grasp by degrees, the pads shearing along the fingers, and released it
+    comes back to within half of that; on the same hand without the pads it hardly tilts."""
+    before, pressed, after = _tables_hand_edge_press(obj, offset_m, **PADS)
+    tilt = np.hypot(*(pressed - before))
+    assert tilt > 2 * MEASURABLE_DEG
+    assert np.hypot(*(after - before)) < 0.5 * tilt
+    before, pressed, _ = _tables_hand_edge_press(obj, offset_m)
+    assert np.hypot(*(pressed - before)) < 0.5 * tilt
+
+
 def _edge_press_cuboid():
     """The cuboid half over the hole (its centre 20 mm off, the hole 41.5 mm wide), pressed
     down at 10 N and lifted off, with the default hand (30 g links), not seated first."""
@@ -588,7 +667,8 @@ def test_pressed_beside_the_hole_edge_the_object_tilts_in_the_grasp():
     "and walk the object further; damped (joint_damping_nms_rad) the grasp is rigid below the "
     "pads' friction limit (0.1 N·m turns the cuboid under 0.01°) and slides beyond it, with no "
     "elastic range for the press to load (README, in-grasp tilt); it came back only while "
-    "every lift began with a 185 N press that re-seated it",
+    "every lift began with a 185 N press that re-seated it. On soft pads (pad_shear_n_m) it "
+    "comes back: test_on_soft_pads_the_tilted_object_comes_back_when_released",
 )
 def test_pressed_beside_the_hole_edge_the_tilted_object_comes_back_when_released():
     before, pressed, after = _edge_press_cuboid()

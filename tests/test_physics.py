@@ -188,6 +188,22 @@ def test_the_recipe_check_refuses_joint_damping_an_explicit_step_would_blow_up()
     assert "with 30 g links (at most 0.0013" in str(err.value)
 
 
+def test_the_recipe_check_refuses_pad_slides_too_stiff_for_the_step():
+    """The pads' explicit springs: k <= m (1 / dt)^2 (omega * dt <= 1), 30 g pads at 1/300 s
+    up to 2,700 N/m; heavier pads or a shorter step take more."""
+    from insertctl.errors import InvalidInput
+    from insertctl.recipe.loader import load_recipe
+    from tests.conftest import ROOT
+
+    recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
+    load_recipe(recipe, ["scene.hand.params.pad_shear_n_m=2700"])
+    with pytest.raises(InvalidInput) as err:
+        load_recipe(recipe, ["scene.hand.params.pad_shear_n_m=2800"])
+    assert "scene.hand.params.pad_shear_n_m: 2800 N/m is stiffer than" in str(err.value)
+    assert "with 30 g pads (at most 2700" in str(err.value)
+    load_recipe(recipe, ["scene.hand.params.pad_shear_n_m=2800", "scene.hand.params.pad_mass_g=32"])
+
+
 def test_the_solver_fields_at_their_defaults_leave_earlier_runs_fingerprints_as_they_were():
     """`physics.solver` and `physics.global_cfm` came after the quickstart was run: at their
     defaults its collect fingerprint is still the committed run's (so `--resume` goes on),

@@ -126,7 +126,7 @@ class GlanceLoop(EpisodeKind):
                 f"glance.name: finger_perturbations needs a hand with tendons (model_o), not {recipe.scene.hand.name!r}"
             )
         if recipe.scene.hand.name == "model_o":
-            from insertctl.scene.model_o import max_damping, max_timestep
+            from insertctl.scene.model_o import max_damping, max_pad_shear, max_timestep
 
             hand = recipe.scene.hand.params
             if recipe.physics.solver == "dantzig":
@@ -144,6 +144,11 @@ class GlanceLoop(EpisodeKind):
             if hand.joint_damping_nms_rad > most:
                 out.append(
                     f"scene.hand.params.joint_damping_nms_rad: {hand.joint_damping_nms_rad:g} is more than an explicit step of {recipe.physics.timestep_s:.4g} s keeps stable with {hand.link_mass_g:g} g links (at most {most:.3g}; or heavier links, or a shorter step)"
+                )
+            stiffest = max_pad_shear(hand, recipe.physics.timestep_s)
+            if hand.pad_shear_n_m > stiffest:
+                out.append(
+                    f"scene.hand.params.pad_shear_n_m: {hand.pad_shear_n_m:g} N/m is stiffer than an explicit step of {recipe.physics.timestep_s:.4g} s resolves with {hand.pad_mass_g:g} g pads (at most {stiffest:.4g}; or heavier pads, or a shorter step)"
                 )
         return out
 

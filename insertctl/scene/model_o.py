@@ -105,6 +105,14 @@ creep the tilt bench's `hang` had measured. Joint damping of 0.002 N·m·s/rad
 object turns or sinks in 5 s of hanging (`python -m insertctl.bench.tilt`); the grasp is then
 rigid below the pads' friction limit (an external torque of 0.1 N·m turned the cuboid by under
 0.01°) and slides beyond it, so an edge press still leaves the object where it put it.
+The pinch loads the fingers along their length, where the links are rigid; a real pad gives
+there, shearing. Soft pads (`pad_shear_n_m`): each distal link carries its pad on a slide
+along the link with a spring (and `pad_damping_ns_m`), an explicit force in the same batched
+write, so that the pinched object turns elastically, its contacts moving along the fingers.
+On Table III's hand at 700 N/m with 6 mm of travel (30 g pads, omega * dt 0.51 at 1/300 s),
+not seated first, all 10 of the tilt bench's edge presses tilted the object (median 6.0°) and
+all 10 came back by more than half; 30 of 30 hold-bench episodes held (none tipped). The
+tables' recipes do not use them (their runs came before).
 """
 
 from __future__ import annotations
@@ -122,6 +130,9 @@ from insertctl.units import deg_to_rad, g_to_kg, mm_to_m
 # at 1/360 s ran at 0.44 and blew up at 0.88 (throw-away grasps and hangs; the recipe check's
 # test is in tests/test_physics.py)
 DAMPING_DT_PER_INERTIA = 0.4
+# the pads' explicit slide springs: omega * dt at most this (explicit springs go unstable
+# towards 2, contact leaves less; as the tendon's 1.1)
+PAD_OMEGA_DT = 1.0
 
 N_FINGERS = 3
 FINGER_NAMES = ("thumb", "finger_a", "finger_b")
@@ -218,6 +229,28 @@ class ModelOParams(BaseModel):
         ge=0,
         description="Viscous damping c of every finger joint (the thumb's times thumb_tension_ratio, as its springs and links): tau_j -= c dq_j/dt, the losses of a real finger's flexures and tendon sheaths. Without it the grasped fingers and object ring in a sustained 30 Hz limit cycle (joint speeds of 3-8 rad/s RMS with the object hanging still in the hand) that walks the object through the pads' friction: the grasp creeps with no load. Applied explicitly, so at most max_damping (the recipe check says so).",
     )
+    pad_shear_n_m: float = added_later(
+        0.0,
+        ge=0,
+        description="Finger pad shear stiffness: each distal link carries its pad on a slide along the link, held by a spring of this stiffness (N/m, the thumb's times thumb_tension_ratio), standing in for a soft pad's shear compliance, so that the pinched object can turn in the grasp elastically, its contacts moving along the fingers; 0: no slide, the link's face is the pad (rigid along the finger).",
+    )
+    pad_travel_mm: float = added_later(
+        3.0, gt=0, le=10, description="pad_shear_n_m: the slide's travel either way."
+    )
+    pad_mass_g: float = added_later(
+        30.0,
+        gt=0,
+        description="pad_shear_n_m: each pad's mass (the thumb's times thumb_tension_ratio); with the stiffness it sets the pad's natural frequency, which the step must resolve (the recipe check says so).",
+    )
+    pad_damping_ns_m: float = added_later(
+        2.0, ge=0, description="pad_shear_n_m: viscous damping of the slide (N·s/m)."
+    )
+    pad_thickness_mm: float = added_later(
+        2.0,
+        gt=0,
+        le=10,
+        description="pad_shear_n_m: the pad's thickness, standing proud of the distal link's inner face.",
+    )
     gap_mm: float = Field(
         0.0,
         ge=0,
@@ -263,6 +296,12 @@ def max_damping(p: ModelOParams, timestep_s: float) -> float:
     return DAMPING_DT_PER_INERTIA * _rod_inertia(p.link_mass_g, p.distal_mm) / timestep_s
 
 
+def max_pad_shear(p: ModelOParams, timestep_s: float) -> float:
+    """The stiffest pad slide (N/m) an explicit step of `timestep_s` resolves: the pad's
+    omega * dt <= PAD_OMEGA_DT on its own mass (the thumb's stiffness and mass scale alike)."""
+    return g_to_kg(p.pad_mass_g) * (PAD_OMEGA_DT / timestep_s) ** 2
+
+
 class ModelO:
     """The hand's bodies and tendon actuation; built into each fresh Bullet world."""
 
@@ -270,7 +309,11 @@ class ModelO:
         p = self.params = params
         self.palm_mass = g_to_kg(p.mass_g)
         link = g_to_kg(p.link_mass_g)
-        self.mass = self.palm_mass + 2 * link * (2 + p.thumb_tension_ratio) + 2 * g_to_kg(5.0)
+        self.pads = p.pad_shear_n_m > 0  # the pads on slides (a link each) or the links' faces
+        pad = g_to_kg(p.pad_mass_g) if self.pads else 0.0
+        self.mass = (
+            self.palm_mass + (2 * link + pad) * (2 + p.thumb_tension_ratio) + 2 * g_to_kg(5.0)
+        )
         self.height = mm_to_m(p.palm_height_mm)
         self.gap = mm_to_m(p.gap_mm)
         self.drop_distance = mm_to_m(p.drop_mm)
@@ -279,9 +322,20 @@ class ModelO:
         self.c = [p.joint_damping_nms_rad * scale[i // 2] for i in range(2 * N_FINGERS)]
         self.q0 = [deg_to_rad(p.rest_deg[i % 2]) for i in range(2 * N_FINGERS)]
         self.r = [mm_to_m(p.pulley_mm[i % 2]) for i in range(2 * N_FINGERS)]
-        # joint indices: thumb 0, 1; spread a 2; finger a 3, 4; spread b 5; finger b 6, 7
-        self.finger_joints = [0, 1, 3, 4, 6, 7]
-        self.spread_joints = [2, 5]
+        # joint indices: thumb 0, 1; spread a 2; finger a 3, 4; spread b 5; finger b 6, 7; with
+        # the pads on slides each finger's pad follows its distal link: thumb 0, 1, pad 2, ...
+        if self.pads:
+            self.finger_joints, self.spread_joints, self.pad_joints = (
+                [0, 1, 4, 5, 8, 9],
+                [3, 7],
+                [2, 6, 10],
+            )
+            self.actuate = self._actuate_with_pads
+        else:
+            self.finger_joints, self.spread_joints, self.pad_joints = [0, 1, 3, 4, 6, 7], [2, 5], []
+        self._driven = self.finger_joints + self.pad_joints
+        self.kp = [p.pad_shear_n_m * f for f in scale]
+        self.cp = [p.pad_damping_ns_m * f for f in scale]
         self.kt = [p.tendon_stiffness_n_m * f for f in scale]
         self.t_max = [p.max_tension_n * f for f in scale]
         self.servo_mode = p.actuator == "servo"
@@ -328,6 +382,10 @@ class ModelO:
             for L in lengths
         ]
         hub = c.createCollisionShape(c.GEOM_SPHERE, radius=0.002)
+        pad_t = mm_to_m(p.pad_thickness_mm)
+        pad_shape = c.createCollisionShape(
+            c.GEOM_BOX, halfExtents=[w / 2, pad_t / 2, 0.4 * lengths[1]]
+        )
         R, d, z = mm_to_m(p.base_radius_mm), mm_to_m(p.spacing_mm) / 2, -self.height / 2
         m_link, m_hub = g_to_kg(p.link_mass_g), g_to_kg(5.0)
         yaw_in = c.getQuaternionFromEuler([0, 0, math.pi])
@@ -357,7 +415,7 @@ class ModelO:
                 [1, 0, 0],
             )
             # joint positions are given in the parent's link (joint) frame
-            link(
+            distal = link(
                 mass,
                 shapes[1],
                 [0, 0, -lengths[0]],
@@ -367,6 +425,12 @@ class ModelO:
                 c.JOINT_REVOLUTE,
                 [1, 0, 0],
             )
+            if self.pads:  # on the inner face (+y: every finger closes that way), sliding along
+                pad_mass = g_to_kg(p.pad_mass_g) * mass / m_link
+                at = [0, t / 2 + pad_t / 2, -lengths[1] / 2]
+                link(
+                    pad_mass, pad_shape, at, ident, [0, 0, 0], distal, c.JOINT_PRISMATIC, [0, 0, 1]
+                )
 
         # the thumb: twice as strong (see thumb_tension_ratio) and as heavy, so it is as quick
         finger(0, [0, -R, z], ident, m_link * p.thumb_tension_ratio)
@@ -396,6 +460,9 @@ class ModelO:
         lo, hi = (deg_to_rad(v) for v in p.joint_limits_deg)
         for j in self.finger_joints:
             c.changeDynamics(body, j, jointLowerLimit=lo, jointUpperLimit=hi)
+        travel = mm_to_m(p.pad_travel_mm)
+        for j in self.pad_joints:
+            c.changeDynamics(body, j, jointLowerLimit=-travel, jointUpperLimit=travel)
         self._pads(c, grip=True)
         spread = deg_to_rad(p.spread_deg)
         for j, sign in zip(self.spread_joints, (1.0, -1.0), strict=True):
@@ -405,7 +472,7 @@ class ModelO:
         # Bullet's default velocity motors would hold every joint: off for the finger joints,
         # stiff position motors for the coupled spread (its servo holds the pre-shape)
         c.setJointMotorControlArray(
-            body, self.finger_joints, c.VELOCITY_CONTROL, forces=[0.0] * len(self.finger_joints)
+            body, self._driven, c.VELOCITY_CONTROL, forces=[0.0] * len(self._driven)
         )
         c.setJointMotorControlArray(
             body,
@@ -425,7 +492,7 @@ class ModelO:
         lateral, spin, roll = (p.friction, mm_to_m(p.pad_spin_mm), mm_to_m(p.pad_roll_mm))
         if not grip:
             lateral = spin = roll = 0.0
-        for j in self.finger_joints:
+        for j in self._driven:
             client.changeDynamics(
                 self.body, j, lateralFriction=lateral, spinningFriction=spin, rollingFriction=roll
             )
@@ -455,7 +522,27 @@ class ModelO:
         between 0 (slack) and the servo's limit, with e_f(q) = sum_j r_j (q_j - q0_j). Bullet
         clears applied torques after each step, so this runs before every step: the fingers
         are written out rather than looped, which cuts its Python time by two thirds."""
-        s0, s1, s2, s3, s4, s5 = client.getJointStates(self.body, self.finger_joints)
+        client.setJointMotorControlArray(
+            self.body,
+            self.finger_joints,
+            client.TORQUE_CONTROL,
+            forces=self._forces(*client.getJointStates(self.body, self.finger_joints)),
+        )
+
+    def _actuate_with_pads(self, client) -> None:
+        """`actuate` with the pads' slides: their springs and damping, f_p = -k_p x_p - c_p
+        dx_p/dt, in the same read and write."""
+        states = client.getJointStates(self.body, self._driven)
+        forces = self._forces(*states[:6])
+        (x0, v0, *_), (x1, v1, *_), (x2, v2, *_) = states[6:]
+        (k0, k1, k2), (c0, c1, c2) = self.kp, self.cp
+        forces += [-k0 * x0 - c0 * v0, -k1 * x1 - c1 * v1, -k2 * x2 - c2 * v2]
+        client.setJointMotorControlArray(
+            self.body, self._driven, client.TORQUE_CONTROL, forces=forces
+        )
+
+    def _forces(self, s0, s1, s2, s3, s4, s5) -> list[float]:
+        """The six finger joints' torques from their states (position, speed, ...)."""
         q0, q1, q2, q3, q4, q5 = s0[0], s1[0], s2[0], s3[0], s4[0], s5[0]
         r0, r1, r2, r3, r4, r5 = self.r
         if self.servo_mode:
@@ -473,19 +560,14 @@ class ModelO:
         k0, k1, k2, k3, k4, k5 = self.k
         b0, b1, b2, b3, b4, b5 = self._rest_torque
         c0, c1, c2, c3, c4, c5 = self.c  # 0 * a finite speed subtracts nothing: undamped as before
-        client.setJointMotorControlArray(
-            self.body,
-            self.finger_joints,
-            client.TORQUE_CONTROL,
-            forces=[
-                r0 * t0 + b0 - k0 * q0 - c0 * s0[1],
-                r1 * t0 + b1 - k1 * q1 - c1 * s1[1],
-                r2 * t1 + b2 - k2 * q2 - c2 * s2[1],
-                r3 * t1 + b3 - k3 * q3 - c3 * s3[1],
-                r4 * t2 + b4 - k4 * q4 - c4 * s4[1],
-                r5 * t2 + b5 - k5 * q5 - c5 * s5[1],
-            ],
-        )
+        return [
+            r0 * t0 + b0 - k0 * q0 - c0 * s0[1],
+            r1 * t0 + b1 - k1 * q1 - c1 * s1[1],
+            r2 * t1 + b2 - k2 * q2 - c2 * s2[1],
+            r3 * t1 + b3 - k3 * q3 - c3 * s3[1],
+            r4 * t2 + b4 - k4 * q4 - c4 * s4[1],
+            r5 * t2 + b5 - k5 * q5 - c5 * s5[1],
+        ]
 
     def joint_angles(self, client) -> list[float]:
         return [s[0] for s in client.getJointStates(self.body, self.finger_joints)]
