@@ -1,13 +1,13 @@
 # Does compliance help? The compliant-hand paper's central hypothesis (Sec. III-B: the hand's
 # compliance makes the wrist's F/T signal informative and lets the object slide and tilt into
 # the hole), measured: the TCN's localisation error and SL success with the vertical press and
-# finger perturbations, for the rigid holder and for model_o seated against the palm and in a
-# fingertip grasp 15 mm below it, with the same data sizes and seeds. The in-grasp tilt each
+# finger perturbations, for the rigid holder and for model_o seated against the palm, in a
+# fingertip grasp 15 mm below it and seated on soft pads, with the same data sizes and seeds. The in-grasp tilt each
 # setting reaches under the push-down goes beside them.
 name: compliant_hand_hand_study
 description: >-
   Hand study: rigid holder against model_o (seated on the palm; fingertip grasp 15 mm below
-  it), vertical press and finger perturbations; 180 collected glances and 60 held-out ones per
+  it; seated on soft pads), vertical press and finger perturbations; 180 collected glances and 60 held-out ones per
   object (about a sixth of Table II's collection, so that five settings fit in one run), SL
   over 30 episodes per object as in Table II; the same for every setting.
 seed: 4
@@ -79,3 +79,13 @@ variants:
     glance.params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
   fingertip_finger_perturbations:
     scene.hand.params.gap_mm: 15
+  # seated, on soft pads: each pad on a sprung slide along its finger (700 N/m, 6 mm of travel;
+  # model_o.py, README "Soft pads"), so that the object turns in the grasp elastically
+  soft_pads_vertical_press:
+    scene.hand.params.pad_shear_n_m: 700
+    scene.hand.params.pad_travel_mm: 6
+    glance.name: vertical_press
+    glance.params: {pushdown_force_n: 8, max_descent_mm: 10, n_bins: 20, press_force_low_n: 6, press_force_high_n: 14, press_duration_s: 1.8}
+  soft_pads_finger_perturbations:
+    scene.hand.params.pad_shear_n_m: 700
+    scene.hand.params.pad_travel_mm: 6
