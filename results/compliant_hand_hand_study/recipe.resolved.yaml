@@ -1,9 +1,9 @@
 name: compliant_hand_hand_study
 description: 'Hand study: rigid holder against model_o (seated on the palm; fingertip
-  grasp 15 mm below it), vertical press and finger perturbations; 180 collected glances
-  and 60 held-out ones per object (about a sixth of Table II''s collection, so that
-  five settings fit in one run), SL over 30 episodes per object as in Table II; the
-  same for every setting.'
+  grasp 15 mm below it; seated on soft pads), vertical press and finger perturbations;
+  180 collected glances and 60 held-out ones per object (about a sixth of Table II''s
+  collection, so that five settings fit in one run), SL over 30 episodes per object
+  as in Table II; the same for every setting.'
 seed: 4
 kind:
   name: glance_loop
@@ -53,6 +53,11 @@ scene:
       pad_spin_mm: 0.0
       pad_roll_mm: 0.0
       joint_damping_nms_rad: 0.002
+      pad_shear_n_m: 0.0
+      pad_travel_mm: 3.0
+      pad_mass_g: 30.0
+      pad_damping_ns_m: 2.0
+      pad_thickness_mm: 2.0
       gap_mm: 0.0
       tip_clearance_mm: 10.0
       drop_mm: 25.0
@@ -141,6 +146,8 @@ collect:
   test_episodes_per_object: 4
   test_objects: []
   test_object_episodes: null
+  from_recipe: null
+  from_variant: null
 train:
   models:
   - name: tcn
@@ -158,6 +165,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: null
+      max_episodes_per_object: null
       train_glances: null
       test_glances: null
       seed: 0
@@ -206,3 +214,17 @@ variants:
       press_duration_s: 1.8
   fingertip_finger_perturbations:
     scene.hand.params.gap_mm: 15
+  soft_pads_vertical_press:
+    scene.hand.params.pad_shear_n_m: 700
+    scene.hand.params.pad_travel_mm: 6
+    glance.name: vertical_press
+    glance.params:
+      pushdown_force_n: 8
+      max_descent_mm: 10
+      n_bins: 20
+      press_force_low_n: 6
+      press_force_high_n: 14
+      press_duration_s: 1.8
+  soft_pads_finger_perturbations:
+    scene.hand.params.pad_shear_n_m: 700
+    scene.hand.params.pad_travel_mm: 6

@@ -1,9 +1,9 @@
 name: compliant_hand_hand_study
 description: 'Hand study: rigid holder against model_o (seated on the palm; fingertip
-  grasp 15 mm below it), vertical press and finger perturbations; 180 collected glances
-  and 60 held-out ones per object (about a sixth of Table II''s collection, so that
-  five settings fit in one run), SL over 30 episodes per object as in Table II; the
-  same for every setting.'
+  grasp 15 mm below it; seated on soft pads), vertical press and finger perturbations;
+  180 collected glances and 60 held-out ones per object (about a sixth of Table II''s
+  collection, so that five settings fit in one run), SL over 30 episodes per object
+  as in Table II; the same for every setting.'
 seed: 4
 kind:
   name: glance_loop
@@ -108,6 +108,8 @@ collect:
   test_episodes_per_object: 4
   test_objects: []
   test_object_episodes: null
+  from_recipe: null
+  from_variant: null
 train:
   models:
   - name: tcn
@@ -125,6 +127,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: null
+      max_episodes_per_object: null
       train_glances: null
       test_glances: null
       seed: 0
