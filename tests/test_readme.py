@@ -281,6 +281,8 @@ def test_readme_shows_the_committed_hand_study():
             "seated_finger_perturbations",
             "fingertip_vertical_press",
             "fingertip_finger_perturbations",
+            "soft_pads_vertical_press",
+            "soft_pads_finger_perturbations",
         },
     )
 

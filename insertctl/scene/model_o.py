@@ -112,7 +112,7 @@ write, so that the pinched object turns elastically, its contacts moving along t
 On Table III's hand at 700 N/m with 6 mm of travel (30 g pads, omega * dt 0.51 at 1/300 s),
 not seated first, all 10 of the tilt bench's edge presses tilted the object (median 6.0°) and
 all 10 came back by more than half; 30 of 30 hold-bench episodes held (none tipped). The
-tables' recipes do not use them (their runs came before).
+tables' recipes do not use them: in the hand study the tilting object's traces read worse.
 """
 
 from __future__ import annotations
