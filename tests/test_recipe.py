@@ -417,6 +417,7 @@ def test_a_resolved_recipe_loads_again_from_its_run_folder_with_the_same_setting
                 assert again.source.path.resolve() == loaded.source.path.resolve()
     assert {"glance_loop", "collaborative", "tactile_pose", "tactile_insertion"} <= kinds
     assert upstreams >= 2  # Tables IV and V
+    assert sources >= 1  # Table III
     # a user's objects folder beside the recipe
     (tmp_path / "mine" / "objs").mkdir(parents=True)
     (tmp_path / "mine" / "objs" / "bolt.yaml").write_text(

@@ -2,8 +2,10 @@
 # ResRL + CL (Sec. IV-A, IV-C, policy evaluation): 30 episodes per training object and
 # controller with the Model-O-like hand and finger perturbations. As in the paper the insertion
 # classifier ends the evaluation episodes (for every controller); ground truth is logged beside
-# it, and ends the RL training episodes. K_p of eq. (1) is fitted by least
-# squares on this recipe's collected glances (the paper gives no value). RL, ResRL and
+# it, and ends the RL training episodes. The glances are Table II's finger-perturbation
+# collection (collect.from_recipe: the same hand, physics, glance and objects, so one collection
+# serves both tables). K_p of eq. (1) is fitted by least squares on them (the paper gives no
+# value). RL, ResRL and
 # ResRL + CL are TD3 + PER agents trained in the train stage through the glance environment
 # (model td3, 320 episodes each). Reference values are printed beside the table, never used to fit.
 name: compliant_hand_table_iii
@@ -35,7 +37,10 @@ scene:
     # at this 1/360 s step and at the 1/300 s below (README, hold table)
     params: {link_mass_g: 140, spring_nm_rad: [0.12, 0.4], rest_deg: [0, -30], joint_damping_nms_rad: 0.002}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
-  objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
+  # Table II's objects (its collection has glances of the five novel ones too); the five
+  # training objects are evaluated and train the RL methods
+  objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid,
+            gum_box, wire_roll, hollow_box, star_prism, flower_prism]
   hole: {board_size_mm: 120, thickness_mm: 30, depth_mm: 25}
   # the elliptical cylinder's hull of 32 sides, not 64: chords within 0.1 mm of the ellipse
   # (its hole, 40 sides from its 1.5 mm clearance, keeps within 0.15 mm), and its glances about
@@ -91,22 +96,23 @@ controller:
   name: sl
   params: {model: tcn, classifier: insertion_classifier, max_step_mm: 15, max_yaw_step_deg: 12}
 
-# SL is trained on the glances of as many episodes as the RL methods train for (IV-C: "SL was
-# trained with the same amount of episodes"): 64 per object, 320 in all, 15 glances each
-collect:
-  episodes_per_object: 64
-  test_episodes_per_object: 8
-  policy: {name: resample, params: {inside_fraction: 0.2}}
+# Table II's finger-perturbation collection (76 training episodes of 15 glances per object,
+# 22 % of them drawn inside the hole, and 14 held-out ones; table_ii.yaml): its collect stage
+# runs first where it has not finished with its current settings, and its data is linked in
+collect: {from_recipe: table_ii.yaml, from_variant: finger_perturbations}
 
 train:
   models:
+    # SL and the classifier are trained on the glances of as many episodes as the RL methods
+    # train for (IV-C: "SL was trained with the same amount of episodes", which is why Tables
+    # II and III differ): each object's first 64, 320 in all, 15 glances each
     - name: tcn
       label: tcn
-      params: {task: localisation, channels: 128, blocks: 3, max_glances_per_object: 960, test_glances: 600}
+      params: {task: localisation, channels: 128, blocks: 3, max_episodes_per_object: 64, test_glances: 600}
     - name: tcn
       label: insertion_classifier
       # min_delta 1e-4: the early stop's least gain (table_ii.yaml says why)
-      params: {task: classifier, channels: 128, blocks: 3, test_glances: 300, min_delta: 1.0e-4}
+      params: {task: classifier, channels: 128, blocks: 3, max_episodes_per_object: 64, test_glances: 300, min_delta: 1.0e-4}
     - {name: dfc_gain}
     # the RL actors start from an SL policy on 350 collected glances (IV-C: "350 samples
     # collected under a random policy"; here the resample policy's, which draws every glance
@@ -139,6 +145,7 @@ train:
 
 eval:
   episodes_per_object: 30
+  objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
   baselines:
     - {name: dfc, params: {kp_source: trained, max_step_mm: 10, classifier: insertion_classifier}}
     - {name: random, params: {max_step_mm: 5, max_yaw_step_deg: 3, classifier: insertion_classifier}}
