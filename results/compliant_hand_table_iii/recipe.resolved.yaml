@@ -74,6 +74,11 @@ scene:
   - elliptical_cylinder
   - square_prism
   - cuboid
+  - gum_box
+  - wire_roll
+  - hollow_box
+  - star_prism
+  - flower_prism
   objects_dir: null
   hole:
     clearance_mm: null
@@ -127,18 +132,8 @@ controller:
     max_step_mm: 15.0
     max_yaw_step_deg: 12.0
 collect:
-  episodes_per_object: 64
-  policy:
-    name: resample
-    label: null
-    params:
-      inside_fraction: 0.2
-      inside_mm: 0.4
-      inside_deg: 0.5
-  objects: null
-  test_episodes_per_object: 8
-  test_objects: []
-  test_object_episodes: null
+  from_recipe: ../../recipes/compliant_hand/table_ii.yaml
+  from_variant: finger_perturbations
 train:
   models:
   - name: tcn
@@ -155,7 +150,8 @@ train:
       batch_size: 64
       lr: 0.001
       validation_fraction: 0.15
-      max_glances_per_object: 960
+      max_glances_per_object: null
+      max_episodes_per_object: 64
       train_glances: null
       test_glances: 600
       seed: 0
@@ -175,6 +171,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: null
+      max_episodes_per_object: 64
       train_glances: null
       test_glances: 300
       seed: 0
@@ -198,6 +195,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: 70
+      max_episodes_per_object: null
       train_glances: null
       test_glances: 600
       seed: 0
@@ -376,7 +374,12 @@ train:
   from_recipe: null
 eval:
   episodes_per_object: 30
-  objects: null
+  objects:
+  - cylinder
+  - hex_prism
+  - elliptical_cylinder
+  - square_prism
+  - cuboid
   baselines:
   - name: dfc
     label: null
