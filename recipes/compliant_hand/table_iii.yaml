@@ -19,11 +19,8 @@ scene:
   robot: {name: floating}
   # 140 g finger links (mass scaling, a numerical device): they let the stiff servo-held
   # tendon run at the 1/360 s step below (omega * dt 0.64; 30 g links need 1/480 s and more)
-  # the seated grasp (gap_mm at its default): in the hand study (hand_study.yaml, README, on
-  # Dantzig) it localises with finger perturbations as well as the fingertip grasp 15 mm below
-  # the palm (7.8 against 7.8 mm) and with the press better (7.7 against 8.4), inserts as often
-  # (SL 5 % against 2 %, intervals overlapping) and kept its object in every episode (the
-  # fingertip grasp lost one); the rigid holder localises better (6.7 mm) but is not the hand
+  # the seated grasp (gap_mm at its default) on rigid-faced pads: table_ii.yaml says why (the
+  # hand study, hand_study.yaml and README)
   hand:
     name: model_o
     # distal springs 0.4 N·m/rad at rest -30 deg keep the grasped distal joints off their
