@@ -292,6 +292,13 @@ def test_readme_shows_the_committed_compliant_hand_table_iii_and_claims():
     name = "compliant_hand_table_iii"
     manifest = _quoted_table_and_clean_manifest(name, "recipes/compliant_hand/table_iii.yaml")
     assert set(manifest["stages"]) == {"collect", "train", "eval", "report"}
+    # its glances are Table II's finger-perturbation collection (collect.from_recipe)
+    source = manifest["stages"]["collect"]["from_recipe"]
+    assert source.endswith("compliant_hand_table_ii/finger_perturbations")
+    lent = json.loads(
+        committed("results/compliant_hand_table_ii/finger_perturbations/manifest.json")
+    )
+    assert manifest["stages"]["collect"]["fingerprint"] == lent["stages"]["collect"]["fingerprint"]
     text = committed(f"results/{name}/tables/{name}.md")
     for controller in ("sl", "dfc", "random", "rl", "resrl", "resrl_cl"):
         assert f"| {controller} | all |" in text
