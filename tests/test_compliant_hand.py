@@ -625,9 +625,10 @@ def _tables_hand_edge_press(obj: str, offset_m: float, **hand):
     """Table III's hand and physics (the damped joints, Dantzig at 1/300 s), with `hand`'s
     settings on top, pressing `obj` beside the hole edge at 10 N, not seated first."""
     from insertctl.bench.tilt import RECIPE
-    from insertctl.recipe.loader import load_recipe
+    from insertctl.recipe.loader import load_recipe, standalone
 
-    loaded = load_recipe(RECIPE, [f"scene.hand.params.{k}={v}" for k, v in hand.items()])
+    sets = [f"scene.hand.params.{k}={v}" for k, v in hand.items()]
+    loaded = load_recipe(RECIPE, [*standalone(RECIPE), *sets])
     with InsertionScene(loaded.recipe, loaded.objects) as scene:
         return edge_press(scene, obj, offset_m, 10.0, seat=False)
 

@@ -173,7 +173,8 @@ def test_a_recipe_trains_on_the_collection_of_another_ones_variant(tmp_path):
         e for _, g in train.groupby("object_name") for e in sorted(g["episode_id"].unique())[:2]
     }
     assert set(tcn["validation_episodes"]) <= firsts
-    assert tcn["n_train"] + tcn["n_val"] < len(train)
+    taken = train[train["episode_id"].isin(firsts) & train["contact"] & ~train["inserted"]]
+    assert tcn["n_train"] + tcn["n_val"] == len(taken) < len(train)
     from typer.testing import CliRunner
 
     from insertctl.cli import app
@@ -345,17 +346,26 @@ def test_a_novel_objects_episode_count_at_its_default_leaves_earlier_runs_finger
     from insertctl.recipe.loader import load_variant
     from insertctl.stages import Context
 
+    hand = ROOT / "recipes" / "compliant_hand"
     run = ROOT / "results" / "compliant_hand_table_iii" / "manifest.json"
     committed = json.loads(run.read_text())["stages"]["collect"]["fingerprint"]
 
-    def collect(*overrides):
-        loaded = load_variant(
-            ROOT / "recipes" / "compliant_hand" / "table_iii.yaml", None, overrides
-        )
+    def collect(recipe, variant, *overrides):
+        loaded = load_variant(hand / recipe, variant, overrides)
         return Context(loaded, Path("unused"), 1, False, True).fingerprint("collect")
 
-    assert collect() == collect("collect.test_object_episodes=null") == committed
-    assert collect("collect.test_object_episodes=3") != committed
+    # Table III's glances are Table II's finger perturbations' (collect.from_recipe)
+    assert collect("table_iii.yaml", None) == committed
+    fp = ("table_ii.yaml", "finger_perturbations")
+    assert collect(*fp) == committed
+    assert collect(*fp, "collect.test_object_episodes=3") != committed
+    # a recipe that leaves it at its default keeps the fingerprint it had before the field
+    quick = json.loads((ROOT / "results" / "quickstart" / "manifest.json").read_text())
+    assert collect("../quickstart.yaml", None) == quick["stages"]["collect"]["fingerprint"]
+    assert (
+        collect("../quickstart.yaml", None, "collect.test_object_episodes=null")
+        == (quick["stages"]["collect"]["fingerprint"])
+    )
 
 
 def test_the_train_stages_fingerprints_are_the_committed_runs():

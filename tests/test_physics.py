@@ -145,32 +145,37 @@ ITERATED = [
 
 def test_the_recipe_check_refuses_pad_friction_the_dantzig_solver_would_ignore():
     from insertctl.errors import InvalidInput
-    from insertctl.recipe.loader import load_recipe
+    from insertctl.recipe.loader import load_recipe, standalone
     from tests.conftest import ROOT
 
     recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
+    own = standalone(recipe)  # (its glances are Table II's: a world of its own to change)
     dantzig, pads = DANTZIG[:2], ITERATED[2:]
     with pytest.raises(InvalidInput) as err:  # pads of 3 and 1 mm under Dantzig
-        load_recipe(recipe, [*pads, *dantzig])
+        load_recipe(recipe, [*own, *pads, *dantzig])
     for key in ("pad_spin_mm", "pad_roll_mm"):
         assert str(err.value).count(f"scene.hand.params.{key}: Bullet's Dantzig solver") == 1
     with pytest.raises(InvalidInput) as err:
-        load_recipe(recipe, [*pads, *dantzig, "scene.hand.params.pad_roll_mm=0"])
+        load_recipe(recipe, [*own, *pads, *dantzig, "scene.hand.params.pad_roll_mm=0"])
     assert "pad_spin_mm" in str(err.value) and "pad_roll_mm" not in str(err.value)
     # without the pads' friction Dantzig is accepted, and with the iterations the pads are solved
-    load_recipe(recipe, DANTZIG)
-    load_recipe(recipe, ITERATED)
+    load_recipe(recipe, [*own, *DANTZIG])
+    load_recipe(recipe, [*own, *ITERATED])
 
 
 def test_the_recipe_check_refuses_joint_damping_an_explicit_step_would_blow_up():
     """c dt / I <= 0.4: Table III's 140 g links at 1/360 s take up to 0.0045 N·m·s/rad, the
     default 30 g links at the same step a fifth of that."""
     from insertctl.errors import InvalidInput
-    from insertctl.recipe.loader import load_recipe
+    from insertctl.recipe.loader import load_recipe, standalone
     from tests.conftest import ROOT
 
     recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
-    at_360 = ["physics.timestep_s=0.002777777777777778", "scene.hand.params.link_mass_g=140"]
+    at_360 = [
+        *standalone(recipe),  # (its glances are Table II's: a world of its own to change)
+        "physics.timestep_s=0.002777777777777778",
+        "scene.hand.params.link_mass_g=140",
+    ]
     load_recipe(recipe, [*at_360, "scene.hand.params.joint_damping_nms_rad=0.0045"])
     with pytest.raises(InvalidInput) as err:
         load_recipe(recipe, [*at_360, "scene.hand.params.joint_damping_nms_rad=0.0046"])
@@ -180,6 +185,7 @@ def test_the_recipe_check_refuses_joint_damping_an_explicit_step_would_blow_up()
         load_recipe(
             recipe,
             [
+                *standalone(recipe),
                 "scene.hand.params.joint_damping_nms_rad=0.002",
                 "scene.hand.params.link_mass_g=30",
                 "physics.timestep_s=0.0020833333333333333",
@@ -192,16 +198,30 @@ def test_the_recipe_check_refuses_pad_slides_too_stiff_for_the_step():
     """The pads' explicit springs: k <= m (1 / dt)^2 (omega * dt <= 1), 30 g pads at 1/300 s
     up to 2,700 N/m; heavier pads or a shorter step take more."""
     from insertctl.errors import InvalidInput
-    from insertctl.recipe.loader import load_recipe
+    from insertctl.recipe.loader import load_recipe, standalone
     from tests.conftest import ROOT
 
     recipe = ROOT / "recipes" / "compliant_hand" / "table_iii.yaml"
-    load_recipe(recipe, ["scene.hand.params.pad_shear_n_m=2700"])
+    own = standalone(recipe)
+    load_recipe(recipe, [*own, "scene.hand.params.pad_shear_n_m=2700"])
     with pytest.raises(InvalidInput) as err:
-        load_recipe(recipe, ["scene.hand.params.pad_shear_n_m=2800"])
+        load_recipe(recipe, [*own, "scene.hand.params.pad_shear_n_m=2800"])
     assert "scene.hand.params.pad_shear_n_m: 2800 N/m is stiffer than" in str(err.value)
     assert "with 30 g pads (at most 2700" in str(err.value)
-    load_recipe(recipe, ["scene.hand.params.pad_shear_n_m=2800", "scene.hand.params.pad_mass_g=32"])
+    load_recipe(
+        recipe, [*own, "scene.hand.params.pad_shear_n_m=2800", "scene.hand.params.pad_mass_g=32"]
+    )
+    # and their damping, explicit too: c dt / m <= 0.4 (30 g at 1/300 s: up to 3.6 N·s/m)
+    load_recipe(
+        recipe,
+        [*own, "scene.hand.params.pad_shear_n_m=700", "scene.hand.params.pad_damping_ns_m=3.6"],
+    )
+    with pytest.raises(InvalidInput) as err:
+        load_recipe(
+            recipe,
+            [*own, "scene.hand.params.pad_shear_n_m=700", "scene.hand.params.pad_damping_ns_m=3.7"],
+        )
+    assert "scene.hand.params.pad_damping_ns_m: 3.7 is more than" in str(err.value)
 
 
 def test_the_solver_fields_at_their_defaults_leave_earlier_runs_fingerprints_as_they_were():

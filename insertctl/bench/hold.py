@@ -41,7 +41,7 @@ import numpy as np
 
 from insertctl.atomic import write_json
 from insertctl.bench.provenance import stamp
-from insertctl.recipe.loader import load_recipe
+from insertctl.recipe.loader import load_recipe, standalone
 from insertctl.report.stats import wilson
 from insertctl.runner.backend import make_backend
 from insertctl.runner.worker import WorkerSpec
@@ -145,6 +145,10 @@ def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dic
     from insertctl.stages import stage_tasks
 
     settings = [
+        # its own episodes (Table III's glances are Table II's collection) on the training
+        # objects, drawn as Table III's own collection drew them until code f1a9541
+        *standalone(RECIPE),
+        "collect.policy={name: resample, params: {inside_fraction: 0.2}}",
         f"collect.episodes_per_object={episodes_per_object}",
         "collect.test_episodes_per_object=0",
         "collect.test_objects=[]",

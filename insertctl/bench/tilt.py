@@ -38,7 +38,7 @@ import numpy as np
 
 from insertctl.atomic import write_json
 from insertctl.bench.provenance import stamp
-from insertctl.recipe.loader import load_recipe
+from insertctl.recipe.loader import load_recipe, standalone
 
 RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_iii.yaml"
 SEAT_OFFSET_M = 0.030  # the seating press: this far beyond the probe's offset, on the board
@@ -183,7 +183,7 @@ def measure(
 ) -> dict:
     from insertctl.scene.scene import InsertionScene, InvalidEpisode
 
-    loaded = load_recipe(RECIPE, overrides)
+    loaded = load_recipe(RECIPE, [*standalone(RECIPE), *overrides])
     objects = loaded.recipe.eval.objects or loaded.recipe.scene.objects
     presses, hang = [], {}
     with InsertionScene(loaded.recipe, loaded.objects) as scene:

@@ -126,7 +126,12 @@ class GlanceLoop(EpisodeKind):
                 f"glance.name: finger_perturbations needs a hand with tendons (model_o), not {recipe.scene.hand.name!r}"
             )
         if recipe.scene.hand.name == "model_o":
-            from insertctl.scene.model_o import max_damping, max_pad_shear, max_timestep
+            from insertctl.scene.model_o import (
+                DAMPING_DT_PER_INERTIA,
+                max_damping,
+                max_pad_shear,
+                max_timestep,
+            )
 
             hand = recipe.scene.hand.params
             if recipe.physics.solver == "dantzig":
@@ -144,6 +149,11 @@ class GlanceLoop(EpisodeKind):
             if hand.joint_damping_nms_rad > most:
                 out.append(
                     f"scene.hand.params.joint_damping_nms_rad: {hand.joint_damping_nms_rad:g} is more than an explicit step of {recipe.physics.timestep_s:.4g} s keeps stable with {hand.link_mass_g:g} g links (at most {most:.3g}; or heavier links, or a shorter step)"
+                )
+            pad_c = hand.pad_damping_ns_m * recipe.physics.timestep_s / (hand.pad_mass_g * 1e-3)
+            if hand.pad_shear_n_m > 0 and pad_c > DAMPING_DT_PER_INERTIA:
+                out.append(
+                    f"scene.hand.params.pad_damping_ns_m: {hand.pad_damping_ns_m:g} is more than an explicit step of {recipe.physics.timestep_s:.4g} s keeps stable with {hand.pad_mass_g:g} g pads (c dt / m at most {DAMPING_DT_PER_INERTIA:g}; or heavier pads, or a shorter step)"
                 )
             stiffest = max_pad_shear(hand, recipe.physics.timestep_s)
             if hand.pad_shear_n_m > stiffest:

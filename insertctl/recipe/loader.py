@@ -374,7 +374,11 @@ def _linked(
         raise InvalidInput([f"{where}: {p}" for p in exc.problems]) from None
     problems = []
     if variant is None and up.recipe.variants:
-        hint = "; name one with collect.from_variant" if key.startswith("collect") else ""
+        hint = (
+            "; name one with collect.from_variant"
+            if key.startswith("collect")
+            else "; name a recipe of one setting"
+        )
         problems.append(f"{where}: has variants ({', '.join(up.recipe.variants)}){hint}")
     if up.recipe.name == recipe.name:
         problems.append(f"{where}: has this recipe's name; its run folder would be this one")
@@ -399,12 +403,26 @@ def _world_problems(recipe: Recipe, up: Loaded) -> list[str]:
     return problems
 
 
+def standalone(path: str | Path) -> list[str]:
+    """Overrides that make a recipe whose data comes from collect.from_recipe a world of its
+    own, for a bench or probe that changes its hand or physics (the loader refuses that world
+    beside the shared data): its own collect section (the defaults, to be set), and its
+    evaluated objects alone. [] for a recipe that collects its own data."""
+    loaded = load_recipe(path)
+    if loaded.collect_from is None:
+        return []
+    objects = loaded.recipe.eval.objects or loaded.recipe.scene.objects
+    return ["collect={}", f"scene.objects=[{', '.join(objects)}]", "eval.objects=null"]
+
+
 def _source_problems(recipe: Recipe, objects: dict, source: Loaded, kind, own) -> list[str]:
     """A recipe training on collect.from_recipe's data lives in the world it was collected in:
     the sections its episodes read, all but the seed, and the objects' specs (`own`: its
     collect section as written)."""
     mine, theirs = recipe.model_dump(mode="json"), source.recipe.model_dump(mode="json")
     where = f"{own.from_recipe}" + (f"'s variant {own.from_variant}" if own.from_variant else "")
+    for dump in (mine, theirs):  # a folder's path, relative to its recipe: the specs count
+        dump["scene"].pop("objects_dir", None)
     problems = [
         f"{dotted}: differs from that of {where} (collect.from_recipe), whose data it would train on"
         for dotted in ("kind", "scene", "physics", *(kind.sections if kind is not None else ()))
