@@ -2,7 +2,7 @@ name: compliant_hand_hand_study
 description: 'Hand study: rigid holder against model_o (seated on the palm; fingertip
   grasp 15 mm below it; seated on soft pads), vertical press and finger perturbations;
   180 collected glances and 60 held-out ones per object (about a sixth of Table II''s
-  collection, so that five settings fit in one run), SL over 30 episodes per object
+  collection, so that seven settings fit in one run), SL over 30 episodes per object
   as in Table II; the same for every setting.'
 seed: 4
 kind:
