@@ -496,15 +496,9 @@ def _finished(ctx: Context, stage: str) -> bool:
 def _from_upstream(ctx: Context, stage: str) -> None:
     """train.from_recipe: the named recipe's `stage` runs (under its own run lock) unless it
     finished with its current settings; its models are then linked into this run's models/."""
-
     started = time.time()
     up = ctx.upstream
-    if not _finished(up, stage):
-        if not ctx.quiet:
-            print(f"{stage}: {up.loaded.path} (train.from_recipe) first", file=sys.stderr)
-        with up.lock():
-            run_stage(up, stage)
-    elif not ctx.quiet:
+    if not _run_first(ctx, up, stage, "train.from_recipe") and not ctx.quiet:
         print(
             f"{stage}: {up.run.root} finished it with the same settings (train.from_recipe); its output is used",
             file=sys.stderr,
@@ -520,6 +514,18 @@ def _from_upstream(ctx: Context, stage: str) -> None:
     ctx.run.record_stage(stage, started, from_recipe=str(up.run.root), fingerprint=fingerprint)
 
 
+def _run_first(ctx: Context, other: Context, stage: str, key: str) -> bool:
+    """`other`'s `stage` (the recipe named by `key`) runs under its own run lock unless it
+    finished with its current settings; whether it ran."""
+    if _finished(other, stage):
+        return False
+    if not ctx.quiet:
+        print(f"{stage}: {other.loaded.path} ({key}) first", file=sys.stderr)
+    with other.lock():
+        run_stage(other, stage)
+    return True
+
+
 def _from_source(ctx: Context) -> None:
     """collect.from_recipe: the named recipe's (variant's) collect stage runs (under its own
     run lock) unless it finished with its current settings; its data is then linked into this
@@ -530,11 +536,7 @@ def _from_source(ctx: Context) -> None:
         if not ctx.quiet:
             print(f"collect: the data of {named} is here; kept", file=sys.stderr)
         return
-    if not _finished(src, "collect"):
-        if not ctx.quiet:
-            print(f"collect: {src.loaded.path} (collect.from_recipe) first", file=sys.stderr)
-        with src.lock():
-            run_stage(src, "collect")
+    _run_first(ctx, src, "collect", "collect.from_recipe")
     record = src.run.manifest().get("stages", {}).get("collect") or {}
     message = f"collect: the data of {named} is used"
     _borrow(ctx, "collect", src, record, message, from_recipe=str(src.run.root))

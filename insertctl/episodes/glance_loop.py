@@ -131,6 +131,7 @@ class GlanceLoop(EpisodeKind):
                 max_damping,
                 max_pad_shear,
                 max_timestep,
+                pad_damping_dt_per_mass,
             )
 
             hand = recipe.scene.hand.params
@@ -150,7 +151,7 @@ class GlanceLoop(EpisodeKind):
                 out.append(
                     f"scene.hand.params.joint_damping_nms_rad: {hand.joint_damping_nms_rad:g} is more than an explicit step of {recipe.physics.timestep_s:.4g} s keeps stable with {hand.link_mass_g:g} g links (at most {most:.3g}; or heavier links, or a shorter step)"
                 )
-            pad_c = hand.pad_damping_ns_m * recipe.physics.timestep_s / (hand.pad_mass_g * 1e-3)
+            pad_c = pad_damping_dt_per_mass(hand, recipe.physics.timestep_s)
             if hand.pad_shear_n_m > 0 and pad_c > DAMPING_DT_PER_INERTIA:
                 out.append(
                     f"scene.hand.params.pad_damping_ns_m: {hand.pad_damping_ns_m:g} is more than an explicit step of {recipe.physics.timestep_s:.4g} s keeps stable with {hand.pad_mass_g:g} g pads (c dt / m at most {DAMPING_DT_PER_INERTIA:g}; or heavier pads, or a shorter step)"

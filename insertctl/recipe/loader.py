@@ -22,7 +22,7 @@ from insertctl.objects.library import (
     load_yaml,
 )
 from insertctl.objects.spec import ObjectSpec
-from insertctl.recipe.schema import LABEL, Component, Recipe
+from insertctl.recipe.schema import LABEL, CollectConfig, Component, Recipe
 
 
 @dataclass
@@ -34,7 +34,7 @@ class Loaded:
     source: Loaded | None = None  # the recipe (variant) named by collect.from_recipe, loaded
     # the collect section as written where it names collect.from_recipe (the recipe's own is
     # then the source's, so that every reader, and the workers' copy, sees those settings)
-    collect_from: Any = None
+    collect_from: CollectConfig | None = None
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:

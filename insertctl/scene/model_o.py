@@ -296,6 +296,12 @@ def max_damping(p: ModelOParams, timestep_s: float) -> float:
     return DAMPING_DT_PER_INERTIA * _rod_inertia(p.link_mass_g, p.distal_mm) / timestep_s
 
 
+def pad_damping_dt_per_mass(p: ModelOParams, timestep_s: float) -> float:
+    """c dt / m of the pads' explicit slide damping, held to DAMPING_DT_PER_INERTIA as the
+    joints' c dt / I is (the thumb's damping and mass scale alike)."""
+    return p.pad_damping_ns_m * timestep_s / g_to_kg(p.pad_mass_g)
+
+
 def max_pad_shear(p: ModelOParams, timestep_s: float) -> float:
     """The stiffest pad slide (N/m) an explicit step of `timestep_s` resolves: the pad's
     omega * dt <= PAD_OMEGA_DT on its own mass (the thumb's stiffness and mass scale alike)."""
@@ -383,9 +389,10 @@ class ModelO:
         ]
         hub = c.createCollisionShape(c.GEOM_SPHERE, radius=0.002)
         pad_t = mm_to_m(p.pad_thickness_mm)
-        pad_shape = c.createCollisionShape(
-            c.GEOM_BOX, halfExtents=[w / 2, pad_t / 2, 0.4 * lengths[1]]
-        )
+        if self.pads:
+            pad_shape = c.createCollisionShape(
+                c.GEOM_BOX, halfExtents=[w / 2, pad_t / 2, 0.4 * lengths[1]]
+            )
         R, d, z = mm_to_m(p.base_radius_mm), mm_to_m(p.spacing_mm) / 2, -self.height / 2
         m_link, m_hub = g_to_kg(p.link_mass_g), g_to_kg(5.0)
         yaw_in = c.getQuaternionFromEuler([0, 0, math.pi])
