@@ -498,32 +498,39 @@ def _from_upstream(ctx: Context, stage: str) -> None:
     finished with its current settings; its models are then linked into this run's models/."""
     started = time.time()
     up = ctx.upstream
-    if not _run_first(ctx, up, stage, "train.from_recipe") and not ctx.quiet:
+    maker = ctx.maker()
+
+    def take() -> None:
+        ctx.start()
+        if stage == "train":
+            _link_models(up.run.models, ctx.run.models, maker.recipe.train.models)
+
+    if not _run_first(ctx, up, stage, "train.from_recipe", take) and not ctx.quiet:
         print(
             f"{stage}: {up.run.root} finished it with the same settings (train.from_recipe); its output is used",
             file=sys.stderr,
         )
-    maker = ctx.maker()
-    ctx.start()
     if stage == "collect":
         fingerprint = maker.fingerprint("collect")
     else:
         fingerprint = _hash(maker.train_settings())
-        _link_models(up.run.models, ctx.run.models, maker.recipe.train.models)
     ctx.forget(stage)
     ctx.run.record_stage(stage, started, from_recipe=str(up.run.root), fingerprint=fingerprint)
 
 
-def _run_first(ctx: Context, other: Context, stage: str, key: str) -> bool:
-    """`other`'s `stage` (the recipe named by `key`) runs under its own run lock unless it
-    finished with its current settings; whether it ran."""
-    if _finished(other, stage):
-        return False
-    if not ctx.quiet:
-        print(f"{stage}: {other.loaded.path} ({key}) first", file=sys.stderr)
+def _run_first(ctx: Context, other: Context, stage: str, key: str, take) -> bool:
+    """`other`'s `stage` (the recipe named by `key`) runs unless it finished with its current
+    settings, then `take()` links its output: both under `other`'s run lock, so that no run
+    of that recipe rewrites the output between the check and the links (a run of it beside
+    this one makes this one stop with the lock's message). Whether the stage ran."""
     with other.lock():
-        run_stage(other, stage)
-    return True
+        ran = not _finished(other, stage)
+        if ran:
+            if not ctx.quiet:
+                print(f"{stage}: {other.loaded.path} ({key}) first", file=sys.stderr)
+            run_stage(other, stage)
+        take()
+    return ran
 
 
 def _from_source(ctx: Context) -> None:
@@ -536,10 +543,13 @@ def _from_source(ctx: Context) -> None:
         if not ctx.quiet:
             print(f"collect: the data of {named} is here; kept", file=sys.stderr)
         return
-    _run_first(ctx, src, "collect", "collect.from_recipe")
-    record = src.run.manifest().get("stages", {}).get("collect") or {}
-    message = f"collect: the data of {named} is used"
-    _borrow(ctx, "collect", src, record, message, from_recipe=str(src.run.root))
+
+    def take() -> None:
+        record = src.run.manifest().get("stages", {}).get("collect") or {}
+        message = f"collect: the data of {named} is used"
+        _borrow(ctx, "collect", src, record, message, from_recipe=str(src.run.root))
+
+    _run_first(ctx, src, "collect", "collect.from_recipe", take)
 
 
 def collect(ctx: Context) -> None:

@@ -6,6 +6,7 @@ per setting."""
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -165,6 +166,20 @@ def test_a_recipe_trains_on_the_collection_of_another_ones_variant(tmp_path):
     result = run_cli("collect", str(iii), "--out", str(out), "--workers", "2")
     assert "is here; kept" in result.stderr
     assert json.loads((source / "manifest.json").read_text())["stages"]["collect"] == lent
+    from typer.testing import CliRunner
+
+    from insertctl.cli import app
+    from insertctl.rundir import RunLock
+
+    # a run of Table II holds its lock: its data could change under the links, none are made
+    shutil.rmtree(mine / "data" / "collect")
+    with RunLock(out, "compliant_hand_table_ii", "insertctl run elsewhere.yaml"):
+        result = CliRunner().invoke(app, ["collect", str(iii), "--out", str(out), "--quiet"])
+    assert result.exit_code == 2, result.output
+    assert "compliant_hand_table_ii: another insertctl run is writing here" in result.stderr
+    assert not (mine / "data" / "collect").exists()
+    run_cli("collect", str(iii), "--out", str(out), "--quiet")
+    assert (mine / glances).stat().st_ino == (source / glances).stat().st_ino
     run_cli("train", str(iii), "--out", str(out), "--workers", "2", "--quiet")
     tcn = json.loads((mine / "models" / "tcn.json").read_text())
     collected = pd.read_parquet(mine / glances)
@@ -175,10 +190,6 @@ def test_a_recipe_trains_on_the_collection_of_another_ones_variant(tmp_path):
     assert set(tcn["validation_episodes"]) <= firsts
     taken = train[train["episode_id"].isin(firsts) & train["contact"] & ~train["inserted"]]
     assert tcn["n_train"] + tcn["n_val"] == len(taken) < len(train)
-    from typer.testing import CliRunner
-
-    from insertctl.cli import app
-
     # the data's fingerprint leaves this recipe's seed out; its models' carries it
     moved = ["eval", str(iii), "--out", str(out), "--quiet", "--set", "seed=9"]
     result = CliRunner().invoke(app, moved)
