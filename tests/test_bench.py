@@ -6,6 +6,8 @@ import json
 import math
 import time
 
+import numpy as np
+
 from insertctl.bench import provenance, tilt
 
 
@@ -92,3 +94,24 @@ def test_the_tilt_bench_splits_the_tilt_into_slip_and_yield_and_times_the_no_loa
         "sink_mm": 0.0,
         "finger_speed_rms_rad_s": 0.0,
     }
+
+
+def test_on_a_hand_with_soft_pads_the_slip_is_read_where_the_pads_touch():
+    """With soft pads the object touches the pads, not the distal links: the grasp state
+    follows the pads, and each of the three touch points lies on its pad."""
+    from insertctl.recipe.loader import load_recipe, standalone
+    from insertctl.scene.scene import InsertionScene
+
+    pads = ["scene.hand.params.pad_shear_n_m=700", "scene.hand.params.pad_travel_mm=6"]
+    loaded = load_recipe(tilt.RECIPE, [*standalone(tilt.RECIPE), "scene.objects=[cuboid]", *pads])
+    with InsertionScene(loaded.recipe, loaded.objects) as scene:
+        scene.reset("cuboid", [0.05, 0.0, 0.0, 0.0, 0.0], np.random.default_rng(0))
+        tilt._ticks(scene, 20)
+        state = tilt.grasp_state(scene)
+        hand, c = scene.hand, scene.client
+        assert len(hand.pad_joints) == 3
+        tips = [s[4] for s in c.getLinkStates(hand.body, hand.pad_joints)]
+        assert [pose[0] for pose in state["links"]] == tips
+        touching = [c.getContactPoints(hand.body, scene.obj, j, -1) for j in hand.pad_joints]
+        assert all(touching), "every pad touches the object"
+        assert all(math.dist(t, (0, 0, 0)) > 1e-4 for t in state["touch"])

@@ -11,7 +11,8 @@ the press (`tilt_deg`) and after the lift (`back_deg`, against the pose before t
 again once the lifted object has hung `--settle-s` longer (`settled_back_deg`); whether it
 tilted measurably (at least 1°) and whether it then came back by more than half its tilt; and
 where the tilt went: how far the object moved against the finger pads under the press
-(`slide_mm`: where each distal link touched it before the press, carried with the link, against
+(`slide_mm`: where each fingertip, a distal link or on a hand with soft pads its pad, touched
+it before the press, carried with the tip, against
 the object's surface; the largest over the fingers: the pads slipping) and how far the finger
 joints turned (`yield_deg`, the largest change of a joint angle: the fingers giving way). Over
 all presses: the median tilt and the counts that tilted and came back.
@@ -57,16 +58,18 @@ def _roll_pitch_deg(scene) -> np.ndarray:
 
 def grasp_state(scene) -> dict:
     """The in-grasp (roll, pitch) in degrees; for a hand with fingers also their joint angles
-    (degrees), the poses of the distal links and of the object, and where on each distal link
-    the object touches it (the centroid of its contact points, in the link's frame; the
-    link's origin where none)."""
+    (degrees), the poses of the fingertips (the distal links, or their pads on a hand with soft
+    pads, which are what touches the object there) and of the object, and where on each
+    fingertip the object touches it (the centroid of its contact points, in the tip's frame;
+    the tip's origin where none)."""
     state = {"rp": _roll_pitch_deg(scene), "joints": np.zeros(0), "links": [], "touch": []}
     hand, c = scene.hand, scene.client
     joints = getattr(hand, "finger_joints", None)
     if joints:
         state["joints"] = np.degrees(hand.joint_angles(c))
         state["object"] = c.getBasePositionAndOrientation(scene.obj)
-        for j, link in zip(joints[1::2], c.getLinkStates(hand.body, joints[1::2]), strict=True):
+        tips = getattr(hand, "pad_joints", None) or joints[1::2]
+        for j, link in zip(tips, c.getLinkStates(hand.body, tips), strict=True):
             pose = (link[4], link[5])
             points = [q[5] for q in c.getContactPoints(hand.body, scene.obj, j, -1)]
             touch = [0.0, 0.0, 0.0]
@@ -79,8 +82,8 @@ def grasp_state(scene) -> dict:
 
 
 def pad_slip_mm(client, before: dict, after: dict) -> float:
-    """How far the pads slid over the object between two grasp states: each distal link's
-    touch point of `before`, carried with the link, against the object's surface (in the
+    """How far the pads slid over the object between two grasp states: each fingertip's
+    (`grasp_state`) touch point of `before`, carried with the tip, against the object's surface (in the
     object's frame), the largest over the fingers (0 for a hand without them). A finger that
     turns with the object moves its touch point with the object's surface: no slip."""
     slips = []
