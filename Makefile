@@ -23,8 +23,8 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
-# heavy runs: kill-anywhere resume, 1,000+ fuzzing cases, a Ray cluster losing its last node,
-# an SB3 agent, the hold test with finger perturbations
+# heavy runs: kill-anywhere resume, 1,000+ fuzzing cases, the quickstart on a two-node Ray
+# cluster, a Ray cluster losing its last node, an SB3 agent, the hold test with finger perturbations
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -m 'slow and not hold' -rP
 

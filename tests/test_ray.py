@@ -47,6 +47,7 @@ def _backend(out: Path, name: str) -> dict:
     return json.loads((out / name / "manifest.json").read_text())["stages"]["eval"]["backend"]
 
 
+@pytest.mark.slow  # a two-node cluster: about 75 s, most of it Ray's start-ups
 def test_the_quickstart_on_one_and_two_ray_nodes_gives_the_local_tables_byte_for_byte(
     tmp_path, cluster
 ):
