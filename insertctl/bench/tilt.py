@@ -12,10 +12,10 @@ again once the lifted object has hung `--settle-s` longer (`settled_back_deg`); 
 tilted measurably (at least 1°) and whether it then came back by more than half its tilt; and
 where the tilt went: how far the object moved against the finger pads under the press
 (`slide_mm`: where each fingertip, a distal link or on a hand with soft pads its pad, touched
-it before the press, carried with the tip, against
-the object's surface; the largest over the fingers: the pads slipping) and how far the finger
-joints turned (`yield_deg`, the largest change of a joint angle: the fingers giving way). Over
-all presses: the median tilt and the counts that tilted and came back.
+it before the press, carried with the tip, against the object's surface; the largest over
+the fingers: the pads slipping) and how far the finger joints turned (`yield_deg`, the
+largest change of a joint angle: the fingers giving way). Over all presses: the median tilt
+and the counts that tilted and came back.
 
 `hang` is the grasp with no load at all: each object grasped and hung `--hang-s` over the
 board, out of contact, and how far it turned (`tilt_deg`) and sank (`sink_mm`) in the grasp
@@ -83,9 +83,10 @@ def grasp_state(scene) -> dict:
 
 def pad_slip_mm(client, before: dict, after: dict) -> float:
     """How far the pads slid over the object between two grasp states: each fingertip's
-    (`grasp_state`) touch point of `before`, carried with the tip, against the object's surface (in the
-    object's frame), the largest over the fingers (0 for a hand without them). A finger that
-    turns with the object moves its touch point with the object's surface: no slip."""
+    (`grasp_state`) touch point of `before`, carried with the tip, against the object's
+    surface (in the object's frame), the largest over the fingers (0 for a hand without them).
+    A finger that turns with the object moves its touch point with the object's surface: no
+    slip."""
     slips = []
     for link0, link1, touch in zip(before["links"], after["links"], before["touch"], strict=True):
         seen = []
