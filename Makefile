@@ -20,8 +20,9 @@ install: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/insertctl run recipes/quickstart.yaml --out results
 
+# on every core (pytest-xdist); each test's seeds and folders are its own, whatever its worker
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto
 
 # heavy runs: kill-anywhere resume, 1,000+ fuzzing cases, the quickstart on a two-node Ray
 # cluster, a Ray cluster losing its last node, an SB3 agent, the hold test with finger perturbations
@@ -38,6 +39,7 @@ bench: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check insertctl tests
 	$(BIN)/ruff format --check insertctl tests
+	$(BIN)/lint-imports
 
 format: $(STAMP)
 	$(BIN)/ruff format insertctl tests

@@ -1,6 +1,9 @@
 """Command line: commands only. Settings come from the validated recipe.
 
 Exit codes: 0 success, 2 invalid input, 1 run failure.
+
+Each command imports what it runs inside its own body: `insertctl --help` and `validate`
+then load neither pybullet, torch nor the stages.
 """
 
 from __future__ import annotations
@@ -132,7 +135,7 @@ def _load(recipe: Path, overrides: list[str] | None):
 
 
 def _backend_problems(backend: str, address: str | None) -> list[str]:
-    from insertctl.runner.backend import BACKENDS
+    from insertctl.runner.backends import BACKENDS
 
     if backend not in BACKENDS:
         return [f"--backend: {backend!r} is not one of {', '.join(BACKENDS)}"]
@@ -204,8 +207,10 @@ def _stages(
         problems.append(f"--out: {opts.out} is not a folder")
     if problems:
         _fail(InvalidInput(problems))
+    from insertctl.report.paper import table_name
     from insertctl.rundir import RunLock
-    from insertctl.runner.backend import local_cpus, make_backend
+    from insertctl.runner.backend import local_cpus
+    from insertctl.runner.backends import make_backend
     from insertctl.stages import Context, join_variants, run_stage
 
     backend = None
@@ -229,7 +234,7 @@ def _stages(
                         _print_table(
                             result,
                             loaded.recipe.name,
-                            ctx.run.tables / f"{ctx.kind.table_name(loaded.recipe)}.md",
+                            ctx.run.tables / f"{table_name(loaded.recipe)}.md",
                         )
                 done.append(ctx)
             if variants[0][0] is not None and "report" in stages:
@@ -360,7 +365,7 @@ def objects(
     _STATE["debug"] = debug
     from insertctl.errors import InvalidInput
     from insertctl.objects.library import PACKAGE_OBJECTS, load_library
-    from insertctl.objects.listing import COLUMNS, object_rows, to_markdown
+    from insertctl.scene.listing import COLUMNS, object_rows, to_markdown
 
     try:
         if objects_dir is not None and not objects_dir.is_dir():
@@ -439,6 +444,7 @@ def show(
 ) -> None:
     """Replay one eval episode (object, controller, trial) and describe it glance by glance."""
     _STATE["debug"] = debug
+    from insertctl import parts
     from insertctl.errors import InvalidInput
 
     loaded = _load(recipe, set_)
@@ -454,7 +460,7 @@ def show(
             f"--object: {object_name!r} is not in scene.objects ({', '.join(loaded.objects)})"
         )
     names = [c.key for c in loaded.recipe.controllers()]
-    if loaded.recipe.kind.name != "glance_loop":
+    if not parts.EPISODE_KINDS.get(loaded.recipe.kind.name).load().replayable:
         problems.append(
             f"kind.name: show replays glance-loop episodes; this recipe's episodes are {loaded.recipe.kind.name!r} (its eval samples are in data/eval/)"
         )

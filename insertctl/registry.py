@@ -1,15 +1,18 @@
 """Name → implementation registries.
 
-Everything a recipe picks by name (robots, hands, glance primitives, controllers, models)
-resolves here; an unknown name fails recipe validation and lists the valid names.
-Registration is declarative metadata only (a parameter model and a dotted import path), so
-validating a recipe never imports pybullet or torch.
+Everything a recipe picks by name (robots, hands, sensors, glance primitives, controllers,
+models, episode kinds, paper tables) resolves here; an unknown name fails recipe validation
+and lists the valid names. Registration is declarative metadata only: the implementation and
+its parameter model are named by dotted import path ("module:attr") and imported when first
+used, so that the table of parts (`insertctl.parts`) sits below every layer it names and
+validating a recipe imports neither pybullet nor torch.
 """
 
 from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict
@@ -19,17 +22,33 @@ class NoParams(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
+def load_target(target: str) -> Any:
+    """The object a "module:attr" path names."""
+    module, attr = target.split(":")
+    return getattr(importlib.import_module(module), attr)
+
+
 @dataclass(frozen=True)
 class Entry:
     name: str
     target: str  # "module:attr", imported only when built
-    params: type[BaseModel] = NoParams
+    params_target: str | type[BaseModel] = NoParams  # "module:attr" or the model itself
     summary: str = ""
     meta: dict[str, Any] = field(default_factory=dict)
 
     def load(self) -> Any:
-        module, attr = self.target.split(":")
-        return getattr(importlib.import_module(module), attr)
+        return load_target(self.target)
+
+    @cached_property
+    def params(self) -> type[BaseModel]:
+        """The parameter model (imported on first use)."""
+        p = self.params_target
+        return load_target(p) if isinstance(p, str) else p
+
+    @property
+    def provides(self) -> frozenset[str]:
+        """The capabilities the part declares (meta `provides`): what a kind may need."""
+        return frozenset(self.meta.get("provides", ()))
 
 
 class Registry:
@@ -41,7 +60,7 @@ class Registry:
         self,
         name: str,
         target: str,
-        params: type[BaseModel] = NoParams,
+        params: str | type[BaseModel] = NoParams,
         summary: str = "",
         **meta: Any,
     ) -> None:

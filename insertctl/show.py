@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from insertctl.episodes.episode import run_episode
+from insertctl.episodes.glance_episode import run_episode
 from insertctl.recipe.loader import Loaded
 
 FRAME_EVERY_TICKS = 5  # 20 frames per simulated second at 100 Hz

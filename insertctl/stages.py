@@ -23,11 +23,13 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from insertctl.atomic import write_json, write_parquet
-from insertctl.episodes.episode import EpisodeTask
 from insertctl.episodes.kind import kind_of
+from insertctl.episodes.task import EpisodeTask
 from insertctl.errors import DamagedFile, InvalidInput, RunFailure
 from insertctl.later import drop_later_defaults
 from insertctl.recipe.loader import Loaded, resolved_yaml, section
+from insertctl.report import paper
+from insertctl.report.paper import table_name
 from insertctl.rundir import (
     COLLECT_REMEDY,
     RunDir,
@@ -37,7 +39,8 @@ from insertctl.rundir import (
     read_table,
     write_model,
 )
-from insertctl.runner.backend import Backend, make_backend
+from insertctl.runner.backend import Backend
+from insertctl.runner.backends import make_backend
 from insertctl.runner.fits import fit_all
 from insertctl.runner.worker import WorkerSpec
 
@@ -702,7 +705,7 @@ def report(ctx: Context) -> pd.DataFrame:
     models = load_models(ctx)
     _require(data, _eval_settings(ctx, models), "eval")
     ctx.start()
-    table = ctx.kind.report(ctx, read_table(data, "run `eval --resume` to rebuild it"), models)
+    table = paper.report(ctx, read_table(data, "run `eval --resume` to rebuild it"), models)
     ctx.run.record_stage("report", started)
     return table
 
@@ -718,8 +721,8 @@ def join_variants(base: Loaded, variants: list[Context], out: Path, command: str
     started = time.time()
     parent = Context(base, out, 1, False, True, command)
     parent.start()
-    table = parent.kind.join(parent, variants)
+    table = paper.join(parent, variants)
     parent.run.record_stage(
         "report", started, variants={c.variant: str(c.run.root.relative_to(out)) for c in variants}
     )
-    return table, parent.run.tables / f"{parent.kind.table_name(base.recipe)}.md"
+    return table, parent.run.tables / f"{table_name(base.recipe)}.md"

@@ -5,6 +5,7 @@ import math
 MM = 1e-3
 G = 1e-3
 DEG = math.pi / 180.0
+GRAVITY = 9.81  # m/s², every scene's and plan's
 
 
 def mm_to_m(x: float) -> float:

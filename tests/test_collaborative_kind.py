@@ -77,7 +77,7 @@ BAD = [
     ("scheme in a glance recipe", None, {"controller": {"name": "gmr"}},
      "controller.name: controller 'gmr' does not fit episode kind 'glance_loop'"),
     ("glance robot", "table_i", {"scene.robot": {"name": "floating"}},
-     "scene.robot.name: robot 'floating' does not fit episode kind 'collaborative'"),
+     "scene.robot.name: robot 'floating' lacks torque_controlled, which episode kind 'collaborative' needs"),
     ("unknown scheme", "table_i", {"controller": {"name": "F"}},
      "controller.name: unknown controller 'F'; valid for episode kind 'collaborative': gaussian, gmm_sample, gmr, no_correction, teacher, uniform"),
     ("square peg", "table_i", {"scene.objects": ["cuboid"], "scene.hole": {}},
@@ -125,7 +125,7 @@ def test_episodes_are_reset_by_seed_in_a_reused_worker():
     import tempfile
     from pathlib import Path
 
-    from insertctl.episodes.episode import EpisodeTask
+    from insertctl.episodes.task import EpisodeTask
     from insertctl.recipe.loader import load_recipe
     from insertctl.runner.worker import Worker, WorkerSpec
 

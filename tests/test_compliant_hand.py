@@ -164,7 +164,7 @@ def test_the_hand_drops_an_object_without_tension_and_says_so():
 def test_an_object_lost_between_glances_ends_the_episode_invalid_even_where_it_drifted():
     """The tables count lost objects: one that left the grasp during the lift and move is an
     invalid episode with its reason, not a drifted one, though it lies past the drift bound."""
-    from insertctl.episodes.episode import GlanceEpisode
+    from insertctl.episodes.glance_episode import GlanceEpisode
 
     recipe = make_recipe("cylinder", glance="vertical_press")
     primitive = parts.GLANCES.get("vertical_press").load()(recipe.glance.params)
@@ -527,7 +527,7 @@ def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
     score both (15 each), not the first one's 30."""
     from insertctl.model.params import TCNParams
     from insertctl.model.tcn import TCNEstimator, _observations, fit_tcn
-    from insertctl.report.stats import mean_interval
+    from insertctl.stats import mean_interval
 
     rng = np.random.default_rng(2)
     inside = rng.uniform(size=150) < 0.5

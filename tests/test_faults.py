@@ -381,7 +381,7 @@ class FakePool:
 
 
 def _tasks(n):
-    from insertctl.episodes.episode import EpisodeTask
+    from insertctl.episodes.task import EpisodeTask
 
     return [EpisodeTask("collect", k, "cuboid", 0, k, 0) for k in range(n)]
 

@@ -87,6 +87,7 @@ def steel_pair(client, construction: str | None = None, hole_offset_m=(0.0, 0.0)
         length_m=STEEL.height_mm * 1e-3, mass_kg=STEEL.mass_g * 1e-3, friction=STEEL.friction,
         clearance_m=STEEL.sim_clearance_mm * 1e-3, construction=construction or hole.construction,
         ring_boxes=hole.ring_boxes, hole_offset_m=hole_offset_m,
+        success_depth_m=TABLE_I.recipe.kind.params.full_depth_mm * 1e-3,
     )  # fmt: skip
 
 

@@ -112,7 +112,7 @@ def test_readme_reliability_counts_match_the_slow_tests():
 
 def test_readme_objects_table_is_the_objects_command():
     from insertctl.objects.library import load_library
-    from insertctl.objects.listing import COLUMNS, object_rows, to_markdown
+    from insertctl.scene.listing import COLUMNS, object_rows, to_markdown
 
     nominal = to_markdown(COLUMNS, object_rows(load_library())).splitlines()[2:]
     for row in nominal:  # every row, minus the felt column the probe adds

@@ -56,17 +56,12 @@ CASES = [
     (
         "robot of another episode kind",
         _mutated(scene__robot={"name": "kuka_iiwa"}),
-        "scene.robot.name: robot 'kuka_iiwa' does not fit episode kind 'glance_loop'; it fits collaborative (for glance_loop: floating)",
+        "scene.robot.name: robot 'kuka_iiwa' lacks cartesian_wrist, which episode kind 'glance_loop' needs (it provides torque_controlled; fitting: floating)",
     ),
     (
         "robot no kind drives",
         _mutated(scene__robot={"name": "franka_panda"}),
-        "scene.robot.name: robot 'franka_panda' loads, but no episode kind drives it yet",
-    ),
-    (
-        "robot no kind drives",
-        _mutated(scene__robot={"name": "franka_panda"}),
-        "scene.robot.name: robot 'franka_panda' loads, but no episode kind drives it yet",
+        "scene.robot.name: robot 'franka_panda' lacks cartesian_wrist, which episode kind 'glance_loop' needs (it provides nothing; fitting: floating)",
     ),
     (
         "model not trained",
@@ -249,9 +244,9 @@ def test_every_setting_is_described_and_strict():
     seen: set = set()
     for root in (Recipe, ObjectSpec):
         _models_under(root, seen)
-    for reg in (parts.ROBOTS, parts.HANDS, parts.GLANCES, parts.CONTROLLERS, parts.MODELS):
-        for name in reg.names():
-            _models_under(reg.get(name).params, seen)
+    for slot in parts.SLOTS:
+        for name in slot.registry.names():
+            _models_under(slot.registry.get(name).params, seen)
     assert len(seen) > 20
     for model in seen:
         assert model.model_config.get("extra") == "forbid", model.__name__

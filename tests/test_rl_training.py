@@ -10,7 +10,8 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from insertctl.model.rl_training import (  # noqa: E402
+from insertctl.model.td3 import TD3, TD3Params  # noqa: E402
+from insertctl.training.rl import (  # noqa: E402
     RLTrainer,
     RLTrainParams,
     Rollout,
@@ -18,7 +19,6 @@ from insertctl.model.rl_training import (  # noqa: E402
     bootstrap_actor,
     rollout_setup,
 )
-from insertctl.model.td3 import TD3, TD3Params  # noqa: E402
 from tests.test_sb3_env import FAST  # noqa: E402
 
 ARCH = {"inputs": 6, "channels": 8, "blocks": 2, "kernel_size": 3, "dropout": 0.0}
@@ -137,19 +137,21 @@ def test_training_progress_shows_episode_success_level_and_time_left(capsys):
 
 
 def test_an_episode_whose_first_glance_exploded_ends_at_once():
-    """The environment reports it (outcome invalid, `_safe_begin`); nothing is stored."""
+    """The environment reports it (outcome invalid, from `reset`); nothing is stored. The
+    trainer sees the environment's `reset` and `step` alone."""
 
     class Exploded:
         objects = ["cuboid"]
         step_m = 0.015
         recipe = SimpleNamespace(
-            uncertainty=SimpleNamespace(x_range_mm=15, y_range_mm=15, yaw_deg=12, roll_pitch_deg=0)
+            uncertainty=SimpleNamespace(x_range_mm=15, y_range_mm=15, yaw_deg=12, roll_pitch_deg=0),
+            glance=SimpleNamespace(params=SimpleNamespace(n_bins=20)),
         )
-        episode = SimpleNamespace(outcome="", n_glances=0, done=False)
 
-        def _safe_begin(self, name, error, run_rng, hole=None):
-            self.episode = SimpleNamespace(outcome="invalid", n_glances=1, done=True)
-            return None, {"error": np.zeros(3)}
+        def reset(self, *, seed=None, options=None):
+            assert set(options) == {"object_name", "hole", "error", "run_seed"}
+            info = {"error": np.zeros(3), "outcome": "invalid", "n_glances": 1}
+            return np.zeros(20 * 6 + 3, np.float32), info
 
         def step(self, action):  # pragma: no cover - must not be reached
             raise AssertionError("stepped an ended episode")

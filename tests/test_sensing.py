@@ -9,7 +9,8 @@ import pytest
 
 from insertctl.recipe.loader import resolve
 from insertctl.recipe.schema import Recipe
-from insertctl.scene.scene import GRAVITY, InsertionScene, InvalidEpisode
+from insertctl.scene.scene import InsertionScene, InvalidEpisode
+from insertctl.units import GRAVITY
 
 
 def make_scene(obj: str = "cylinder", **sensor) -> InsertionScene:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from insertctl.report.stats import mean_interval, wilson
+from insertctl.stats import mean_interval, wilson
 
 
 @pytest.mark.parametrize(

@@ -84,6 +84,7 @@ def test_a_vision_error_becomes_the_in_hand_error_and_the_estimate_corrects_it()
     """On the rig alone: a grasp with the gripper turned 6° from the peg leaves the peg turned
     about 6° in the hand; inserting with the true in-hand pose as the belief goes in at 1 mm
     clearance, with a belief 8° off it does not."""
+    from insertctl.planner.pivot import plan_pivot
     from insertctl.recipe.loader import load_variants, typed
     from insertctl.scene.client import BulletClient
     from insertctl.scene.insertion_rig import InsertionRig
@@ -91,7 +92,8 @@ def test_a_vision_error_becomes_the_in_hand_error_and_the_estimate_corrects_it()
     loaded = dict(load_variants(TABLE_II))["vertical_1.0"]
     recipe = typed(loaded.recipe)
     with BulletClient() as c:
-        rig = InsertionRig(recipe, loaded.objects["tactile_peg_m"], c)
+        spec = loaded.objects["tactile_peg_m"]
+        rig = InsertionRig(recipe, spec, c, plan_pivot(spec, recipe.kind.params.pivot))
         results, forces = [], []
         for belief_off in (0.0, 8.0):
             rig.reset()
@@ -132,8 +134,8 @@ def test_a_trial_does_not_depend_on_the_trials_its_worker_ran_before():
     """Workers run different trials before a given one (1 worker or many): each trial starts
     from a world built anew (Bullet's restoreState keeps contact caches), so it is the same."""
     from insertctl.controller.tactile import InsertionMethod
-    from insertctl.episodes.episode import EpisodeTask
     from insertctl.episodes.tactile_insertion import TactileInsertionWorker
+    from insertctl.episodes.task import EpisodeTask
     from insertctl.recipe.loader import load_variants, typed
 
     class Centred:

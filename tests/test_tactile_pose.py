@@ -82,9 +82,8 @@ def test_same_seed_same_pairs_for_one_worker_or_two(tmp_path):
 
 def _rendered_rows(n: int, seed: int = 0) -> pd.DataFrame:
     """n pairs of peg M's images at known poses, rendered without physics (noise-free)."""
-    from insertctl.episodes.tactile_pose import downsample
     from insertctl.scene.gripper import PadView
-    from insertctl.scene.tactile import Face, GelSight, GelSightParams, pad_images
+    from insertctl.scene.tactile import Face, GelSight, GelSightParams, downsample, pad_images
 
     sensor = GelSight(GelSightParams(noise_std=0.0, width_px=80, height_px=60))
     face = Face.of(LIBRARY["tactile_peg_m"])
@@ -99,9 +98,9 @@ def _rendered_rows(n: int, seed: int = 0) -> pd.DataFrame:
 
 
 def test_regression_overfits_a_tiny_set():
-    from insertctl.episodes.tactile_pose import decode_images
     from insertctl.model.params import PoseViTParams
     from insertctl.model.pose_vit import PoseEstimator, fit_pose_vit
+    from insertctl.scene.tactile import decode_images
 
     train = _rendered_rows(24)
     rows = pd.concat([train, train.assign(episode_id=1)], ignore_index=True)  # validate on it
@@ -155,10 +154,10 @@ def test_damaged_or_missing_weights_are_named(tmp_path):
 @pytest.mark.parametrize(
     "override,message",
     [
-        ({"scene": {"hand": {"name": "rigid_holder"}}}, "scene.hand.name: hand 'rigid_holder' does not fit episode kind 'tactile_pose'"),
+        ({"scene": {"hand": {"name": "rigid_holder"}}}, "scene.hand.name: hand 'rigid_holder' lacks parallel_jaw, tactile_pads, which episode kind 'tactile_pose' needs"),
         ({"kind": {"params": {"store_downsample": 7}}}, "kind.params.store_downsample: 7 does not divide scene.tactile.params.width_px"),
         ({"collect": {"objects": ["cuboid"]}}, "collect.objects.0: 'cuboid' is not among scene.objects"),
-        ({"scene": {"tactile": None}}, "scene.tactile: episode kind 'tactile_pose' needs a tactile sensor"),
+        ({"scene": {"tactile": None}}, "scene.tactile: episode kind 'tactile_pose' needs a tactile sensor that provides tactile_image"),
         ({"scene": {"objects": ["tactile_peg_m", "cylinder"]}}, "scene.objects.1: 'cylinder' is a cylinder"),
     ],
 )  # fmt: skip

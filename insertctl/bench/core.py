@@ -47,8 +47,9 @@ from insertctl.recipe.loader import load_recipe
 from insertctl.scene.body import center_of_mass, piece_obj
 from insertctl.scene.client import import_pybullet
 from insertctl.scene.hole import BOARD_MARGIN_M
-from insertctl.scene.scene import GRAVITY, InsertionScene
+from insertctl.scene.scene import InsertionScene
 from insertctl.scene.shapes import MESH_MARGIN_M
+from insertctl.units import GRAVITY
 
 pb = import_pybullet()  # quiet
 

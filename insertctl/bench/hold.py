@@ -42,10 +42,10 @@ import numpy as np
 from insertctl.atomic import write_json
 from insertctl.bench.provenance import stamp
 from insertctl.recipe.loader import load_recipe, standalone
-from insertctl.report.stats import wilson
-from insertctl.runner.backend import make_backend
+from insertctl.runner.backends import make_backend
 from insertctl.runner.worker import WorkerSpec
 from insertctl.scene.model_o import FINGER_NAMES
+from insertctl.stats import wilson
 
 RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_iii.yaml"
 TARGET = 0.99  # compliant-hand issue: the grasp holds in at least 99 % of seeded episodes

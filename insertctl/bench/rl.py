@@ -34,9 +34,9 @@ RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "t
 def _agent_and_env(episodes: int):
     import torch
 
-    from insertctl.model.rl_training import RLTrainer, training_env
     from insertctl.model.td3 import TD3
     from insertctl.recipe.loader import load_recipe, typed
+    from insertctl.training.rl import RLTrainer, training_env
 
     torch.set_num_threads(1)  # one process, one core (as the train stage runs it)
     loaded = load_recipe(RECIPE)
@@ -106,8 +106,8 @@ def measure_workers(episodes: int) -> dict:
     """The same `episodes` training episodes (no learning) played in this process and by 2
     environment workers, after each has built its environment."""
     from insertctl.bench.calibration import calibration_speedup
-    from insertctl.model.rl_training import RolloutPool, rollout_setup
     from insertctl.model.td3 import Policy, weights
+    from insertctl.training.rl import RolloutPool, rollout_setup
 
     trainer, _, (recipe, objects, arch) = _agent_and_env(10_000)
     ids = list(range(1000, 1000 + episodes))

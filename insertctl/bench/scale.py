@@ -28,9 +28,10 @@ from typing import Any
 
 from insertctl.atomic import write_json
 from insertctl.bench.calibration import calibration_speedup
-from insertctl.episodes.episode import EpisodeTask
+from insertctl.episodes.task import EpisodeTask
 from insertctl.recipe.loader import load_recipe
-from insertctl.runner.backend import Backend, make_backend
+from insertctl.runner.backend import Backend
+from insertctl.runner.backends import make_backend
 from insertctl.runner.worker import WorkerSpec
 
 

@@ -100,8 +100,8 @@ def _grasps(worker, n: int, seed: int = 0):
 
 
 def images_and_ratio(recipe_path: Path, pairs: int, rounds: int) -> dict[str, Any]:
-    from insertctl.episodes.episode import EpisodeTask
     from insertctl.episodes.tactile_pose import TactilePoseWorker
+    from insertctl.episodes.task import EpisodeTask
     from insertctl.recipe.loader import load_recipe, typed
 
     loaded = load_recipe(recipe_path, overrides=[f"kind.params.pairs_per_episode={pairs}"])

@@ -43,6 +43,11 @@ class DirectForceController:
         return f"K_p = diag({self.kp[0] * 1e3:.3g}, {self.kp[1] * 1e3:.3g}) mm/N, {self._source}"
 
     def act(self, glance: Glance, rng: np.random.Generator) -> np.ndarray:
+        return self.on_reading(glance.pushdown_force_xy, glance.flange_yaw)
+
+    def on_reading(self, force_xy: np.ndarray, flange_yaw: float) -> np.ndarray:
+        """The action from the push-down's planar force (N, sensor frame) and the wrist's yaw
+        (rad): what a glance, or the glance environment's `info`, reports."""
         # The sensor frame is yawed with the wrist: R_z brings f_t into the hole frame.
-        dxy = direct_force_control(glance.pushdown_force_xy, self.kp, glance.flange_yaw)
+        dxy = direct_force_control(force_xy, self.kp, flange_yaw)
         return clip_planar(np.array([dxy[0], dxy[1], 0.0]), self.max_step)

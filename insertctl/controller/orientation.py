@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from insertctl.model.gmm import ConditionalGMM
+from insertctl.model.gmm import ConditionalGMM, omega_stats
 
 SCHEMES = ("A", "B", "C", "D", "E")
 
@@ -79,17 +79,6 @@ class Scheme:
         if self.name == "D":
             return self.cond.sample(phi, rng)
         return self.cond.gmr(phi)
-
-
-def omega_stats(omega: np.ndarray) -> dict:
-    """Σ_ω (B) and the min and max of the centred ω per component (C)."""
-    omega = np.asarray(omega, dtype=float)
-    centred = omega - omega.mean(axis=0)
-    return {
-        "omega_cov": np.cov(omega.T).tolist(),
-        "omega_low": centred.min(axis=0).tolist(),
-        "omega_high": centred.max(axis=0).tolist(),
-    }
 
 
 def _registered(letter: str):

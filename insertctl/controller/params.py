@@ -39,7 +39,13 @@ class ResampleParams(BaseModel):
     inside_deg: float = Field(0.5, ge=0, le=10, description="Inside targets: yaw ~ U[-r, r] deg.")
 
 
-class SLParams(JudgedParams):
+class ActionBounds:
+    """Marks parameters whose `max_step_mm` and `max_yaw_step_deg` bound the learners' actions
+    too: the glance environment scales its [-1, 1] actions by them where the recipe's
+    controller has such parameters (SL's, eq. 2), and by SL's defaults otherwise."""
+
+
+class SLParams(JudgedParams, ActionBounds):
     """a_t = -f_sl(o_t), eq. (2): the TCN's estimate of the error, negated."""
 
     model: str = Field("tcn", description="The localisation model (train.models label).")

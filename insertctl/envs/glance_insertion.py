@@ -11,8 +11,9 @@ Terminated when the episode's judge (the classifier where `models` holds one, el
 truth) says inserted; truncated after the recipe's glances or past its drift bounds, or when
 the object leaves the hand. `info` carries the true error and tilt, and the
 classifier's and ground truth's insertion flags (`classified` False where no classifier was
-given: its flag is then the ground truth's); the last glance itself (raw trace, push-down
-force) is `env.episode.glance`.
+given: its flag is then the ground truth's); `info` also carries the glance's
+push-down force (N, sensor frame) and wrist yaw (rad), Direct Force Control's input; the
+whole last glance (raw trace) is `env.episode.glance`.
 
 The eval stage drives its episodes through the same `GlanceEpisode`, so an external agent
 and the tables see the same episodes for the same seeds.
@@ -27,6 +28,14 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from insertctl import parts
+from insertctl.controller.params import ActionBounds, SLParams
+from insertctl.controller.sl import InsertionClassifier
+from insertctl.episodes.glance_episode import GlanceEpisode, planar_error, sample_error
+from insertctl.glance.base import Glance
+from insertctl.recipe.loader import load_recipe, load_variant, typed
+from insertctl.rundir import read_models
+from insertctl.scene.scene import InsertionScene, InvalidEpisode
 from insertctl.units import deg_to_rad, m_to_mm, mm_to_m, rad_to_deg
 
 DEFAULT_RECIPE = (
@@ -47,12 +56,6 @@ class GlanceInsertionEnv(gymnasium.Env):
         insertion_reward: float | None = None,
         dict_observation: bool = False,
     ) -> None:
-        from insertctl import parts
-        from insertctl.controller.sl import InsertionClassifier
-        from insertctl.episodes.episode import GlanceEpisode
-        from insertctl.recipe.loader import load_recipe, load_variant, typed
-        from insertctl.scene.scene import InsertionScene
-
         if recipe is None:  # the finger-perturbation recipe of Table II, from the checkout
             recipe = DEFAULT_RECIPE
             if not recipe.is_file():
@@ -73,8 +76,6 @@ class GlanceInsertionEnv(gymnasium.Env):
             )
         self.objects = [object_name] if object_name else objects
         if isinstance(models, (str, Path)):
-            from insertctl.rundir import read_models
-
             models = read_models(Path(models), ["insertion_classifier"])
         clf = (models or {}).get("insertion_classifier")
         self.classifier = InsertionClassifier(clf) if clf else None
@@ -88,13 +89,13 @@ class GlanceInsertionEnv(gymnasium.Env):
         self._spaces(r)
 
     @classmethod
-    def around(cls, scene, primitive, recipe, classifier=None):
-        """The environment around an existing scene and primitive (the eval stage's worker
-        builds them once); its episodes are the stage's."""
-        from insertctl.episodes.episode import GlanceEpisode
-
+    def around(cls, scene, primitive, recipe, classifier=None, objects=None):
+        """The environment around an existing scene and primitive (a worker that builds them
+        once); its episodes are the stage's. `objects`: those `reset` draws among (default:
+        the scene's)."""
         env = cls.__new__(cls)
         env.recipe, env.scene, env.primitive, env.classifier = recipe, scene, primitive, classifier
+        env.objects = list(objects if objects is not None else scene.geometry)
         env.episode = GlanceEpisode(scene, primitive, recipe, classifier)
         env.insertion_reward = float(recipe.episode.insertion_reward)
         env.dict_observation = False
@@ -102,9 +103,10 @@ class GlanceInsertionEnv(gymnasium.Env):
         return env
 
     def _spaces(self, recipe) -> None:
-        sl = recipe.controller.params if recipe.controller.name == "sl" else None
-        self.step_m = mm_to_m(getattr(sl, "max_step_mm", 15.0))
-        self.step_rad = deg_to_rad(getattr(sl, "max_yaw_step_deg", 12.0))
+        params = recipe.controller.params
+        bounds = params if isinstance(params, ActionBounds) else SLParams()
+        self.step_m = mm_to_m(bounds.max_step_mm)
+        self.step_rad = deg_to_rad(bounds.max_yaw_step_deg)
         k = recipe.glance.params.n_bins
         glance_space = spaces.Box(-np.inf, np.inf, shape=(k, 6), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
@@ -120,10 +122,11 @@ class GlanceInsertionEnv(gymnasium.Env):
 
     # ---- gymnasium API ---------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """options: `object_name` (default: drawn among the env's objects), `error` (x_m, y_m,
-        yaw_rad, roll_rad, pitch_rad; default: drawn from the recipe's uncertainty)."""
-        from insertctl.episodes.episode import sample_error
-
+        """options: `object_name` (default: drawn among the env's objects), `hole` (the
+        object whose hole it goes into; default: its own), `error` (x_m, y_m, yaw_rad,
+        roll_rad, pitch_rad; default: drawn from the recipe's uncertainty), `run_seed` (the
+        seed of the episode's own draws, sensor noise and the grasp; default: drawn from the
+        environment's generator)."""
         super().reset(seed=seed)
         options = options or {}
         rng = self.np_random
@@ -134,8 +137,13 @@ class GlanceInsertionEnv(gymnasium.Env):
             if error is not None
             else sample_error(rng, self.recipe.uncertainty)
         )
-        run_rng = np.random.default_rng(int(rng.integers(2**63)))
-        return self._safe_begin(name, error, run_rng)
+        run_seed = options.get("run_seed")
+        if run_seed is None:
+            run_seed = int(rng.integers(2**63))
+        hole = options.get("hole")
+        return self._safe_begin(
+            name, error, np.random.default_rng(run_seed), hole=None if hole == name else hole
+        )
 
     def begin(self, name: str, error: np.ndarray, run_rng, hole: str | None = None):
         """Reset at a given error with a given generator (the stage's seeded episodes), in the
@@ -147,13 +155,9 @@ class GlanceInsertionEnv(gymnasium.Env):
     def _safe_begin(self, name: str, error: np.ndarray, run_rng, hole: str | None = None):
         """`begin` for agents: a first glance whose state exploded is the episode's end,
         reported in `info` (the next step is truncated), not an exception."""
-        from insertctl.scene.scene import InvalidEpisode
-
         try:
             return self.begin(name, error, run_rng, hole=hole)
         except InvalidEpisode as exc:
-            from insertctl.glance.base import Glance
-
             ep = self.episode
             ep.outcome, ep.reason = "invalid", str(exc)
             k = self.recipe.glance.params.n_bins
@@ -174,8 +178,6 @@ class GlanceInsertionEnv(gymnasium.Env):
         """A step with the action in metres and radians (hole frame), unscaled: the eval
         stage's controllers act this way (and let an invalid state end the episode). The
         observation's previous action is the action scaled into [-1, 1]."""
-        from insertctl.scene.scene import InvalidEpisode
-
         if previous is None:
             bounds = np.array([self.step_m, self.step_m, self.step_rad])
             previous = np.clip(np.asarray(action_m, dtype=np.float64) / bounds, -1.0, 1.0)
@@ -208,8 +210,6 @@ class GlanceInsertionEnv(gymnasium.Env):
         return r + (self.insertion_reward if self.episode.outcome == "success" else 0.0)
 
     def _now(self):
-        from insertctl.episodes.episode import planar_error
-
         return planar_error(self.scene.error())
 
     def _observe(self, glance):
@@ -232,6 +232,9 @@ class GlanceInsertionEnv(gymnasium.Env):
             "outcome": ep.outcome,
             "reason": ep.reason,
             "n_glances": ep.n_glances,
+            # what the wrist sensor and joints read at the glance: Direct Force Control's input
+            "pushdown_force_n": np.array(glance.pushdown_force_xy, dtype=np.float64),
+            "flange_yaw_rad": float(glance.flange_yaw),
         }
 
     def close(self) -> None:

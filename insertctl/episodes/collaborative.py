@@ -162,7 +162,7 @@ def demonstration(
             t = (k + 1) * rates.control_dt
             rows.append([t, *phi, *omega])  # sensed after the control step
             scene.check_speed()
-            if scene.in_hole(p.full_depth_mm * 1e-3):
+            if scene.evaluate()["success"]:
                 _check_aligned(scene, p)
                 return Outcome(True, True, t, rows)
         return Outcome(True, False, p.trial_s, rows)
@@ -220,7 +220,7 @@ def insertion(scene, scheme, orn, rng: np.random.Generator, p: CollaborativePara
         _push_reference(scene, orn, ref_xy, k_trans, p.push_force_n)
         scene.advance(rates.per_control)
         scene.check_speed()
-        if scene.in_hole(p.full_depth_mm * 1e-3):
+        if scene.evaluate()["success"]:
             _check_aligned(scene, p)
             return Outcome(True, True, (k + 1) * dt_control, rows)
         if tilt_deg(scene) > p.collapse_deg:
@@ -288,7 +288,8 @@ class CollaborativeWorker:
                 friction=spec.friction, clearance_m=clearance_mm * 1e-3,
                 construction=hole.construction, ring_boxes=hole.ring_boxes, board_size_m=hole.board_size_mm * 1e-3,
                 board_thickness_m=hole.thickness_mm * 1e-3, board_friction=hole.friction,
-                max_speed_m_s=r.physics.max_speed_m_s,
+                max_speed_m_s=r.physics.max_speed_m_s, success_depth_m=r.kind.params.full_depth_mm * 1e-3,
+                arm=r.scene.robot.name,
             )  # fmt: skip
             from insertctl.scene.ft_sensor import FTSensor
 
@@ -364,7 +365,8 @@ class CollaborativeWorker:
 
 class Collaborative(EpisodeKind):
     name = "collaborative"
-    unused = ("uncertainty", "episode", "glance")
+    # the peg is welded to the arm's flange: no hand holds it
+    unused = ("uncertainty", "episode", "glance", "scene.hand", "scene.tactile")
     rows = "samples"
     columns = SAMPLE_COLUMNS
     row_order = ("episode_id", "step")

@@ -3,7 +3,8 @@
 A kind is a registered part (`insertctl.parts.EPISODE_KINDS`), picked by the recipe's `kind`
 section like a controller. It owns its loop and its data: the recipe sections its episodes
 read, the columns of the rows each episode writes (glances, time samples), how a worker builds
-its scene once and runs one seeded episode, and its report. Stages, runner, resume,
+its scene once and runs one seeded episode, and its report where no paper table is named
+(`insertctl.report.paper`). Stages, runner, resume,
 fingerprints and tables are one mechanism for every kind.
 """
 
@@ -11,10 +12,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Protocol
 
-if TYPE_CHECKING:
-    import pandas as pd
+from insertctl import parts
+from insertctl.recipe.loader import type_component
 
-    from insertctl.episodes.episode import EpisodeTask
+if TYPE_CHECKING:
+    from insertctl.episodes.task import EpisodeTask
 
 
 class KindWorker(Protocol):
@@ -31,18 +33,23 @@ class EpisodeKind:
     name = ""
     # recipe sections, beside seed, scene, physics and kind, that the episodes read
     sections: tuple[str, ...] = ()
-    # top-level sections with glance-loop meaning that this kind does not read: setting one
-    # in a recipe of this kind is an error rather than silently ignored
+    # sections (top-level, or a slot such as "scene.hand") that this kind does not read:
+    # setting one in a recipe of this kind is an error rather than silently ignored
     unused: tuple[str, ...] = ()
     rows = "rows"  # the name of the per-episode rows table: data/<stage>/<rows>.parquet
     columns: list[str] = []
     row_order: tuple[str, ...] = ("episode_id",)
     shapes: tuple[str, ...] | None = None  # object shapes it can hold (None: any)
     worker_class: type | None = None  # built as worker_class(recipe, objects, controllers, models)
-    report_target = ""  # "module:function(ctx, episodes, models)", imported when reporting
-    default_table = "insertion"  # the main table's name when the recipe names no reference
-    named_by_reference = True  # else the main table is always `default_table`
+    # where the recipe names no paper table (`report.reference: none`): the report, as
+    # "module:function(ctx, episodes, models)", and its main table's name; and how a recipe's
+    # variants join where its paper table does not say ("module:function(parent, variants)";
+    # empty: one table under another). Named by path: reports sit above the episode kinds.
+    report_target = ""
+    default_table = "insertion"
+    join_target = ""
     blind_holes = False  # whether its scene reads scene.hole.depth_mm
+    replayable = False  # whether `insertctl show` replays its episodes
 
     def stage_sections(self, stage: str) -> tuple[str, ...] | None:
         """The recipe sections (dotted paths, beside the stage's own) that a stage's episodes
@@ -59,50 +66,17 @@ class EpisodeKind:
     def worker(self, recipe, objects: dict, controllers: list, models: dict) -> KindWorker:
         return self.worker_class(recipe, objects, controllers, models)
 
-    def report(self, ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
-        """Tables and figures from the eval episodes (and the trained models the eval stage
-        used, checked by the stage); the main table."""
-        import importlib
-
-        module, function = self.report_target.split(":")
-        return getattr(importlib.import_module(module), function)(ctx, episodes, models)
-
-    def join(self, parent, variants: list) -> pd.DataFrame:
-        """The table of a recipe with variants (`parent`: its context, `variants`: theirs, in
-        the recipe's order): by default the variants' main tables one under another, with a
-        `variant` column first. A kind whose paper lays the settings out otherwise overrides
-        this."""
-        import pandas as pd
-
-        from insertctl.atomic import write_text
-        from insertctl.report.tables import to_markdown
-
-        frames = []
-        for ctx in variants:
-            name = self.table_name(ctx.recipe)
-            frame = pd.read_csv(ctx.run.tables / f"{name}.csv")
-            frame.insert(0, "variant", ctx.variant)
-            frames.append(frame)
-        table = pd.concat(frames, ignore_index=True)
-        name = self.table_name(parent.recipe)
-        write_text(parent.run.tables / f"{name}.csv", table.to_csv(index=False))
-        r = parent.recipe
-        head = f"# {r.name}\n\n{r.description.strip()}\n\n" if r.description else f"# {r.name}\n\n"
-        write_text(parent.run.tables / f"{name}.md", head + to_markdown(table))
-        return table
-
-    def table_name(self, recipe) -> str:
-        """The report's main table: tables/<name>.{csv,md}: the paper table it mirrors."""
-        ref = recipe.report.reference
-        return ref if ref != "none" and self.named_by_reference else self.default_table
-
     def problems(self, recipe, objects: dict) -> list[str]:
         """What in a recipe does not fit this kind, as `dotted.path: message` lines."""
         out = []
         if recipe.scene.hole.depth_mm is not None and not self.blind_holes:
             out.append(f"scene.hole.depth_mm: not read by episode kind {self.name!r}; remove it")
         for section in self.unused:
-            if section in recipe.model_fields_set:
+            *above, key = section.split(".")
+            node = recipe
+            for k in above:
+                node = getattr(node, k)
+            if key in node.model_fields_set and (not above or _differs(node, key, section)):
                 out.append(f"{section}: not read by episode kind {self.name!r}; remove it")
         if self.shapes is not None:
             for i, (name, spec) in enumerate(objects.items()):
@@ -113,14 +87,23 @@ class EpisodeKind:
         return out
 
 
+def _differs(node, key: str, section: str) -> bool:
+    """Whether a recipe's slot holds other than its default (a resolved recipe writes every
+    default out, the slots its kind does not read among them)."""
+    value = getattr(node, key)
+    default = type(node).model_fields[key].get_default(call_default_factory=True)
+    if value is None or default is None:
+        return value is not default
+    registry = next(s.registry for s in parts.SLOTS if s.path == section)
+    type_component(default, registry)
+    type_component(value, registry)
+    return value != default
+
+
 def build_controllers(controllers: list, models: dict) -> list[tuple[str, object]]:
     """(table name, built controller) per recipe component, in the stage's order."""
-    from insertctl import parts
-
     return [(c.key, parts.CONTROLLERS.get(c.name).load()(c.params, models)) for c in controllers]
 
 
 def kind_of(recipe) -> EpisodeKind:
-    from insertctl import parts
-
     return parts.EPISODE_KINDS.get(recipe.kind.name).load()

@@ -70,12 +70,15 @@ class TactileInsertionWorker:
         return self.pose
 
     def _rig(self, name: str):
+        from insertctl.planner.pivot import plan_pivot  # casadi and pybullet: not at validation
         from insertctl.scene.client import BulletClient
         from insertctl.scene.insertion_rig import InsertionRig
 
         if name not in self.rigs:
             client = BulletClient()
-            self.rigs[name] = (client, InsertionRig(self.recipe, self.objects[name], client))
+            spec = self.objects[name]
+            plan = plan_pivot(spec, self.recipe.kind.params.pivot)
+            self.rigs[name] = (client, InsertionRig(self.recipe, spec, client, plan))
         return self.rigs[name][1]
 
     def run(self, task) -> tuple[dict, list[dict]]:
@@ -188,9 +191,11 @@ class TactileInsertionWorker:
 
 class TactileInsertion(TactilePose):
     name = "tactile_insertion"
+    unused = ("uncertainty", "episode", "glance")  # a floating wrist carries the gripper
     worker_class = TactileInsertionWorker
     report_target = "insertctl.report.tactile:insertion_report"
     default_table = "tactile_insertion"
+    join_target = "insertctl.report.tactile:table_ii_join"
 
     def columns_for(self, stage: str) -> list[str]:
         return super().columns_for("collect") if stage == "collect" else TRIAL_COLUMNS
@@ -200,11 +205,6 @@ class TactileInsertion(TactilePose):
             return ("seed", "kind.name", "kind.params.data", "scene.robot", "scene.hand",
                     "scene.tactile", "scene.objects", "scene.objects_dir", "physics")  # fmt: skip
         return None
-
-    def join(self, parent, variants):
-        from insertctl.report.tactile import table_ii_join
-
-        return table_ii_join(parent, variants)
 
 
 TACTILE_INSERTION = TactileInsertion()

@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from insertctl.episodes.kind import EpisodeKind, build_controllers
+from insertctl.scene.tactile import downsample
 
 PAIR_COLUMNS = [
     "episode_id",
@@ -43,22 +44,6 @@ def pose_params(recipe):
     """The displaced grasps' parameters: the kind's own, or its `data` (tactile_insertion)."""
     params = recipe.kind.params
     return getattr(params, "data", params)
-
-
-def downsample(image: np.ndarray, k: int) -> np.ndarray:
-    """Mean over k × k pixel blocks (uint8 in, uint8 out)."""
-    if k == 1:
-        return image
-    h, w, ch = image.shape
-    blocks = image.reshape(h // k, k, w // k, k, ch).mean(axis=(1, 3), dtype=np.float32)
-    return np.rint(blocks).astype(np.uint8)
-
-
-def decode_images(rows) -> np.ndarray:
-    """(N, 2, h, w, 3) uint8 from a pairs table's image columns."""
-    h, w = int(rows["image_h"].iloc[0]), int(rows["image_w"].iloc[0])
-    flat = np.frombuffer(b"".join(rows["images"]), dtype=np.uint8)
-    return flat.reshape(len(rows), 2, h, w, 3)
 
 
 class PairImager:
@@ -147,7 +132,8 @@ class TactilePoseWorker:
 
 class TactilePose(EpisodeKind):
     name = "tactile_pose"
-    unused = ("uncertainty", "episode", "glance")
+    # the gripper's palm is fixed: no robot carries it
+    unused = ("uncertainty", "episode", "glance", "scene.robot")
     rows = "pairs"
     columns = PAIR_COLUMNS + IMAGE_COLUMNS
     row_order = ("episode_id", "pair")
@@ -162,24 +148,19 @@ class TactilePose(EpisodeKind):
 
     def problems(self, recipe, objects) -> list[str]:
         out = super().problems(recipe, objects)
-        gripper = recipe.scene.hand.name == "parallel_gripper"  # else the hand's fit says so
+        # the loader has checked the capabilities: a tactile_image sensor (its image size in
+        # width_px, height_px) and a parallel_jaw hand (its widest peg in stroke_mm)
         sensor = recipe.scene.tactile
-        if sensor is None:
-            out.append(
-                f"scene.tactile: episode kind {self.name!r} needs a tactile sensor (e.g. {{name: gelsight_mini}})"
-            )
-        else:
-            k = pose_params(recipe).store_downsample
-            where = "kind.params.data" if hasattr(recipe.kind.params, "data") else "kind.params"
-            for side in ("width_px", "height_px"):
-                if getattr(sensor.params, side, 0) % k:
-                    out.append(
-                        f"{where}.store_downsample: {k} does not divide scene.tactile.params.{side} ({getattr(sensor.params, side)})"
-                    )
+        k = pose_params(recipe).store_downsample
+        where = "kind.params.data" if hasattr(recipe.kind.params, "data") else "kind.params"
+        for side in ("width_px", "height_px"):
+            if getattr(sensor.params, side) % k:
+                out.append(
+                    f"{where}.store_downsample: {k} does not divide scene.tactile.params.{side} ({getattr(sensor.params, side)})"
+                )
         for i, (name, spec) in enumerate(objects.items()):
             if (
-                gripper
-                and spec.shape.type == "box"
+                spec.shape.type == "box"
                 and spec.shape.width_mm >= recipe.scene.hand.params.stroke_mm
             ):
                 out.append(

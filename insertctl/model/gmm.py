@@ -119,7 +119,6 @@ def fit_gmm(samples, params) -> dict:
     """The train stage's `gmm` model: a GMM over (φ, ω) of the collected demonstrations (the
     collaborative kind's samples), K by BIC; with the ω statistics schemes B and C draw on.
     Plain JSON: weights, means, covariances, the BIC sweep."""
-    from insertctl.controller.orientation import omega_stats
 
     rows = samples
     if params.objects:
@@ -145,4 +144,15 @@ def fit_gmm(samples, params) -> dict:
         "n_demonstrations": int(rows["episode_id"].nunique()),
         "objects": sorted(set(rows["object_name"])),
         **omega_stats(data[:, 6:]),
+    }
+
+
+def omega_stats(omega: np.ndarray) -> dict:
+    """Σ_ω (B) and the min and max of the centred ω per component (C)."""
+    omega = np.asarray(omega, dtype=float)
+    centred = omega - omega.mean(axis=0)
+    return {
+        "omega_cov": np.cov(omega.T).tolist(),
+        "omega_low": centred.min(axis=0).tolist(),
+        "omega_high": centred.max(axis=0).tolist(),
     }

@@ -5,6 +5,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from insertctl.later import added_later
+from insertctl.model.curriculum import CurriculumParams
 
 # torch threads of a model fit whose params leave `threads` at 0: fixed, so that a table does
 # not depend on --workers or on the machine's cores (the committed tables were fitted on 2; 0
@@ -145,3 +146,85 @@ class TCNParams(BaseModel):
     )
     seed: int = Field(0, ge=0, description="Initialisation, split and batch order.")
     threads: int = fit_threads()
+
+
+class TD3Params(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    gamma: float = Field(0.95, gt=0, le=1, description="Discount delta of the POMDP's return.")
+    tau: float = Field(0.005, gt=0, le=1, description="Polyak rate of the target networks.")
+    actor_lr: float = Field(1e-4, gt=0, le=1, description="Adam learning rate, actor.")
+    critic_lr: float = Field(1e-3, gt=0, le=1, description="Adam learning rate, critics.")
+    batch_size: int = Field(64, ge=1, le=4096, description="Transitions per update.")
+    policy_delay: int = Field(2, ge=1, le=100, description="Critic updates per actor update.")
+    policy_noise: float = Field(
+        0.2, ge=0, le=2, description="Target smoothing noise sigma (action units)."
+    )
+    noise_clip: float = Field(0.5, ge=0, le=2, description="Target smoothing noise clip c.")
+    exploration_noise: float = Field(
+        0.1, ge=0, le=2, description="Gaussian exploration noise while training."
+    )
+    updates_per_step: int = Field(
+        4, ge=0, le=1000, description="Gradient steps per environment step (per glance)."
+    )
+    warmup_transitions: int = Field(
+        64, ge=1, description="No updates until the buffer holds this many transitions."
+    )
+    buffer_size: int = Field(20_000, ge=1, description="Replay capacity (transitions).")
+    per_alpha: float = Field(0.6, ge=0, le=1, description="PER priority exponent alpha.")
+    per_beta0: float = Field(0.4, ge=0, le=1, description="PER IS exponent at the start.")
+    per_beta_steps: int = Field(5000, ge=1, description="Updates over which beta is annealed to 1.")
+    train_trunk: bool = Field(
+        False,
+        description="Also train the actor's TCN trunk (false: the bootstrapped SL trunk stays fixed, the embeddings e~ are stored with each transition and the updates train the FC head only, a fraction of the cost).",
+    )
+    actor_hidden: tuple[int, int] = Field((256, 256), description="Actor FC layers.")
+    critic_hidden: tuple[int, int, int] = Field((128, 128, 64), description="Critic FC layers.")
+    error_scale: tuple[float, float, float] = Field(
+        (25.0, 25.0, 25.0),
+        description="e_t is divided by this before the critic (mm, mm, deg: the drift bounds).",
+    )
+
+
+class RLTrainParams(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    method: Literal["rl", "resrl"] = Field("resrl", description="rl: pi_phi alone; resrl: eq. (4).")
+    episodes: int = Field(320, ge=1, le=100_000, description="Training episodes (the paper: 320).")
+    frozen_episodes: int = Field(
+        30, ge=0, description="The actor is frozen while the critics learn (the paper: 30)."
+    )
+    checkpoint_every: int = Field(
+        10, ge=1, description="Episodes between checkpoints (at the end of a round)."
+    )
+    rollout_batch: int = Field(
+        4,
+        ge=1,
+        le=256,
+        description="Episodes per round: played with one copy of the actor (by the train stage's workers, in parallel), then learnt from in episode order. The numbers depend on it, never on the number of workers.",
+    )
+    td3: TD3Params = Field(default_factory=TD3Params, description="The agent's settings.")
+    curriculum: CurriculumParams | None = Field(
+        None, description="Object-hole levels, easy to hard (None: objects drawn at random)."
+    )
+
+
+class TD3ModelParams(RLTrainParams):
+    """A TD3 agent trained in the train stage on the recipe's environment."""
+
+    bootstrap: str | None = Field(
+        "bootstrap_tcn",
+        description="An SL localisation TCN (a train.models label listed before this one) the actor starts from, as the paper's SL policy on 350 random-policy glances; null: a fresh actor.",
+    )
+    bootstrap_glances: int = Field(
+        350, ge=1, description="Collected glances the actor's head is fitted on (the paper: 350)."
+    )
+    prior: str = Field(
+        "dfc_gain",
+        description="resrl: the dfc_gain model (a train.models label) giving K_p of pi_f.",
+    )
+    prior_max_step_mm: float = Field(10.0, gt=0, description="resrl: pi_f's planar step bound.")
+    channels: int = Field(32, ge=4, le=1024, description="A fresh actor's TCN channels.")
+    blocks: int = Field(3, ge=1, le=8, description="A fresh actor's TCN blocks.")
+    seed: int = Field(0, ge=0, description="The agent's seed (added to the recipe's).")
+
+    def required_models(self) -> list[str]:
+        return [m for m in (self.bootstrap, self.prior if self.method == "resrl" else None) if m]

@@ -111,7 +111,7 @@ def _split(rows, params):
 
 def fit_pose_vit(rows, params) -> dict:
     """Train on the collected pairs; the model record with its weights under "arrays"."""
-    from insertctl.episodes.tactile_pose import decode_images
+    from insertctl.scene.tactile import decode_images
 
     torch, nn = _torch()
     set_threads(torch, params.threads)

@@ -241,7 +241,7 @@ def fit_tcn(glances, params: TCNParams) -> dict:
 
 
 def _test_figures(est, test, params: TCNParams, train_objects: list[str]) -> dict:
-    from insertctl.report.stats import mean_interval
+    from insertctl.stats import mean_interval
 
     x = _observations(test)
     if params.task == "localisation":

@@ -30,46 +30,9 @@ from __future__ import annotations
 import copy
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
 
+from insertctl.model.params import TD3Params
 from insertctl.model.replay import PrioritizedReplay
-
-
-class TD3Params(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    gamma: float = Field(0.95, gt=0, le=1, description="Discount delta of the POMDP's return.")
-    tau: float = Field(0.005, gt=0, le=1, description="Polyak rate of the target networks.")
-    actor_lr: float = Field(1e-4, gt=0, le=1, description="Adam learning rate, actor.")
-    critic_lr: float = Field(1e-3, gt=0, le=1, description="Adam learning rate, critics.")
-    batch_size: int = Field(64, ge=1, le=4096, description="Transitions per update.")
-    policy_delay: int = Field(2, ge=1, le=100, description="Critic updates per actor update.")
-    policy_noise: float = Field(
-        0.2, ge=0, le=2, description="Target smoothing noise sigma (action units)."
-    )
-    noise_clip: float = Field(0.5, ge=0, le=2, description="Target smoothing noise clip c.")
-    exploration_noise: float = Field(
-        0.1, ge=0, le=2, description="Gaussian exploration noise while training."
-    )
-    updates_per_step: int = Field(
-        4, ge=0, le=1000, description="Gradient steps per environment step (per glance)."
-    )
-    warmup_transitions: int = Field(
-        64, ge=1, description="No updates until the buffer holds this many transitions."
-    )
-    buffer_size: int = Field(20_000, ge=1, description="Replay capacity (transitions).")
-    per_alpha: float = Field(0.6, ge=0, le=1, description="PER priority exponent alpha.")
-    per_beta0: float = Field(0.4, ge=0, le=1, description="PER IS exponent at the start.")
-    per_beta_steps: int = Field(5000, ge=1, description="Updates over which beta is annealed to 1.")
-    train_trunk: bool = Field(
-        False,
-        description="Also train the actor's TCN trunk (false: the bootstrapped SL trunk stays fixed, the embeddings e~ are stored with each transition and the updates train the FC head only, a fraction of the cost).",
-    )
-    actor_hidden: tuple[int, int] = Field((256, 256), description="Actor FC layers.")
-    critic_hidden: tuple[int, int, int] = Field((128, 128, 64), description="Critic FC layers.")
-    error_scale: tuple[float, float, float] = Field(
-        (25.0, 25.0, 25.0),
-        description="e_t is divided by this before the critic (mm, mm, deg: the drift bounds).",
-    )
 
 
 def _torch():

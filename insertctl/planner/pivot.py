@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-GRAVITY = 9.81
+from insertctl.units import GRAVITY
 
 
 class PivotParams(BaseModel):

@@ -7,6 +7,9 @@ import typing
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
+from insertctl import parts
+from insertctl.recipe.schema import Recipe
+
 
 def _model_in(annotation) -> type[BaseModel] | None:
     for t in (annotation, *typing.get_args(annotation)):
@@ -48,19 +51,14 @@ def walk(model: type[BaseModel], prefix: str = "") -> list[tuple[str, str, str, 
 
 
 def all_fields() -> list[tuple[str, str, str, str]]:
-    """The recipe's settings, then each registered part's parameters."""
-    from insertctl import parts
-    from insertctl.recipe.schema import Recipe
-
+    """The recipe's settings, then each registered part's parameters, under the first slot
+    that names its registry (a controller's under `controller`)."""
     rows = walk(Recipe)
-    for where, reg in (
-        ("kind", parts.EPISODE_KINDS),
-        ("scene.robot", parts.ROBOTS),
-        ("scene.hand", parts.HANDS),
-        ("glance", parts.GLANCES),
-        ("controller", parts.CONTROLLERS),
-        ("train.models.N", parts.MODELS),
-    ):
-        for name in reg.names():
-            rows += walk(reg.get(name).params, f"{where}.params[{name}].")
+    shown: set[int] = set()
+    for slot in parts.SLOTS:
+        if id(slot.registry) in shown:
+            continue
+        shown.add(id(slot.registry))
+        for name in slot.registry.names():
+            rows += walk(slot.registry.get(name).params, f"{slot.item_path}.params[{name}].")
     return rows

@@ -6,6 +6,8 @@ nothing is written before this succeeds.
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +16,9 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
+from insertctl import parts
 from insertctl.errors import InvalidInput
+from insertctl.objects import geometry
 from insertctl.objects.library import (
     PACKAGE_OBJECTS,
     format_validation_error,
@@ -23,6 +27,7 @@ from insertctl.objects.library import (
 )
 from insertctl.objects.spec import ObjectSpec
 from insertctl.recipe.schema import LABEL, CollectConfig, Component, Recipe
+from insertctl.registry import load_target
 
 
 @dataclass
@@ -83,36 +88,18 @@ def type_component(comp: Component, registry) -> None:
         comp.params = entry.params.model_validate(comp.params if comp.params is not None else {})
 
 
-def _slots():
-    """Where a recipe names components: (keys, registry, holds a list)."""
-    from insertctl import parts
-
-    return [
-        (("kind",), parts.EPISODE_KINDS, False),
-        (("scene", "robot"), parts.ROBOTS, False),
-        (("scene", "hand"), parts.HANDS, False),
-        (("scene", "tactile"), parts.TACTILE_SENSORS, False),
-        (("glance",), parts.GLANCES, False),
-        (("controller",), parts.CONTROLLERS, False),
-        (("collect", "policy"), parts.CONTROLLERS, False),
-        (("eval", "baselines"), parts.CONTROLLERS, True),
-        (("train", "models"), parts.MODELS, True),
-    ]
-
-
 def _named(root, child):
     """(component, registry, dotted path) at every slot; `child(node, key)` reads one level
     of a typed recipe or of its raw mapping, returning None where it is missing."""
-    for keys, registry, many in _slots():
+    for slot in parts.SLOTS:
         node = root
-        for key in keys:
+        for key in slot.keys:
             node = child(node, key)
-        where = ".".join(keys)
-        if many:
+        if slot.many:
             for i, comp in enumerate(node if isinstance(node, list) else []):
-                yield comp, registry, f"{where}.{i}"
+                yield comp, slot.registry, f"{slot.path}.{i}"
         elif node is not None:
-            yield node, registry, where
+            yield node, slot.registry, slot.path
 
 
 def components(recipe: Recipe):
@@ -161,6 +148,61 @@ def _fit_problems(comp: Component, entry, registry, where: str, kind: str) -> li
     return []
 
 
+def _capability_problems(recipe: Recipe, named: dict) -> list[str]:
+    """A slot whose part lacks a capability that the episode kind, or another part the
+    recipe names, needs of it (meta `needs` and `provides`)."""
+    kind = recipe.kind.name
+    needers = [(f"episode kind {kind!r}", parts.EPISODE_KINDS.get(kind).meta.get("needs", {}))]
+    for where, (comp, registry) in named.items():
+        needs = registry.get(comp.name).meta.get("needs")
+        if needs and where != "kind":
+            needers.append((f"{where} {comp.name!r}", needs))
+    out = []
+    for who, needs in needers:
+        for slot, caps in needs.items():
+            registry = next(s.registry for s in parts.SLOTS if s.path == slot)
+            fitting = [n for n in registry.names() if set(caps) <= registry.get(n).provides]
+            if slot not in named:
+                out.append(
+                    f"{slot}: {who} needs a {registry.kind} that provides {', '.join(caps)} (e.g. {{name: {fitting[0] if fitting else '...'}}})"
+                )
+                continue
+            comp = named[slot][0]
+            has = registry.get(comp.name).provides
+            missing = [c for c in caps if c not in has]
+            if missing:
+                out.append(
+                    f"{slot}.name: {registry.kind} {comp.name!r} lacks {', '.join(missing)}, which {who} needs (it provides {', '.join(sorted(has)) or 'nothing'}; fitting: {', '.join(fitting) or 'none'})"
+                )
+    return out
+
+
+def _part_checks(recipe: Recipe, named: dict) -> list[str]:
+    """A part's own rules on the recipe it sits in (meta `checks`), such as a hand's stable
+    time step."""
+    out = []
+    for comp, registry in named.values():
+        check = registry.get(comp.name).meta.get("checks")
+        if check:
+            out += load_target(check)(comp.params, recipe)
+    return out
+
+
+def _reference_problems(recipe: Recipe) -> list[str]:
+    """A `report.reference` that names no paper table, or one of another episode kind."""
+    name, kind, tables = recipe.report.reference, recipe.kind.name, parts.PAPER_TABLES
+    if name == "none":
+        return []
+    if name not in tables:
+        return [f"report.reference: {tables.unknown_message(name, kind)}, none"]
+    kinds = tables.get(name).meta["kinds"]
+    if kind not in kinds:
+        return [
+            f"report.reference: paper table {name!r} reports episode kind {', '.join(kinds)}, not {kind!r} (for {kind}: {', '.join(tables.fitting(kind)) or 'none'})"
+        ]
+    return []
+
+
 def resolve(
     recipe: Recipe,
     base_dir: Path,
@@ -168,17 +210,25 @@ def resolve(
     source: Loaded | None = None,
     collect_from=None,
 ) -> dict[str, ObjectSpec]:
-    from insertctl import parts
-
     problems: list[str] = []
     kind_known = recipe.kind.name in parts.EPISODE_KINDS
     kind = parts.EPISODE_KINDS.get(recipe.kind.name).load() if kind_known else None
     unused = kind.unused if kind is not None else ()
+    named = {}
     for comp, registry, where in components(recipe):
-        if where.split(".")[0] in unused:
-            continue  # flagged by the kind where the recipe sets it
+        if where.split(".")[0] in unused or where in unused:
+            # flagged by the kind where the recipe sets it; typed all the same where it can
+            # be, since the settings' fingerprints hash the whole scene section
+            if comp.name in registry:
+                with contextlib.suppress(ValidationError):
+                    type_component(comp, registry)
+            continue
+        named[where] = comp, registry
         problems += _component_problems(comp, registry, where, recipe.kind.name)
+    if kind_known and not problems:
+        problems += _capability_problems(recipe, named)
 
+    problems += _reference_problems(recipe)
     problems += _model_problems(recipe, upstream) + _duplicate_controllers(recipe)
     if upstream is not None:  # compared once the parts' params are typed
         problems += _world_problems(recipe, upstream)
@@ -196,7 +246,7 @@ def resolve(
     if source is not None and not problems:
         problems += _source_problems(recipe, chosen, source, kind, collect_from)
     if kind is not None and not problems:
-        problems += kind.problems(recipe, chosen)
+        problems += kind.problems(recipe, chosen) + _part_checks(recipe, named)
     if problems:
         raise InvalidInput(problems)
     return chosen
@@ -440,8 +490,6 @@ RIM_MM = 5.0
 
 
 def _board_problems(recipe: Recipe, objects: dict[str, ObjectSpec]) -> list[str]:
-    from insertctl.objects import geometry
-
     hole = recipe.scene.hole
     problems = []
     for name, spec in objects.items():
@@ -616,11 +664,13 @@ def resolved_yaml(
     them), `collect` is its reference alone where collect.from_recipe collects
     (`collect_from`, the section as written), and paths relative to `source` are rewritten
     relative to `dest`."""
-    import os
-
-    from insertctl.episodes.kind import kind_of
-
-    unread = set(kind_of(recipe).unused) | ({"collect"} if recipe.train.from_recipe else set())
+    unread: dict = {"collect": True} if recipe.train.from_recipe else {}
+    for section in parts.EPISODE_KINDS.get(recipe.kind.name).load().unused:
+        *above, key = section.split(".")
+        node = unread
+        for k in above:
+            node = node.setdefault(k, {})
+        node[key] = True
     dump = recipe.model_dump(mode="json", exclude=unread)
     if collect_from is not None and "collect" in dump:  # the reference alone
         dump["collect"] = collect_from.model_dump(

@@ -12,7 +12,28 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from insertctl.later import added_later
-from insertctl.scene.ft_sensor import FTSensorConfig
+
+
+class FTSensorConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    rate_hz: float = Field(
+        100.0,
+        gt=0,
+        le=2000,
+        description="Sample rate (the compliant-hand paper's FT-300 streams at 100 Hz).",
+    )
+    force_noise_n: float = Field(
+        0.0, ge=0, description="Std. dev. of Gaussian noise on each force axis."
+    )
+    torque_noise_nm: float = Field(
+        0.0, ge=0, description="Std. dev. of Gaussian noise on each torque axis."
+    )
+    force_bias_n: tuple[float, float, float] = Field(
+        (0.0, 0.0, 0.0), description="Constant force offset."
+    )
+    torque_bias_nm: tuple[float, float, float] = Field(
+        (0.0, 0.0, 0.0), description="Constant torque offset."
+    )
 
 
 class Strict(BaseModel):
@@ -279,18 +300,10 @@ class EvalConfig(Strict):
 
 
 class ReportConfig(Strict):
-    reference: Literal[
+    reference: str = Field(
         "none",
-        "compliant_hand_table_ii",
-        "compliant_hand_table_iii",
-        "compliant_hand_table_iv",
-        "compliant_hand_table_v",
-        "compliant_hand_hand_study",
-        "collaborative_table_i",
-        "collaborative_table_ii",
-        "tactile_table_i",
-        "tactile_table_ii",
-    ] = Field("none", description="Paper table printed beside the simulated one, and its claims.")
+        description="Paper table printed beside the simulated one, and its claims: a name of the paper-table registry (`insertctl parts`), or none.",
+    )
     figures: bool = Field(True, description="Write PNG figures.")
 
 

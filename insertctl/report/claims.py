@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from insertctl.report.stats import wilson
+from insertctl.stats import wilson
 
 # the claims file's columns: `reproduced` compares the point estimates ("yes", "no", or "not
 # checked" when the table lacks a row), `apart_95` the 95 % intervals, `evidence` the numbers

@@ -12,10 +12,11 @@ import pandas as pd
 
 from insertctl.atomic import write_text
 from insertctl.report.insertion import header
+from insertctl.report.paper import table_name
 from insertctl.report.plotting import plt as pyplot
 from insertctl.report.plotting import save
-from insertctl.report.stats import interval_text
 from insertctl.report.tables import to_markdown
+from insertctl.stats import interval_text
 
 
 def summary(episodes: pd.DataFrame, samples: pd.DataFrame, trial_s: float) -> pd.DataFrame:
@@ -88,7 +89,7 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
         1, "model_k", [models[uses[s]]["k"] if uses.get(s) else "–" for s in table["scheme"]]
     )
     table = with_paper(table, reference)
-    name = ctx.kind.table_name(r)
+    name = table_name(r)
     tables = ctx.run.tables
     write_text(tables / f"{name}.csv", table.to_csv(index=False))
     verdicts = check(claims(reference), table.set_index("scheme"))

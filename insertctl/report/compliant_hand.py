@@ -15,14 +15,15 @@ import numpy as np
 import pandas as pd
 
 from insertctl.atomic import write_text
+from insertctl.report.insertion import report as insertion_report
 from insertctl.report.references import (
     COMPLIANT_HAND_TABLE_IV_TIME_S,
     POLICY_TABLES,
     REFERENCES,
     claims,
 )
-from insertctl.report.stats import mean_interval, wilson
 from insertctl.report.tables import to_markdown
+from insertctl.stats import mean_interval, wilson
 
 OBJECT_ORDER = ("cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid",
                 "gum_box", "wire_roll", "hollow_box", "star_prism", "flower_prism")  # fmt: skip
@@ -193,6 +194,13 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
         learning_curves_figure(models, ctx.run.figures / "learning_curves.png")
         success_heatmap_figure(episodes, ctx.run.figures / "success_heatmap.png")
         traces_figure({ctx.recipe.glance.name: _collected(ctx)}, ctx.run.figures / "traces.png")
+    return table
+
+
+def policy_report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
+    """Tables III-V: the insertion table, the main one, and the paper's layout beside it."""
+    table = insertion_report(ctx, episodes, models)
+    report(ctx, episodes, models)
     return table
 
 

@@ -1,8 +1,39 @@
 """Paper values printed beside simulated ones. Never used to fit or tune anything.
 
-compliant-hand paper, Table III (insertion over 30 real episodes per training object).
+Each paper table is a registered part (`insertctl.parts.PAPER_TABLES`) whose entry names its
+title, its values here and its report; `REFERENCES` reads them from that one list.
 """
 
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+
+from insertctl.parts import PAPER_TABLES
+from insertctl.registry import load_target
+
+
+class _References(Mapping):
+    """reference -> (title, the paper's values), for every registered paper table."""
+
+    def __getitem__(self, name: str) -> tuple[str, dict]:
+        if name not in PAPER_TABLES:
+            raise KeyError(name)
+        entry = PAPER_TABLES.get(name)
+        return entry.summary, load_target(entry.meta["values"])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(PAPER_TABLES.names())
+
+    def __len__(self) -> int:
+        return len(PAPER_TABLES.names())
+
+
+REFERENCES = _References()
+# the compliant-hand paper's policy tables (Sec. IV-C): one row per controller and object, the
+# claims checked on the rows pooled over the objects
+POLICY_TABLES = tuple(n for n in PAPER_TABLES.names() if PAPER_TABLES.get(n).meta.get("policy"))
+
+# compliant-hand paper, Table III (insertion over 30 real episodes per training object)
 COMPLIANT_HAND_TABLE_III = {
     # object name -> controller -> (success %, mean glances)
     # (the RL rows: rl, resrl, resrl_cl = ResRL + CL)
@@ -55,22 +86,6 @@ COMPLIANT_HAND_TABLE_V = {
 # the insertion classifier's accuracy (Sec. IV-B), on training and on novel test objects
 COMPLIANT_HAND_CLASSIFIER = {"train_objects": 97, "test_objects": 96}
 
-# the compliant-hand paper's policy tables (Sec. IV-C): one row per controller and object, the
-# claims checked on the rows pooled over the objects
-POLICY_TABLES = ("compliant_hand_table_iii", "compliant_hand_table_iv", "compliant_hand_table_v")
-
-REFERENCES = {
-    "compliant_hand_table_iii": ("compliant-hand paper, Table III", COMPLIANT_HAND_TABLE_III),
-    "compliant_hand_table_ii": ("compliant-hand paper, Table II", COMPLIANT_HAND_TABLE_II),
-    "compliant_hand_table_iv": ("compliant-hand paper, Table IV", COMPLIANT_HAND_TABLE_IV),
-    "compliant_hand_table_v": ("compliant-hand paper, Table V", COMPLIANT_HAND_TABLE_V),
-    "compliant_hand_hand_study": (
-        "compliant-hand paper, Table II (finger perturbations)",
-        COMPLIANT_HAND_TABLE_II,
-    ),
-}
-# (the collaborative tables are added below)
-
 # collaborative paper, Table I (50 real trials per scheme, steel pair) and Table II (20 trials
 # of scheme D on the wooden peg / rubber hole): label -> values; model_k: the K that BIC chose
 # for the steel pair's GMM (Sec. V-B; not given for the wooden pair's)
@@ -118,11 +133,6 @@ COLLABORATIVE_TABLE_II = {
     "D2": {"success_%": 89, "time_s": 6.42, "force_n": (5.21, 4.56), "torque_nm": (0.59, 0.31)},
 }
 
-REFERENCES |= {
-    "collaborative_table_i": ("collaborative paper, Table I", COLLABORATIVE_TABLE_I),
-    "collaborative_table_ii": ("collaborative paper, Table II", COLLABORATIVE_TABLE_II),
-}
-
 
 # tactile paper, Table I (1,000 real test image pairs per peg): peg -> coordinate -> mean
 # absolute error (mm for dx, dz; deg for dθ) per estimator
@@ -137,7 +147,6 @@ TACTILE_TABLE_I = {
           "dz": {"regression": 0.03, "contrastive": 2.24},
           "dθ": {"regression": 0.40, "contrastive": 2.87}},
 }  # fmt: skip
-REFERENCES["tactile_table_i"] = ("tactile paper, Table I", TACTILE_TABLE_I)
 
 # tactile paper, Table II: task completions out of 10 real trials, peg -> clearance (mm) ->
 # "<setting> <method>"
@@ -151,7 +160,6 @@ TACTILE_TABLE_II = {
     peg: {cl: dict(zip(_T2_COLUMNS, ks, strict=True)) for cl, ks in rows.items()}
     for peg, rows in _T2_ROWS.items()
 }
-REFERENCES["tactile_table_ii"] = ("tactile paper, Table II", TACTILE_TABLE_II)
 
 
 _PRIMITIVES = ("vertical_press", "arm_tilts", "finger_perturbations")

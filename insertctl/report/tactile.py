@@ -12,10 +12,11 @@ import pandas as pd
 
 from insertctl.atomic import write_text
 from insertctl.report.insertion import header
+from insertctl.report.paper import table_name
 from insertctl.report.plotting import plt as pyplot
 from insertctl.report.plotting import save
-from insertctl.report.stats import mean_interval
 from insertctl.report.tables import to_markdown
+from insertctl.stats import mean_interval
 
 COORDS = (("dx", "dx_mm", "mm"), ("dz", "dz_mm", "mm"), ("dθ", "dtheta_deg", "deg"))
 
@@ -81,7 +82,7 @@ def pose_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     sizes = {name: size_of(spec) for name, spec in ctx.loaded.objects.items()}
     errors = errors_table(estimates, sizes)
     table = table_i(errors, reference)
-    name = ctx.kind.table_name(r)
+    name = table_name(r)
     tables = ctx.run.tables
     write_text(tables / f"{name}.csv", table.to_csv(index=False))
     verdicts = check(claims(reference), claims_frame(errors))
@@ -130,8 +131,8 @@ def _sensor_images_from_data(ctx, path) -> None:
     """Four collected pairs spread over the displacements, beside their poses."""
     import pyarrow.parquet as pq
 
-    from insertctl.episodes.tactile_pose import decode_images
     from insertctl.scene.gripper import PadView
+    from insertctl.scene.tactile import decode_images
 
     table = pq.read_table(ctx.rows_path("collect"), filters=[("episode_id", "=", 0)])
     rows = table.to_pandas()
@@ -239,7 +240,7 @@ def pivot_figure(plan, run, path) -> None:
 def _trials_table(episodes: pd.DataFrame, sizes: dict) -> pd.DataFrame:
     """One row per (peg, method): completions k/n with the Wilson interval, and what went on
     in the trials (pivot, the in-hand error after the grasp and the push, the estimate's)."""
-    from insertctl.report.stats import interval_text
+    from insertctl.stats import interval_text
 
     rows = []
     for (obj, label), g in episodes.groupby(["object_name", "controller"], sort=False):
@@ -269,7 +270,7 @@ def insertion_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     """One setting and clearance (a variant of Table II): completions per peg and method."""
     sizes = {name: size_of(spec) for name, spec in ctx.loaded.objects.items()}
     table = _trials_table(episodes, sizes)
-    name = ctx.kind.table_name(ctx.recipe)
+    name = table_name(ctx.recipe)
     write_text(ctx.run.tables / f"{name}.csv", table.to_csv(index=False))
     p = ctx.recipe.kind.params
     text = header(
@@ -291,11 +292,11 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     CSV also has the 95 % intervals. Then the claims check."""
     from insertctl.report.claims import check
     from insertctl.report.references import REFERENCES, claims
-    from insertctl.report.stats import wilson
+    from insertctl.stats import wilson
 
     reference = parent.recipe.report.reference
     paper = REFERENCES[reference][1] if reference != "none" else {}
-    parts = [pd.read_csv(v.run.tables / f"{v.kind.table_name(v.recipe)}.csv") for v in variants]
+    parts = [pd.read_csv(v.run.tables / f"{table_name(v.recipe)}.csv") for v in variants]
     long = pd.concat(parts, ignore_index=True)
     long["column"] = long["setting"] + " " + long["method"]
     cells, wide = [], {}
@@ -325,7 +326,7 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     frame = pd.DataFrame.from_dict(wide, orient="index")
     verdicts = check(claims(reference), frame)
     tables = parent.run.tables
-    name = parent.kind.table_name(parent.recipe)
+    name = table_name(parent.recipe)
     write_text(tables / f"{name}.csv", table.to_csv(index=False))
     write_text(tables / "claims.csv", verdicts.to_csv(index=False))
     text = header(

@@ -19,7 +19,7 @@ from collections import Counter, deque
 from collections.abc import Iterator
 from typing import Any, Protocol
 
-from insertctl.episodes.episode import EpisodeTask
+from insertctl.episodes.task import EpisodeTask
 from insertctl.errors import RunFailure
 from insertctl.runner.worker import Worker, WorkerSpec, serve_one
 
@@ -281,16 +281,3 @@ def _main_thread() -> bool:
     import threading
 
     return threading.current_thread() is threading.main_thread()
-
-
-BACKENDS = ("local", "ray")
-
-
-def make_backend(
-    name: str = "local", workers: int = 1, retries: int = 0, address: str | None = None
-) -> Backend:
-    if name == "ray":
-        from insertctl.runner.ray_backend import RayBackend
-
-        return RayBackend(workers, retries, address)
-    return LocalBackend(workers, retries)

@@ -23,7 +23,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from insertctl.episodes.episode import EpisodeTask
+from insertctl.episodes.task import EpisodeTask
 from insertctl.errors import RunFailure
 from insertctl.runner.backend import RESUME_HINT, Event, Result, schedule
 from insertctl.runner.worker import WorkerSpec

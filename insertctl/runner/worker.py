@@ -8,7 +8,7 @@ from __future__ import annotations
 import traceback
 from dataclasses import dataclass
 
-from insertctl.episodes.episode import EpisodeTask
+from insertctl.episodes.task import EpisodeTask
 
 
 @dataclass(frozen=True)

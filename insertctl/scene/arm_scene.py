@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from insertctl import parts
 from insertctl.scene.hole import HoleGeometry, create_board
-from insertctl.scene.impedance_arm import FLANGE_LINK, ImpedanceArm, ImpedanceParams
+from insertctl.scene.impedance_arm import FLANGE_LINK, ImpedanceParams
 
-GRAVITY = 9.81
 # the weld's parent frame is the flange link's centre of mass, 0.02 m up the link's z axis
 _COM_TO_FLANGE_M = 0.025
 
@@ -40,11 +40,16 @@ class PegOnArm:
         board_thickness_m: float = 0.03,
         board_friction: float = 1.0,
         max_speed_m_s: float = 2.0,
+        success_depth_m: float,
+        arm: str = "kuka_iiwa",
     ) -> None:
+        """`arm`: a torque_controlled robot of the registry, built as `cls(client, params)`;
+        `success_depth_m`: how deep the tip must go for `evaluate` to call it inserted."""
         from insertctl.objects.spec import Cylinder
 
         c = self.client = client
-        self.arm = ImpedanceArm(client, params)
+        self.arm = parts.ROBOTS.get(arm).load()(client, params)
+        self.success_depth = success_depth_m
         self.length, self.mass = length_m, mass_kg
         flange, self.down = self.arm.flange_pose()
         self.hole_xy = np.array([flange[0] + hole_offset_m[0], flange[1] + hole_offset_m[1]])
@@ -126,12 +131,18 @@ class PegOnArm:
         axis = np.array(self.client.getMatrixFromQuaternion(q)).reshape(3, 3)[:, 2]
         return np.array(pos) + axis * (self.length / 2)
 
-    def in_hole(self, depth_m: float) -> bool:
-        """Ground truth: the tip at least `depth_m` below the board's top face and inside the
-        hole's circle (a peg flung past the board's edge can be as low)."""
+    def evaluate(self) -> dict:
+        """Ground truth, the one definition of success: the tip at least `success_depth_m`
+        below the board's top face and inside the hole's circle (a peg flung past the board's
+        edge can be as low)."""
         tip = self.tip()
         off = np.hypot(tip[0] - self.hole_xy[0], tip[1] - self.hole_xy[1])
-        return self.top_z - tip[2] >= depth_m and off < self.hole_radius
+        depth = self.top_z - tip[2]
+        return {
+            "success": bool(depth >= self.success_depth and off < self.hole_radius),
+            "depth_m": float(depth),
+            "offset_m": float(off),
+        }
 
     def depth(self) -> float:
         """How far the tip is below the board's top face (m); negative above it."""

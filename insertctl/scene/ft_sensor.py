@@ -11,29 +11,8 @@ plus bias and Gaussian noise.
 from __future__ import annotations
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
 
-
-class FTSensorConfig(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    rate_hz: float = Field(
-        100.0,
-        gt=0,
-        le=2000,
-        description="Sample rate (the compliant-hand paper's FT-300 streams at 100 Hz).",
-    )
-    force_noise_n: float = Field(
-        0.0, ge=0, description="Std. dev. of Gaussian noise on each force axis."
-    )
-    torque_noise_nm: float = Field(
-        0.0, ge=0, description="Std. dev. of Gaussian noise on each torque axis."
-    )
-    force_bias_n: tuple[float, float, float] = Field(
-        (0.0, 0.0, 0.0), description="Constant force offset."
-    )
-    torque_bias_nm: tuple[float, float, float] = Field(
-        (0.0, 0.0, 0.0), description="Constant torque offset."
-    )
+from insertctl.recipe.schema import FTSensorConfig
 
 
 def to_sensor_frame(client, wrench_world_force, orn) -> list[float]:

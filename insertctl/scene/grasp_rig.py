@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import math
 
-from insertctl.scene.gripper import ParallelGripper
-from insertctl.scene.scene import GRAVITY, configure_physics
+from insertctl import parts
+from insertctl.scene.scene import configure_physics
+from insertctl.units import GRAVITY
 
 PALM_Z_M = 0.5
 PARK_M = (1.0, 0.0, 0.1)  # where the pegs not in use wait, far from the pads
@@ -22,7 +23,8 @@ class GraspRig:
         self.c = c = client
         self.recipe = recipe
         configure_physics(c, recipe.physics, recipe.physics.timestep_s)
-        self.gripper = ParallelGripper(c, recipe.scene.hand.params, [0, 0, PALM_Z_M])
+        hand = recipe.scene.hand  # a parallel_jaw hand (`insertctl.scene.hand.ParallelJaw`)
+        self.gripper = parts.HANDS.get(hand.name).load()(c, hand.params, [0, 0, PALM_Z_M])
         self.centre_z = PALM_Z_M - self.gripper.pad_depth_m  # the centred grasp's peg centre
         self.specs = objects
         self.pegs = {}

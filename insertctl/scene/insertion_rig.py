@@ -18,8 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from insertctl.scene.gripper import ParallelGripper
-from insertctl.scene.scene import configure_physics
+from insertctl import parts
+from insertctl.scene.ft_sensor import FTSensor, to_sensor_frame
+from insertctl.scene.hole import HoleGeometry, create_board
+from insertctl.scene.pivot_rig import PivotRig
+from insertctl.scene.scene import InvalidEpisode, configure_physics
 
 PARK = (0.1, 0.0, 0.3)
 PALM_MASS_KG = 0.3
@@ -51,37 +54,35 @@ class InsertionRig:
     trial after another one would not be the same trial: a seeded trial must not depend on
     which trials its worker ran before."""
 
-    def __init__(self, recipe, spec, client) -> None:
-        from insertctl.planner.pivot import plan_pivot
-        from insertctl.scene.hole import HoleGeometry
+    def __init__(self, recipe, spec, client, plan) -> None:
+        """`plan`: the peg's pivot plan (`insertctl.planner.pivot.plan_pivot`)."""
 
         self.c = client
         self.recipe, self.spec = recipe, spec
         p = self.p = recipe.kind.params
         self.dt = recipe.physics.timestep_s
-        self.plan = plan_pivot(spec, p.pivot)
+        self.plan = plan
         self.L, self.W = spec.height_mm * 1e-3, spec.shape.width_mm * 1e-3
         hole = recipe.scene.hole
         self.hole_geo = HoleGeometry.for_shape(spec.shape, hole.clearance_for(spec) * 1e-3,
                                                hole.board_size_mm * 1e-3, hole.thickness_mm * 1e-3)  # fmt: skip
         self.hole_xy = np.array([p.hole_x_mm * 1e-3, 0.0])
         self.board_top = hole.thickness_mm * 1e-3
+        self.board_half = hole.board_size_mm / 2 * 1e-3
         self.reset()
 
     def _build(self) -> None:
-        from insertctl.scene.hole import create_board
-        from insertctl.scene.pivot_rig import PivotRig
-        from insertctl.scene.robot import FloatingWrist
-
         c, p, recipe = self.c, self.p, self.recipe
         c.resetSimulation()
         configure_physics(c, recipe.physics, recipe.physics.timestep_s)
         self.pivot = PivotRig(c, self.spec, p.pivot_rig, p.pivot)
         for body in create_board(c, self.hole_geo, recipe.scene.hole.friction):
             c.resetBasePositionAndOrientation(body, [*self.hole_xy, self.board_top], [0, 0, 0, 1])
-        self.gripper = ParallelGripper(c, recipe.scene.hand.params, PARK, palm_orn(c, 0.0),
-                                       palm_mass=PALM_MASS_KG)  # fmt: skip
-        self.wrist = FloatingWrist(recipe.scene.robot.params)
+        # a parallel_jaw hand (`insertctl.scene.hand.ParallelJaw`) on a cartesian_wrist robot
+        hand, robot = recipe.scene.hand, recipe.scene.robot
+        self.gripper = parts.HANDS.get(hand.name).load()(c, hand.params, PARK, palm_orn(c, 0.0),
+                                                         palm_mass=PALM_MASS_KG)  # fmt: skip
+        self.wrist = parts.ROBOTS.get(robot.name).load()(robot.params)
         self.wrist.attach(c, self.gripper.body, [0, 0, 0], PARK, palm_orn(c, 0.0))
         self.peg = self.pivot.peg
 
@@ -100,6 +101,19 @@ class InsertionRig:
             axis = -axis
         return PegState(np.array(pos), math.atan2(axis[0], axis[2]), axis)
 
+    def evaluate(self) -> dict:
+        """The one definition of success: the peg's lowest point at least the kind's
+        `full_depth_mm` below the board's top face, and within the board (a peg beside it, on
+        the table, is as low)."""
+        s = self.peg_state()
+        tip = s.centre - s.axis * self.L / 2
+        depth = self.board_top - tip[2]
+        over = np.abs(tip[:2] - self.hole_xy).max() < self.board_half
+        return {
+            "success": bool(over and depth * 1e3 >= self.p.full_depth_mm),
+            "depth_m": float(depth),
+        }
+
     def step(self, n: int = 1) -> None:
         for _ in range(n):
             self.c.stepSimulation()
@@ -109,8 +123,6 @@ class InsertionRig:
             not all(math.isfinite(x) for x in v)
             or max(abs(x) for x in v) > self.recipe.physics.max_speed_m_s
         ):
-            from insertctl.scene.scene import InvalidEpisode
-
             raise InvalidEpisode("the peg moved at an exploding speed")
 
     # ---- wrist ---------------------------------------------------------------------------
@@ -196,8 +208,6 @@ class InsertionRig:
         physics steps, plus bias and noise, at `scene.ft_sensor.rate_hz`) is read through
         the descent, tared on the hovering hand. (inserted, depth reached in mm, time to
         insert in s, the contact force's peak and mean along the wrist axis in N)."""
-        from insertctl.scene.ft_sensor import FTSensor, to_sensor_frame
-
         p = self.p
         dx, dz, dth = belief[0] * 1e-3, belief[1] * 1e-3, math.radians(belief[2])
         phi = -dth
@@ -231,9 +241,9 @@ class InsertionRig:
                 tare = sample[2] if tare is None else tare
                 forces.append(sample[2] - tare)
                 acc[:], k = 0.0, 0
-            s = self.peg_state()
-            depth = self.board_top - (s.centre[2] - s.axis[2] * self.L / 2)
-            if depth * 1e3 >= p.full_depth_mm:
+            now = self.evaluate()
+            depth = now["depth_m"]
+            if now["success"]:
                 inserted = True
                 break
         f = np.abs(forces) if forces else np.zeros(1)

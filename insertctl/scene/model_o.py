@@ -123,6 +123,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from insertctl.later import added_later
+from insertctl.scene.hand import TendonHand
 from insertctl.units import deg_to_rad, g_to_kg, mm_to_m
 
 # explicit viscous joint damping stays stable while c dt / I <= this, I the distal link's
@@ -308,8 +309,43 @@ def max_pad_shear(p: ModelOParams, timestep_s: float) -> float:
     return g_to_kg(p.pad_mass_g) * (PAD_OMEGA_DT / timestep_s) ** 2
 
 
-class ModelO:
+def recipe_problems(hand: ModelOParams, recipe) -> list[str]:
+    """The time step and damping this hand is stable under, and the friction its pads need
+    of the solver (registry `checks`)."""
+    out = []
+    if recipe.physics.solver == "dantzig":
+        out += [
+            f"scene.hand.params.{key}: Bullet's Dantzig solver (physics.solver) leaves torsional and rolling friction unsolved, so {getattr(hand, key):g} mm would do nothing; set it to 0, or physics.solver to sequential_impulse"
+            for key in ("pad_spin_mm", "pad_roll_mm")
+            if getattr(hand, key) > 0
+        ]
+    longest = max_timestep(hand)
+    if longest is not None and recipe.physics.timestep_s > longest:
+        out.append(
+            f"physics.timestep_s: {recipe.physics.timestep_s:.4g} s is too long for model_o's servo-held tendon (at most {longest:.4g} s; or soften scene.hand.params.tendon_stiffness_n_m)"
+        )
+    most = max_damping(hand, recipe.physics.timestep_s)
+    if hand.joint_damping_nms_rad > most:
+        out.append(
+            f"scene.hand.params.joint_damping_nms_rad: {hand.joint_damping_nms_rad:g} is more than an explicit step of {recipe.physics.timestep_s:.4g} s keeps stable with {hand.link_mass_g:g} g links (at most {most:.3g}; or heavier links, or a shorter step)"
+        )
+    pad_c = pad_damping_dt_per_mass(hand, recipe.physics.timestep_s)
+    if hand.pad_shear_n_m > 0 and pad_c > DAMPING_DT_PER_INERTIA:
+        out.append(
+            f"scene.hand.params.pad_damping_ns_m: {hand.pad_damping_ns_m:g} is more than an explicit step of {recipe.physics.timestep_s:.4g} s keeps stable with {hand.pad_mass_g:g} g pads (c dt / m at most {DAMPING_DT_PER_INERTIA:g}; or heavier pads, or a shorter step)"
+        )
+    stiffest = max_pad_shear(hand, recipe.physics.timestep_s)
+    if hand.pad_shear_n_m > stiffest:
+        out.append(
+            f"scene.hand.params.pad_shear_n_m: {hand.pad_shear_n_m:g} N/m is stiffer than an explicit step of {recipe.physics.timestep_s:.4g} s resolves with {hand.pad_mass_g:g} g pads (at most {stiffest:.4g}; or heavier pads, or a shorter step)"
+        )
+    return out
+
+
+class ModelO(TendonHand):
     """The hand's bodies and tendon actuation; built into each fresh Bullet world."""
+
+    actuated = True
 
     def __init__(self, params: ModelOParams) -> None:
         p = self.params = params

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from insertctl.scene.scene import GRAVITY
+from insertctl.units import GRAVITY
 
 
 class PivotRigParams(BaseModel):

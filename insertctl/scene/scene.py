@@ -20,15 +20,16 @@ import numpy as np
 import shapely
 from shapely import affinity
 
+from insertctl import parts
 from insertctl.objects.spec import ObjectSpec
+from insertctl.recipe.loader import typed
 from insertctl.recipe.schema import Recipe
 from insertctl.scene.body import ObjectGeometry, create_object_body
 from insertctl.scene.client import BulletClient, held_output
 from insertctl.scene.ft_sensor import FTSensor, to_sensor_frame
 from insertctl.scene.hole import HoleGeometry, create_board
-from insertctl.units import deg_to_rad, mm_to_m
+from insertctl.units import GRAVITY, deg_to_rad, mm_to_m
 
-GRAVITY = 9.81
 _ORIGIN = (0.0, 0.0, 0.0)
 
 
@@ -73,9 +74,6 @@ class InvalidEpisode(Exception):
 
 class InsertionScene:
     def __init__(self, recipe: Recipe, objects: dict[str, ObjectSpec], gui: bool = False) -> None:
-        from insertctl import parts
-        from insertctl.recipe.loader import typed
-
         self.recipe = typed(recipe)
         sc = recipe.scene
         self.geometry = {
@@ -123,8 +121,7 @@ class InsertionScene:
         self.object_name = object_name
         geom = self.geometry[object_name]
         self.geom = geom
-        if hasattr(self.hand, "set_object"):
-            self.hand.set_object(geom.height)
+        self.hand.set_object(geom.height)
         self.hole = self.holes[hole or object_name]
         hole_cfg = self.recipe.scene.hole
         depth = mm_to_m(hole_cfg.depth_mm) if hole_cfg.depth_mm is not None else None
@@ -150,14 +147,13 @@ class InsertionScene:
         self._link_compensation = self._in_palm_frame(self._compensation, flange_orn)
         self.target_pos, self.target_orn = list(flange_pos), list(flange_orn)
         self.force_limit = self.robot.params.free_space_force_n
-        self._actuate = getattr(self.hand, "actuate", None)
+        self._actuate = self.hand.actuate if self.hand.actuated else None
         self._grasped = self.in_grasp()  # where the grasp puts the object
-        if hasattr(self.hand, "close"):  # a hand whose fingers close on the object
-            self.hand.close(self)
-            # a grasp that never held (a tilted object the fingers did not close around) is
-            # lost here, not at the first sample, a second of free fall later
-            if lost := self.dropped(" as the fingers closed on it"):
-                raise InvalidEpisode(lost)
+        self.hand.close(self)
+        # a grasp that never held (a tilted object the fingers did not close around) is lost
+        # here, not at the first sample, a second of free fall later
+        if lost := self.dropped(" as the fingers closed on it"):
+            raise InvalidEpisode(lost)
         self.time_s = 0.0
         self._tick_index = 0
         self._step_index = 0
@@ -293,7 +289,7 @@ class InsertionScene:
         moved sideways from, where the grasp put it by more than the hand's `drop_mm` (in the
         palm frame). Sliding up into the hand is not a drop: the palm stops it. `when` says
         when, in the reason."""
-        limit = getattr(self.hand, "drop_distance", None)
+        limit = self.hand.drop_distance
         if limit is None:
             return ""
         now, then = self.in_grasp(), self._grasped

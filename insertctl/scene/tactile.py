@@ -183,3 +183,19 @@ def pad_images(sensor: GelSight, face: Face, views, rng: np.random.Generator | N
         )
         for v in views
     ]
+
+
+def downsample(image: np.ndarray, k: int) -> np.ndarray:
+    """Mean over k × k pixel blocks (uint8 in, uint8 out)."""
+    if k == 1:
+        return image
+    h, w, ch = image.shape
+    blocks = image.reshape(h // k, k, w // k, k, ch).mean(axis=(1, 3), dtype=np.float32)
+    return np.rint(blocks).astype(np.uint8)
+
+
+def decode_images(rows) -> np.ndarray:
+    """(N, 2, h, w, 3) uint8 from a pairs table's image columns."""
+    h, w = int(rows["image_h"].iloc[0]), int(rows["image_w"].iloc[0])
+    flat = np.frombuffer(b"".join(rows["images"]), dtype=np.uint8)
+    return flat.reshape(len(rows), 2, h, w, 3)

@@ -29,7 +29,6 @@ scene:
   robot:
     name: kuka_iiwa
     params: {stiffness_n_m: 400, stiffness_nm_rad: 2, damping_factor: 2}
-  hand: {name: rigid_holder}
   ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
   objects: [steel_peg]
   hole: {construction: box_ring, ring_boxes: 32, board_size_mm: 120, thickness_mm: 30}

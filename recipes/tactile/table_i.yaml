@@ -17,7 +17,6 @@ kind:
     store_downsample: 4     # 320 x 240 sensor images, stored and learned at 80 x 60
 
 scene:
-  robot: {name: floating}
   hand:
     name: parallel_gripper
     params: {stroke_mm: 34, grip_force_n: 20, finger_friction: 1.0}

@@ -1,52 +1,15 @@
-"""One insertion episode, and the task description that seeds it."""
+"""One glance-loop episode (compliant-hand paper III): its steps and its seeded run."""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 
 import numpy as np
 
+from insertctl.episodes.task import EpisodeTask
 from insertctl.recipe.schema import UncertaintyConfig
 from insertctl.scene.scene import InvalidEpisode
 from insertctl.units import deg_to_rad, m_to_mm, mm_to_m, rad_to_deg
-
-STAGE_CODES = {"collect": 1, "eval": 2, "show": 3}
-
-
-@dataclass(frozen=True)
-class EpisodeTask:
-    """The unit of work: one whole episode. Its numbers depend only on these fields + the recipe."""
-
-    stage: str
-    episode_id: int  # unique within the stage; results are ordered by it
-    object_name: str
-    object_index: int
-    trial: int  # index of the episode for this object; same trial → same initial error
-    controller_index: int  # into the stage's controller list
-
-    @property
-    def key(self) -> str:
-        return f"{self.episode_id:06d}"
-
-    def record(self, controller: str) -> dict:
-        """The fields every episode record starts with: which episode this was."""
-        return {
-            "stage": self.stage,
-            "episode_id": self.episode_id,
-            "object_name": self.object_name,
-            "object_index": self.object_index,
-            "trial": self.trial,
-            "controller_index": self.controller_index,
-            "controller": controller,
-        }
-
-    def rngs(self, seed: int) -> tuple[np.random.Generator, np.random.Generator]:
-        """(initial-error generator, run generator). The initial error does not depend on the
-        controller, so controllers are compared on the same starts."""
-        base = [seed, STAGE_CODES[self.stage], self.object_index, self.trial]
-        init = np.random.default_rng(np.random.SeedSequence(base))
-        run = np.random.default_rng(np.random.SeedSequence([*base, self.controller_index + 1]))
-        return init, run
 
 
 def sample_error(rng: np.random.Generator, u: UncertaintyConfig) -> np.ndarray:
@@ -141,15 +104,12 @@ class GlanceEpisode:
 def run_episode(
     scene, task: EpisodeTask, glance_primitive, controller, recipe, classifier=None
 ) -> tuple[dict, list[dict]]:
-    """One seeded episode of the stage, driven through `insertctl/GlanceInsertion-v0` (the
-    environment around this scene): its reset, then a step per glance with the controller's
-    action in metres and radians."""
-    from insertctl.envs.glance_insertion import GlanceInsertionEnv
-
+    """One seeded episode of the stage: `GlanceEpisode.begin`, then a step per glance with the
+    controller's action in metres and radians, as `insertctl/GlanceInsertion-v0` steps the
+    same `GlanceEpisode` (an invalid state ends the episode here)."""
     init_rng, run_rng = task.rngs(recipe.seed)
     error0 = sample_error(init_rng, recipe.uncertainty)
-    env = GlanceInsertionEnv.around(scene, glance_primitive, recipe, classifier)
-    episode = env.episode
+    episode = GlanceEpisode(scene, glance_primitive, recipe, classifier)
     goes_on = getattr(controller, "continues_after_insertion", False)
     glances: list[dict] = []
     split = (
@@ -158,7 +118,7 @@ def run_episode(
         else "train"
     )
     try:
-        env.begin(task.object_name, error0, run_rng)
+        episode.begin(task.object_name, error0, run_rng)
         if hasattr(controller, "begin"):  # a controller with a memory (a_{t-1}) starts afresh
             controller.begin()
         glance = episode.glance
@@ -170,7 +130,7 @@ def run_episode(
                 break
             action = controller.act(glance, run_rng)
             try:
-                env.step_metric(action, raise_invalid=True, aim=getattr(controller, "aim", None))
+                episode.advance(action, aim=getattr(controller, "aim", None))
             finally:  # the move made: the action, or the aim that replaced it once lifted
                 move = episode.move
                 glances[-1].update(

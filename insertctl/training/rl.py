@@ -24,35 +24,21 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from pathlib import Path
-from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
 
-from insertctl.model.curriculum import Curriculum, CurriculumParams
-from insertctl.model.td3 import TD3, Policy, TD3Params, weights
-
-
-class RLTrainParams(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    method: Literal["rl", "resrl"] = Field("resrl", description="rl: pi_phi alone; resrl: eq. (4).")
-    episodes: int = Field(320, ge=1, le=100_000, description="Training episodes (the paper: 320).")
-    frozen_episodes: int = Field(
-        30, ge=0, description="The actor is frozen while the critics learn (the paper: 30)."
-    )
-    checkpoint_every: int = Field(
-        10, ge=1, description="Episodes between checkpoints (at the end of a round)."
-    )
-    rollout_batch: int = Field(
-        4,
-        ge=1,
-        le=256,
-        description="Episodes per round: played with one copy of the actor (by the train stage's workers, in parallel), then learnt from in episode order. The numbers depend on it, never on the number of workers.",
-    )
-    td3: TD3Params = Field(default_factory=TD3Params, description="The agent's settings.")
-    curriculum: CurriculumParams | None = Field(
-        None, description="Object-hole levels, easy to hard (None: objects drawn at random)."
-    )
+from insertctl import parts
+from insertctl.controller.dfc import DirectForceController
+from insertctl.controller.params import DFCParams
+from insertctl.envs.glance_insertion import GlanceInsertionEnv
+from insertctl.episodes.glance_episode import sample_error
+from insertctl.model.curriculum import Curriculum
+from insertctl.model.params import RLTrainParams, TD3ModelParams
+from insertctl.model.tcn import _observations, tcn_state
+from insertctl.model.td3 import TD3, Policy, weights
+from insertctl.runner.worker import exit_with_parent, pack_recipe, unpack_recipe
+from insertctl.scene.scene import InsertionScene
+from insertctl.units import m_to_mm, rad_to_deg
 
 
 def _save_atomic(path: Path, state: dict) -> None:
@@ -76,20 +62,20 @@ class Rollout:
     def __init__(self, env, policy: Policy | None, seed: int, prior: Callable | None) -> None:
         self.env, self.policy, self.seed, self.prior = env, policy, int(seed), prior
 
-    def _action(self, glance, a_rl: np.ndarray) -> np.ndarray:
-        """The executed action in [-1, 1]^3: pi_phi's, plus pi_f's on position (eq. 4)."""
+    def _action(self, info: dict | None, a_rl: np.ndarray) -> np.ndarray:
+        """The executed action in [-1, 1]^3: pi_phi's, plus pi_f's on position (eq. 4), from
+        the glance the environment's `info` reports."""
         a = a_rl.astype(np.float64)
         if self.prior is not None:
-            dx, dy = self.prior(glance)[:2]
+            dx, dy = self.prior(info)[:2]
             a[0] += dx / self.env.step_m
             a[1] += dy / self.env.step_m
         return np.clip(a, -1.0, 1.0)
 
     def play(self, i: int, pairs: list | None, explore: bool = True) -> tuple[dict, list[dict]]:
         """Episode i with (object, hole) drawn from `pairs` (None: each training object in its
-        own hole): its log row and its transitions, in order."""
-        from insertctl.episodes.episode import sample_error
-
+        own hole): its log row and its transitions, in order. The environment is driven by
+        its `reset(options=...)` and `step()` alone."""
         env, policy = self.env, self.policy
         rng = np.random.default_rng([self.seed, i])
         if pairs is None:
@@ -97,24 +83,24 @@ class Rollout:
         else:
             obj, hole = pairs[int(rng.integers(len(pairs)))]
         error = sample_error(rng, env.recipe.uncertainty)
-        run_rng = np.random.default_rng([self.seed, i, 1])
+        options = {"object_name": obj, "hole": hole, "error": error, "run_seed": [self.seed, i, 1]}
         noise_rng = np.random.default_rng([self.seed, i, 2])
-        _, info = env._safe_begin(obj, error, run_rng, hole=None if hole == obj else hole)
+        obs_flat, info = env.reset(options=options)
         prev = np.zeros(3, np.float32)
         ret, transitions = 0.0, []
-        done = env.episode.done  # a first glance that exploded ends the episode at once
+        done = bool(info["outcome"])  # a first glance that exploded ends the episode at once
+        k = env.recipe.glance.params.n_bins
         while not done:
-            glance = env.episode.glance
-            obs = np.asarray(glance.encoded, np.float32)
+            obs = obs_flat[: k * 6].reshape(k, 6)  # the glance, without the previous action
             a_rl = policy.act(obs, prev, noise_rng, explore=explore)
-            a = self._action(glance, a_rl)
-            _, reward, terminated, truncated, next_info = env.step(a)
+            a = self._action(info, a_rl)
+            obs_flat, reward, terminated, truncated, next_info = env.step(a)
             done = terminated or truncated
             ret += reward
             transitions.append(
                 dict(
                     obs=obs, prev_action=prev, action=a_rl, reward=reward,
-                    next_obs=np.asarray(env.episode.glance.encoded, np.float32),
+                    next_obs=obs_flat[: k * 6].reshape(k, 6),
                     next_prev_action=a, error=info["error"], next_error=next_info["error"],
                     done=float(terminated),
                 )
@@ -124,10 +110,10 @@ class Rollout:
             "episode": i,
             "object_name": obj,
             "hole": hole,
-            "outcome": env.episode.outcome,
-            "success": env.episode.outcome == "success",
+            "outcome": info["outcome"],
+            "success": info["outcome"] == "success",
             "return": round(float(ret), 6),
-            "n_glances": int(env.episode.n_glances),
+            "n_glances": int(info["n_glances"]),
         }
         return row, transitions
 
@@ -250,8 +236,6 @@ def _start_worker(setup: dict) -> None:
 
     import torch
 
-    from insertctl.runner.worker import exit_with_parent, unpack_recipe
-
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the learner stops the pool on Ctrl-C
     exit_with_parent()
     torch.set_num_threads(1)
@@ -301,7 +285,6 @@ def rollout_setup(
     recipe, objects: dict, agent: TD3, arch: dict, prior: dict | None, seed: int
 ) -> dict:
     """What an environment worker builds its Rollout from, as plain data."""
-    from insertctl.runner.worker import pack_recipe
 
     recipe_json, objects_json = pack_recipe(recipe, objects)
     return {
@@ -317,15 +300,13 @@ def rollout_setup(
 
 def dfc_prior(prior: dict) -> Callable:
     """pi_f of eq. (4): Direct Force Control with the fitted K_p (`prior`: kp_mm_per_n,
-    max_step_mm), on a glance."""
-    from insertctl.controller.dfc import DirectForceController
-    from insertctl.controller.params import DFCParams
+    max_step_mm), on the push-down force and wrist yaw of the glance environment's `info`."""
 
     dfc = DirectForceController(
         DFCParams(kp_source="trained", max_step_mm=prior["max_step_mm"]),
         {"dfc_gain": {"kp_mm_per_n": list(prior["kp_mm_per_n"])}},
     )
-    return lambda glance: dfc.act(glance, None)
+    return lambda info: dfc.on_reading(info["pushdown_force_n"], info["flange_yaw_rad"])
 
 
 def bootstrap_actor(
@@ -341,8 +322,6 @@ def bootstrap_actor(
     a = clip(-e~ * y_half / bounds) on `glances` (B, K, 6), with a_{t-1} drawn uniformly.
     Returns the head's final mean squared error. step_bounds: (mm, mm, deg) of a = +-1."""
     import torch
-
-    from insertctl.model.tcn import tcn_state
 
     arrays = sl_model["arrays"]
     trunk = agent.actor.tcn
@@ -368,30 +347,6 @@ def bootstrap_actor(
     return float(loss.detach())
 
 
-# ---- the train stage's `td3` model ---------------------------------------------------------
-class TD3ModelParams(RLTrainParams):
-    """A TD3 agent trained in the train stage on the recipe's environment."""
-
-    bootstrap: str | None = Field(
-        "bootstrap_tcn",
-        description="An SL localisation TCN (a train.models label listed before this one) the actor starts from, as the paper's SL policy on 350 random-policy glances; null: a fresh actor.",
-    )
-    bootstrap_glances: int = Field(
-        350, ge=1, description="Collected glances the actor's head is fitted on (the paper: 350)."
-    )
-    prior: str = Field(
-        "dfc_gain",
-        description="resrl: the dfc_gain model (a train.models label) giving K_p of pi_f.",
-    )
-    prior_max_step_mm: float = Field(10.0, gt=0, description="resrl: pi_f's planar step bound.")
-    channels: int = Field(32, ge=4, le=1024, description="A fresh actor's TCN channels.")
-    blocks: int = Field(3, ge=1, le=8, description="A fresh actor's TCN blocks.")
-    seed: int = Field(0, ge=0, description="The agent's seed (added to the recipe's).")
-
-    def required_models(self) -> list[str]:
-        return [m for m in (self.bootstrap, self.prior if self.method == "resrl" else None) if m]
-
-
 def training_objects(recipe) -> list[str]:
     """The scene's objects that are not collected for test only."""
     test = set(recipe.collect.test_objects)
@@ -401,16 +356,11 @@ def training_objects(recipe) -> list[str]:
 def training_env(recipe, objects: dict):
     """The glance environment over the recipe's training objects (`objects`: the loaded
     specs), as the train stage plays its RL episodes."""
-    from insertctl import parts
-    from insertctl.envs.glance_insertion import GlanceInsertionEnv
-    from insertctl.scene.scene import InsertionScene
 
     names = training_objects(recipe)
     scene = InsertionScene(recipe, {n: objects[n] for n in names})
     primitive = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
-    env = GlanceInsertionEnv.around(scene, primitive, recipe)
-    env.objects = names
-    return env
+    return GlanceInsertionEnv.around(scene, primitive, recipe, objects=names)
 
 
 def fit_td3(glances, params: TD3ModelParams, session) -> dict:
@@ -420,9 +370,6 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
     import time
 
     import torch
-
-    from insertctl.model.tcn import _observations
-    from insertctl.units import m_to_mm, rad_to_deg
 
     # one thread: the batches are small and the simulation between updates runs on one core
     torch.set_num_threads(1)

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 from insertctl.objects.spec import ObjectSpec
+from insertctl.recipe.schema import Recipe
+from insertctl.scene import probe
+from insertctl.scene.scene import InsertionScene
 
 COLUMNS = [
     "name",
@@ -30,10 +33,6 @@ def describe_shape(spec: ObjectSpec) -> str:
 
 def felt_clearance_mm(spec: ObjectSpec) -> float:
     """Free sideways travel of the centred, inserted object at its simulated clearance."""
-    from insertctl.recipe.schema import Recipe
-    from insertctl.scene import probe
-    from insertctl.scene.scene import InsertionScene
-
     recipe = Recipe.model_validate(
         {"name": "probe", "scene": {"objects": [spec.name]}, "controller": {"name": "random"}}
     )
