@@ -15,8 +15,8 @@ from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
 
-from insertctl.atomic import write_json, write_text
-from insertctl.errors import DamagedFile, InvalidInput
+from insertctl.atomic import write_atomic, write_json, write_text
+from insertctl.errors import DamagedFile, InvalidInput, RunFailure
 
 CODE_PATHS = ["insertctl", "recipes", "objects", "pyproject.toml"]
 PACKAGES = [
@@ -195,8 +195,6 @@ def write_model(models_dir: Path, name: str, record: dict, arrays: dict | None) 
 
     import numpy as np
 
-    from insertctl.atomic import write_atomic, write_json
-
     record = dict(record)
     if arrays:
         buf = io.BytesIO()
@@ -214,8 +212,6 @@ def read_models(models_dir: Path, names: list[str]) -> dict:
     import io
 
     import numpy as np
-
-    from insertctl.errors import RunFailure
 
     models = {}
     for name in names:

@@ -6,8 +6,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from insertctl import parts
+from insertctl.atomic import write_atomic
 from insertctl.episodes.glance_episode import run_episode
+from insertctl.episodes.kind import build_controllers
 from insertctl.recipe.loader import Loaded
+from insertctl.scene.scene import InsertionScene
+from insertctl.stages import Context, load_models, stage_tasks
 
 FRAME_EVERY_TICKS = 5  # 20 frames per simulated second at 100 Hz
 WIDTH, HEIGHT = 320, 240
@@ -80,13 +85,8 @@ def show_episode(
     gui: bool,
     out: Path,
 ) -> dict:
-    from insertctl import parts
-    from insertctl.scene.scene import InsertionScene
-
     recipe = loaded.recipe
     comp = recipe.controllers()[controller_index]
-    from insertctl.episodes.kind import build_controllers
-    from insertctl.stages import Context, load_models, stage_tasks
 
     ctx = Context(loaded, out, 1, False, True)
     # the same check as the eval stage: models trained with the current settings only
@@ -117,8 +117,6 @@ def show_episode(
         f"{object_name} with {comp.key}: {episode['outcome']} after {episode['n_glances']} glance(s), {episode['sim_time_s']:.1f} s simulated"
     )
     if recorder is not None:
-        from insertctl.atomic import write_atomic
-
         frames = recorder.frames or [recorder.grab()]
         write_atomic(
             record,

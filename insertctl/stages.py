@@ -22,17 +22,20 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from insertctl import parts
 from insertctl.atomic import write_json, write_parquet
 from insertctl.episodes.kind import kind_of
 from insertctl.episodes.task import EpisodeTask
 from insertctl.errors import DamagedFile, InvalidInput, RunFailure
 from insertctl.later import drop_later_defaults
+from insertctl.progress import progress_bar
 from insertctl.recipe.loader import Loaded, resolved_yaml, section
 from insertctl.report import paper
 from insertctl.report.paper import table_name
 from insertctl.rundir import (
     COLLECT_REMEDY,
     RunDir,
+    RunLock,
     git_commit,
     read_json,
     read_models,
@@ -101,7 +104,6 @@ class Context:
 
     def lock(self):
         """The run lock of this context's recipe (a variant's is its recipe's)."""
-        from insertctl.rundir import RunLock
 
         out = self.run.root.parent.parent if self.variant else self.run.root.parent
         return RunLock(out, self.recipe.name, self.run.command)
@@ -365,7 +367,6 @@ def run_episodes(ctx: Context, stage: str, models: dict, settings: dict) -> None
     before = _made(done)
     code = _code_id(git_commit())
     spec = WorkerSpec.of(ctx.loaded, controllers, models)
-    from insertctl.progress import progress_bar
 
     backend = ctx.backend.describe()
     workers = max(1, min(backend.get("workers", ctx.workers), len(todo)))
@@ -568,8 +569,6 @@ def collect(ctx: Context) -> None:
 
 
 def train(ctx: Context) -> None:
-    from insertctl import parts
-
     if ctx.upstream is not None:
         return _from_upstream(ctx, "train")
     started = time.time()

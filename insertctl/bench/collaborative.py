@@ -35,7 +35,13 @@ from typing import Any
 import numpy as np
 
 from insertctl.atomic import write_json
+from insertctl.bench.provenance import stamp
+from insertctl.controller.orientation import rotate_by
+from insertctl.episodes.collaborative import CollaborativeWorker, Rates
+from insertctl.model.gmm import ConditionalGMM
+from insertctl.recipe.loader import load_recipe, typed
 from insertctl.scene.client import import_pybullet
+from insertctl.scene.impedance_arm import FLANGE_LINK
 
 pb = import_pybullet()  # quiet
 RECIPE = Path("recipes/collaborative/table_i.yaml")
@@ -44,9 +50,6 @@ SECONDS = 6.0
 
 
 def _setup(recipe_path: Path):
-    from insertctl.episodes.collaborative import CollaborativeWorker, Rates
-    from insertctl.recipe.loader import load_recipe, typed
-
     loaded = load_recipe(recipe_path)
     typed(loaded.recipe)
     worker = CollaborativeWorker(loaded.recipe, loaded.objects, [], {})
@@ -56,7 +59,6 @@ def _setup(recipe_path: Path):
 
 def _commands(scene, rates) -> list[tuple[list[float], tuple]]:
     """(tip reference, orientation) per control step."""
-    from insertctl.controller.orientation import rotate_by
 
     c = scene.client
     orn = c.multiplyTransforms([0, 0, 0], c.getQuaternionFromEuler([TILT_RAD, 0, 0]), [0, 0, 0], scene.down)[1]  # fmt: skip
@@ -88,8 +90,6 @@ class Raw:
     (a second `PegOnArm` in its own client; building is not timed)."""
 
     def __init__(self, scene, state: int) -> None:
-        from insertctl.scene.impedance_arm import FLANGE_LINK
-
         self.scene, self.state = scene, state
         self.k = {"physicsClientId": scene.client.id}
         self.arm, self.peg, self.weld, self.link = (
@@ -179,8 +179,6 @@ def gmm_step_us(queries: int = 2000, rounds: int = 5) -> dict[str, float]:
     """Per-query µs of GMR and of a conditional sample, K = 6 over (φ, ω), best of rounds."""
     from sklearn.mixture import GaussianMixture
 
-    from insertctl.model.gmm import ConditionalGMM
-
     rng = np.random.default_rng(0)
     phi = rng.normal(0, [1, 1, 3, 0.1, 0.1, 0.01], size=(3000, 6))
     omega = np.column_stack([-2 * phi[:, 3], -2 * phi[:, 4], 0.1 * phi[:, 5]])
@@ -255,7 +253,6 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.rounds < 1:
         ap.error("--rounds must be >= 1")
-    from insertctl.bench.provenance import stamp
 
     t0 = time.perf_counter()
     res = measure(args.recipe, args.rounds) | gmm_step_us()

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from insertctl.atomic import write_json
+from insertctl.bench.provenance import stamp
 from insertctl.glance.vertical_press import VerticalPress
 from insertctl.recipe.loader import load_recipe
 from insertctl.scene.body import center_of_mass, piece_obj
@@ -590,7 +591,6 @@ def main(argv: list[str] | None = None) -> int:
         args.recipe, max(2, args.rounds // 2), args.glances, max(1, args.repetitions // 2)
     )
     res["cli_help_s"] = cli_help_seconds()
-    from insertctl.bench.provenance import stamp
 
     stamp(res, t0, argv, "insertctl.bench.core")
     write_json(args.out, res)

@@ -45,6 +45,8 @@ from insertctl.recipe.loader import load_recipe, standalone
 from insertctl.runner.backends import make_backend
 from insertctl.runner.worker import WorkerSpec
 from insertctl.scene.model_o import FINGER_NAMES
+from insertctl.scene.scene import InsertionScene
+from insertctl.stages import stage_tasks
 from insertctl.stats import wilson
 
 RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_iii.yaml"
@@ -124,7 +126,6 @@ def at_limit(q_deg, lo: float, hi: float) -> list[str]:
 def grasp_posture(loaded, objects: list[str]) -> dict:
     """Finger joint angles (deg; thumb, finger a, finger b, proximal then distal) once the
     hand has grasped each object in free space, and the joints resting on a limit."""
-    from insertctl.scene.scene import InsertionScene
 
     out = {}
     with InsertionScene(loaded.recipe, loaded.objects) as scene:
@@ -142,8 +143,6 @@ def grasp_posture(loaded, objects: list[str]) -> dict:
 
 
 def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dict:
-    from insertctl.stages import stage_tasks
-
     settings = [
         # its own episodes (Table III's glances are Table II's collection) on the training
         # objects, drawn as Table III's own collection drew them until code f1a9541

@@ -17,6 +17,12 @@ import shlex
 import sys
 import time
 
+from insertctl.bench.calibration import spin
+from insertctl.recipe.schema import PhysicsConfig
+from insertctl.rundir import git_commit, versions
+from insertctl.scene.client import BulletClient
+from insertctl.scene.scene import configure_physics
+
 REFERENCE_STEPS = 2000
 REFERENCE_SPIN = 1_000_000
 REFERENCE_ROUNDS = 5
@@ -36,9 +42,6 @@ def reference_bullet_steps_per_s(steps: int = REFERENCE_STEPS, rounds: int = REF
     of a recipe that sets none (1/240 s, 50 iterations of Bullet's sequential-impulse solver,
     its 20 mm contact threshold: set here, since an earlier recipe in this process may have
     changed that process-wide value), DIRECT, best of `rounds`."""
-    from insertctl.recipe.schema import PhysicsConfig
-    from insertctl.scene.client import BulletClient
-    from insertctl.scene.scene import configure_physics
 
     physics = PhysicsConfig()
     with BulletClient() as c:
@@ -61,7 +64,6 @@ def reference_bullet_steps_per_s(steps: int = REFERENCE_STEPS, rounds: int = REF
 
 def reference_python_loops_per_s(n: int = REFERENCE_SPIN, rounds: int = REFERENCE_ROUNDS) -> float:
     """Iterations per second of the calibration's pure-Python loop, best of `rounds`."""
-    from insertctl.bench.calibration import spin
 
     return round(_best_rate(lambda: spin(n), n, rounds))
 
@@ -91,7 +93,6 @@ def stamp(res: dict, t0: float, argv: list[str] | None, module: str) -> dict:
     """`res` with the command that made it, the code commit, the package versions (a run
     manifest's), the machine and the wall time since `t0` (perf_counter), as every bench
     file carries them."""
-    from insertctl.rundir import git_commit, versions
 
     args = sys.argv[1:] if argv is None else argv
     res["command"] = shlex.join(["python", "-m", module, *args])

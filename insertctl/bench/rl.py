@@ -27,16 +27,17 @@ from pathlib import Path
 import numpy as np
 
 from insertctl.atomic import write_json
+from insertctl.bench.calibration import calibration_speedup
+from insertctl.bench.provenance import stamp
+from insertctl.model.td3 import TD3, Policy, weights
+from insertctl.recipe.loader import load_recipe, typed
+from insertctl.training.rl import RLTrainer, RolloutPool, rollout_setup, training_env
 
 RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_iii.yaml"
 
 
 def _agent_and_env(episodes: int):
     import torch
-
-    from insertctl.model.td3 import TD3
-    from insertctl.recipe.loader import load_recipe, typed
-    from insertctl.training.rl import RLTrainer, training_env
 
     torch.set_num_threads(1)  # one process, one core (as the train stage runs it)
     loaded = load_recipe(RECIPE)
@@ -105,9 +106,6 @@ def measure(episodes: int, updates: int) -> dict:
 def measure_workers(episodes: int) -> dict:
     """The same `episodes` training episodes (no learning) played in this process and by 2
     environment workers, after each has built its environment."""
-    from insertctl.bench.calibration import calibration_speedup
-    from insertctl.model.td3 import Policy, weights
-    from insertctl.training.rl import RolloutPool, rollout_setup
 
     trainer, _, (recipe, objects, arch) = _agent_and_env(10_000)
     ids = list(range(1000, 1000 + episodes))
@@ -144,7 +142,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=8, help="Timed training episodes.")
     ap.add_argument("--updates", type=int, default=100)
     args = ap.parse_args(argv)
-    from insertctl.bench.provenance import stamp
 
     t0 = time.perf_counter()
     res = measure(args.episodes, args.updates) | measure_workers(args.episodes)

@@ -28,17 +28,19 @@ from typing import Any
 
 from insertctl.atomic import write_json
 from insertctl.bench.calibration import calibration_speedup
+from insertctl.bench.provenance import stamp
 from insertctl.episodes.task import EpisodeTask
 from insertctl.recipe.loader import load_recipe
 from insertctl.runner.backend import Backend
 from insertctl.runner.backends import make_backend
+from insertctl.runner.ray_cluster import LoopbackCluster
 from insertctl.runner.worker import WorkerSpec
+from insertctl.stages import stage_tasks
 
 
 def eval_work(recipe_path: Path, episodes_per_object: int) -> tuple[WorkerSpec, list[EpisodeTask]]:
     """The eval stage's own tasks and worker spec for the recipe, with a fixed gain (no model
     needed) and at most 4 glances an episode."""
-    from insertctl.stages import stage_tasks
 
     loaded = load_recipe(
         recipe_path,
@@ -64,8 +66,6 @@ def steady_rate(backend: Backend, spec: WorkerSpec, tasks: list[EpisodeTask], wo
 
 
 def measure(recipe_path: Path, episodes_per_object: int, rounds: int) -> dict[str, Any]:
-    from insertctl.runner.ray_cluster import LoopbackCluster
-
     spec, tasks = eval_work(recipe_path, episodes_per_object)
     best: dict[str, float] = {}
     records: dict[str, list] = {}
@@ -123,7 +123,6 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if min(args.episodes_per_object, args.rounds) < 1:
         ap.error("--episodes-per-object and --rounds must be >= 1")
-    from insertctl.bench.provenance import stamp
 
     t0 = time.perf_counter()
     res = measure(args.recipe, args.episodes_per_object, args.rounds)

@@ -28,6 +28,13 @@ from typing import Any
 import numpy as np
 
 from insertctl.atomic import write_json
+from insertctl.bench.provenance import stamp
+from insertctl.episodes.tactile_pose import TactilePoseWorker
+from insertctl.episodes.task import EpisodeTask
+from insertctl.model.pose_vit import ARCH, PoseEstimator, build_network
+from insertctl.objects.library import PACKAGE_OBJECTS, load_library
+from insertctl.planner.pivot import PivotParams, plan_pivot
+from insertctl.recipe.loader import load_recipe, typed
 
 RECIPE = Path("recipes/tactile/table_i.yaml")
 
@@ -100,10 +107,6 @@ def _grasps(worker, n: int, seed: int = 0):
 
 
 def images_and_ratio(recipe_path: Path, pairs: int, rounds: int) -> dict[str, Any]:
-    from insertctl.episodes.tactile_pose import TactilePoseWorker
-    from insertctl.episodes.task import EpisodeTask
-    from insertctl.recipe.loader import load_recipe, typed
-
     loaded = load_recipe(recipe_path, overrides=[f"kind.params.pairs_per_episode={pairs}"])
     recipe = typed(loaded.recipe)
     worker = TactilePoseWorker(recipe, loaded.objects, [recipe.collect.policy], {})
@@ -155,9 +158,6 @@ def images_and_ratio(recipe_path: Path, pairs: int, rounds: int) -> dict[str, An
 def infer_ms(recipe_path: Path, rounds: int) -> dict[str, float]:
     import torch
 
-    from insertctl.model.pose_vit import ARCH, PoseEstimator, build_network
-    from insertctl.recipe.loader import load_recipe, typed
-
     recipe = typed(load_recipe(recipe_path).recipe)
     params = next(m.params for m in recipe.train.models if m.params.head == "regression")
     k = recipe.kind.params.store_downsample
@@ -185,12 +185,6 @@ def infer_ms(recipe_path: Path, rounds: int) -> dict[str, float]:
 
 
 def pivot_solve_s() -> dict[str, float]:
-    try:
-        from insertctl.planner.pivot import PivotParams, plan_pivot
-    except ImportError:
-        return {}
-    from insertctl.objects.library import PACKAGE_OBJECTS, load_library
-
     spec = load_library(PACKAGE_OBJECTS)["tactile_peg_m"]
     t = time.perf_counter()
     plan = plan_pivot(spec, PivotParams())
@@ -208,7 +202,6 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.rounds < 1 or args.pairs < 1:
         ap.error("--rounds and --pairs must be >= 1")
-    from insertctl.bench.provenance import stamp
 
     t0 = time.perf_counter()
     res = images_and_ratio(args.recipe, args.pairs, args.rounds)

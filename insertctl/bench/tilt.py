@@ -40,6 +40,7 @@ import numpy as np
 from insertctl.atomic import write_json
 from insertctl.bench.provenance import stamp
 from insertctl.recipe.loader import load_recipe, standalone
+from insertctl.scene.scene import InsertionScene, InvalidEpisode
 
 RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "compliant_hand" / "table_iii.yaml"
 SEAT_OFFSET_M = 0.030  # the seating press: this far beyond the probe's offset, on the board
@@ -185,8 +186,6 @@ def measure(
     settle_s: float = 3.0,
     hang_s: float = 5.0,
 ) -> dict:
-    from insertctl.scene.scene import InsertionScene, InvalidEpisode
-
     loaded = load_recipe(RECIPE, [*standalone(RECIPE), *overrides])
     objects = loaded.recipe.eval.objects or loaded.recipe.scene.objects
     presses, hang = [], {}

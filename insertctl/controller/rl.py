@@ -13,14 +13,13 @@ from insertctl.controller.dfc import direct_force_control
 from insertctl.controller.params import RLParams
 from insertctl.controller.sl import judge
 from insertctl.glance.base import Glance
+from insertctl.model.td3 import build_actor
 from insertctl.units import deg_to_rad, mm_to_m
 
 
 class RLController:
     def __init__(self, params: RLParams, models: dict | None = None) -> None:
         import torch
-
-        from insertctl.model.td3 import build_actor
 
         rec = (models or {})[params.model]
         self.method = rec["method"]

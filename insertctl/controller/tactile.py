@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from insertctl.model.pose_vit import PoseEstimator
+
 
 class Displacements:
     """Collect: grasps at random SE(2) in-hand displacements, from the kind's ranges (the
@@ -17,7 +19,6 @@ def displacements(params, models) -> Displacements:
 
 def tactile_estimate(params, models):
     """Estimates (dx, dz, dθ) from the two pads' images with a trained pose_vit model."""
-    from insertctl.model.pose_vit import PoseEstimator
 
     return PoseEstimator(models[params.model], threads=1)
 

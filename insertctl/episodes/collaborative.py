@@ -171,6 +171,7 @@ def demonstration(
 
 
 def _check_aligned(scene, p: CollaborativeParams) -> None:
+    # pybullet: not imported at validation
     from insertctl.scene.scene import InvalidEpisode
 
     tilt = tilt_deg(scene)
@@ -272,6 +273,7 @@ class CollaborativeWorker:
     def _scene(self, name: str):
         if name in self.scenes:
             return self.scenes[name]
+        # pybullet: not imported at validation
         from insertctl.scene.arm_scene import PegOnArm
         from insertctl.scene.client import BulletClient
         from insertctl.scene.scene import configure_physics
@@ -291,6 +293,7 @@ class CollaborativeWorker:
                 max_speed_m_s=r.physics.max_speed_m_s, success_depth_m=r.kind.params.full_depth_mm * 1e-3,
                 arm=r.scene.robot.name,
             )  # fmt: skip
+            # pybullet: not imported at validation
             from insertctl.scene.ft_sensor import FTSensor
 
             scene.sensor = FTSensor(r.scene.ft_sensor)
@@ -302,6 +305,7 @@ class CollaborativeWorker:
         return scene, state
 
     def run(self, task) -> tuple[dict, list[dict]]:
+        # pybullet: not imported at validation
         from insertctl.scene.scene import InvalidEpisode
 
         p, rates = self.p, self.rates

@@ -3,6 +3,7 @@ object is in, has drifted away, or the glances are used up (`episodes.glance_epi
 
 from __future__ import annotations
 
+from insertctl import parts
 from insertctl.episodes.kind import EpisodeKind, build_controllers
 
 GLANCE_COLUMNS = [
@@ -41,7 +42,7 @@ GLANCE_COLUMNS = [
 
 class GlanceWorker:
     def __init__(self, recipe, objects: dict, controllers: list, models: dict) -> None:
-        from insertctl import parts
+        # pybullet: not imported at validation
         from insertctl.scene.scene import InsertionScene
 
         self.recipe = recipe
@@ -57,6 +58,8 @@ class GlanceWorker:
             raise
 
     def run(self, task) -> tuple[dict, list[dict]]:
+        # pybullet: not imported at validation
+
         from insertctl.episodes.glance_episode import run_episode
 
         name, controller = self.controllers[task.controller_index]

@@ -26,6 +26,7 @@ import numpy as np
 
 from insertctl.episodes.kind import build_controllers
 from insertctl.episodes.tactile_pose import PairImager, TactilePose, TactilePoseWorker
+from insertctl.recipe.loader import typed
 
 TRIAL_COLUMNS = [  # one row per image pair a trial reads (the one before insertion)
     "episode_id",
@@ -52,8 +53,6 @@ def vision_error(rng: np.random.Generator, params) -> np.ndarray:
 
 class TactileInsertionWorker:
     def __init__(self, recipe, objects, controllers, models) -> None:
-        from insertctl.recipe.loader import typed
-
         self.recipe = typed(recipe)
         self.objects = objects
         self.controller_comps, self.models = controllers, models
@@ -71,8 +70,13 @@ class TactileInsertionWorker:
 
     def _rig(self, name: str):
         from insertctl.planner.pivot import plan_pivot  # casadi and pybullet: not at validation
+
+        # pybullet: not imported at validation
         from insertctl.scene.client import BulletClient
-        from insertctl.scene.insertion_rig import InsertionRig
+        from insertctl.scene.insertion_rig import (
+            # pybullet: not imported at validation
+            InsertionRig,
+        )
 
         if name not in self.rigs:
             client = BulletClient()
@@ -94,6 +98,7 @@ class TactileInsertionWorker:
         return np.array([pair], dtype=np.uint8)
 
     def trial(self, task) -> tuple[dict, list[dict]]:
+        # pybullet: not imported at validation
         from insertctl.scene.scene import InvalidEpisode
 
         if self.built is None:

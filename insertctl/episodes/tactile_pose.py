@@ -20,7 +20,9 @@ import math
 
 import numpy as np
 
+from insertctl import parts
 from insertctl.episodes.kind import EpisodeKind, build_controllers
+from insertctl.recipe.loader import typed
 from insertctl.scene.tactile import downsample
 
 PAIR_COLUMNS = [
@@ -51,7 +53,7 @@ class PairImager:
     object's face, averaged over `store_downsample`² blocks. No physics of its own."""
 
     def __init__(self, recipe, objects) -> None:
-        from insertctl import parts
+        # pybullet: not imported at validation
         from insertctl.scene.tactile import Face
 
         sensor = recipe.scene.tactile
@@ -61,6 +63,7 @@ class PairImager:
 
     def pair(self, name: str, views, rng: np.random.Generator | None) -> list[np.ndarray]:
         """[pad 0's image, pad 1's image], each (h, w, 3) uint8 at the stored resolution."""
+        # pybullet: not imported at validation
         from insertctl.scene.tactile import pad_images
 
         images = pad_images(self.sensor, self.faces[name], views, rng)
@@ -69,7 +72,7 @@ class PairImager:
 
 class TactilePoseWorker:
     def __init__(self, recipe, objects, controllers, models) -> None:
-        from insertctl.recipe.loader import typed
+        # pybullet: not imported at validation
         from insertctl.scene.client import BulletClient
         from insertctl.scene.grasp_rig import GraspRig
 

@@ -30,6 +30,7 @@ import time
 import numpy as np
 
 from insertctl.model.training import EarlyStopping, set_threads
+from insertctl.scene.tactile import decode_images
 
 TARGETS = ("dx_mm", "dz_mm", "dtheta_deg")
 ARCH = ("head", "patch_px", "dim", "depth", "heads", "mlp_ratio", "embedding_dim")
@@ -111,7 +112,6 @@ def _split(rows, params):
 
 def fit_pose_vit(rows, params) -> dict:
     """Train on the collected pairs; the model record with its weights under "arrays"."""
-    from insertctl.scene.tactile import decode_images
 
     torch, nn = _torch()
     set_threads(torch, params.threads)

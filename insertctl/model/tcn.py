@@ -19,6 +19,7 @@ import numpy as np
 
 from insertctl.model.params import TCNParams
 from insertctl.model.training import EarlyStopping, set_threads
+from insertctl.stats import mean_interval
 
 TARGETS = ("err_x_mm", "err_y_mm", "err_yaw_deg")
 
@@ -241,8 +242,6 @@ def fit_tcn(glances, params: TCNParams) -> dict:
 
 
 def _test_figures(est, test, params: TCNParams, train_objects: list[str]) -> dict:
-    from insertctl.stats import mean_interval
-
     x = _observations(test)
     if params.task == "localisation":
         e = est.predict(x) - test[list(TARGETS)].to_numpy()

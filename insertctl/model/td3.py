@@ -33,6 +33,7 @@ import numpy as np
 
 from insertctl.model.params import TD3Params
 from insertctl.model.replay import PrioritizedReplay
+from insertctl.model.tcn import build_tcn
 
 
 def _torch():
@@ -55,7 +56,6 @@ def _mlp(nn, sizes: list[int], out_act=None):
 
 def build_actor(tcn_arch: dict, hidden: tuple[int, ...], action_dim: int = 3):
     """pi_phi: TCN(o_t) -> e~_t (3, tanh); [e~_t, a_{t-1}] -> FC ... -> tanh -> a_t."""
-    from insertctl.model.tcn import build_tcn
 
     torch, nn = _torch()
     # no dropout: TD3's targets, and a checkpoint's next actions, need a deterministic actor

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from insertctl.model.params import TRAIN_THREADS
+
 
 class EarlyStopping:
     """Keep the weights of the best validation score; stop after `patience` epochs without a
@@ -30,7 +32,6 @@ def set_threads(torch, threads: int) -> None:
     """torch's threads for a fit: its params' `threads`, 0 meaning TRAIN_THREADS. Set only
     where they differ: setting them where they already were gave the same weights, but the
     ViT's fits took 8-25 % longer (2 cores)."""
-    from insertctl.model.params import TRAIN_THREADS
 
     n = threads or TRAIN_THREADS
     if torch.get_num_threads() != n:

@@ -147,7 +147,7 @@ class ObjectSpec(BaseModel):
 
     @model_validator(mode="after")
     def _outline_is_a_plain_polygon(self) -> ObjectSpec:
-        from insertctl.objects.geometry import outline
+        from insertctl.objects.geometry import outline  # geometry imports this module back
 
         try:
             poly = outline(self.shape)

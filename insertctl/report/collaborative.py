@@ -11,11 +11,14 @@ import numpy as np
 import pandas as pd
 
 from insertctl.atomic import write_text
+from insertctl.report.claims import check
 from insertctl.report.insertion import header
 from insertctl.report.paper import table_name
 from insertctl.report.plotting import plt as pyplot
 from insertctl.report.plotting import save
+from insertctl.report.references import REFERENCES, claims
 from insertctl.report.tables import to_markdown
+from insertctl.rundir import COLLECT_REMEDY, read_table
 from insertctl.stats import interval_text
 
 
@@ -60,8 +63,6 @@ def _pair(v) -> str:
 
 
 def with_paper(table: pd.DataFrame, reference: str) -> pd.DataFrame:
-    from insertctl.report.references import REFERENCES
-
     if reference == "none":
         return table
     paper = REFERENCES[reference][1]
@@ -74,10 +75,6 @@ def with_paper(table: pd.DataFrame, reference: str) -> pd.DataFrame:
 
 
 def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
-    from insertctl.report.claims import check
-    from insertctl.report.references import REFERENCES, claims
-    from insertctl.rundir import COLLECT_REMEDY, read_table
-
     r = ctx.recipe
     reference = r.report.reference
     remedy = "run `eval --resume` to rebuild it"
@@ -114,8 +111,6 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
 
 
 def _legend(reference: str, trial_s: float, collapse: float) -> str:
-    from insertctl.report.references import REFERENCES
-
     lines = [
         "",
         f"success_%: fully inserted within {trial_s:g} s after the search, over all trials (an invalid one, the peg flung off at an exploding speed or full depth through the wall, is a failure); 95ci: Wilson interval; "

@@ -15,14 +15,18 @@ import numpy as np
 import pandas as pd
 
 from insertctl.atomic import write_text
+from insertctl.report.claims import check
 from insertctl.report.insertion import report as insertion_report
+from insertctl.report.plotting import plt, save
 from insertctl.report.references import (
+    COMPLIANT_HAND_CLASSIFIER,
     COMPLIANT_HAND_TABLE_IV_TIME_S,
     POLICY_TABLES,
     REFERENCES,
     claims,
 )
 from insertctl.report.tables import to_markdown
+from insertctl.rundir import COLLECT_REMEDY, read_table
 from insertctl.stats import mean_interval, wilson
 
 OBJECT_ORDER = ("cylinder", "hex_prism", "elliptical_cylinder", "square_prism", "cuboid",
@@ -209,14 +213,10 @@ def COMPLIANT_PAPER_II() -> dict:  # noqa: N802 - the paper's table
 
 
 def _check(reference: str, frame: pd.DataFrame) -> pd.DataFrame:
-    from insertctl.report.claims import check
-
     return check(claims(reference), frame)
 
 
 def _collected(ctx) -> pd.DataFrame | None:
-    from insertctl.rundir import COLLECT_REMEDY, read_table
-
     path = ctx.rows_path("collect")
     return read_table(path, COLLECT_REMEDY) if path.exists() else None
 
@@ -230,7 +230,6 @@ def in_grasp_tilt(ctx) -> dict:
     meets the surface (one contact glance in most episodes) the median would be 0. Beside it,
     where the glances have it, the same of `explore_tilt_deg`: how far the exploration (the
     press, the tilts, the finger perturbations) then turned the object in the grasp."""
-    from insertctl.rundir import COLLECT_REMEDY, read_table
 
     g = _collected(ctx)
     episodes = ctx.episodes_path("collect")
@@ -390,7 +389,6 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
 
 
 def REFERENCES_CLF() -> dict:  # noqa: N802
-    from insertctl.report.references import COMPLIANT_HAND_CLASSIFIER
 
     return COMPLIANT_HAND_CLASSIFIER
 
@@ -441,8 +439,6 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
 
 # ---- figures -------------------------------------------------------------------------------
 def success_interval_figure(table: pd.DataFrame, path) -> None:
-    from insertctl.report.plotting import plt, save
-
     t = table[table["object"] != "all"]
     objects = list(dict.fromkeys(t["object"]))
     controllers = list(dict.fromkeys(t["controller"]))
@@ -471,7 +467,6 @@ def success_interval_figure(table: pd.DataFrame, path) -> None:
 def localisation_figure(frame: pd.DataFrame, path) -> None:
     """The TCN's mean position error per primitive (rows of `frame` with `pos_err_mm`), with
     its 95 % interval clustered by episode."""
-    from insertctl.report.plotting import plt, save
 
     rows = frame[frame["pos_err_mm"].notna()]
     v = rows["pos_err_mm"].to_numpy(float)
@@ -488,8 +483,6 @@ def localisation_figure(frame: pd.DataFrame, path) -> None:
 
 
 def curves_figure(models: dict, path) -> None:
-    from insertctl.report.plotting import plt, save
-
     curves = {k: m["curve"] for k, m in models.items() if m.get("curve")}
     if not curves:
         path.unlink(missing_ok=True)
@@ -513,7 +506,6 @@ def curves_figure(models: dict, path) -> None:
 def learning_curves_figure(models: dict, path, window: int = 10) -> None:
     """Per trained RL policy: success over the last `window` training episodes and the
     episode return against the episode, the curriculum's level changes marked."""
-    from insertctl.report.plotting import plt, save
 
     logs = {k: m["log"] for k, m in models.items() if m.get("log")}
     if not logs:
@@ -554,7 +546,6 @@ def success_heatmap_figure(episodes: pd.DataFrame, path, bins: int = 4) -> None:
     """The paper's Fig. 7: success rate over the initial position-error norm (mm) and
     orientation-error norm (deg), one panel per controller among ResRL + CL and SL; valid
     episodes, equal-width bins over the range the recipe drew, the count in each cell."""
-    from insertctl.report.plotting import plt, save
 
     shown = [c for c in HEATMAP_CONTROLLERS if c in set(episodes["controller"])]
     if not shown:
@@ -598,7 +589,6 @@ def success_heatmap_figure(episodes: pd.DataFrame, path, bins: int = 4) -> None:
 def traces_figure(collected: dict, path) -> None:
     """Example traces per primitive: the torque about the wrist's x axis through the glance
     (push-down and exploration) for glances at several errors along x, one panel each."""
-    from insertctl.report.plotting import plt, save
 
     panels = {k: v for k, v in collected.items() if v is not None and len(v)}
     if not panels:

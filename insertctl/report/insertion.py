@@ -4,6 +4,8 @@ controller) beside the paper's, and its figure."""
 from __future__ import annotations
 
 from insertctl.atomic import write_text
+from insertctl.report.figures import success_figure
+from insertctl.report.references import REFERENCES
 from insertctl.report.tables import insertion_table, to_markdown
 
 
@@ -16,8 +18,6 @@ def report(ctx, episodes, models=None):
     )
     figure = ctx.run.figures / "success.png"
     if ctx.recipe.report.figures:
-        from insertctl.report.figures import success_figure
-
         success_figure(table, figure)
     else:
         figure.unlink(missing_ok=True)  # a figure of an older table would mislead
@@ -36,8 +36,6 @@ def _legend(ctx) -> str:
         "glances_all: over all valid episodes; invalid: NaN or exploding state.",
     ]
     if ctx.recipe.report.reference != "none":
-        from insertctl.report.references import REFERENCES
-
         lines.append(
             f"paper_*: {REFERENCES[ctx.recipe.report.reference][0]} (real robot, compliant hand), for comparison only."
         )

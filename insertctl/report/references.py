@@ -10,6 +10,7 @@ from collections.abc import Iterator, Mapping
 
 from insertctl.parts import PAPER_TABLES
 from insertctl.registry import load_target
+from insertctl.report.claims import AtLeast, Beats, Best
 
 
 class _References(Mapping):
@@ -166,8 +167,6 @@ _PRIMITIVES = ("vertical_press", "arm_tilts", "finger_perturbations")
 
 
 def _claims():
-    from insertctl.report.claims import AtLeast, Beats, Best
-
     return {
         # Table II and the classifier (Sec. IV-B); rows are primitives, success pooled over
         # the training objects

@@ -11,12 +11,22 @@ import numpy as np
 import pandas as pd
 
 from insertctl.atomic import write_text
+from insertctl.planner.pivot import plan_pivot
+from insertctl.recipe.loader import typed
+from insertctl.report.claims import check
 from insertctl.report.insertion import header
 from insertctl.report.paper import table_name
 from insertctl.report.plotting import plt as pyplot
 from insertctl.report.plotting import save
+from insertctl.report.references import REFERENCES, claims
 from insertctl.report.tables import to_markdown
-from insertctl.stats import mean_interval
+from insertctl.rundir import read_table
+from insertctl.scene.client import BulletClient
+from insertctl.scene.gripper import PadView
+from insertctl.scene.pivot_rig import PivotRig
+from insertctl.scene.scene import configure_physics
+from insertctl.scene.tactile import decode_images
+from insertctl.stats import interval_text, mean_interval, wilson
 
 COORDS = (("dx", "dx_mm", "mm"), ("dz", "dz_mm", "mm"), ("dθ", "dtheta_deg", "deg"))
 
@@ -43,7 +53,6 @@ def errors_table(estimates: pd.DataFrame, sizes: dict) -> pd.DataFrame:
 def table_i(errors: pd.DataFrame, reference: str) -> pd.DataFrame:
     """The paper's layout: rows peg × coordinate, a column per estimator (MAE [95 % interval])
     and the paper's value beside it."""
-    from insertctl.report.references import REFERENCES
 
     paper = REFERENCES[reference][1] if reference != "none" else {}
     out = []
@@ -72,10 +81,6 @@ def claims_frame(errors: pd.DataFrame) -> pd.DataFrame:
 
 
 def pose_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
-    from insertctl.report.claims import check
-    from insertctl.report.references import REFERENCES, claims
-    from insertctl.rundir import read_table
-
     r = ctx.recipe
     reference = r.report.reference
     estimates = read_table(ctx.rows_path("eval"), "run `eval --resume` to rebuild it")
@@ -104,8 +109,6 @@ def pose_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
 
 
 def _legend(ctx, models: dict) -> str:
-    from insertctl.report.references import REFERENCES
-
     r = ctx.recipe
     p = r.kind.params
     lines = [
@@ -130,9 +133,6 @@ def _legend(ctx, models: dict) -> str:
 def _sensor_images_from_data(ctx, path) -> None:
     """Four collected pairs spread over the displacements, beside their poses."""
     import pyarrow.parquet as pq
-
-    from insertctl.scene.gripper import PadView
-    from insertctl.scene.tactile import decode_images
 
     table = pq.read_table(ctx.rows_path("collect"), filters=[("episode_id", "=", 0)])
     rows = table.to_pandas()
@@ -240,7 +240,6 @@ def pivot_figure(plan, run, path) -> None:
 def _trials_table(episodes: pd.DataFrame, sizes: dict) -> pd.DataFrame:
     """One row per (peg, method): completions k/n with the Wilson interval, and what went on
     in the trials (pivot, the in-hand error after the grasp and the push, the estimate's)."""
-    from insertctl.stats import interval_text
 
     rows = []
     for (obj, label), g in episodes.groupby(["object_name", "controller"], sort=False):
@@ -290,9 +289,6 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     """The paper's Table II from the variants (each one setting and clearance): rows peg ×
     clearance, a column per setting and method with k/n, the paper's value beside it; the
     CSV also has the 95 % intervals. Then the claims check."""
-    from insertctl.report.claims import check
-    from insertctl.report.references import REFERENCES, claims
-    from insertctl.stats import wilson
 
     reference = parent.recipe.report.reference
     paper = REFERENCES[reference][1] if reference != "none" else {}
@@ -354,11 +350,6 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
 def _pivot_of(parent, path) -> None:
     """The paper's Fig. 4 for the middle peg of the recipe: its plan, played in a fresh
     pivot rig with the recipe's physics."""
-    from insertctl.planner.pivot import plan_pivot
-    from insertctl.recipe.loader import typed
-    from insertctl.scene.client import BulletClient
-    from insertctl.scene.pivot_rig import PivotRig
-    from insertctl.scene.scene import configure_physics
 
     recipe = typed(parent.recipe)
     specs = list(parent.loaded.objects.values())

@@ -21,7 +21,7 @@ from typing import Any, Protocol
 
 from insertctl.episodes.task import EpisodeTask
 from insertctl.errors import RunFailure
-from insertctl.runner.worker import Worker, WorkerSpec, serve_one
+from insertctl.runner.worker import Worker, WorkerSpec, serve, serve_one
 
 Result = tuple[EpisodeTask, dict, list[dict]]
 # what a slot reports: ("done", Result) | ("error", (message, traceback)) |
@@ -169,8 +169,6 @@ class _ProcessPool:
         self.procs: list[_Proc] = []
 
     def _spawn(self) -> _Proc:
-        from insertctl.runner.worker import serve
-
         parent, child = self.ctx.Pipe()
         process = self.ctx.Process(
             target=serve, args=(child, self.spec), daemon=True, name="insertctl-worker"

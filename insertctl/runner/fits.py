@@ -18,11 +18,14 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from insertctl import parts
+from insertctl.errors import RunFailure
+from insertctl.rundir import COLLECT_REMEDY, read_table
+from insertctl.runner.worker import exit_with_parent
+
 
 def fit_one(name: str, params, data: Path) -> dict:
     """Model `name` (insertctl.parts.MODELS) fitted on the collected rows at `data`."""
-    from insertctl import parts
-    from insertctl.rundir import COLLECT_REMEDY, read_table
 
     return parts.MODELS.get(name).load()(read_table(data, COLLECT_REMEDY), params)
 
@@ -31,8 +34,6 @@ def _fit_in_process(name: str, params, data: Path, conn, parent: int) -> None:
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before anything imports torch
     import signal
     import traceback
-
-    from insertctl.runner.worker import exit_with_parent
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the stage stops its fits on Ctrl-C
     exit_with_parent(parent)
@@ -43,8 +44,6 @@ def _fit_in_process(name: str, params, data: Path, conn, parent: int) -> None:
     try:
         conn.send(answer)
     except Exception as exc:  # an error that does not pickle: its text
-        from insertctl.errors import RunFailure
-
         conn.send(("error", RunFailure(f"{type(exc).__name__}: {exc}"), answer[2]))
 
 
@@ -56,8 +55,6 @@ def fit_all(jobs: list[tuple[str, str, object]], data: Path, workers: int) -> li
         return [fit_one(name, params, data) for _, name, params in jobs]
     import multiprocessing as mp
     from multiprocessing.connection import wait
-
-    from insertctl.errors import RunFailure
 
     spawn = mp.get_context("spawn")
     models: list[dict | None] = [None] * len(jobs)

@@ -26,7 +26,7 @@ from typing import Any
 from insertctl.episodes.task import EpisodeTask
 from insertctl.errors import RunFailure
 from insertctl.runner.backend import RESUME_HINT, Event, Result, schedule
-from insertctl.runner.worker import WorkerSpec
+from insertctl.runner.worker import Worker, WorkerSpec, serve_one
 
 LOST_RETRIES = 3
 NODE_CHECK_S = 2.0  # while no episode finishes, how often to check that nodes are left
@@ -34,8 +34,6 @@ NODE_CHECK_S = 2.0  # while no episode finishes, how often to check that nodes a
 
 def _actor_class():
     import ray
-
-    from insertctl.runner.worker import Worker, serve_one
 
     @ray.remote(num_cpus=1, max_restarts=0, max_task_retries=0)
     class EpisodeActor:

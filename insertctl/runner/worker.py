@@ -8,7 +8,12 @@ from __future__ import annotations
 import traceback
 from dataclasses import dataclass
 
+from insertctl import parts
+from insertctl.episodes.kind import kind_of
 from insertctl.episodes.task import EpisodeTask
+from insertctl.objects.spec import ObjectSpec
+from insertctl.recipe.loader import type_component, typed
+from insertctl.recipe.schema import Component, Recipe
 
 
 @dataclass(frozen=True)
@@ -39,9 +44,6 @@ def pack_recipe(recipe, objects: dict) -> tuple[str, dict[str, str]]:
 
 def unpack_recipe(recipe_json: str, objects_json: dict[str, str]):
     """`pack_recipe`'s output read back: the typed recipe and the object specs."""
-    from insertctl.objects.spec import ObjectSpec
-    from insertctl.recipe.loader import typed
-    from insertctl.recipe.schema import Recipe
 
     recipe = typed(Recipe.model_validate_json(recipe_json))  # JSON has params as plain dicts
     return recipe, {k: ObjectSpec.model_validate_json(v) for k, v in objects_json.items()}
@@ -51,11 +53,6 @@ class Worker:
     """The recipe's episode kind builds its scene once; `run` plays one seeded episode."""
 
     def __init__(self, spec: WorkerSpec) -> None:
-        from insertctl import parts
-        from insertctl.episodes.kind import kind_of
-        from insertctl.recipe.loader import type_component
-        from insertctl.recipe.schema import Component
-
         recipe, objects = unpack_recipe(spec.recipe_json, spec.objects_json)
         controllers = []
         for text in spec.controllers_json:

@@ -14,8 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 from insertctl import parts
+from insertctl.objects.spec import Cylinder
 from insertctl.scene.hole import HoleGeometry, create_board
 from insertctl.scene.impedance_arm import FLANGE_LINK, ImpedanceParams
+from insertctl.scene.scene import InvalidEpisode
 
 # the weld's parent frame is the flange link's centre of mass, 0.02 m up the link's z axis
 _COM_TO_FLANGE_M = 0.025
@@ -45,7 +47,6 @@ class PegOnArm:
     ) -> None:
         """`arm`: a torque_controlled robot of the registry, built as `cls(client, params)`;
         `success_depth_m`: how deep the tip must go for `evaluate` to call it inserted."""
-        from insertctl.objects.spec import Cylinder
 
         c = self.client = client
         self.arm = parts.ROBOTS.get(arm).load()(client, params)
@@ -114,7 +115,6 @@ class PegOnArm:
     def check_speed(self) -> None:
         """An exploding state (the peg faster than the recipe's limit, or NaN) ends the
         episode as invalid."""
-        from insertctl.scene.scene import InvalidEpisode
 
         v = np.asarray(self.client.getBaseVelocity(self.peg)[0])
         speed = float(np.linalg.norm(v))
