@@ -115,3 +115,25 @@ def test_on_a_hand_with_soft_pads_the_slip_is_read_where_the_pads_touch():
         touching = [c.getContactPoints(hand.body, scene.obj, j, -1) for j in hand.pad_joints]
         assert all(touching), "every pad touches the object"
         assert all(math.dist(t, (0, 0, 0)) > 1e-4 for t in state["touch"])
+
+
+def test_the_harness_rotates_the_sides_keeps_each_best_round_and_checks_the_replay():
+    from insertctl.bench.harness import interleaved, slowest
+
+    calls, walls = [], {"a": iter([3.0, 1.0, 2.0, 5.0, 4.0, 6.0]), "b": iter([2.0] * 6)}
+
+    def side(name, end):
+        def run():
+            calls.append(name)
+            return next(walls[name]), 10.0, end
+
+        return run
+
+    best = interleaved(
+        {"a": side("a", (0.0, 0.0)), "b": side("b", (0.0, 0.25))}, 3, (0.0, 0.0), repetitions=2
+    )
+    assert calls == ["a", "b", "a", "b", "b", "a", "b", "a", "a", "b", "a", "b"]
+    assert best["a"].wall == 4.0 and best["a"].work == 20.0  # rounds of 3+1, 2+5, 4+6
+    assert best["b"].wall == 4.0 and best["b"].rate == 5.0
+    assert best["a"].max_diff == 0.0 and best["b"].max_diff == 0.25
+    assert slowest({"x": {"f": 3.0}, "y": {"f": 1.5}}, "f") == ("y", 1.5)

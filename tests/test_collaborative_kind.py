@@ -157,7 +157,7 @@ def test_the_wrist_sensor_averages_the_steps_of_a_sample_and_adds_the_recipes_no
     typed(loaded.recipe)
     worker = CollaborativeWorker(loaded.recipe, loaded.objects, [], {})
     try:
-        scene, state = worker._scene("steel_peg")
+        scene, state = worker.scene_for("steel_peg")
         readings = []
         for seed in (1, 1, 2):
             scene.reset(state)

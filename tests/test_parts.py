@@ -189,7 +189,7 @@ def _build_and_step(kind: str, loaded) -> dict:
 
             worker = CollaborativeWorker(recipe, objects, [], {})
             try:
-                scene, _ = worker._scene(name)
+                scene, _ = worker.scene_for(name)
                 scene.advance(10)
                 return scene.evaluate()
             finally:

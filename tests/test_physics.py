@@ -250,7 +250,7 @@ def test_the_solver_fields_at_their_defaults_leave_earlier_runs_fingerprints_as_
 def test_the_core_bench_refuses_physics_its_bare_build_would_not_make():
     """Its bare pybullet world sets the step and the solver iterations only: a recipe setting
     more would be compared against other physics."""
-    from insertctl.bench.core import _unreplayed_physics
+    from insertctl.bench.glance_loop import _unreplayed_physics
 
     assert _unreplayed_physics(PhysicsConfig(timestep_s=0.005, solver_iterations=80)) == []
     assert _unreplayed_physics(PhysicsConfig(solver="dantzig", global_cfm=1e-8)) == [

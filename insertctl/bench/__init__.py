@@ -1,6 +1,6 @@
 """`make bench`: speed figures, each bench writing its JSON under results/bench/.
 
-- core: the glance loop against a bare pybullet replay on one core (core.json).
+- glance_loop: the glance loop against a bare pybullet replay on one core (glance_loop.json).
 - scale: episodes/s on the local and Ray backends with 1 and 2 workers or nodes, against a
   same-run calibration of what 2 processes give on this machine (scale.json).
 """

@@ -1,14 +1,14 @@
-"""python -m insertctl.bench [--only core|scale|collaborative|tactile|glances|hold|tilt|rl]: every bench, in one run."""
+"""python -m insertctl.bench [--only glance_loop|scale|collaborative|tactile|glances|hold|tilt|rl]: every bench, in one run."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from insertctl.bench import collaborative, core, glances, hold, rl, scale, tactile, tilt
+from insertctl.bench import collaborative, glance_loop, glances, hold, rl, scale, tactile, tilt
 
 BENCHES = {
-    "core": core.main,
+    "glance_loop": glance_loop.main,
     "scale": scale.main,
     "collaborative": collaborative.main,
     "tactile": tactile.main,

@@ -26,7 +26,6 @@ conditional sample of a 6-component GMM over (φ ∈ R⁶, ω ∈ R³), per quer
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from pathlib import Path
@@ -34,8 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from insertctl.atomic import write_json
-from insertctl.bench.provenance import stamp
+from insertctl.bench.harness import bench_main
 from insertctl.controller.orientation import rotate_by
 from insertctl.episodes.collaborative import CollaborativeWorker, Rates
 from insertctl.model.gmm import ConditionalGMM
@@ -99,7 +97,7 @@ class Raw:
             FLANGE_LINK,
         )
         a = scene.arm
-        self.point, self.offset, self.q0 = a._jacobian_point, a._offset, a.q0
+        self.point, self.offset, self.q0 = a.jacobian_point, a.flange_offset, a.q0
         p = a.params
         self.K = np.array([p.stiffness_n_m] * 3 + [p.stiffness_nm_rad] * 3)
         self.D = p.damping_factor * np.sqrt(self.K)
@@ -204,9 +202,9 @@ def gmm_step_us(queries: int = 2000, rounds: int = 5) -> dict[str, float]:
 def measure(recipe_path: Path, rounds: int) -> dict[str, Any]:
     worker, rates = _setup(recipe_path)
     try:
-        scene, state = worker._scene("steel_peg")
+        scene, state = worker.scene_for("steel_peg")
         other = type(worker)(worker.recipe, worker.objects, [], {})
-        raw_scene, raw_state = other._scene("steel_peg")
+        raw_scene, raw_state = other.scene_for("steel_peg")
         raw = Raw(raw_scene, raw_state)
         commands = _commands(scene, rates)
         sim_s = len(commands) * rates.control_dt
@@ -243,30 +241,29 @@ def measure(recipe_path: Path, rounds: int) -> dict[str, Any]:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python -m insertctl.bench.collaborative", description=__doc__.splitlines()[0]
-    )
-    ap.add_argument("--out", type=Path, default=Path("results/bench/collaborative.json"))
+def _options(ap) -> None:
     ap.add_argument("--recipe", type=Path, default=RECIPE)
     ap.add_argument("--rounds", type=int, default=5)
-    args = ap.parse_args(argv)
-    if args.rounds < 1:
-        ap.error("--rounds must be >= 1")
 
-    t0 = time.perf_counter()
-    res = measure(args.recipe, args.rounds) | gmm_step_us()
-    stamp(res, t0, argv, "insertctl.bench.collaborative")
-    write_json(args.out, res)
-    print(
+
+def _summary(res: dict):
+    yield (
         f"collaborative insertion loop: ratio_vs_raw {res['ratio_vs_raw']} (target >= 0.8), "
         f"realtime {res['realtime_factor']}x (target >= 30; raw {res['realtime_factor_raw']}x, "
         f"Bullet's step alone {res['realtime_factor_physics_only']}x); "
         f"GMR {res['gmr_step_us']} µs, sample {res['sample_step_us']} µs (target < 20)"
     )
-    print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
-    return 0 if math.isfinite(res["ratio_vs_raw"]) else 1
 
+
+main = bench_main(
+    "insertctl.bench.collaborative",
+    __doc__,
+    _options,
+    lambda args: measure(args.recipe, args.rounds) | gmm_step_us(),
+    _summary,
+    ok=lambda res: math.isfinite(res["ratio_vs_raw"]),
+    at_least_one=("rounds",),
+)
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -9,9 +9,10 @@
   payload compensation, the tendon, spring and damping torques (one joint read and one batched write),
   the step and the wrist-constraint read. Everything insertctl does beyond that (F/T
   averaging, frames and noise, the primitive's bookkeeping, move interpolation) is overhead.
-* ``realtime_factor``: simulated seconds per wall second of insertctl's finger perturbations.
-* ``realtime_factor_per_object``: the same for each of Table II's training objects (the ones
-  above use the cuboid): a table's collection and evaluation run at their mix.
+* ``realtime_factor_per_object``: simulated seconds per wall second of insertctl's finger
+  perturbations on each of Table II's training objects (the figures above use the cuboid);
+  ``realtime_factor`` is the slowest object's (a table's collection runs at their mix),
+  ``realtime_factor_cuboid`` the cuboid's.
 * ``bullet_step_share_of_raw``, ``bullet_us_per_step``: the share of the bare replay's wall
   time spent inside Bullet's `stepSimulation`, and its cost per physics step (one more replay
   round, timed step by step): what is left once Python is gone.
@@ -19,25 +20,22 @@
 `--set` takes recipe overrides as `insertctl run --set` does (after each variant's own), so
 settings can be compared on the same glances; the replay runs in the world they built.
 
-Sides are interleaved round by round and each side's best round is kept (the machine's speed
-drifts between minutes).
+Sides are interleaved round by round and each side's best round is kept
+(`insertctl.bench.harness`).
 
     python -m insertctl.bench.glances --out results/bench/glances.json
 """
 
 from __future__ import annotations
 
-import argparse
 import gc
-import math
 import time
 from pathlib import Path
 
 import numpy as np
 
 from insertctl import parts
-from insertctl.atomic import write_json
-from insertctl.bench.provenance import stamp
+from insertctl.bench.harness import Best, bench_main, interleaved
 from insertctl.recipe.loader import load_variant, typed
 from insertctl.scene.scene import InsertionScene
 
@@ -84,10 +82,10 @@ def time_insertctl(scene, glance, n: int) -> tuple[float, float, tuple]:
     return wall, scene.time_s - s0, scene.client.getBasePositionAndOrientation(scene.obj)[0]
 
 
-def best_round(scene, glance, n: int, rounds: int) -> tuple[float, float]:
-    """A warm-up glance, then the fastest of `rounds` rounds of `n` glances: (wall s, sim s)."""
+def best_round(scene, glance, n: int, rounds: int) -> Best:
+    """A warm-up glance, then the fastest of `rounds` rounds of `n` glances (work: sim s)."""
     time_insertctl(scene, glance, 1)
-    return min(time_insertctl(scene, glance, n)[:2] for _ in range(rounds))
+    return interleaved({"insertctl": lambda: time_insertctl(scene, glance, n)}, rounds)["insertctl"]
 
 
 def record(scene, glance, n: int) -> list:
@@ -102,9 +100,9 @@ def record(scene, glance, n: int) -> list:
         real_command(pos, orn, force)
 
     def tick():
-        comp, k0, servo = tuple(scene._link_compensation), scene._step_index, tuple(hand.servo)
+        comp, k0, servo = scene.compensation, scene.steps, tuple(hand.servo)
         out = real_tick()
-        ticks.append((tuple(pending), servo, scene._step_index - k0, comp))
+        ticks.append((tuple(pending), servo, scene.steps - k0, comp))
         pending.clear()
         return out
 
@@ -134,30 +132,17 @@ def time_raw(scene, script, in_step: list | None = None) -> tuple[float, float, 
 
     read, write, torque = c.getJointStates, c.setJointMotorControlArray, c.TORQUE_CONTROL
     frame, origin = c.LINK_FRAME, (0.0, 0.0, 0.0)
-    r, k, rest, e0, kt, tmax = hand.r, hand.k, hand._rest_torque, hand._e0, hand.kt, hand.t_max
-    d = hand.c
+    law = hand.joint_torques  # the hand's own tendon, spring and damping law
     gc.collect()
     t0 = time.perf_counter()
     steps = 0
     for commands, servo, n, comp in script:
         for pos, orn, force in commands:
             change(wrist, jointChildPivot=pos, jointChildFrameOrientation=orn, maxForce=force)
+        hand.servo = list(servo)
         for _ in range(n):
             push(palm, -1, comp, origin, frame)
-            states = read(body, joints)
-            q = [s[0] for s in states]
-            t = []
-            for f in range(3):
-                v = kt[f] * (servo[f] - (r[2 * f] * q[2 * f] + r[2 * f + 1] * q[2 * f + 1] - e0[f]))
-                t.append(0.0 if v < 0.0 else (tmax[f] if v > tmax[f] else v))
-            write(
-                body,
-                joints,
-                torque,
-                forces=[
-                    r[j] * t[j // 2] + rest[j] - k[j] * q[j] - d[j] * states[j][1] for j in range(6)
-                ],
-            )
+            write(body, joints, torque, forces=law(*read(body, joints)))
             step()
             state(wrist)
         steps += n
@@ -179,33 +164,28 @@ def measure(rounds: int, glances: int, overrides: list[str]) -> dict:
         scene, glance = _scene(variant, overrides)
         try:
             per_primitive[variant] = round(
-                glances / best_round(scene, glance, glances, rounds)[0], 2
+                glances / best_round(scene, glance, glances, rounds).wall, 2
             )
             if variant == "finger_perturbations":
                 script = record(scene, glance, glances)
                 final = scene.client.getBasePositionAndOrientation(scene.obj)[0]
-                ins, raw, diff, sim = math.inf, math.inf, 0.0, 0.0
-                for i in range(rounds):
-                    sides = ("insertctl", "raw") if i % 2 == 0 else ("raw", "insertctl")
-                    for side in sides:
-                        if side == "insertctl":
-                            wall, sim, pos = time_insertctl(scene, glance, glances)
-                            ins = min(ins, wall)
-                        else:
-                            wall, _, pos = time_raw(scene, script)
-                            raw = min(raw, wall)
-                        diff = max(diff, *(abs(a - b) for a, b in zip(pos, final, strict=True)))
+                sides = {
+                    "insertctl": lambda s=scene, g=glance: time_insertctl(s, g, glances),
+                    "raw": lambda s=scene, sc=script: time_raw(s, sc),
+                }
+                best = interleaved(sides, rounds, final)
+                ins, raw = best["insertctl"], best["raw"]
                 in_step = [0.0]
                 wall, sim_raw, _ = time_raw(scene, script, in_step)
                 out |= {
                     "bullet_step_share_of_raw": round(in_step[0] / wall, 3),
                     "bullet_us_per_step": round(1e6 * in_step[0] / (sim_raw / scene.dt), 1),
-                    "ratio_vs_raw": round(raw / ins, 3),
-                    "realtime_factor": round(sim / ins, 1),
-                    "sim_s_per_glance": round(sim / glances, 2),
-                    "insertctl_wall_s_per_glance": round(ins / glances, 4),
-                    "raw_wall_s_per_glance": round(raw / glances, 4),
-                    "replay_max_abs_diff_m": diff,
+                    "ratio_vs_raw": round(raw.wall / ins.wall, 3),
+                    "realtime_factor_cuboid": round(ins.rate, 1),
+                    "sim_s_per_glance": round(ins.work / glances, 2),
+                    "insertctl_wall_s_per_glance": round(ins.wall / glances, 4),
+                    "raw_wall_s_per_glance": round(raw.wall / glances, 4),
+                    "replay_max_abs_diff_m": max(ins.max_diff, raw.max_diff),
                     "physics_timestep_s": scene.dt,
                 }
         finally:
@@ -216,29 +196,32 @@ def measure(rounds: int, glances: int, overrides: list[str]) -> dict:
     for obj in typed(load_variant(RECIPE, "finger_perturbations").recipe).eval.objects:
         scene, glance = _scene("finger_perturbations", overrides, obj)
         try:
-            wall, sim = best_round(scene, glance, glances, rounds)
-            per_object[obj] = round(sim / wall, 1)
+            per_object[obj] = round(best_round(scene, glance, glances, rounds).rate, 1)
         finally:
             scene.close()
     out["realtime_factor_per_object"] = per_object
+    # the headline is the slowest object's: a table's collection runs at its objects' mix
+    out["realtime_factor_object"], out["realtime_factor"] = min(
+        per_object.items(), key=lambda kv: kv[1]
+    )
     out["targets"] = {"ratio_vs_raw": ">= 0.8", "realtime_factor": ">= 30"}
     return out
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m insertctl.bench.glances", description=__doc__)
-    ap.add_argument("--out", type=Path, default=Path("results/bench/glances.json"))
+def _options(ap) -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--glances", type=int, default=4)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
-    args = ap.parse_args(argv)
-    t0 = time.perf_counter()
-    result = measure(args.rounds, args.glances, args.overrides)
-    stamp(result, t0, argv, "insertctl.bench.glances")
-    write_json(args.out, result)
-    print(result)
-    return 0
 
+
+main = bench_main(
+    "insertctl.bench.glances",
+    __doc__,
+    _options,
+    lambda args: measure(args.rounds, args.glances, args.overrides),
+    lambda res: [str(res)],
+    at_least_one=("rounds", "glances"),
+)
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -31,7 +31,6 @@ simulated seconds per wall second per worker (`realtime_factor_per_worker`).
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from collections import Counter
@@ -39,8 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from insertctl.atomic import write_json
-from insertctl.bench.provenance import stamp
+from insertctl.bench.harness import bench_main
 from insertctl.recipe.loader import load_recipe, standalone
 from insertctl.runner.backends import make_backend
 from insertctl.runner.worker import WorkerSpec
@@ -199,22 +197,20 @@ def measure(episodes_per_object: int, workers: int, overrides: list[str]) -> dic
     }
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python -m insertctl.bench.hold", description=__doc__.splitlines()[0]
-    )
-    ap.add_argument("--out", type=Path, default=Path("results/bench/hold.json"))
+def _options(ap) -> None:
     ap.add_argument("--episodes-per-object", type=int, default=20)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
-    args = ap.parse_args(argv)
-    t0 = time.perf_counter()
-    result = measure(args.episodes_per_object, args.workers, args.overrides)
-    stamp(result, t0, argv, "insertctl.bench.hold")
-    write_json(args.out, result)
-    print(result)
-    return 0
 
+
+main = bench_main(
+    "insertctl.bench.hold",
+    __doc__,
+    _options,
+    lambda args: measure(args.episodes_per_object, args.workers, args.overrides),
+    lambda res: [str(res)],
+    at_least_one=("episodes_per_object", "workers"),
+)
 
 if __name__ == "__main__":
     raise SystemExit(main())

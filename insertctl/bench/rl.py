@@ -20,15 +20,13 @@ on the recipe's training objects, as the train stage runs it:
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
 
 import numpy as np
 
-from insertctl.atomic import write_json
 from insertctl.bench.calibration import calibration_speedup
-from insertctl.bench.provenance import stamp
+from insertctl.bench.harness import bench_main
 from insertctl.model.td3 import TD3, Policy, weights
 from insertctl.recipe.loader import load_recipe, typed
 from insertctl.training.rl import RLTrainer, RolloutPool, rollout_setup, training_env
@@ -134,27 +132,28 @@ def measure_workers(episodes: int) -> dict:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python -m insertctl.bench.rl", description=__doc__.splitlines()[0]
-    )
-    ap.add_argument("--out", type=Path, default=Path("results/bench/rl.json"))
+def _options(ap) -> None:
     ap.add_argument("--episodes", type=int, default=8, help="Timed training episodes.")
     ap.add_argument("--updates", type=int, default=100)
-    args = ap.parse_args(argv)
 
-    t0 = time.perf_counter()
-    res = measure(args.episodes, args.updates) | measure_workers(args.episodes)
-    stamp(res, t0, argv, "insertctl.bench.rl")
-    write_json(args.out, res)
-    print(
+
+def _summary(res: dict):
+    yield (
         f"rl training loop: {res['updates_per_s']} updates/s, {res['glances_per_s']} glances/s, "
         f"learner share {res['learner_share']} of {res['train_wall_s']} s; 2 environment "
         f"workers {res['env_workers_speedup']}x (calibration {res['calibration_speedup']}x)"
     )
-    print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
-    return 0 if np.isfinite(res["learner_share"]) else 1
 
+
+main = bench_main(
+    "insertctl.bench.rl",
+    __doc__,
+    _options,
+    lambda args: measure(args.episodes, args.updates) | measure_workers(args.episodes),
+    _summary,
+    ok=lambda res: bool(np.isfinite(res["learner_share"])),
+    at_least_one=("episodes", "updates"),
+)
 
 if __name__ == "__main__":
     raise SystemExit(main())

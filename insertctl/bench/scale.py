@@ -19,16 +19,14 @@ Throughput is steady state: the clock starts when each worker has returned its f
 
 from __future__ import annotations
 
-import argparse
 import math
 import statistics
 import time
 from pathlib import Path
 from typing import Any
 
-from insertctl.atomic import write_json
 from insertctl.bench.calibration import calibration_speedup
-from insertctl.bench.provenance import stamp
+from insertctl.bench.harness import bench_main
 from insertctl.episodes.task import EpisodeTask
 from insertctl.recipe.loader import load_recipe
 from insertctl.runner.backend import Backend
@@ -112,38 +110,37 @@ def measure(recipe_path: Path, episodes_per_object: int, rounds: int) -> dict[st
     return out
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python -m insertctl.bench.scale", description=__doc__.splitlines()[0]
-    )
-    ap.add_argument("--out", type=Path, default=Path("results/bench/scale.json"))
+def _options(ap) -> None:
     ap.add_argument("--recipe", type=Path, default=Path("recipes/quickstart.yaml"))
     ap.add_argument("--episodes-per-object", type=int, default=8)
     ap.add_argument("--rounds", type=int, default=3)
-    args = ap.parse_args(argv)
-    if min(args.episodes_per_object, args.rounds) < 1:
-        ap.error("--episodes-per-object and --rounds must be >= 1")
 
-    t0 = time.perf_counter()
-    res = measure(args.recipe, args.episodes_per_object, args.rounds)
-    stamp(res, t0, argv, "insertctl.bench.scale")
-    write_json(args.out, res)
+
+def _summary(res: dict):
     rates = res["episodes_per_s"]
-    print(
+    yield (
         f"episodes/s: local {rates['local_1_workers']} (1 worker), {rates['local_2_workers']} (2); "
         f"Ray {rates['ray_1_nodes']} (1 node), {rates['ray_2_nodes']} (2)"
     )
-    print(
+    yield (
         f"2 over 1: local {res['local']['speedup_2_over_1']}x, Ray {res['ray']['speedup_2_over_1']}x; "
         f"pure-Python calibration {res['calibration_speedup_2_processes']}x "
         f"(efficiency local {res['local']['efficiency_vs_calibration']}, Ray {res['ray']['efficiency_vs_calibration']})"
     )
-    print(
-        f"Ray overhead {res['ray_overhead_ms_per_episode']} ms/episode; same records: {res['same_records']}"
-    )
-    print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
-    return 0 if res["same_records"] and all(math.isfinite(v) for v in rates.values()) else 1
+    yield f"Ray overhead {res['ray_overhead_ms_per_episode']} ms/episode; same records: {res['same_records']}"
 
+
+main = bench_main(
+    "insertctl.bench.scale",
+    __doc__,
+    _options,
+    lambda args: measure(args.recipe, args.episodes_per_object, args.rounds),
+    _summary,
+    ok=lambda res: (
+        res["same_records"] and all(math.isfinite(v) for v in res["episodes_per_s"].values())
+    ),
+    at_least_one=("episodes_per_object", "rounds"),
+)
 
 if __name__ == "__main__":
     raise SystemExit(main())

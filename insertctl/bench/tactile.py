@@ -19,7 +19,6 @@ Rounds are interleaved and each side's best kept.
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from pathlib import Path
@@ -27,8 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from insertctl.atomic import write_json
-from insertctl.bench.provenance import stamp
+from insertctl.bench.harness import bench_main
 from insertctl.episodes.tactile_pose import TactilePoseWorker
 from insertctl.episodes.task import EpisodeTask
 from insertctl.model.pose_vit import ARCH, PoseEstimator, build_network
@@ -191,32 +189,34 @@ def pivot_solve_s() -> dict[str, float]:
     return {"pivot_solve_s": round(time.perf_counter() - t, 3), "pivot_solved": plan.solved}
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python -m insertctl.bench.tactile", description=__doc__.splitlines()[0]
-    )
-    ap.add_argument("--out", type=Path, default=Path("results/bench/tactile.json"))
+def _options(ap) -> None:
     ap.add_argument("--recipe", type=Path, default=RECIPE)
     ap.add_argument("--pairs", type=int, default=40)
     ap.add_argument("--rounds", type=int, default=3)
-    args = ap.parse_args(argv)
-    if args.rounds < 1 or args.pairs < 1:
-        ap.error("--rounds and --pairs must be >= 1")
 
-    t0 = time.perf_counter()
+
+def _measure(args) -> dict[str, Any]:
     res = images_and_ratio(args.recipe, args.pairs, args.rounds)
-    res |= infer_ms(args.recipe, args.rounds) | pivot_solve_s()
-    stamp(res, t0, argv, "insertctl.bench.tactile")
-    write_json(args.out, res)
-    print(
+    return res | infer_ms(args.recipe, args.rounds) | pivot_solve_s()
+
+
+def _summary(res: dict):
+    yield (
         f"tactile: {res['images_per_s']} image pairs/s per worker at {res['image_px'][0]} x {res['image_px'][1]} "
         f"(target >= 30), image pipeline ratio_vs_raw {res['ratio_vs_raw']} (target >= 0.8, max diff {res['max_abs_diff']}), "
-        f"inference {res['infer_ms']} ms per pair"
-        + (f", pivot plan {res['pivot_solve_s']} s" if "pivot_solve_s" in res else "")
+        f"inference {res['infer_ms']} ms per pair, pivot plan {res['pivot_solve_s']} s"
     )
-    print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
-    return 0 if res["max_abs_diff"] <= 1 and math.isfinite(res["ratio_vs_raw"]) else 1
 
+
+main = bench_main(
+    "insertctl.bench.tactile",
+    __doc__,
+    _options,
+    _measure,
+    _summary,
+    ok=lambda res: res["max_abs_diff"] <= 1 and math.isfinite(res["ratio_vs_raw"]),
+    at_least_one=("rounds", "pairs"),
+)
 
 if __name__ == "__main__":
     raise SystemExit(main())

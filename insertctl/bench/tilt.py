@@ -29,16 +29,13 @@ walks it through the pads' friction.
 
 from __future__ import annotations
 
-import argparse
 import math
 import statistics
-import time
 from pathlib import Path
 
 import numpy as np
 
-from insertctl.atomic import write_json
-from insertctl.bench.provenance import stamp
+from insertctl.bench.harness import bench_main
 from insertctl.recipe.loader import load_recipe, standalone
 from insertctl.scene.scene import InsertionScene, InvalidEpisode
 
@@ -251,11 +248,7 @@ def measure(
     }
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python -m insertctl.bench.tilt", description=__doc__.splitlines()[0]
-    )
-    ap.add_argument("--out", type=Path, default=Path("results/bench/tilt.json"))
+def _options(ap) -> None:
     ap.add_argument("--offsets-mm", type=float, nargs="+", default=[16.0, 20.0])
     ap.add_argument("--force-n", type=float, default=10.0)
     ap.add_argument("--no-seat", dest="seat", action="store_false")
@@ -264,16 +257,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--hang-s", type=float, default=5.0, help="the no-load hang's length")
     ap.add_argument("--set", dest="overrides", action="append", default=[])
-    args = ap.parse_args(argv)
-    t0 = time.perf_counter()
-    result = measure(
-        args.offsets_mm, args.force_n, args.seat, args.overrides, args.settle_s, args.hang_s
-    )
-    stamp(result, t0, argv, "insertctl.bench.tilt")
-    write_json(args.out, result)
-    print({k: v for k, v in result.items() if k not in ("presses", "hang")})
-    return 0
 
+
+main = bench_main(
+    "insertctl.bench.tilt",
+    __doc__,
+    _options,
+    lambda args: measure(
+        args.offsets_mm, args.force_n, args.seat, args.overrides, args.settle_s, args.hang_s
+    ),
+    lambda res: [str({k: v for k, v in res.items() if k not in ("presses", "hang")})],
+)
 
 if __name__ == "__main__":
     raise SystemExit(main())

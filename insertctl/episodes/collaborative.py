@@ -270,7 +270,8 @@ class CollaborativeWorker:
         self.controllers = build_controllers(controllers, models)
         self.scenes: dict[str, tuple] = {}
 
-    def _scene(self, name: str):
+    def scene_for(self, name: str):
+        """The object's scene and its saved start state, built once per worker."""
         if name in self.scenes:
             return self.scenes[name]
         # pybullet: not imported at validation
@@ -309,7 +310,7 @@ class CollaborativeWorker:
         from insertctl.scene.scene import InvalidEpisode
 
         p, rates = self.p, self.rates
-        scene, state = self._scene(task.object_name)
+        scene, state = self.scene_for(task.object_name)
         scene.reset(state)
         init_rng, run_rng = task.rngs(self.recipe.seed)
         # the start depends on the trial alone, so that every scheme meets the same starts

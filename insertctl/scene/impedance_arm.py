@@ -88,10 +88,10 @@ class ImpedanceArm:
         # the Jacobian's point is relative to the link's centre of mass: the flange there
         ls = client.getLinkState(self.body, FLANGE_LINK)
         inv_pos, inv_orn = client.invertTransform(ls[2], ls[3])
-        self._jacobian_point = list(
+        self.jacobian_point = list(
             client.multiplyTransforms(inv_pos, inv_orn, FLANGE_OFFSET_M, [0, 0, 0, 1])[0]
         )
-        self._offset = np.array(FLANGE_OFFSET_M)
+        self.flange_offset = np.array(FLANGE_OFFSET_M)
         self.reset()
 
     def reset(self) -> None:
@@ -155,11 +155,11 @@ class ImpedanceArm:
         qd = np.array(qd_list)
         ls = c.getLinkState(self.body, FLANGE_LINK, computeForwardKinematics=1)
         rot = np.array(c.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
-        pos = rot @ self._offset
+        pos = rot @ self.flange_offset
         pos += ls[4]
         self._flange_pos = pos  # where `step` applies an external wrench, this same state
         j_lin, j_ang = c.calculateJacobian(
-            self.body, FLANGE_LINK, self._jacobian_point, q, self.zeros, self.zeros
+            self.body, FLANGE_LINK, self.jacobian_point, q, self.zeros, self.zeros
         )
         jac = np.array((*j_lin, *j_ang))
         wrench = -self.K * self.wrench_error(pos, ls[5]) - self.D * (jac @ qd)

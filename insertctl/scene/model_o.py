@@ -569,14 +569,14 @@ class ModelO(TendonHand):
             self.body,
             self.finger_joints,
             client.TORQUE_CONTROL,
-            forces=self._forces(*client.getJointStates(self.body, self.finger_joints)),
+            forces=self.joint_torques(*client.getJointStates(self.body, self.finger_joints)),
         )
 
     def _actuate_with_pads(self, client) -> None:
         """`actuate` with the pads' slides: their springs and damping, f_p = -k_p x_p - c_p
         dx_p/dt, in the same read and write."""
         states = client.getJointStates(self.body, self._driven)
-        forces = self._forces(*states[:6])
+        forces = self.joint_torques(*states[:6])
         (x0, v0, *_), (x1, v1, *_), (x2, v2, *_) = states[6:]
         (k0, k1, k2), (c0, c1, c2) = self.kp, self.cp
         forces += [-k0 * x0 - c0 * v0, -k1 * x1 - c1 * v1, -k2 * x2 - c2 * v2]
@@ -584,8 +584,9 @@ class ModelO(TendonHand):
             self.body, self._driven, client.TORQUE_CONTROL, forces=forces
         )
 
-    def _forces(self, s0, s1, s2, s3, s4, s5) -> list[float]:
-        """The six finger joints' torques from their states (position, speed, ...)."""
+    def joint_torques(self, s0, s1, s2, s3, s4, s5) -> list[float]:
+        """The six finger joints' torques from their states (position, speed, ...), the law
+        `actuate` applies (in servo mode the tensions follow from `servo`)."""
         q0, q1, q2, q3, q4, q5 = s0[0], s1[0], s2[0], s3[0], s4[0], s5[0]
         r0, r1, r2, r3, r4, r5 = self.r
         if self.servo_mode:

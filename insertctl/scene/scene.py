@@ -275,6 +275,17 @@ class InsertionScene:
         pos, orn = c.multiplyTransforms(*inv, *self.object_pose())
         return (*pos, *c.getEulerFromQuaternion(orn))
 
+    @property
+    def steps(self) -> int:
+        """Physics steps since the reset."""
+        return self._step_index
+
+    @property
+    def compensation(self) -> tuple[float, ...]:
+        """The payload-compensation force pushed on the palm before each step of the coming
+        sample (palm frame)."""
+        return tuple(self._link_compensation)
+
     def pushed_up(self) -> float:
         """How far contact has pushed the object up into the hand since the grasp put it (m;
         0 under 0.1 mm, a rigid holder's rounding): an underactuated finger curls under an

@@ -18,20 +18,18 @@ Everything insertctl does beyond ``raw`` (F/T averaging and frame change, sensor
 glance's bookkeeping, `move_to` interpolation) is its overhead: `ratio_vs_raw` is insertctl's
 steps/s over raw's, on the same steps.
 
-Why one run: on a small shared machine (2 noisy vCPUs) the speed of the CPU drifts by tens of
-percent between minutes, so a ratio of two figures taken in separate runs measures the machine
-as much as the code. Here the sides are interleaved repetition by repetition (order rotated
-each round) and each side's best round is kept, so noise hits both sides alike.
+The sides are interleaved repetition by repetition, the order rotated each round, and each
+side's best round per object is kept (`insertctl.bench.harness`). The headline
+`realtime_factor` is the slowest object's: a table runs at its objects' mix, and the slowest
+bounds it; every object's is in `per_object`.
 
-    python -m insertctl.bench.core --out results/bench/core.json
+    python -m insertctl.bench.glance_loop --out results/bench/glance_loop.json
 """
 
 from __future__ import annotations
 
-import argparse
 import gc
 import math
-import statistics
 import sys
 import time
 from collections.abc import Callable
@@ -41,8 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from insertctl.atomic import write_json
-from insertctl.bench.provenance import stamp
+from insertctl.bench.harness import Best, bench_main, interleaved, slowest
 from insertctl.glance.vertical_press import VerticalPress
 from insertctl.recipe.loader import load_recipe
 from insertctl.scene.body import center_of_mass, piece_obj
@@ -126,11 +123,11 @@ def time_insertctl(
 ) -> tuple[float, int, Vec]:
     scene.reset(name, ERROR, np.random.default_rng(SEED))
     gc.collect()  # start each timed segment, on either side, from the same heap state
-    k0 = scene._step_index
+    k0 = scene.steps
     t0 = time.perf_counter()
     run_glances(scene, glance, glances)
     wall = time.perf_counter() - t0
-    return wall, scene._step_index - k0, scene.client.getBasePositionAndOrientation(scene.obj)[0]
+    return wall, scene.steps - k0, scene.client.getBasePositionAndOrientation(scene.obj)[0]
 
 
 def record_script(
@@ -152,9 +149,9 @@ def record_script(
         real_command(pos, orn, max_force)
 
     def tick() -> np.ndarray:
-        comp, k0 = tuple(scene._link_compensation), scene._step_index
+        comp, k0 = scene.compensation, scene.steps
         sample = real_tick()
-        ticks.append(Tick(tuple(pending), scene._step_index - k0, comp))
+        ticks.append(Tick(tuple(pending), scene.steps - k0, comp))
         pending.clear()
         return sample
 
@@ -391,13 +388,6 @@ def time_bare(
 
 
 # ---- the benchmark ---------------------------------------------------------------------------
-@dataclass
-class Tally:
-    wall: float = 0.0
-    steps: int = 0
-    max_diff: float = 0.0
-
-
 def measure(recipe_path: Path, rounds: int, glances: int, repetitions: int) -> dict[str, Any]:
     loaded = load_recipe(recipe_path)
     scene = InsertionScene(loaded.recipe, loaded.objects)
@@ -405,34 +395,17 @@ def measure(recipe_path: Path, rounds: int, glances: int, repetitions: int) -> d
     cid = pb.connect(pb.DIRECT)
     try:
         specs = {name: raw_spec(scene, name, glance, glances) for name in loaded.objects}
-        for name, spec in specs.items():  # warm-up, untimed
-            time_bare(cid, spec, raw_replay)
+        best = {}
+        for name, spec in specs.items():
+            time_bare(cid, spec, raw_replay)  # warm-up, untimed
             time_insertctl(scene, name, glance, glances)
-        # per round, per side, per object
-        tallies = [
-            {side: {name: Tally() for name in specs} for side in SIDES} for _ in range(rounds)
-        ]
-        for r in range(rounds):
-            order = (
-                SIDES[r % 3 :] + SIDES[: r % 3]
-            )  # rotate who goes first: no side always runs warm
-            for name, spec in specs.items():
-                for _ in range(repetitions):
-                    for side in order:
-                        if side == "insertctl":
-                            wall, steps, pos = time_insertctl(scene, name, glance, glances)
-                        else:
-                            wall, steps, pos = time_bare(
-                                cid, spec, raw_replay if side == "raw" else floor_replay
-                            )
-                        t = tallies[r][side][name]
-                        t.wall += wall
-                        t.steps += steps
-                        t.max_diff = max(
-                            t.max_diff,
-                            *(abs(a - b) for a, b in zip(pos, spec.final_obj_pos, strict=True)),
-                        )
-        return summarize(tallies, specs, scene.dt, rounds, glances, repetitions)
+            sides = {
+                "raw": lambda spec=spec: time_bare(cid, spec, raw_replay),
+                "insertctl": lambda name=name: time_insertctl(scene, name, glance, glances),
+                "floor": lambda spec=spec: time_bare(cid, spec, floor_replay),
+            }
+            best[name] = interleaved(sides, rounds, spec.final_obj_pos, repetitions)
+        return summarize(best, scene.dt, rounds, glances, repetitions)
     finally:
         pb.disconnect(physicsClientId=cid)
         scene.close()
@@ -446,26 +419,20 @@ def board_constructions(
     kinds = ("trimesh", "convex_pieces")
     scenes = {k: InsertionScene(*_loaded(recipe_path, k)) for k in kinds}
     glance = VerticalPress(scenes["trimesh"].recipe.glance.params)
-    best = {k: {} for k in kinds}
+    out: dict[str, Any] = {}
     try:
-        for r in range(rounds):
-            for name in scenes["trimesh"].geometry:
-                for k in kinds[r % 2 :] + kinds[: r % 2]:
-                    runs = [
-                        time_insertctl(scenes[k], name, glance, glances)[:2]
-                        for _ in range(repetitions)
-                    ]
-                    wall, steps = sum(w for w, _ in runs), sum(n for _, n in runs)
-                    best[k][name] = min(best[k].get(name, (math.inf, 0)), (wall, steps))
+        for name in scenes["trimesh"].geometry:
+            sides = {
+                k: lambda k=k, name=name: time_insertctl(scenes[k], name, glance, glances)
+                for k in kinds
+            }
+            best = interleaved(sides, rounds, repetitions=repetitions)
+            out[name] = {f"{k}_steps_per_s": round(best[k].rate) for k in kinds} | {
+                "trimesh_speedup": round(best["trimesh"].rate / best["convex_pieces"].rate, 2)
+            }
     finally:
         for sc in scenes.values():
             sc.close()
-    out: dict[str, Any] = {}
-    for name in best["trimesh"]:
-        rates = {k: best[k][name][1] / best[k][name][0] for k in kinds}
-        out[name] = {f"{k}_steps_per_s": round(v) for k, v in rates.items()} | {
-            "trimesh_speedup": round(rates["trimesh"] / rates["convex_pieces"], 2)
-        }
     return out
 
 
@@ -475,54 +442,36 @@ def _loaded(recipe_path: Path, construction: str):
 
 
 def summarize(
-    tallies, specs: dict[str, RawSpec], dt: float, rounds: int, glances: int, repetitions: int
+    best: dict[str, dict[str, Best]], dt: float, rounds: int, glances: int, repetitions: int
 ) -> dict[str, Any]:
-    def total(r: int, side: str) -> tuple[float, int]:
-        return sum(t.wall for t in tallies[r][side].values()), sum(
-            t.steps for t in tallies[r][side].values()
-        )
+    def rate(side: str) -> float:  # steps per wall s over every object's best round
+        return sum(b[side].work for b in best.values()) / sum(b[side].wall for b in best.values())
 
-    def best(side: str, name: str | None = None) -> tuple[float, int]:
-        rows = [
-            total(r, side)
-            if name is None
-            else (tallies[r][side][name].wall, tallies[r][side][name].steps)
-            for r in range(rounds)
-        ]
-        return min(rows)
-
-    rate = {side: best(side)[1] / best(side)[0] for side in SIDES}
-    paired = [
-        total(r, "raw")[0] / total(r, "insertctl")[0] for r in range(rounds)
-    ]  # same steps on both
-    per_object = {}
-    for name in specs:
-        o = {side: best(side, name) for side in SIDES}
-        per_object[name] = {
-            "steps_per_repetition": o["insertctl"][1] // (repetitions),
-            "simulated_s_per_repetition": o["insertctl"][1] // repetitions * dt,
-            **{f"{side}_steps_per_s": o[side][1] / o[side][0] for side in SIDES},
-            "ratio_vs_raw": o["raw"][0] / o["insertctl"][0],
-            "realtime_factor": o["insertctl"][1] * dt / o["insertctl"][0],
+    per_object = {
+        name: {
+            "steps_per_repetition": int(b["insertctl"].work) // repetitions,
+            "simulated_s_per_repetition": int(b["insertctl"].work) // repetitions * dt,
+            **{f"{side}_steps_per_s": b[side].rate for side in SIDES},
+            "ratio_vs_raw": b["raw"].wall / b["insertctl"].wall,  # the same steps on both
+            "realtime_factor": b["insertctl"].rate * dt,
         }
-    diff = {
-        side: max(t.max_diff for r in range(rounds) for t in tallies[r][side].values())
-        for side in SIDES
+        for name, b in best.items()
     }
+    slow, slowest_factor = slowest(per_object, "realtime_factor")
+    r = {side: rate(side) for side in SIDES}
+    diff = {side: max(b[side].max_diff for b in best.values()) for side in SIDES}
     return {
-        "ratio_vs_raw": rate["insertctl"] / rate["raw"],
-        "ratio_vs_raw_median_paired": statistics.median(paired),
-        "ratio_vs_floor": rate["insertctl"] / rate["floor"],
-        "realtime_factor": rate["insertctl"] * dt,
-        "realtime_factor_median": statistics.median(
-            total(r, "insertctl")[1] * dt / total(r, "insertctl")[0] for r in range(rounds)
-        ),
-        "insertctl_steps_per_s": rate["insertctl"],
-        "raw_steps_per_s": rate["raw"],
-        "floor_steps_per_s": rate["floor"],
-        "insertctl_us_per_step": 1e6 / rate["insertctl"],
-        "raw_us_per_step": 1e6 / rate["raw"],
-        "floor_us_per_step": 1e6 / rate["floor"],
+        "ratio_vs_raw": r["insertctl"] / r["raw"],
+        "ratio_vs_floor": r["insertctl"] / r["floor"],
+        "realtime_factor": slowest_factor,
+        "realtime_factor_object": slow,
+        "realtime_factor_all_objects": r["insertctl"] * dt,
+        "insertctl_steps_per_s": r["insertctl"],
+        "raw_steps_per_s": r["raw"],
+        "floor_steps_per_s": r["floor"],
+        "insertctl_us_per_step": 1e6 / r["insertctl"],
+        "raw_us_per_step": 1e6 / r["raw"],
+        "floor_us_per_step": 1e6 / r["floor"],
         "replay_max_abs_diff_m": diff["raw"],
         "floor_max_abs_diff_m": diff["floor"],
         "insertctl_repeat_max_abs_diff_m": diff["insertctl"],
@@ -536,24 +485,25 @@ def summarize(
             "per object: reset (untimed), then glances x (VerticalPress.run + lift to hover); raw = the same "
             "scene built with plain pybullet, replaying insertctl's recorded per-tick constraint commands with "
             "the per-step/per-tick calls of InsertionScene.tick; floor = changeConstraint + applyExternalForce + "
-            "stepSimulation only; sides interleaved per repetition, order rotated per round; figures from each "
-            "side's best round (ratio_vs_raw_median_paired: median of per-round ratios); one core, DIRECT"
+            "stepSimulation only; sides interleaved per repetition, order rotated per round; per object each "
+            "side's best round, rates over the objects' best rounds; realtime_factor: the slowest object's; "
+            "one core, DIRECT"
         ),
     }
 
 
-def print_summary(res: dict[str, Any]) -> None:
-    print(
+def summary_lines(res: dict[str, Any]):
+    yield (
         f"insertctl {res['insertctl_steps_per_s']:,.0f} steps/s ({res['insertctl_us_per_step']:.1f} us/step), "
         f"raw {res['raw_steps_per_s']:,.0f} ({res['raw_us_per_step']:.1f} us), floor {res['floor_steps_per_s']:,.0f} "
         f"({res['floor_us_per_step']:.1f} us)"
     )
-    print(
-        f"ratio_vs_raw {res['ratio_vs_raw']:.3f} (median paired {res['ratio_vs_raw_median_paired']:.3f}, target >= 0.8); "
-        f"realtime_factor {res['realtime_factor']:.1f}x (target >= 30); replay diff {res['replay_max_abs_diff_m']:.3g} m"
+    yield (
+        f"ratio_vs_raw {res['ratio_vs_raw']:.3f} (target >= 0.8); realtime_factor {res['realtime_factor']:.1f}x "
+        f"({res['realtime_factor_object']}, the slowest; target >= 30); replay diff {res['replay_max_abs_diff_m']:.3g} m"
     )
     for name, o in res["per_object"].items():
-        print(
+        yield (
             f"  {name:>12}: {o['steps_per_repetition']} steps/rep, ratio {o['ratio_vs_raw']:.3f}, "
             f"realtime {o['realtime_factor']:.1f}x"
         )
@@ -573,36 +523,39 @@ def cli_help_seconds(tries: int = 3) -> float:
     return best
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python -m insertctl.bench.core", description=__doc__.splitlines()[0]
-    )
-    ap.add_argument("--out", type=Path, default=Path("results/bench/core.json"))
+def _options(ap) -> None:
     ap.add_argument("--recipe", type=Path, default=Path("recipes/quickstart.yaml"))
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--glances", type=int, default=3)
     ap.add_argument("--repetitions", type=int, default=5, help="resets per object and round")
-    args = ap.parse_args(argv)
-    if min(args.rounds, args.glances, args.repetitions) < 1:
-        ap.error("--rounds, --glances and --repetitions must be >= 1")
-    t0 = time.perf_counter()
+
+
+def _measure(args) -> dict[str, Any]:
     res = measure(args.recipe, args.rounds, args.glances, args.repetitions)
     res["board_construction"] = board_constructions(
         args.recipe, max(2, args.rounds // 2), args.glances, max(1, args.repetitions // 2)
     )
     res["cli_help_s"] = cli_help_seconds()
+    return res
 
-    stamp(res, t0, argv, "insertctl.bench.core")
-    write_json(args.out, res)
-    print_summary(res)
+
+def _summary(res: dict[str, Any]):
+    yield from summary_lines(res)
     for name, b in res["board_construction"].items():
-        print(
-            f"{name:>14}: trimesh board {b['trimesh_steps_per_s']:,} steps/s, convex pieces {b['convex_pieces_steps_per_s']:,} ({b['trimesh_speedup']}x)"
-        )
-    print(f"insertctl --help: {res['cli_help_s']:.2f} s (target < 1 s)")
-    print(f"wrote {args.out} in {res['bench_wall_s']:.0f} s")
-    # the two sides must integrate the same trajectory, or the ratio compares different work
-    return 0 if math.isfinite(res["ratio_vs_raw"]) and res["replay_max_abs_diff_m"] == 0 else 1
+        yield f"{name:>14}: trimesh board {b['trimesh_steps_per_s']:,} steps/s, convex pieces {b['convex_pieces_steps_per_s']:,} ({b['trimesh_speedup']}x)"
+    yield f"insertctl --help: {res['cli_help_s']:.2f} s (target < 1 s)"
+
+
+# the two sides must integrate the same trajectory, or the ratio compares different work
+main = bench_main(
+    "insertctl.bench.glance_loop",
+    __doc__,
+    _options,
+    _measure,
+    _summary,
+    ok=lambda res: math.isfinite(res["ratio_vs_raw"]) and res["replay_max_abs_diff_m"] == 0,
+    at_least_one=("rounds", "glances", "repetitions"),
+)
 
 
 if __name__ == "__main__":
