@@ -80,7 +80,7 @@ def test_readme_quotes_the_collaborative_bench():
 
 
 def test_readme_quotes_the_bench_figures():
-    bench = json.loads(committed("results/bench/core.json"))
+    bench = json.loads(committed("results/bench/glance_loop.json"))
     assert f"| {bench['ratio_vs_raw']:.2f} | ≥ 0.8 |" in README
     assert f"| {bench['realtime_factor']:.1f} | ≥ 30 |" in README
     assert bench["ratio_vs_raw"] >= 0.8 and bench["realtime_factor"] >= 30
