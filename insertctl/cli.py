@@ -414,6 +414,34 @@ def fields(
 
 
 @app.command()
+def compare(
+    run_a: Annotated[
+        Path, typer.Argument(help="A run folder (<out>/<recipe>).", show_default=False)
+    ],
+    run_b: Annotated[
+        Path, typer.Argument(help="Another run of the same recipe.", show_default=False)
+    ],
+) -> None:
+    """Compare two runs of one recipe table by table: the same bytes, or every differing cell
+    within its 95 % interval (exit 0); else the cells that disagree (exit 1)."""
+    from insertctl.errors import InvalidInput
+    from insertctl.report.compare import compare_runs, summary_lines
+
+    try:
+        results = compare_runs(run_a, run_b)
+    except InvalidInput as exc:
+        _fail(exc)
+    for line in summary_lines(results):
+        typer.echo(line)
+    bad = [r for r in results if r.status in ("disagrees", "missing")]
+    typer.echo(
+        f"{len(results) - len(bad)} of {len(results)} tables agree"
+        + ("" if not bad else f"; {len(bad)} do not")
+    )
+    raise typer.Exit(1 if bad else 0)
+
+
+@app.command()
 def show(
     recipe: RecipeArg,
     set_: SetOpt = None,

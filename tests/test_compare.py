@@ -1,0 +1,122 @@
+"""`insertctl compare`: two runs of one recipe, table by table and cell by cell."""
+
+from __future__ import annotations
+
+import csv
+import io
+import shutil
+
+import pytest
+from typer.testing import CliRunner
+
+from insertctl.cli import app
+from insertctl.report.compare import interval
+from tests.conftest import ROOT
+
+RUN = ROOT / "results" / "collaborative_table_i"
+TABLE = "tables/collaborative_table_i.csv"
+
+
+def _copy(tmp_path, name):
+    dest = tmp_path / name
+    shutil.copytree(RUN, dest, ignore=shutil.ignore_patterns("data", "models", "figures"))
+    return dest
+
+
+def _edit(run, table: str, row: str, **cells):
+    """Set cells of the row whose first column is `row`."""
+    path = run / table
+    rows = list(csv.DictReader(io.StringIO(path.read_text())))
+    for r in rows:
+        if r[next(iter(r))] == row:
+            r.update(cells)
+    out = io.StringIO()
+    w = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    path.write_text(out.getvalue())
+
+
+def _compare(a, b):
+    return CliRunner().invoke(app, ["compare", str(a), str(b)])
+
+
+def test_a_run_against_its_copy_is_identical(tmp_path):
+    result = _compare(RUN, _copy(tmp_path, "b"))
+    assert result.exit_code == 0, result.output
+    assert "tables/collaborative_table_i.csv: identical" in result.output
+    assert "2 of 2 tables agree" in result.output
+
+
+def test_cells_that_moved_within_their_intervals_agree(tmp_path):
+    b = _copy(tmp_path, "b")
+    # one success more in 50 trials: [0, 7] against [0, 10]; a mean force within its spread
+    _edit(b, TABLE, "D", successes="1", **{"success_%": "2.0", "success_95ci_%": "[0, 10]"})
+    _edit(b, TABLE, "A", force_n="0.51 (0.13)")
+    result = _compare(RUN, b)
+    assert result.exit_code == 0, result.output
+    assert "tables/collaborative_table_i.csv: agrees (3 cells differ" in result.output
+
+
+def test_cells_outside_their_intervals_or_without_one_disagree(tmp_path):
+    b = _copy(tmp_path, "b")
+    _edit(b, TABLE, "D", successes="25", **{"success_%": "50.0", "success_95ci_%": "[36, 64]"})
+    _edit(b, TABLE, "B", model_k="18")
+    result = _compare(RUN, b)
+    assert result.exit_code == 1, result.output
+    out = result.output
+    assert "D: success_%: 0.0 against 50.0 (95 % intervals [0, 7] and [36, 64] apart)" in out
+    assert "D: successes: 0 against 25 (95 % intervals" in out
+    assert "B: model_k: 20 against 18 (no interval: must be the same)" in out
+    assert "1 of 2 tables agree; 1 do not" in out
+
+
+def test_claims_are_compared_by_their_verdicts(tmp_path):
+    b = _copy(tmp_path, "b")
+    claims = "tables/claims.csv"
+    _edit(b, claims, "C beats B in success", evidence="success: C 3, B 0")
+    assert _compare(RUN, b).exit_code == 0
+    _edit(b, claims, "C beats B in success", reproduced="no")
+    result = _compare(RUN, b)
+    assert result.exit_code == 1
+    assert "C beats B in success: reproduced: yes against no" in result.output
+
+
+def test_a_table_missing_from_one_run_disagrees(tmp_path):
+    b = _copy(tmp_path, "b")
+    (b / "tables" / "claims.csv").unlink()
+    result = _compare(RUN, b)
+    assert result.exit_code == 1 and f"tables/claims.csv: not in {b}" in result.output
+
+
+def test_folders_that_are_not_runs_of_one_recipe_are_refused(tmp_path):
+    result = _compare(RUN, tmp_path)
+    assert result.exit_code == 2
+    assert (
+        f"{tmp_path}: not a run folder (no manifest.json or recipe.resolved.yaml)" in result.output
+    )
+    other = ROOT / "results" / "collaborative_table_ii"
+    result = _compare(RUN, other)
+    assert result.exit_code == 2
+    assert f"{other}: a run of another recipe than {RUN} (they differ in" in result.output
+
+
+@pytest.mark.parametrize(
+    "row, column, expected",
+    [
+        ({"trials": "50", "found_%": "100.0"}, "found_%", (92.9, 100.0)),  # Wilson
+        ({"trials": "50", "successes": "0"}, "successes", (0.0, 3.6)),
+        ({"trials": "25", "force_n": "2.0 (1.0)"}, "force_n", (1.608, 2.392)),  # mean ± 1.96 s/√n
+        ({"trials": "25", "time_s": "10", "time_std_s": "5"}, "time_s", (8.04, 11.96)),
+        ({"regression": "0.963", "regression_95ci": "[0.929, 0.998]"}, "regression", (0.929, 0.998)),
+        ({"loc_pos_err_mm": "4.9", "loc_pos_err_lo_mm": "4.6", "loc_pos_err_hi_mm": "5.2"}, "loc_pos_err_mm", (4.6, 5.2)),
+        ({"success": "50 % [33, 67] (paper 93 %)"}, "success", (33.0, 67.0)),
+        ({"glances": "7.3"}, "glances", None),
+    ],
+)  # fmt: skip
+def test_a_cells_interval_is_read_from_its_table(row, column, expected):
+    got = interval(row, column)
+    if expected is None:
+        assert got is None
+    else:
+        assert got == pytest.approx(expected, abs=0.05)
