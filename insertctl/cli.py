@@ -442,6 +442,19 @@ def compare(
 
 
 @app.command()
+def fidelity(out: OutOpt = Path("results")) -> None:
+    """Score every paper table in OUT against its paper (claims held, settled, contradicted;
+    distance to the paper's values): OUT/fidelity.csv and OUT/fidelity.md."""
+    from insertctl.errors import InvalidInput
+    from insertctl.report.fidelity import markdown, write
+
+    if not out.is_dir():
+        _fail(InvalidInput([f"--out: {out} is not a folder"]))
+    board = write(out, out)
+    typer.echo(markdown(board))
+
+
+@app.command()
 def show(
     recipe: RecipeArg,
     set_: SetOpt = None,

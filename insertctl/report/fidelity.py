@@ -1,0 +1,260 @@
+"""`insertctl fidelity`: how far each committed paper table is from its paper.
+
+Made only from the committed run folders (`results/<paper table>/`, the folder named for its
+`report.reference`): their main table and their claims file. Per table:
+
+- the claims: checked, held on the point estimates (`reproduced: yes`), settled (held, and the
+  95 % intervals apart the way the paper says: `apart_95: yes`), contradicted (intervals apart
+  the other way: `apart_95: against`);
+- the distance to the paper over the cells that carry a paper value (a `paper_X` or `paper X`
+  column beside `X`, or `(paper V)` in the cell): the mean absolute difference of the rates in
+  percentage points, the same for each other quantity in its unit, and the share of the cells
+  whose 95 % interval (`insertctl.report.compare.interval`) holds the paper's value;
+- the oracle ceiling beside the best method, where the table has an oracle row.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from insertctl import parts
+from insertctl.atomic import write_text
+from insertctl.report.compare import _split_unit, interval
+
+_NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e-?\d+)?")
+_FRACTION = re.compile(r"^\s*(\d+)\s*/\s*(\d+)\s*$")
+_PAPER_IN = re.compile(r"\(paper\s+(-?\d+(?:\.\d+)?)")
+UNIT_WORDS = (("%", "%"), ("mm", "mm"), ("°", "deg"))
+COLUMNS = [
+    "paper",
+    "table",
+    "claims",
+    "held",
+    "settled",
+    "contradicted",
+    "rate_cells",
+    "rate_distance_pp",
+    "cells",
+    "within_95ci_%",
+    "other_distances",
+    "oracle_ceiling",
+]
+
+
+UNIT_NAMES = {"n": "N", "nm": "N m", "deg": "°"}
+
+
+@dataclass
+class Cell:
+    column: str  # the quantity: the column, or a pivoted table's `metric`
+    unit: str
+    sim: float
+    paper: float
+    ci: tuple[float, float] | None
+
+
+def _value(text: str, column: str) -> tuple[float | None, str]:
+    """A cell's simulated value and its unit: `k/n` is a rate in percent; otherwise the first
+    number, its unit from the column's name or the cell's text."""
+    text = (text or "").split("(paper")[0]
+    m = _FRACTION.match(text)
+    if m and int(m[2]) > 0:
+        return 100 * int(m[1]) / int(m[2]), "%"
+    m = _NUMBER.search(text)
+    if m is None:
+        return None, ""
+    unit = _split_unit(column)[1]
+    if not unit:
+        unit = next((u for word, u in UNIT_WORDS if word in text), "")
+    return float(m[0]), unit
+
+
+def _paper_value(text: str) -> float | None:
+    m = _FRACTION.match(text or "")
+    if m and int(m[2]) > 0:
+        return 100 * int(m[1]) / int(m[2])
+    m = _NUMBER.match((text or "").strip())
+    return float(m[0]) if m else None
+
+
+def paper_cells(path: Path) -> list[Cell]:
+    """Every cell of a table that carries a paper value."""
+    rows = list(csv.DictReader(io.StringIO(path.read_text())))
+    if not rows:
+        return []
+    columns = list(rows[0])
+    pairs = [
+        (c[len("paper") + 1 :], c)
+        for c in columns
+        if c[:6] in ("paper_", "paper ") and c[len("paper") + 1 :] in columns
+    ]
+    out = []
+    for row in rows:
+        for column, paper_column in pairs:
+            sim, unit = _value(row[column], column)
+            unit = unit or row.get("unit", "")
+            paper = _paper_value(row[paper_column])
+            if sim is not None and paper is not None:
+                out.append(Cell(column, unit, sim, paper, interval(row, column)))
+        for column in columns:
+            m = _PAPER_IN.search(row[column] or "")
+            if m:
+                sim, unit = _value(row[column], column)
+                if sim is not None:
+                    what = row.get("metric", column)
+                    out.append(Cell(what, unit, sim, float(m[1]), interval(row, column)))
+    return out
+
+
+@dataclass
+class TableScore:
+    paper: str
+    table: str
+    claims: int = 0
+    held: int = 0
+    settled: int = 0
+    contradicted: int = 0
+    cells: list[Cell] = field(default_factory=list)
+    oracle_ceiling: str = "–"
+
+    def row(self) -> dict:
+        rates = [c for c in self.cells if c.unit == "%"]
+        bounded = [c for c in self.cells if c.ci is not None]
+        others = {}
+        for c in self.cells:
+            if c.unit != "%":
+                others.setdefault((c.column, c.unit), []).append(abs(c.sim - c.paper))
+        return {
+            "paper": self.paper,
+            "table": self.table,
+            "claims": self.claims,
+            "held": self.held,
+            "settled": self.settled,
+            "contradicted": self.contradicted,
+            "rate_cells": len(rates),
+            "rate_distance_pp": _mean([abs(c.sim - c.paper) for c in rates]),
+            "cells": len(self.cells),
+            "within_95ci_%": _mean(
+                [100.0 * (c.ci[0] <= c.paper <= c.ci[1]) for c in bounded]  # type: ignore[index]
+            ),
+            "other_distances": "; ".join(
+                f"{col} {sum(v) / len(v):.3g}{(' ' + UNIT_NAMES.get(unit, unit)) if unit else ''}"
+                for (col, unit), v in others.items()
+            )
+            or "–",
+            "oracle_ceiling": self.oracle_ceiling,
+        }
+
+
+def _mean(values: list[float]) -> float:
+    return round(sum(values) / len(values), 1) if values else math.nan
+
+
+def _claims(path: Path, score: TableScore) -> None:
+    if not path.exists():
+        return
+    claims = pd.read_csv(path, dtype=str, keep_default_na=False)
+    checked = claims[claims["reproduced"] != "not checked"]
+    score.claims = len(checked)
+    score.held = int((checked["reproduced"] == "yes").sum())
+    score.settled = int(((checked["reproduced"] == "yes") & (checked["apart_95"] == "yes")).sum())
+    score.contradicted = int((checked["apart_95"] == "against").sum())
+
+
+def score_run(root: Path) -> TableScore | None:
+    """The score of a committed paper table: the run folder named for its reference."""
+    recipe = yaml.safe_load((root / "recipe.resolved.yaml").read_text())
+    reference = (recipe.get("report") or {}).get("reference", "none")
+    if reference != root.name or reference not in parts.PAPER_TABLES:
+        return None
+    entry = parts.PAPER_TABLES.get(reference)
+    paper, _, title = entry.summary.partition(", ")
+    score = TableScore(paper, title)
+    own = root / "tables" / f"{reference}.csv"
+    main = (
+        own if own.exists() else root / "tables" / f"{entry.meta.get('main_table', reference)}.csv"
+    )
+    if main.exists():
+        score.cells = paper_cells(main)
+        score.oracle_ceiling = _oracle(main)
+    _claims(root / "tables" / "claims.csv", score)
+    return score
+
+
+def _oracle(path: Path) -> str:
+    """The oracle rows' success beside the best method's, where the table has oracle rows."""
+    rows = list(csv.DictReader(io.StringIO(path.read_text())))
+    if not rows:
+        return "–"
+    key = next(iter(rows[0]))
+    rate = "success_%" if "success_%" in rows[0] else None
+    if rate is None:
+        return "–"
+    oracles = [r for r in rows if r[key].startswith("oracle")]
+    if not oracles:
+        return "–"
+    best = max((r for r in rows if not r[key].startswith("oracle")), key=lambda r: float(r[rate]))
+    ceiling = max(oracles, key=lambda r: float(r[rate]))
+    return f"{ceiling[key]} {float(ceiling[rate]):.0f} % (best method {best[key]} {float(best[rate]):.0f} %)"
+
+
+def scoreboard(results: Path) -> pd.DataFrame:
+    scores = [
+        s
+        for p in sorted(results.iterdir())
+        if (p / "manifest.json").exists() and (p / "recipe.resolved.yaml").exists()
+        for s in [score_run(p)]
+        if s is not None
+    ]
+    rows = [s.row() for s in scores]
+    for paper in dict.fromkeys(s.paper for s in scores):
+        rows.append(_total(f"{paper}, all tables", [s for s in scores if s.paper == paper]))
+    rows.append(_total("all papers", scores))
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def _total(name: str, scores: list[TableScore]) -> dict:
+    total = TableScore(name, "total")
+    for s in scores:
+        total.claims += s.claims
+        total.held += s.held
+        total.settled += s.settled
+        total.contradicted += s.contradicted
+        total.cells += s.cells
+    row = total.row()
+    row["other_distances"] = "–"
+    return row
+
+
+def markdown(board: pd.DataFrame) -> str:
+    def cell(v) -> str:
+        if isinstance(v, float):
+            return "–" if math.isnan(v) else f"{v:g}"
+        return str(v)
+
+    head = "| " + " | ".join(board.columns) + " |"
+    rule = "|" + "|".join("---" for _ in board.columns) + "|"
+    body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in board.itertuples(index=False)]
+    note = (
+        "Made by `insertctl fidelity` from the committed run folders' tables and claims: "
+        "claims held on the point estimates, settled (95 % intervals apart as the paper says), "
+        "contradicted (apart the other way); rate_distance_pp: mean |simulation − paper| over the "
+        "rate cells with a paper value, in percentage points; within_95ci_%: the share of the "
+        "cells with an interval whose interval holds the paper's value."
+    )
+    return "\n".join(["# Fidelity to the papers", "", note, "", head, rule, *body, ""])
+
+
+def write(results: Path, out: Path) -> pd.DataFrame:
+    board = scoreboard(results)
+    write_text(out / "fidelity.csv", board.to_csv(index=False))
+    write_text(out / "fidelity.md", markdown(board))
+    return board
