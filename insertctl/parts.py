@@ -217,6 +217,14 @@ for _name, _letter, _params, _what in (
     )
 
 CONTROLLERS.add(
+    "axis_oracle",
+    "insertctl.controller.orientation:axis_oracle",
+    "insertctl.controller.params:AxisOracleParams",
+    "not in the paper, a ceiling: the reference turned towards the hole axis from the peg's true pose",
+    kinds=COLLABORATIVE,
+    stages=("eval",),
+)
+CONTROLLERS.add(
     "displacements",
     "insertctl.controller.tactile:displacements",
     NoParams,

@@ -74,3 +74,18 @@ def test_the_simulated_teacher_guides_a_perturbed_peg_in(seed):
     assert data.shape[1] == 10 and len(data) > 50
     assert np.all(np.diff(data[:, 0]) == pytest.approx(0.01, abs=1e-9))  # 100 Hz
     assert np.abs(data[:, 7:9]).max() > math.radians(1)  # the teacher turned the peg
+
+
+def test_the_axis_oracle_turns_the_reference_towards_the_hole_axis():
+    """ω̂ = k·e: for a peg tilted 10° about x (its tip, pointing down, swung towards +y), e
+    turns it back about −x, at k times the angle."""
+    import math
+
+    from insertctl.controller.orientation import AxisOracle
+    from insertctl.episodes.collaborative import axis_error
+
+    tilt = math.radians(10)
+    axis = np.array([0.0, math.sin(tilt), -math.cos(tilt)])  # about +x by 10° from (0, 0, -1)
+    e = axis_error(axis)
+    np.testing.assert_allclose(e, [-tilt, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(AxisOracle(2.0)(np.zeros(6), None, e), [-2 * tilt, 0, 0])

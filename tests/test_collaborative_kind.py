@@ -61,8 +61,15 @@ def test_a_tiny_recipe_of_each_table_runs_every_stage(tmp_path, table):
     assert {"success_95ci_%", "paper_success_%", "time_s", "force_n", "torque_nm"} <= set(
         out.columns
     )
+    # the oracle's row is not in the paper: no paper values, a note, left out of the claims
+    oracle = out[out["scheme"] == "oracle"].iloc[0]
+    assert oracle["paper_success_%"] == "–"
+    assert (
+        "oracle: not in the paper, a ceiling" in (root / "tables" / f"{reference}.md").read_text()
+    )
     claims = pd.read_csv(root / "tables" / "claims.csv")
     assert len(claims) == {"table_i": 5, "table_ii": 1}[table]
+    assert not claims["evidence"].str.contains("oracle").any()
     assert set(claims["reproduced"]) <= {"yes", "no"}
     assert "## Claims" in (root / "tables" / f"{reference}.md").read_text()
     for figure in ("forces.png", "wrench_states.png", "bic.png"):
@@ -79,7 +86,7 @@ BAD = [
     ("glance robot", "table_i", {"scene.robot": {"name": "floating"}},
      "scene.robot.name: robot 'floating' lacks torque_controlled, which episode kind 'collaborative' needs"),
     ("unknown scheme", "table_i", {"controller": {"name": "F"}},
-     "controller.name: unknown controller 'F'; valid for episode kind 'collaborative': gaussian, gmm_sample, gmr, no_correction, teacher, uniform"),
+     "controller.name: unknown controller 'F'; valid for episode kind 'collaborative': axis_oracle, gaussian, gmm_sample, gmr, no_correction, teacher, uniform"),
     ("square peg", "table_i", {"scene.objects": ["cuboid"], "scene.hole": {}},
      "scene.objects.0: 'cuboid' is a box; episode kind 'collaborative' holds cylinder pegs"),
     ("teacher in eval", "table_i", {"controller": {"name": "teacher"}},

@@ -69,7 +69,10 @@ class Scheme:
         cond = ConditionalGMM(model["weights"], model["means"], model["covariances"], in_dims=6)
         return cls(name, model["omega_cov"], model["omega_low"], model["omega_high"], cond)
 
-    def __call__(self, phi: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def __call__(
+        self, phi: np.ndarray, rng: np.random.Generator, axis_error: np.ndarray | None = None
+    ) -> np.ndarray:
+        """ω̂ from the sensed wrench (`axis_error`, the true state, is the oracle's alone)."""
         if self.name == "A":
             return np.zeros(3)
         if self.name == "B":
@@ -93,6 +96,25 @@ def _registered(letter: str):
 
 
 no_correction, gaussian, uniform, gmm_sample, gmr = (_registered(x) for x in SCHEMES)
+
+
+class AxisOracle:
+    """Not in the paper, a ceiling: ω̂ = k · e, with e the rotation vector that turns the
+    peg's true axis onto the hole's (what the simulation knows and no sensor gives). Its
+    success is what the impedance-controlled arm and the contact allow once the orientation
+    is corrected perfectly; schemes A–E fall short of it by what the wrench map loses."""
+
+    def __init__(self, gain_per_s: float) -> None:
+        self.gain = gain_per_s
+
+    def __call__(
+        self, phi: np.ndarray, rng: np.random.Generator, axis_error: np.ndarray | None = None
+    ) -> np.ndarray:
+        return self.gain * axis_error
+
+
+def axis_oracle(params, models: dict) -> AxisOracle:
+    return AxisOracle(params.gain_per_s)
 
 
 def teacher(params, models: dict):

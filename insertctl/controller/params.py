@@ -116,6 +116,18 @@ class NoCorrectionParams(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
+class AxisOracleParams(BaseModel):
+    """Not in the paper: the reference turned towards the hole's axis from the true pose."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    gain_per_s: float = Field(
+        1.0,
+        gt=0,
+        le=100,
+        description="k of ω̂ = k · e, e the rotation vector that turns the peg's true axis onto the hole's (1/s).",
+    )
+
+
 class PoseEstimateParams(BaseModel):
     """A tactile pose estimator (tactile paper V-B): a trained pose_vit model."""
 

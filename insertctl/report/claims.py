@@ -28,6 +28,14 @@ def _row(claim, reproduced: str, apart: str, evidence: str) -> dict:
     return dict(zip(COLUMNS, (claim.text, reproduced, apart, evidence), strict=True))
 
 
+CEILING = "oracle"  # rows labelled oracle…: ceilings from the true state, not the paper's methods
+
+
+def is_ceiling(label) -> bool:
+    """An oracle row: not in the paper, left out of the claims' comparisons."""
+    return str(label).startswith(CEILING)
+
+
 WORDS = {
     "success_%": "success",
     "time_s": "completion time",
@@ -56,7 +64,8 @@ class Best:
         return f"{self.label} has the {adjective} {WORDS.get(self.column, self.column)}"
 
     def others(self, table: pd.DataFrame) -> list[str]:
-        return [x for x in (self.among or table.index) if x != self.label]
+        rows = self.among or [x for x in table.index if not is_ceiling(x)]
+        return [x for x in rows if x != self.label]
 
 
 @dataclass(frozen=True)

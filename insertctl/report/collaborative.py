@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from insertctl.atomic import write_text
-from insertctl.report.claims import check
+from insertctl.report.claims import check, is_ceiling
 from insertctl.report.insertion import header
 from insertctl.report.paper import table_name
 from insertctl.report.plotting import plt as pyplot
@@ -93,7 +93,7 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     write_text(tables / "claims.csv", verdicts.to_csv(index=False))
     text = header(ctx, REFERENCES[reference][0] if reference != "none" else "insertion")
     text += to_markdown(table) + _legend(
-        reference, r.kind.params.trial_s, r.kind.params.collapse_deg
+        reference, r.kind.params.trial_s, r.kind.params.collapse_deg, list(table["scheme"])
     )
     if len(verdicts):
         text += "\n## Claims\n\n" + to_markdown(verdicts)
@@ -110,7 +110,7 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     return table
 
 
-def _legend(reference: str, trial_s: float, collapse: float) -> str:
+def _legend(reference: str, trial_s: float, collapse: float, labels: list[str]) -> str:
     lines = [
         "",
         f"success_%: fully inserted within {trial_s:g} s after the search, over all trials (an invalid one, the peg flung off at an exploding speed or full depth through the wall, is a failure); 95ci: Wilson interval; "
@@ -121,6 +121,10 @@ def _legend(reference: str, trial_s: float, collapse: float) -> str:
     if reference != "none":
         lines.append(
             f"paper_*: {REFERENCES[reference][0]} (real Barrett WAM, human demonstrations), for comparison only."
+        )
+    if any(is_ceiling(x) for x in labels):
+        lines.append(
+            "oracle: not in the paper, a ceiling: the reference turned towards the hole axis from the peg's true pose (ω̂ = k·e), what the arm and the contact allow once the orientation is corrected perfectly; the claims compare the paper's schemes only."
         )
     return "\n".join(lines) + "\n"
 

@@ -58,6 +58,8 @@ eval:
     - {name: gaussian, label: B, params: {model: gmm}}
     - {name: uniform, label: C, params: {model: gmm}}
     - {name: gmr, label: E, params: {model: gmm}}
+    # not in the paper: the ceiling, the orientation corrected from the true pose
+    - {name: axis_oracle, label: oracle, params: {gain_per_s: 1.0}}
 
 report:
   reference: collaborative_table_i

@@ -52,6 +52,8 @@ eval:
   episodes_per_object: 20
   baselines:
     - {name: gmm_sample, label: D2, params: {model: gmm_wood}}
+    # not in the paper: the ceiling, the orientation corrected from the true pose
+    - {name: axis_oracle, label: oracle, params: {gain_per_s: 1.0}}
 
 report:
   reference: collaborative_table_ii
