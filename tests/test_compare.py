@@ -120,3 +120,15 @@ def test_a_cells_interval_is_read_from_its_table(row, column, expected):
         assert got is None
     else:
         assert got == pytest.approx(expected, abs=0.05)
+
+
+def test_rows_are_matched_by_name_and_a_row_of_one_run_only_is_listed(tmp_path):
+    b = _copy(tmp_path, "b")
+    path = b / TABLE
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join([lines[0], *reversed(lines[1:])]) + "\n")  # the same rows, reordered
+    assert _compare(RUN, b).exit_code == 0
+    path.write_text("\n".join(lines[:-1]) + "\n")  # E dropped
+    result = _compare(RUN, b)
+    assert result.exit_code == 1
+    assert "tables/collaborative_table_i.csv: E: a row of A only" in result.output

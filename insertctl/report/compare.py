@@ -201,14 +201,26 @@ def compare_table(name: str, a: Path, b: Path) -> TableResult:
     ra, rb = _rows(a), _rows(b)
     res = TableResult(name, "agrees")
     columns = list(ra[0]) if ra else []
-    if columns != (list(rb[0]) if rb else []) or len(ra) != len(rb):
+    if columns != (list(rb[0]) if rb else []):
         res.status = "disagrees"
-        res.disagreements.append(f"{name}: the tables' rows or columns differ")
+        res.disagreements.append(f"{name}: the tables' columns differ")
         return res
     claims = set(CLAIMS_COLUMNS) <= set(columns)
     compared = [c for c in columns if c in CLAIMS_COLUMNS] if claims else columns
     skip = set() if claims else _bounding_columns(columns)
-    for row_a, row_b in zip(ra, rb, strict=True):
+    keyed_a = {(r["claim"] if claims else _key(r, columns)): r for r in ra}
+    keyed_b = {(r["claim"] if claims else _key(r, columns)): r for r in rb}
+    if len(keyed_a) < len(ra) or len(keyed_b) < len(rb):  # rows without names: by position
+        if len(ra) != len(rb):
+            res.status = "disagrees"
+            res.disagreements.append(f"{name}: the tables' rows differ")
+            return res
+        pairs = list(zip(ra, rb, strict=True))
+    else:
+        pairs = [(keyed_a[k], keyed_b[k]) for k in keyed_a if k in keyed_b]
+        for k in keyed_a.keys() ^ keyed_b.keys():
+            res.disagreements.append(f"{name}: {k}: a row of {'A' if k in keyed_a else 'B'} only")
+    for row_a, row_b in pairs:
         for c in compared:
             if c in skip or row_a[c] == row_b[c]:
                 continue
