@@ -22,6 +22,7 @@ is raised to 0.01 kg·m² (motor and sensor) or the roll axis is unstable at D_o
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -62,7 +63,28 @@ def angle_axis(q_err) -> np.ndarray:
     return np.array([x, y, z]) * (angle / s)
 
 
-class ImpedanceArm:
+class TorqueArm(Protocol):
+    """An arm driven by joint torques under a Cartesian impedance law (capability
+    `torque_controlled`): what the collaborative kind's peg-on-arm scene calls. Built as
+    `cls(client, params)`, its params with `stiffness_n_m`."""
+
+    body: int
+    params: BaseModel
+    external: tuple | None  # a wrench on the flange for the next steps (the teacher's hand)
+    payload: tuple | None
+
+    def reset(self) -> None: ...
+
+    def set_gains(self, k_trans: float, k_rot: float) -> None: ...
+
+    def set_reference(self, pos, orn) -> None: ...
+
+    def flange_pose(self) -> tuple[np.ndarray, tuple]: ...
+
+    def step(self) -> None: ...
+
+
+class ImpedanceArm(TorqueArm):
     """Builds the arm in a client and computes the law. `step()` applies the torques for the
     next physics step; the caller steps the simulation."""
 

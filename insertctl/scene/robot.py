@@ -3,7 +3,22 @@ standing for the arm. The URDF arms bundled with pybullet load by name for later
 
 from __future__ import annotations
 
+from typing import Protocol
+
 from pydantic import BaseModel, ConfigDict, Field
+
+
+class CartesianWrist(Protocol):
+    """A robot whose wrist goes where it is told under a force limit (capability
+    `cartesian_wrist`): what the glance scene and the tactile insertion rig call. Built as
+    `cls(params)`, its params with `free_space_force_n` and `move_speed_mm_s`."""
+
+    params: BaseModel
+    constraint: int  # its reaction is what the wrist F/T sensor reads
+
+    def attach(self, client, palm: int, flange_in_palm, flange_pos, flange_orn) -> int: ...
+
+    def command(self, pos, orn, max_force: float) -> None: ...
 
 
 class FloatingParams(BaseModel):
@@ -16,7 +31,7 @@ class FloatingParams(BaseModel):
     )
 
 
-class FloatingWrist:
+class FloatingWrist(CartesianWrist):
     """Holds the palm with a JOINT_FIXED constraint to the world.
 
     The constraint row forces are limited to `max_force`: pushing a target below a surface
