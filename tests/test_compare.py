@@ -61,13 +61,16 @@ def test_cells_that_moved_within_their_intervals_agree(tmp_path):
 def test_cells_outside_their_intervals_or_without_one_disagree(tmp_path):
     b = _copy(tmp_path, "b")
     _edit(b, TABLE, "D", successes="25", **{"success_%": "50.0", "success_95ci_%": "[36, 64]"})
-    _edit(b, TABLE, "B", model_k="18")
+    k = next(
+        r for r in csv.DictReader(io.StringIO((RUN / TABLE).read_text())) if r["scheme"] == "B"
+    )["model_k"]
+    _edit(b, TABLE, "B", model_k=str(int(k) + 1))
     result = _compare(RUN, b)
     assert result.exit_code == 1, result.output
     out = result.output
     assert "D: success_%: 0.0 against 50.0 (95 % intervals [0, 7] and [36, 64] apart)" in out
     assert "D: successes: 0 against 25 (95 % intervals" in out
-    assert "B: model_k: 20 against 18 (no interval: must be the same)" in out
+    assert f"B: model_k: {k} against {int(k) + 1} (no interval: must be the same)" in out
     assert "1 of 2 tables agree; 1 do not" in out
 
 
@@ -128,7 +131,7 @@ def test_rows_are_matched_by_name_and_a_row_of_one_run_only_is_listed(tmp_path):
     lines = path.read_text().splitlines()
     path.write_text("\n".join([lines[0], *reversed(lines[1:])]) + "\n")  # the same rows, reordered
     assert _compare(RUN, b).exit_code == 0
-    path.write_text("\n".join(lines[:-1]) + "\n")  # E dropped
+    path.write_text("\n".join(x for x in lines if not x.startswith("E,")) + "\n")  # E dropped
     result = _compare(RUN, b)
     assert result.exit_code == 1
     assert "tables/collaborative_table_i.csv: E: a row of A only" in result.output

@@ -50,13 +50,6 @@ scene:
       damping_factor: 2.0
       null_space_gain_nm_rad: 2.0
       tool_roll_inertia_kgm2: 0.01
-  hand:
-    name: rigid_holder
-    label: null
-    params:
-      mass_g: 300.0
-      palm_size_mm: 60.0
-      palm_height_mm: 20.0
   ft_sensor:
     rate_hz: 100.0
     force_noise_n: 0.05
@@ -80,12 +73,14 @@ scene:
     friction: 1.0
     construction: box_ring
     ring_boxes: 32
-  tactile: null
+  curve_segments: 64
 physics:
   timestep_s: 0.005
   solver_iterations: 50
   contact_threshold_mm: 1.0
   contact_erp: 0.5
+  solver: sequential_impulse
+  global_cfm: null
   cone_friction: false
   max_speed_m_s: 2.0
 controller:
@@ -107,6 +102,9 @@ collect:
   objects: null
   test_episodes_per_object: 0
   test_objects: []
+  test_object_episodes: null
+  from_recipe: null
+  from_variant: null
 train:
   models:
   - name: gmm
@@ -136,6 +134,10 @@ eval:
     label: E
     params:
       model: gmm
+  - name: axis_oracle
+    label: oracle
+    params:
+      gain_per_s: 1.0
 report:
   reference: collaborative_table_i
   figures: true
