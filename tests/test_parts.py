@@ -244,3 +244,64 @@ def test_every_registered_part_loads_with_its_default_parameters(registry):
             entry.params()
         except ValidationError as err:  # a part whose parameters have no defaults says which
             assert all(e["type"] == "missing" for e in err.errors()), (name, err)
+
+
+# ---- conformance: every controller, glance, model and kind runs in a tiny recipe ----------
+
+
+def _run_recipes(tmp_path) -> list[dict]:
+    """The tiny recipes the suite runs end to end: the glance loop's (tests.conftest.TINY,
+    test_cli, test_runner), the compliant-hand Tables II and III (test_compliant_hand_tables),
+    the collaborative Tables I and II (test_collaborative_kind), the tactile Tables I and II
+    (test_tactile_pose, test_tactile_insertion)."""
+    from tests.test_collaborative_kind import tiny_of
+    from tests.test_compliant_hand_tables import tiny
+    from tests.test_tactile_insertion import tiny_table_ii
+    from tests.test_tactile_pose import tiny_table_i
+
+    out = [TINY, tiny_of("table_i"), tiny_of("table_ii"), tiny_table_i(), tiny_table_ii()]
+    for table in ("table_ii", "table_iii"):
+        path = tiny(table, tmp_path / table)
+        out.append({**yaml.safe_load(path.read_text()), "kind": {"name": "glance_loop"}})
+    expanded = []
+    for data in out:  # each variant's own parts (its `--set` style keys)
+        expanded.append(data)
+        for variant in (data.get("variants") or {}).values():
+            v = variant or {}
+            expanded.append(
+                {
+                    **data,
+                    "glance": {"name": v["glance.name"]}
+                    if "glance.name" in v
+                    else data.get("glance"),
+                    "eval": {"baselines": v.get("eval.baselines", data["eval"].get("baselines"))},
+                }
+            )
+    return expanded
+
+
+def test_every_controller_glance_model_and_kind_runs_in_a_tiny_recipe_of_each_kind_it_fits(
+    tmp_path,
+):
+    (tmp_path / "table_ii").mkdir()
+    (tmp_path / "table_iii").mkdir()
+    ran: set[tuple[str, str, str]] = set()
+    for data in _run_recipes(tmp_path):
+        kind = (data.get("kind") or {}).get("name", "glance_loop")
+        ran.add(("episode kind", kind, kind))
+        if data.get("glance"):
+            ran.add(("glance primitive", data["glance"]["name"], kind))
+        named = [data["controller"], data["collect"].get("policy")] + list(
+            data["eval"].get("baselines") or []
+        )
+        ran |= {("controller", c["name"], kind) for c in named if c}
+        ran |= {("model", m["name"], kind) for m in data["train"].get("models") or []}
+    for registry in (parts.EPISODE_KINDS, parts.GLANCES, parts.CONTROLLERS, parts.MODELS):
+        for name in registry.names():
+            kinds = registry.get(name).meta.get(
+                "kinds", (name,) if registry is parts.EPISODE_KINDS else None
+            )
+            for kind in kinds or ():
+                assert (registry.kind, name, kind) in ran, (
+                    f"no tiny {kind} recipe runs {registry.kind} {name!r}"
+                )
