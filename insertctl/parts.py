@@ -155,6 +155,14 @@ CONTROLLERS.add(
     stages=("collect",),
 )
 CONTROLLERS.add(
+    "oracle",
+    "insertctl.controller.oracle:OracleController",
+    "insertctl.controller.params:OracleParams",
+    "not in the paper, a ceiling: each move by the object's true error (optionally off by noise)",
+    kinds=GLANCE_LOOP,
+    stages=("eval",),
+)
+CONTROLLERS.add(
     "sl",
     "insertctl.controller.sl:SupervisedController",
     "insertctl.controller.params:SLParams",

@@ -39,6 +39,8 @@ eval:
   episodes_per_object: 4
   baselines:
     - {name: random, params: {max_step_mm: 5, max_yaw_step_deg: 3}}
+    # not in the paper: the ceiling, each move by the true error
+    - {name: oracle}
 
 report:
   reference: compliant_hand_table_iii

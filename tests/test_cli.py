@@ -34,7 +34,10 @@ def test_quickstart_end_to_end(tmp_path):
     assert result.exit_code == 0, result.output
     assert "quickstart: insertion" in result.stdout
     table = pd.read_csv(tmp_path / "quickstart" / "tables" / "insertion.csv")
-    assert set(table["controller"]) == {"dfc", "random"}
+    assert set(table["controller"]) == {"dfc", "random", "oracle"}
+    # the ceiling from the true error: every episode goes in, in two glances
+    oracle = table[table["controller"] == "oracle"]
+    assert (oracle["success_%"] == 100).all() and (oracle["glances_all"] == 2).all()
     assert set(table["object"]) == {"cylinder", "cuboid"}
     assert table["success_%"].between(0, 100).all()
     assert (table["episodes"] == 4).all()

@@ -251,7 +251,7 @@ def test_every_registered_part_loads_with_its_default_parameters(registry):
 
 def _run_recipes(tmp_path) -> list[dict]:
     """The tiny recipes the suite runs end to end: the glance loop's (tests.conftest.TINY,
-    test_cli, test_runner), the compliant-hand Tables II and III (test_compliant_hand_tables),
+    test_cli, test_runner; the quickstart, test_cli), the compliant-hand Tables II and III (test_compliant_hand_tables),
     the collaborative Tables I and II (test_collaborative_kind), the tactile Tables I and II
     (test_tactile_pose, test_tactile_insertion)."""
     from tests.test_collaborative_kind import tiny_of
@@ -259,7 +259,15 @@ def _run_recipes(tmp_path) -> list[dict]:
     from tests.test_tactile_insertion import tiny_table_ii
     from tests.test_tactile_pose import tiny_table_i
 
-    out = [TINY, tiny_of("table_i"), tiny_of("table_ii"), tiny_table_i(), tiny_table_ii()]
+    quickstart = yaml.safe_load((ROOT / "recipes" / "quickstart.yaml").read_text())
+    out = [
+        TINY,
+        quickstart,
+        tiny_of("table_i"),
+        tiny_of("table_ii"),
+        tiny_table_i(),
+        tiny_table_ii(),
+    ]
     for table in ("table_ii", "table_iii"):
         path = tiny(table, tmp_path / table)
         out.append({**yaml.safe_load(path.read_text()), "kind": {"name": "glance_loop"}})

@@ -46,7 +46,7 @@ CASES = [
     (
         "unknown controller",
         _mutated(controller={"name": "pid"}),
-        "controller.name: unknown controller 'pid'; valid for episode kind 'glance_loop': dfc, random",
+        "controller.name: unknown controller 'pid'; valid for episode kind 'glance_loop': dfc, oracle, random, resample, rl, sl",
     ),
     (
         "bad component param",

@@ -24,6 +24,14 @@ class RandomParams(JudgedParams):
     max_yaw_step_deg: float = Field(3.0, ge=0, description="dyaw ~ U[-max, max].")
 
 
+class OracleParams(JudgedParams):
+    """Not in the paper: each move by the object's true error (what the simulation knows),
+    optionally off by Gaussian noise, as a localisation of that accuracy would be."""
+
+    noise_mm: float = Field(0.0, ge=0, le=50, description="σ of the aim's error in x and y (mm).")
+    noise_deg: float = Field(0.0, ge=0, le=45, description="σ of the aim's error in yaw (deg).")
+
+
 class ResampleParams(BaseModel):
     """Data collection of the compliant-hand paper (IV-B): after each glance the wrist moves so
     that the object's error is a fresh draw from the recipe's uncertainty ranges, or (with

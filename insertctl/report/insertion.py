@@ -4,6 +4,7 @@ controller) beside the paper's, and its figure."""
 from __future__ import annotations
 
 from insertctl.atomic import write_text
+from insertctl.report.claims import is_ceiling
 from insertctl.report.figures import success_figure
 from insertctl.report.references import REFERENCES
 from insertctl.report.tables import insertion_table, to_markdown
@@ -38,5 +39,9 @@ def _legend(ctx) -> str:
     if ctx.recipe.report.reference != "none":
         lines.append(
             f"paper_*: {REFERENCES[ctx.recipe.report.reference][0]} (real robot, compliant hand), for comparison only."
+        )
+    if any(is_ceiling(c.key) for c in ctx.recipe.controllers()):
+        lines.append(
+            "oracle: not in the paper, a ceiling: each move by the object's true error (off by the noise its label or recipe gives), what the hand and the contact allow from a perfect localisation; the claims compare the paper's methods only."
         )
     return "\n".join(lines) + "\n"
