@@ -45,7 +45,7 @@ scene:
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
-  tactile: null
+  curve_segments: 64
 physics:
   timestep_s: 0.004166666666666667
   solver_iterations: 50
@@ -104,6 +104,8 @@ collect:
   test_episodes_per_object: 0
   test_objects: []
   test_object_episodes: null
+  from_recipe: null
+  from_variant: null
 train:
   models:
   - name: dfc_gain
@@ -121,6 +123,12 @@ eval:
       classifier: null
       max_step_mm: 5.0
       max_yaw_step_deg: 3.0
+  - name: oracle
+    label: null
+    params:
+      classifier: null
+      noise_mm: 0.0
+      noise_deg: 0.0
 report:
   reference: compliant_hand_table_iii
   figures: true
