@@ -101,13 +101,13 @@ def show_episode(
     ]
     print(
         f"eval episode {task.episode_id}: {object_name}, trial {trial}, controller {comp.key}"
-        + (f" ({controller.describe()})" if hasattr(controller, "describe") else "")
+        + (f" ({controller.describe()})" if controller.describe() else "")
     )
     with InsertionScene(recipe, {object_name: loaded.objects[object_name]}, gui=gui) as scene:
         recorder = _Recorder(scene) if record else None
         if gui:
             _pace_to_real_time(scene)
-        classifier = getattr(controller, "classifier", None)
+        classifier = controller.classifier
         episode, glances = run_episode(scene, task, glance, controller, recipe, classifier)
     for g in glances:
         print(

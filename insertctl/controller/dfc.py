@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from insertctl.controller.base import clip_planar
+from insertctl.controller.base import Controller, clip_planar
 from insertctl.controller.params import DFCParams
 from insertctl.controller.sl import judge
 from insertctl.glance.base import Glance
@@ -28,7 +28,7 @@ def direct_force_control(f_t: np.ndarray, kp: np.ndarray, dtheta: float) -> np.n
     return -kp * rotated
 
 
-class DirectForceController:
+class DirectForceController(Controller):
     def __init__(self, params: DFCParams, models: dict | None = None) -> None:
         if params.kp_source == "trained":  # the loader has checked dfc_gain is in train.models
             kp_mm = (models or {})["dfc_gain"]["kp_mm_per_n"]

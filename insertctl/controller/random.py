@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from insertctl.controller.base import Controller
 from insertctl.controller.params import RandomParams
 from insertctl.controller.sl import judge
 from insertctl.glance.base import Glance
 from insertctl.units import deg_to_rad, mm_to_m
 
 
-class RandomController:
+class RandomController(Controller):
     def __init__(self, params: RandomParams, models: dict | None = None) -> None:
         self.step = mm_to_m(params.max_step_mm)
         self.yaw = deg_to_rad(params.max_yaw_step_deg)

@@ -11,12 +11,13 @@ import math
 
 import numpy as np
 
+from insertctl.controller.base import Controller
 from insertctl.controller.params import ResampleParams
 from insertctl.glance.base import Glance
 from insertctl.units import deg_to_rad, mm_to_m
 
 
-class ResampleController:
+class ResampleController(Controller):
     continues_after_insertion = True
 
     def __init__(self, params: ResampleParams, models: dict | None = None) -> None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from insertctl.controller.base import clip_planar
+from insertctl.controller.base import Controller, clip_planar
 from insertctl.controller.dfc import direct_force_control
 from insertctl.controller.params import RLParams
 from insertctl.controller.sl import judge
@@ -17,7 +17,7 @@ from insertctl.model.td3 import build_actor
 from insertctl.units import deg_to_rad, mm_to_m
 
 
-class RLController:
+class RLController(Controller):
     def __init__(self, params: RLParams, models: dict | None = None) -> None:
         import torch
 

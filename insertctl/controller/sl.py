@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from insertctl.controller.base import clip_planar
+from insertctl.controller.base import Controller, clip_planar
 from insertctl.controller.params import SLParams
 from insertctl.glance.base import Glance
 from insertctl.model.tcn import TCNEstimator
@@ -33,7 +33,7 @@ def judge(params, models: dict | None):
     return InsertionClassifier((models or {})[name]) if name else None
 
 
-class SupervisedController:
+class SupervisedController(Controller):
     def __init__(self, params: SLParams, models: dict | None = None) -> None:
         models = models or {}
         self.estimator = TCNEstimator.from_model(models[params.model])

@@ -110,7 +110,7 @@ def run_episode(
     init_rng, run_rng = task.rngs(recipe.seed)
     error0 = sample_error(init_rng, recipe.uncertainty)
     episode = GlanceEpisode(scene, glance_primitive, recipe, classifier)
-    goes_on = getattr(controller, "continues_after_insertion", False)
+    goes_on = controller.continues_after_insertion
     glances: list[dict] = []
     split = (
         "test"
@@ -119,8 +119,7 @@ def run_episode(
     )
     try:
         episode.begin(task.object_name, error0, run_rng)
-        if hasattr(controller, "begin"):  # a controller with a memory (a_{t-1}) starts afresh
-            controller.begin()
+        controller.begin()  # a controller with a memory (a_{t-1}) starts afresh
         glance = episode.glance
         while True:
             glances.append(_glance_row(task, episode, split))
@@ -130,7 +129,7 @@ def run_episode(
                 break
             action = controller.act(glance, run_rng)
             try:
-                episode.advance(action, aim=getattr(controller, "aim", None))
+                episode.advance(action, aim=controller.aim)
             finally:  # the move made: the action, or the aim that replaced it once lifted
                 move = episode.move
                 glances[-1].update(

@@ -51,8 +51,7 @@ class GlanceWorker:
             self.glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
             self.controllers = build_controllers(controllers, models)
             for _, controller in self.controllers:
-                if hasattr(controller, "bind"):
-                    controller.bind(recipe)
+                controller.bind(recipe)
         except BaseException:
             self.scene.close()
             raise
@@ -63,7 +62,7 @@ class GlanceWorker:
         from insertctl.episodes.glance_episode import run_episode
 
         name, controller = self.controllers[task.controller_index]
-        classifier = getattr(controller, "classifier", None)
+        classifier = controller.classifier
         record, glances = run_episode(
             self.scene, task, self.glance, controller, self.recipe, classifier
         )
