@@ -401,3 +401,9 @@ SLOTS = (
     Slot(("eval", "baselines"), CONTROLLERS, many=True),
     Slot(("train", "models"), MODELS, many=True),
 )
+_BY_PATH = {s.path: s for s in SLOTS}
+
+
+def slot(path: str) -> Slot:
+    """The slot at a dotted path ("scene.hand")."""
+    return _BY_PATH[path]

@@ -121,7 +121,7 @@ def _kind_recipe(kind: str) -> dict:
 
 def _fits(slot: str, name: str) -> list[str]:
     """The episode kinds that read `slot` and whose needs there the part meets."""
-    provides = next(s.registry for s in parts.SLOTS if s.path == slot).get(name).provides
+    provides = parts.slot(slot).registry.get(name).provides
     out = []
     for kind in parts.EPISODE_KINDS.names():
         entry = parts.EPISODE_KINDS.get(kind)
@@ -136,14 +136,14 @@ def _fits(slot: str, name: str) -> list[str]:
 SCENE_PARTS = [
     (slot, name, kind)
     for slot in ("scene.robot", "scene.hand", "scene.tactile")
-    for name in next(s.registry for s in parts.SLOTS if s.path == slot).names()
+    for name in parts.slot(slot).registry.names()
     for kind in _fits(slot, name)
 ]
 
 
 def test_every_scene_part_fits_some_kind_or_says_it_is_not_driven():
     for slot in ("scene.robot", "scene.hand", "scene.tactile"):
-        registry = next(s.registry for s in parts.SLOTS if s.path == slot)
+        registry = parts.slot(slot).registry
         for name in registry.names():
             entry = registry.get(name)
             assert _fits(slot, name) or "no episode kind drives it" in entry.summary, name

@@ -94,7 +94,7 @@ def _differs(node, key: str, section: str) -> bool:
     default = type(node).model_fields[key].get_default(call_default_factory=True)
     if value is None or default is None:
         return value is not default
-    registry = next(s.registry for s in parts.SLOTS if s.path == section)
+    registry = parts.slot(section).registry
     type_component(default, registry)
     type_component(value, registry)
     return value != default

@@ -160,7 +160,7 @@ def _capability_problems(recipe: Recipe, named: dict) -> list[str]:
     out = []
     for who, needs in needers:
         for slot, caps in needs.items():
-            registry = next(s.registry for s in parts.SLOTS if s.path == slot)
+            registry = parts.slot(slot).registry
             fitting = [n for n in registry.names() if set(caps) <= registry.get(n).provides]
             if slot not in named:
                 out.append(
