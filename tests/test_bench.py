@@ -136,4 +136,4 @@ def test_the_harness_rotates_the_sides_keeps_each_best_round_and_checks_the_repl
     assert best["a"].wall == 4.0 and best["a"].work == 20.0  # rounds of 3+1, 2+5, 4+6
     assert best["b"].wall == 4.0 and best["b"].rate == 5.0
     assert best["a"].max_diff == 0.0 and best["b"].max_diff == 0.25
-    assert slowest({"x": {"f": 3.0}, "y": {"f": 1.5}}, "f") == ("y", 1.5)
+    assert slowest({"x": 3.0, "y": 1.5}) == ("y", 1.5)

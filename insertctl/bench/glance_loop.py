@@ -457,7 +457,7 @@ def summarize(
         }
         for name, b in best.items()
     }
-    slow, slowest_factor = slowest(per_object, "realtime_factor")
+    slow, slowest_factor = slowest({n: o["realtime_factor"] for n, o in per_object.items()})
     r = {side: rate(side) for side in SIDES}
     diff = {side: max(b[side].max_diff for b in best.values()) for side in SIDES}
     return {

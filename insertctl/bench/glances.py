@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from insertctl import parts
-from insertctl.bench.harness import Best, bench_main, interleaved
+from insertctl.bench.harness import Best, bench_main, interleaved, slowest
 from insertctl.recipe.loader import load_variant, typed
 from insertctl.scene.scene import InsertionScene
 
@@ -201,9 +201,7 @@ def measure(rounds: int, glances: int, overrides: list[str]) -> dict:
             scene.close()
     out["realtime_factor_per_object"] = per_object
     # the headline is the slowest object's: a table's collection runs at its objects' mix
-    out["realtime_factor_object"], out["realtime_factor"] = min(
-        per_object.items(), key=lambda kv: kv[1]
-    )
+    out["realtime_factor_object"], out["realtime_factor"] = slowest(per_object)
     out["targets"] = {"ratio_vs_raw": ">= 0.8", "realtime_factor": ">= 30"}
     return out
 

@@ -76,11 +76,11 @@ def interleaved(
     return best
 
 
-def slowest(per_object: Mapping[str, Mapping[str, Any]], key: str) -> tuple[str, float]:
-    """The object with the lowest figure `key` (a headline is the slowest object's: a table
-    runs at its mix, and the slowest bounds it)."""
-    name = min(per_object, key=lambda n: per_object[n][key])
-    return name, per_object[name][key]
+def slowest(figures: Mapping[str, float]) -> tuple[str, float]:
+    """(object, figure) of the lowest figure, object → figure (a headline is the slowest
+    object's: a table runs at its objects' mix, and the slowest bounds it)."""
+    name = min(figures, key=figures.__getitem__)
+    return name, figures[name]
 
 
 def bench_main(
