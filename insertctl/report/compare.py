@@ -105,14 +105,15 @@ def _number(text: str) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def _split_unit(column: str) -> tuple[str, str]:
+def split_unit(column: str) -> tuple[str, str]:
+    """(base, unit) of a column named `<base>_<unit>`; (column, "") where it ends in none."""
     base, _, unit = column.rpartition("_")
     return (base, unit) if base and unit in UNITS else (column, "")
 
 
 def _companions(column: str) -> list[tuple[str, ...]]:
     """The columns that may bound `column`: (ci,) or (lo, hi) names."""
-    base, unit = _split_unit(column)
+    base, unit = split_unit(column)
     u = f"_{unit}" if unit else ""
     return [
         (f"{base}_95ci{u}",),
@@ -130,7 +131,7 @@ def _bounding_columns(columns: list[str]) -> set[str]:
         for names in _companions(c):
             if all(n in columns for n in names):
                 out.update(names)
-        base, unit = _split_unit(c)
+        base, unit = split_unit(c)
         std = f"{base}_std_{unit}" if unit else f"{c}_std"
         if std in columns:
             out.add(std)
@@ -172,7 +173,7 @@ def interval(row: dict[str, str], column: str) -> tuple[float, float] | None:
     value = _number(text)
     if value is None:
         return None
-    base, unit = _split_unit(column)
+    base, unit = split_unit(column)
     if column in OF_TRIALS:
         lo, hi = wilson(round(value), n)
         return n * lo, n * hi

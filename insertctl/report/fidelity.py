@@ -27,7 +27,7 @@ import yaml
 
 from insertctl import parts
 from insertctl.atomic import write_text
-from insertctl.report.compare import _split_unit, interval
+from insertctl.report.compare import interval, split_unit
 
 _NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e-?\d+)?")
 _FRACTION = re.compile(r"^\s*(\d+)\s*/\s*(\d+)\s*$")
@@ -61,28 +61,32 @@ class Cell:
     ci: tuple[float, float] | None
 
 
+def _parse(text: str, anywhere: bool) -> tuple[float | None, bool]:
+    """(number, whether it is a `k/n` rate, in percent): the cell's first number
+    (`anywhere`), or the one it starts with."""
+    text = (text or "").strip()
+    m = _FRACTION.match(text)
+    if m and int(m[2]) > 0:
+        return 100 * int(m[1]) / int(m[2]), True
+    m = (_NUMBER.search if anywhere else _NUMBER.match)(text)
+    return (float(m[0]) if m else None), False
+
+
 def _value(text: str, column: str) -> tuple[float | None, str]:
     """A cell's simulated value and its unit: `k/n` is a rate in percent; otherwise the first
     number, its unit from the column's name or the cell's text."""
     text = (text or "").split("(paper")[0]
-    m = _FRACTION.match(text)
-    if m and int(m[2]) > 0:
-        return 100 * int(m[1]) / int(m[2]), "%"
-    m = _NUMBER.search(text)
-    if m is None:
-        return None, ""
-    unit = _split_unit(column)[1]
+    value, rate = _parse(text, anywhere=True)
+    if rate or value is None:
+        return value, "%" if rate else ""
+    unit = split_unit(column)[1]
     if not unit:
         unit = next((u for word, u in UNIT_WORDS if word in text), "")
-    return float(m[0]), unit
+    return value, unit
 
 
 def _paper_value(text: str) -> float | None:
-    m = _FRACTION.match(text or "")
-    if m and int(m[2]) > 0:
-        return 100 * int(m[1]) / int(m[2])
-    m = _NUMBER.match((text or "").strip())
-    return float(m[0]) if m else None
+    return _parse(text, anywhere=False)[0]
 
 
 def paper_cells(path: Path) -> list[Cell]:
