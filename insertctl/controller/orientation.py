@@ -41,6 +41,8 @@ class Scheme:
     """ω̂ from φ, drawing on what was learned from the demonstrations: the covariance and the
     per-component range of the centred ω (B, C) and the GMM's conditional (D, E)."""
 
+    reads_truth = False  # whether it needs the peg's true axis error (the episode reads it then)
+
     def __init__(
         self, name: str, cov: np.ndarray, low: np.ndarray, high: np.ndarray, cond=None
     ) -> None:
@@ -103,6 +105,8 @@ class AxisOracle:
     peg's true axis onto the hole's (what the simulation knows and no sensor gives). Its
     success is what the impedance-controlled arm and the contact allow once the orientation
     is corrected perfectly; schemes A–E fall short of it by what the wrench map loses."""
+
+    reads_truth = True
 
     def __init__(self, gain_per_s: float) -> None:
         self.gain = gain_per_s

@@ -212,7 +212,7 @@ def insertion(scene, scheme, orn, rng: np.random.Generator, p: CollaborativePara
     rows: list[list[float]] = []
     for k in range(int(round(p.trial_s / dt_control))):
         phi = scene.wrench()
-        omega = scheme(phi, rng, axis_error(peg_axis(scene)))
+        omega = scheme(phi, rng, axis_error(peg_axis(scene)) if scheme.reads_truth else None)
         speed = math.sqrt(float(omega @ omega))
         if speed > limit:
             omega = omega * (limit / speed)
