@@ -245,6 +245,38 @@ def test_claims_check_says_against_when_the_intervals_are_apart_the_other_way():
     assert list(out["reproduced"]) == ["no", "yes"] and list(out["apart_95"]) == ["–", "–"]
 
 
+def test_claims_have_their_size_here_and_in_the_paper():
+    from insertctl.report.claims import AtLeast, Beats, Best, check
+
+    table = pd.DataFrame(
+        {"successes": [45, 10, 12, 12], "trials": [50] * 4, "time_s": [8.0, 16.0, 10.0, 9.0]},
+        index=["D", "A", "E", "F"],
+    )
+    table["success_%"] = 100 * table["successes"] / table["trials"]
+    table["paper_success_%"] = ["85", "8", "60 (3)", None]
+    table["paper_time_s"] = [8.8, 17.6, 11.0, 4.4]
+    out = check(
+        [Best("success_%", "D", among=("D", "A", "E")), Best("time_s", "D", higher=False),
+         Beats("success_%", "A", "E"), Beats("success_%", "E", "F"),
+         AtLeast("success_%", "D", 95.0)],
+        table,
+    ).set_index("claim")  # fmt: skip
+    # a rate: the claimed row less its strongest rival (E at 24 %, the paper's E at 60 %)
+    assert out["sim_effect"]["D has the highest success"] == "+66.0 pp"
+    assert out["paper_effect"]["D has the highest success"] == "+25.0 pp"
+    # a time: the ratio to the quickest rival (F at 9 s; the paper's F 4.4 s: D is slower there)
+    assert out["sim_effect"]["D has the shortest completion time"] == "0.89×"
+    assert out["paper_effect"]["D has the shortest completion time"] == "2.00×"
+    assert out["sim_effect"]["A beats E in success"] == "-4.0 pp"
+    # the paper has no F: no size there; a tie does not hold a strict claim
+    assert out["paper_effect"]["E beats F in success"] == "–"
+    assert out["reproduced"]["E beats F in success"] == "no"
+    assert out["sim_effect"]["E beats F in success"] == "+0.0 pp"
+    # "at least": the value against the bound
+    assert out["sim_effect"]["D: success at least 95"] == "-5.0 pp"
+    assert out["paper_effect"]["D: success at least 95"] == "-10.0 pp"
+
+
 def test_gmm_model_fits_the_chosen_pairs_demonstrations():
     from insertctl.model.gmm import OMEGA, PHI, fit_gmm
     from insertctl.model.params import GMMParams

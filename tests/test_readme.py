@@ -319,11 +319,19 @@ def test_readme_shows_the_committed_compliant_hand_tables_iv_and_v(table):
 
 
 def test_every_committed_claims_file_has_the_claims_columns():
-    """The claims check writes `claim, reproduced, apart_95, evidence` (the compliant-hand
-    issue's columns, and `apart_95`); every committed table's claims file was written so."""
-    from insertctl.report.claims import COLUMNS
+    """The claims check writes `claim, reproduced, apart_95, sim_effect, paper_effect,
+    evidence`; every committed table's claims file was written so, or by the code before the
+    claims had their size, and then the fidelity scoreboard says so for its table."""
+    from insertctl.report.claims import COLUMNS, UNSIZED_COLUMNS
 
     files = tracked("results/*/tables/claims.csv")
     assert len(files) >= 9  # the three papers' tables and the quickstart
+    from insertctl.report.fidelity import score_run
+
     for rel in files:
-        assert committed(rel).splitlines()[0].split(",") == COLUMNS, rel
+        header = committed(rel).splitlines()[0].split(",")
+        assert header in (COLUMNS, UNSIZED_COLUMNS), rel
+        score = score_run(ROOT / "results" / rel.split("/")[1])
+        if score is not None:
+            sized = score.row()["claim_sizes"]
+            assert sized.startswith("unsized" if header == UNSIZED_COLUMNS else "yes"), rel

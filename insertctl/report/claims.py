@@ -6,12 +6,21 @@ reproduced when the comparison holds for the point estimates; the check also say
 table gives as `<column>_lo` and `<column>_hi`. "yes": apart the way the claim says (the
 simulation establishes it at this number of trials); "against": apart the other way (the
 simulation contradicts it); "no": they overlap (neither); "–": a row has no interval. A claim
-whose rows are missing from the table is not checked.
+whose rows are missing from the table is not checked. A strict claim ("beats", "highest") does
+not hold on a tie; "at least" claims do.
+
+Each claim also has its size, in the claim's own unit, in the simulation (`sim_effect`) and in
+the paper (`paper_effect`, from the table's `paper_<column>` values where it has them): for a
+rate, the claimed row's value less its strongest rival's (the highest of the rivals where the
+claim is "higher", the lowest where "lower"), in percentage points; for any other quantity
+(an error, a time, glances) their ratio; for "at least" the value against the bound. A claim
+holds where the sign says so: a positive difference or a ratio above 1 for "higher".
 """
 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import pandas as pd
@@ -20,12 +29,40 @@ from insertctl.stats import wilson
 
 # the claims file's columns: `reproduced` compares the point estimates ("yes", "no", or "not
 # checked" when the table lacks a row), `apart_95` the 95 % intervals, `evidence` the numbers
-COLUMNS = ["claim", "reproduced", "apart_95", "evidence"]
-NOT_CHECKED = ("not checked", "–", "rows missing from the table")
+# `sim_effect` and `paper_effect` the claim's size here and in the paper
+COLUMNS = ["claim", "reproduced", "apart_95", "sim_effect", "paper_effect", "evidence"]
+# the columns before the claims had their size: the files of tables run before then
+UNSIZED_COLUMNS = ["claim", "reproduced", "apart_95", "evidence"]
+NOT_CHECKED = ("not checked", "–", "–", "–", "rows missing from the table")
+PAPER = "paper_"  # `paper_<column>`: the paper's value of <column> for a row
 
 
-def _row(claim, reproduced: str, apart: str, evidence: str) -> dict:
-    return dict(zip(COLUMNS, (claim.text, reproduced, apart, evidence), strict=True))
+def _row(claim, reproduced: str, apart: str, sim: str, paper: str, evidence: str) -> dict:
+    return dict(zip(COLUMNS, (claim.text, reproduced, apart, sim, paper, evidence), strict=True))
+
+
+def _number(value) -> float:
+    """A cell's number: a float, or a text's leading number ("85", "8.8 (2.1)"); NaN if none."""
+    if isinstance(value, int | float):
+        return float(value)
+    m = re.match(r"\s*(-?\d+(?:\.\d+)?)", str(value))
+    return float(m[1]) if m else math.nan
+
+
+def effect(mine: float, rival: float, rate: bool) -> str:
+    """`mine` against `rival`: a difference in percentage points for rates, else a ratio."""
+    if math.isnan(mine) or math.isnan(rival):
+        return "–"
+    if rate:
+        return f"{mine - rival:+.1f} pp"
+    return f"{mine / rival:.2f}×" if rival else "–"
+
+
+def _strongest(values: list[float], higher: bool) -> float:
+    """The rival that comes closest to breaking the claim (NaN where one is unknown)."""
+    if any(math.isnan(v) for v in values):
+        return math.nan
+    return max(values) if higher else min(values)
 
 
 CEILING = "oracle"  # rows labelled oracle…: ceilings from the true state, not the paper's methods
@@ -123,14 +160,28 @@ def _intervals(table: pd.DataFrame, column: str, names: list) -> dict | None:
     return None if any(math.isnan(v) for b in ci.values() for v in b) else ci
 
 
-def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
-    """One row per claim: the claim, whether it is reproduced here, and the numbers behind it.
-    `table` is indexed by label, with the claim's column, and `successes` and `trials` for
-    success rates."""
+def _is_rate(column: str, rates: bool | None) -> bool:
+    return column.endswith("%") if rates is None else rates
+
+
+def _paper(table: pd.DataFrame, column: str, names: list) -> list[float]:
+    """The paper's values of `column` for the named rows (NaN where it has none)."""
+    key = PAPER + column
+    if key not in table.columns:
+        return [math.nan] * len(names)
+    return [_number(table[key][n]) for n in names]
+
+
+def check(claims: list, table: pd.DataFrame, rates: bool | None = None) -> pd.DataFrame:
+    """One row per claim: the claim, whether it is reproduced here, its size here and in the
+    paper, and the numbers behind it. `table` is indexed by label, with the claim's column,
+    `successes` and `trials` for success rates, and `paper_<column>` where the paper has a
+    value. `rates`: whether the claims' columns are rates in percent (default: the columns
+    whose name ends in %)."""
     rows = []
     for claim in claims:
         if isinstance(claim, AtLeast):
-            rows.append(_at_least(claim, table))
+            rows.append(_at_least(claim, table, _is_rate(claim.column, rates)))
             continue
         others = claim.others(table) if claim.label in table.index else []
         names = [claim.label, *others]
@@ -171,11 +222,17 @@ def check(claims: list, table: pd.DataFrame) -> pd.DataFrame:
             apart = "yes" if right else "against" if wrong else "no"
         evidence = ", ".join(f"{n} {float(col[n]):g}" for n in names)
         words = WORDS.get(claim.column, claim.column)
-        rows.append(_row(claim, "yes" if holds else "no", apart, f"{words}: {evidence}"))
+        rate = _is_rate(claim.column, rates)
+        sim = effect(mine, _strongest(rivals, claim.higher), rate)
+        p_mine, *p_rivals = _paper(table, claim.column, names)
+        paper = effect(p_mine, _strongest(p_rivals, claim.higher), rate)
+        rows.append(
+            _row(claim, "yes" if holds else "no", apart, sim, paper, f"{words}: {evidence}")
+        )
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
+def _at_least(claim: AtLeast, table: pd.DataFrame, rate: bool) -> dict:
     if (
         claim.label not in table.index
         or claim.column not in table.columns
@@ -190,4 +247,6 @@ def _at_least(claim: AtLeast, table: pd.DataFrame) -> dict:
         apart = "yes" if lo >= claim.value else "against" if hi < claim.value else "no"
     words = WORDS.get(claim.column, claim.column)
     reproduced = "yes" if value >= claim.value else "no"
-    return _row(claim, reproduced, apart, f"{words}: {claim.label} {value:g}")
+    sim = effect(value, claim.value, rate)
+    paper = effect(_paper(table, claim.column, [claim.label])[0], claim.value, rate)
+    return _row(claim, reproduced, apart, sim, paper, f"{words}: {claim.label} {value:g}")

@@ -187,7 +187,9 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
             )
         text += ".\n"
     if reference in POLICY_TABLES:
-        pooled = table[table["object"] == "all"].set_index("controller")
+        pooled = _with_pooled_paper(
+            table[table["object"] == "all"].set_index("controller"), table, paper
+        )
         verdicts = _check(reference, pooled)
         write_text(tables / "claims.csv", verdicts.to_csv(index=False))
         text += "\n## Claims\n\n" + to_markdown(verdicts)
@@ -210,6 +212,25 @@ def policy_report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
 
 def COMPLIANT_PAPER_II() -> dict:  # noqa: N802 - the paper's table
     return REFERENCES["compliant_hand_table_ii"][1]
+
+
+def _paper_mean(values: list) -> float:
+    """The paper's figure pooled over objects (each 30 episodes: the mean), NaN unless it has
+    every one."""
+    return sum(values) / len(values) if values and None not in values else math.nan
+
+
+def _with_pooled_paper(pooled: pd.DataFrame, table: pd.DataFrame, paper: dict) -> pd.DataFrame:
+    """The pooled rows with the paper's success and glances over the same objects, for the
+    claims' sizes."""
+    objects = [o for o in dict.fromkeys(table["object"]) if o != "all"]
+    out = pooled.copy()
+    for column, i in (("success_%", 0), ("glances", 1)):
+        out[f"paper_{column}"] = [
+            _paper_mean([(paper.get(o, {}).get(c) or (None, None))[i] for o in objects])
+            for c in out.index
+        ]
+    return out
 
 
 def _check(reference: str, frame: pd.DataFrame) -> pd.DataFrame:
@@ -321,6 +342,14 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
             "success_%": 100.0 * k / n if n else math.nan,
             "successes": k,
             "trials": n,
+            "paper_pos_err_mm": ref["pos_mm"][0] if ref else math.nan,
+            "paper_success_%": _paper_mean(
+                [
+                    ref.get("objects", {}).get(o, (None,))[0] if ref else None
+                    for o in objs
+                    if o != "all"
+                ]
+            ),
         }
         for where in ("train_objects", "test_objects"):
             acc = s.get(f"clf_{where}_accuracy_%", math.nan)
@@ -353,6 +382,7 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
                 100 * lo,
                 100 * hi,
             )
+            frame.loc[where, "paper_accuracy_%"] = REFERENCES_CLF().get(where, math.nan)
     verdicts = _check("compliant_hand_table_ii", frame)
     tables = parent.run.tables
     write_text(tables / "compliant_hand_table_ii.csv", table.to_csv(index=False))

@@ -10,13 +10,15 @@ Made only from the committed run folders (`results/<paper table>/`, the folder n
   column beside `X`, or `(paper V)` in the cell): the mean absolute difference of the rates in
   percentage points, the same for each other quantity in its unit, and the share of the cells
   whose 95 % interval (`insertctl.report.compare.interval`) holds the paper's value;
-- the oracle ceiling beside the best method, where the table has an oracle row.
+- the oracle ceiling beside the best method, where the table has an oracle row;
+- whether its claims have their sizes (a table run before they had says the code it ran at).
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 import re
 from dataclasses import dataclass, field
@@ -46,6 +48,7 @@ COLUMNS = [
     "within_95ci_%",
     "other_distances",
     "oracle_ceiling",
+    "claim_sizes",
 ]
 
 
@@ -128,6 +131,7 @@ class TableScore:
     contradicted: int = 0
     cells: list[Cell] = field(default_factory=list)
     oracle_ceiling: str = "–"
+    claim_sizes: str = "–"  # "yes", or "unsized (code <commit>)": claims run before their sizes
 
     def row(self) -> dict:
         rates = [c for c in self.cells if c.unit == "%"]
@@ -155,6 +159,7 @@ class TableScore:
             )
             or "–",
             "oracle_ceiling": self.oracle_ceiling,
+            "claim_sizes": self.claim_sizes,
         }
 
 
@@ -166,6 +171,11 @@ def _claims(path: Path, score: TableScore) -> None:
     if not path.exists():
         return
     claims = pd.read_csv(path, dtype=str, keep_default_na=False)
+    if "sim_effect" in claims.columns:
+        score.claim_sizes = "yes"
+    else:  # the code before the claims had their size made this file
+        commit = json.loads((path.parents[1] / "manifest.json").read_text())["code"]["commit"]
+        score.claim_sizes = f"unsized (code {commit[:7]})"
     checked = claims[claims["reproduced"] != "not checked"]
     score.claims = len(checked)
     score.held = int((checked["reproduced"] == "yes").sum())
@@ -252,7 +262,9 @@ def markdown(board: pd.DataFrame) -> str:
         "claims held on the point estimates, settled (95 % intervals apart as the paper says), "
         "contradicted (apart the other way); rate_distance_pp: mean |simulation − paper| over the "
         "rate cells with a paper value, in percentage points; within_95ci_%: the share of the "
-        "cells with an interval whose interval holds the paper's value."
+        "cells with an interval whose interval holds the paper's value; claim_sizes: whether "
+        "the claims file gives each claim's size here and in the paper (`sim_effect`, "
+        "`paper_effect`), or was made by the code named, before the claims had their size."
     )
     return "\n".join(["# Fidelity to the papers", "", note, "", head, rule, *body, ""])
 

@@ -69,14 +69,19 @@ def table_i(errors: pd.DataFrame, reference: str) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def claims_frame(errors: pd.DataFrame) -> pd.DataFrame:
-    """Indexed by estimator, a column per "<peg> <coordinate>" with its interval bounds, for
-    the claims check."""
+def claims_frame(errors: pd.DataFrame, reference: str = "none") -> pd.DataFrame:
+    """Indexed by estimator, a column per "<peg> <coordinate>" with its interval bounds and
+    the paper's value, for the claims check."""
+    paper = REFERENCES[reference][1] if reference != "none" else {}
     wide = {}
     for _, e in errors.iterrows():
         key = f"{e['peg']} {e['coordinate']}"
+        row = wide.setdefault(e["estimator"], {})
         for suffix, value in (("", e["mae"]), ("_lo", e["lo"]), ("_hi", e["hi"])):
-            wide.setdefault(e["estimator"], {})[key + suffix] = round(value, 4)
+            row[key + suffix] = round(value, 4)
+        row[f"paper_{key}"] = (
+            paper.get(e["peg"], {}).get(e["coordinate"], {}).get(e["estimator"], math.nan)
+        )
     return pd.DataFrame.from_dict(wide, orient="index")
 
 
@@ -90,7 +95,7 @@ def pose_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     name = table_name(r)
     tables = ctx.run.tables
     write_text(tables / f"{name}.csv", table.to_csv(index=False))
-    verdicts = check(claims(reference), claims_frame(errors))
+    verdicts = check(claims(reference), claims_frame(errors, reference))
     write_text(tables / "claims.csv", verdicts.to_csv(index=False))
     text = header(ctx, REFERENCES[reference][0] if reference != "none" else "in-hand pose")
     text += to_markdown(table) + _legend(ctx, models)
@@ -307,9 +312,11 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
             lo, hi = wilson(int(e["successes"]), int(e["trials"]))
             key = f"{e['setting']} {peg} {cl:g}"
             rate = 100.0 * e["successes"] / e["trials"]
+            ref = paper.get(peg, {}).get(cl, {}).get(e["column"]) if reference != "none" else None
             wide.setdefault(e["method"], {}).update(
-                {key: rate, f"{key}_lo": 100 * lo, f"{key}_hi": 100 * hi}
-            )
+                {key: rate, f"{key}_lo": 100 * lo, f"{key}_hi": 100 * hi,
+                 f"paper_{key}": 10.0 * ref if ref is not None else math.nan}
+            )  # fmt: skip
         cells.append(row)
     table = pd.DataFrame(cells)
     order = [c for c in ("vertical vis", "vertical vis_tac", "tilted vis", "tilted vis_tac", "tilted regrasp") if c in table]  # fmt: skip
@@ -318,9 +325,14 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     pooled = long[long["column"] == "tilted vis_tac"].groupby("peg", sort=False)
     for peg, (k, n) in pooled[["successes", "trials"]].sum().iterrows():
         lo, hi = wilson(int(k), int(n))
-        wide[peg] = {"tilted vis_tac": 100.0 * k / n, "tilted vis_tac_lo": 100 * lo, "tilted vis_tac_hi": 100 * hi}  # fmt: skip
+        refs = [
+            paper.get(peg, {}).get(c, {}).get("tilted vis_tac")
+            for c in sorted(set(long["clearance_mm"]))
+        ]
+        wide[peg] = {"tilted vis_tac": 100.0 * k / n, "tilted vis_tac_lo": 100 * lo, "tilted vis_tac_hi": 100 * hi,
+                     "paper_tilted vis_tac": 10.0 * sum(refs) / len(refs) if refs and None not in refs else math.nan}  # fmt: skip
     frame = pd.DataFrame.from_dict(wide, orient="index")
-    verdicts = check(claims(reference), frame)
+    verdicts = check(claims(reference), frame, rates=True)
     tables = parent.run.tables
     name = table_name(parent.recipe)
     write_text(tables / f"{name}.csv", table.to_csv(index=False))
