@@ -269,6 +269,15 @@ for _name, _what in (
         stages=("eval",),
     )
 
+CONTROLLERS.add(
+    "pose_oracle",
+    "insertctl.controller.tactile:pose_oracle",
+    "insertctl.controller.params:PoseOracleParams",
+    "not in the paper, a ceiling: Vis + Tac with the true in-hand pose (optionally off by noise)",
+    kinds=TACTILE_INSERTION,
+    stages=("eval",),
+)
+
 MODELS = Registry("model")
 MODELS.add(
     "dfc_gain",

@@ -232,8 +232,13 @@ def test_table_iii_runs_with_its_claims(tmp_path):
     run_cli("run", str(tiny("table_iii", tmp_path)), "--out", str(out), "--workers", "2", "--quiet")
     tables = out / "compliant_hand_table_iii" / "tables"
     t = pd.read_csv(tables / "compliant_hand_table_iii.csv")
-    controllers = ["sl", "dfc", "random", "rl", "resrl", "resrl_cl"]
+    controllers = ["sl", "dfc", "random", "rl", "resrl", "resrl_cl", "oracle", "oracle_tcn"]
     assert list(dict.fromkeys(t["controller"])) == controllers
+    # the oracle rows say what they are, the noisy one at the TCN's own held-out error
+    tcn = json.loads((out / "compliant_hand_table_iii" / "models" / "tcn.json").read_text())
+    md = (tables / "compliant_hand_table_iii.md").read_text()
+    assert "oracle: no noise, ended by ground truth" in md
+    assert f"the held-out mean errors of tcn ({tcn['test']['pos_err_mm']:.2f} mm" in md
     assert {"success_lo_%", "success_hi_%", "false_positives", "false_negatives"} <= set(t)
     claims = pd.read_csv(tables / "claims.csv")
     assert list(claims["claim"]) == [
@@ -263,7 +268,7 @@ def test_tables_iv_and_v_evaluate_the_models_of_table_iii(tmp_path):
     assert set(trained) == {"collect", "train"}  # and no eval: only what Table IV needs
     root = out / "compliant_hand_table_iv"
     t = pd.read_csv(root / "tables" / "compliant_hand_table_iv.csv")
-    assert list(dict.fromkeys(t["controller"])) == ["sl", "resrl_cl"]
+    assert list(dict.fromkeys(t["controller"])) == ["sl", "resrl_cl", "oracle", "oracle_tcn"]
     assert list(dict.fromkeys(t["object"])) == ["gum_box", "wire_roll", "all"]
     cells = t.set_index(["controller", "object"])
     assert "(paper 77 %)" in cells["success"]["sl", "gum_box"]
@@ -284,7 +289,7 @@ def test_tables_iv_and_v_evaluate_the_models_of_table_iii(tmp_path):
     again = json.loads((upstream / "manifest.json").read_text())["stages"]
     assert again == trained  # Table III's stages did not run again
     t = pd.read_csv(out / "compliant_hand_table_v" / "tables" / "compliant_hand_table_v.csv")
-    assert list(dict.fromkeys(t["controller"])) == ["sl", "resrl_cl"]
+    assert list(dict.fromkeys(t["controller"])) == ["sl", "resrl_cl", "oracle", "oracle_tcn"]
     assert "(paper 87 %)" in t.set_index(["controller", "object"])["success"]["sl", "cylinder"]
     episodes = pd.read_parquet(
         out / "compliant_hand_table_v" / "data" / "eval" / "episodes.parquet"

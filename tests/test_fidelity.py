@@ -49,3 +49,25 @@ def test_paper_values_are_read_beside_and_inside_cells(tmp_path):
     assert cells[("time_s", 12.5, 8.8)].unit == "s"
     assert cells[("note", 3.0, 4.0)].unit == "mm"
     assert ("time_s", 17.3) not in {(c.column, c.paper) for c in cells.values()}  # no sim value
+
+
+def test_the_oracle_ceiling_is_read_from_rows_or_from_columns(tmp_path):
+    from insertctl.report.fidelity import _oracle
+
+    rows = tmp_path / "rows.csv"
+    rows.write_text("scheme,success_%\nA,10.0\nD,2.0\noracle,32.0\n")
+    assert _oracle(rows) == "oracle 32 % (best method A 10 %)"
+    pooled = tmp_path / "pooled.csv"
+    pooled.write_text(
+        "controller,object,success_%\nsl,cube,40.0\nsl,all,20.0\ndfc,all,3.0\n"
+        "oracle,cube,100.0\noracle,all,90.0\noracle_tcn,all,30.0\n"
+    )
+    assert _oracle(pooled) == (
+        "oracle 90 % (best method sl 20 %); oracle_tcn 30 % (best method sl 20 %)"
+    )
+    columns = tmp_path / "columns.csv"
+    columns.write_text(
+        "peg,clearance_mm,vertical vis,paper vertical vis,vertical vis_tac,vertical oracle\n"
+        "S,0.5,2/10,0/10,1/10,9/10\nM,0.5,3/10,0/10,5/10,10/10\n"
+    )
+    assert _oracle(columns) == "vertical oracle 95 % (best method vertical vis_tac 30 %)"

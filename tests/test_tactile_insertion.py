@@ -40,8 +40,8 @@ def test_a_tiny_table_ii_runs_every_stage_and_joins_its_variants(tmp_path):
     assert stages["train"]["reused_from"] == "vertical_1.0"
     vertical = pd.read_parquet(root / "vertical_1.0" / "data" / "eval" / "episodes.parquet")
     tilted = pd.read_parquet(root / "tilted_2.0" / "data" / "eval" / "episodes.parquet")
-    assert list(vertical["controller"].unique()) == ["vis", "vis_tac"]
-    assert list(tilted["controller"].unique()) == ["vis", "vis_tac", "regrasp"]
+    assert list(vertical["controller"].unique()) == ["vis", "vis_tac", "oracle"]
+    assert list(tilted["controller"].unique()) == ["vis", "vis_tac", "regrasp", "oracle"]
     assert set(vertical["clearance_mm"]) == {1.0} and set(tilted["clearance_mm"]) == {2.0}
     assert vertical["pivot_upright"].all()  # every trial starts with the pivot
     ok = tilted[~tilted["invalid"] & (tilted["failure"] != "grasp")]
@@ -54,6 +54,12 @@ def test_a_tiny_table_ii_runs_every_stage_and_joins_its_variants(tmp_path):
     assert len(held) >= 4
     assert (held[held["controller"] == "vis"]["est_dx_mm"] == 0).all()
     assert (held[held["controller"] == "vis_tac"]["est_dx_mm"] != 0).all()
+    # the oracle's estimate is the true in-hand pose (no noise in the recipe)
+    oracle = held[held["controller"] == "oracle"].dropna(subset=["in_hand_dx_mm"])
+    assert len(oracle) >= 2 and set(oracle["method"]) == {"oracle"}
+    for c in ("dx_mm", "dz_mm"):
+        assert np.allclose(oracle[f"est_{c}"], oracle[f"in_hand_{c}"])
+    assert np.allclose(oracle["est_dtheta_deg"], oracle["in_hand_dtheta_deg"])
     table = pd.read_csv(root / "tables" / "tactile_table_ii.csv")
     assert list(table["peg"]) == ["S", "M", "L"] * 2
     assert "tilted regrasp" in table.columns and "paper tilted regrasp" in table.columns
@@ -63,7 +69,9 @@ def test_a_tiny_table_ii_runs_every_stage_and_joins_its_variants(tmp_path):
     assert len(claims) == 18 + 9 + 1
     checked = claims[claims["reproduced"] != "not checked"]
     assert len(checked) == 3 + 3 + 3 + 1  # the cells of the two variants run, and the L claim
-    assert (root / "tables" / "tactile_table_ii.md").read_text().count("/10") >= 6
+    assert "vertical oracle" in table.columns and "tilted oracle" in table.columns
+    md = (root / "tables" / "tactile_table_ii.md").read_text()
+    assert md.count("/10") >= 6 and "oracle (not in the paper, a ceiling)" in md
     assert (root / "figures" / "pivot.png").stat().st_size > 10_000  # the paper's Fig. 4
 
 

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class JudgedParams(BaseModel):
@@ -30,6 +30,19 @@ class OracleParams(JudgedParams):
 
     noise_mm: float = Field(0.0, ge=0, le=50, description="σ of the aim's error in x and y (mm).")
     noise_deg: float = Field(0.0, ge=0, le=45, description="σ of the aim's error in yaw (deg).")
+    noise_from: str | None = Field(
+        None,
+        description="A localisation TCN (a train.models label) whose held-out mean errors set the noise: σ such that the aim's mean planar and yaw errors equal the model's (in place of noise_mm, noise_deg).",
+    )
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        if self.noise_from and (self.noise_mm or self.noise_deg):
+            raise ValueError("noise_from sets the noise: leave noise_mm and noise_deg at 0")
+        return self
+
+    def required_models(self) -> list[str]:
+        return super().required_models() + ([self.noise_from] if self.noise_from else [])
 
 
 class ResampleParams(BaseModel):
@@ -134,6 +147,17 @@ class AxisOracleParams(BaseModel):
         le=100,
         description="k of ω̂ = k · e, e the rotation vector that turns the peg's true axis onto the hole's (1/s).",
     )
+
+
+class PoseOracleParams(BaseModel):
+    """Not in the paper: Vis + Tac with the true in-hand pose as the estimate, optionally off
+    by Gaussian noise, as a tactile estimate of that accuracy would be."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    noise_mm: float = Field(
+        0.0, ge=0, le=10, description="σ of the estimate's error in dx and dz (mm)."
+    )
+    noise_deg: float = Field(0.0, ge=0, le=45, description="σ of the estimate's error in dθ (deg).")
 
 
 class PoseEstimateParams(BaseModel):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from insertctl.model.pose_vit import PoseEstimator
 
 
@@ -25,7 +27,10 @@ def tactile_estimate(params, models):
 
 class InsertionMethod:
     """A method of the tactile paper's Table II: whether it reads the pads (`tactile`, with
-    the regression model) and whether it places and grasps the peg again first."""
+    the regression model), whether it places and grasps the peg again first, and whether it
+    reads the true in-hand pose instead (`reads_truth`: the oracle, not in the paper)."""
+
+    reads_truth = False
 
     def __init__(self, method: str, estimator=None, regrasp: bool = False) -> None:
         self.method, self.estimator, self.regrasp = method, estimator, regrasp
@@ -33,6 +38,28 @@ class InsertionMethod:
 
     def estimate(self, images):
         return self.estimator.estimate(images)
+
+
+class PoseOracle(InsertionMethod):
+    """Vis + Tac with the true in-hand pose (dx, dz mm, dθ deg) as its estimate, off by the
+    recipe's Gaussian noise: with none, its completion is the ceiling that grasp, motion and
+    contact allow; with a tactile model's error, it stands beside Vis + Tac."""
+
+    reads_truth = True
+
+    def __init__(self, params) -> None:
+        super().__init__("oracle")
+        self.sigma = np.array([params.noise_mm, params.noise_mm, params.noise_deg])
+
+    def from_truth(self, true, rng: np.random.Generator) -> np.ndarray:
+        """The estimate: the truth, plus noise only where the recipe asks for it (no draw
+        otherwise, so a noiseless oracle leaves the trial's noise stream as Vis's)."""
+        true = np.asarray(true, dtype=float)
+        return true + rng.standard_normal(3) * self.sigma if self.sigma.any() else true
+
+
+def pose_oracle(params, models) -> PoseOracle:
+    return PoseOracle(params)
 
 
 def vis(params, models) -> InsertionMethod:

@@ -145,7 +145,7 @@ class TactileInsertionWorker:
             return out | {"inserted": False, "failure": "grasp"}
         if self.recipe.kind.params.setting == "tilted":
             out["push_deg"] = round(rig.push(push_deg, push_sign), 3)
-        if getattr(method, "regrasp", False):  # place it, look again, grasp it again
+        if method.regrasp:  # place it, look again, grasp it again
             rig.place()
             peg = rig.peg_state()
             if abs(math.degrees(peg.tilt)) > 30:
@@ -154,7 +154,9 @@ class TactileInsertionWorker:
         true = self._in_hand(rig)
         if not self._held(rig):
             return out | {"inserted": False, "failure": "dropped"}
-        if getattr(method, "tactile", False):
+        if method.reads_truth:  # the oracle: the true in-hand pose
+            estimate = method.from_truth(true, noise)
+        elif method.tactile:
             images = self._images(rig, task.object_name, noise)
             estimate = method.estimate(images)[0]
         else:

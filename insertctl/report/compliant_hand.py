@@ -15,7 +15,8 @@ import numpy as np
 import pandas as pd
 
 from insertctl.atomic import write_text
-from insertctl.report.claims import check
+from insertctl.controller.oracle import sigma_of
+from insertctl.report.claims import check, is_ceiling
 from insertctl.report.insertion import report as insertion_report
 from insertctl.report.plotting import plt, save
 from insertctl.report.references import (
@@ -155,6 +156,7 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
         "episodes; invalid: the object left the hand or the state exploded; false_positives / "
         "false_negatives: glances the insertion classifier called wrongly (it ends the episode).\n"
     )
+    text += _oracle_legend(ctx, models)
     if times:
         text += (
             "insertion_time_s: simulated seconds from the first glance to the end of a successful "
@@ -201,6 +203,34 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
         success_heatmap_figure(episodes, ctx.run.figures / "success_heatmap.png")
         traces_figure({ctx.recipe.glance.name: _collected(ctx)}, ctx.run.figures / "traces.png")
     return table
+
+
+def _oracle_legend(ctx, models: dict) -> str:
+    """What each oracle row is (not in the paper): its aim's noise and its judge."""
+    said = []
+    for c in ctx.recipe.controllers():
+        if not is_ceiling(c.key) or c.name != "oracle":
+            continue
+        p = c.params
+        if p.noise_from and p.noise_from in models:
+            mm, deg = sigma_of(models[p.noise_from])
+            test = models[p.noise_from]["test"]
+            noise = (
+                f"aim off by N(0, {mm:.2f} mm) per axis and N(0, {deg:.2f}°), the held-out mean "
+                f"errors of {p.noise_from} ({test['pos_err_mm']:.2f} mm, {test['orn_err_deg']:.2f}°)"
+            )
+        elif p.noise_mm or p.noise_deg:
+            noise = f"aim off by N(0, {p.noise_mm:g} mm) per axis and N(0, {p.noise_deg:g}°)"
+        else:
+            noise = "no noise"
+        judge = f"the classifier {p.classifier}" if p.classifier else "ground truth"
+        said.append(f"{c.key}: {noise}, ended by {judge}")
+    if not said:
+        return ""
+    return (
+        "oracle rows (not in the paper, ceilings, left out of the claims): each move by the "
+        f"object's true error read from the simulation; {'; '.join(said)}.\n"
+    )
 
 
 def policy_report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:

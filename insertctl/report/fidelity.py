@@ -211,13 +211,38 @@ def _oracle(path: Path) -> str:
     key = next(iter(rows[0]))
     rate = "success_%" if "success_%" in rows[0] else None
     if rate is None:
-        return "–"
+        return _oracle_columns(rows)
+    if "object" in rows[0]:  # a row per object and one pooled over them: the pooled ones
+        rows = [r for r in rows if r["object"] == "all"]
     oracles = [r for r in rows if r[key].startswith("oracle")]
     if not oracles:
         return "–"
     best = max((r for r in rows if not r[key].startswith("oracle")), key=lambda r: float(r[rate]))
-    ceiling = max(oracles, key=lambda r: float(r[rate]))
-    return f"{ceiling[key]} {float(ceiling[rate]):.0f} % (best method {best[key]} {float(best[rate]):.0f} %)"
+    return "; ".join(
+        f"{r[key]} {float(r[rate]):.0f} % (best method {best[key]} {float(best[rate]):.0f} %)"
+        for r in oracles
+    )
+
+
+def _oracle_columns(rows: list[dict]) -> str:
+    """The same for a table with a `k/n` column per method (`<setting> oracle` among them):
+    each column pooled over its rows."""
+    pooled = {}
+    for column in rows[0]:
+        if column.startswith("paper"):
+            continue
+        counts = [_FRACTION.match(r[column] or "") for r in rows]
+        if any(counts) and all(counts):
+            k, n = (sum(int(m[i]) for m in counts) for i in (1, 2))
+            pooled[column] = 100.0 * k / n if n else math.nan
+    oracles = {c: v for c, v in pooled.items() if c.split(" ")[-1].startswith("oracle")}
+    methods = {c: v for c, v in pooled.items() if c not in oracles}
+    if not oracles or not methods:
+        return "–"
+    best = max(methods, key=methods.get)
+    return "; ".join(
+        f"{c} {v:.0f} % (best method {best} {methods[best]:.0f} %)" for c, v in oracles.items()
+    )
 
 
 def scoreboard(results: Path) -> pd.DataFrame:

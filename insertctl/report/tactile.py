@@ -319,7 +319,7 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
             )  # fmt: skip
         cells.append(row)
     table = pd.DataFrame(cells)
-    order = [c for c in ("vertical vis", "vertical vis_tac", "tilted vis", "tilted vis_tac", "tilted regrasp") if c in table]  # fmt: skip
+    order = [c for c in ("vertical vis", "vertical vis_tac", "vertical oracle", "tilted vis", "tilted vis_tac", "tilted regrasp", "tilted oracle") if c in table]  # fmt: skip
     shown = ["peg", "clearance_mm"] + [x for c in order for x in (c, f"paper {c}") if x in table]
     # each peg's Tilted Vis + Tac over its clearances (the "hardest peg" claim)
     pooled = long[long["column"] == "tilted vis_tac"].groupby("peg", sort=False)
@@ -346,6 +346,14 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
         "regrasp: placed, grasped again, then corrected). The CSV has the Wilson 95 % interval of each cell; "
         "each variant's own table (under its folder) says where the failed trials ended.\n"
     )
+    oracles = [c for c in order if c.endswith(" oracle")]
+    if oracles:
+        rates = ", ".join(f"{c} {_pooled(long, c)}" for c in oracles)
+        text += (
+            "oracle (not in the paper, a ceiling): Vis + Tac with the true in-hand pose as its "
+            "estimate, what grasp, motion and contact allow from a perfect tactile estimate; "
+            f"over the pegs and clearances: {rates}.\n"
+        )
     if reference != "none":
         text += f"paper *: {REFERENCES[reference][0]} (real robot), for comparison only.\n"
     if len(verdicts):
@@ -357,6 +365,13 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     else:
         figure.unlink(missing_ok=True)
     return table[shown]
+
+
+def _pooled(long: pd.DataFrame, column: str) -> str:
+    """A column's completions over every peg and clearance, `k/n (rate %)`."""
+    g = long[long["column"] == column]
+    k, n = int(g["successes"].sum()), int(g["trials"].sum())
+    return f"{k}/{n} ({100 * k / n:.0f} %)" if n else "–"
 
 
 def _pivot_of(parent, path) -> None:

@@ -149,6 +149,12 @@ eval:
     - {name: rl, label: rl, params: {model: rl_policy}}
     - {name: rl, label: resrl, params: {model: resrl_policy}}
     - {name: rl, label: resrl_cl, params: {model: resrl_cl_policy}}
+    # not in the paper, ceilings: each move by the true error; ground truth ends the episode
+    # (what the hand, the contact and the hole allow), and the same aim off by noise at the
+    # localisation TCN's own held-out mean error, judged by the classifier as SL is (the gap
+    # between it and SL is the policy's share)
+    - {name: oracle, label: oracle}
+    - {name: oracle, label: oracle_tcn, params: {noise_from: tcn, classifier: insertion_classifier}}
 
 report:
   reference: compliant_hand_table_iii

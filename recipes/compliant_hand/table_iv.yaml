@@ -53,6 +53,12 @@ eval:
   episodes_per_object: 30
   baselines:
     - {name: rl, label: resrl_cl, params: {model: resrl_cl_policy}}
+    # not in the paper, ceilings: each move by the true error; ground truth ends the episode
+    # (what the hand, the contact and the hole allow), and the same aim off by noise at the
+    # localisation TCN's own held-out mean error, judged by the classifier as SL is (the gap
+    # between it and SL is the policy's share)
+    - {name: oracle, label: oracle}
+    - {name: oracle, label: oracle_tcn, params: {noise_from: tcn, classifier: insertion_classifier}}
 
 report:
   reference: compliant_hand_table_iv

@@ -48,6 +48,8 @@ eval:
   episodes_per_object: 10
   baselines:
     - {name: vis_tac, params: {model: vit_regression}}
+    # not in the paper, a ceiling: Vis + Tac from the true in-hand pose
+    - {name: pose_oracle, label: oracle}
 
 report:
   reference: tactile_table_ii
@@ -59,12 +61,12 @@ variants:
   tilted_0.5:
     kind.params.setting: tilted
     scene.hole.clearance_mm: 0.5
-    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: regrasp, params: {model: vit_regression}}]
+    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: regrasp, params: {model: vit_regression}}, {name: pose_oracle, label: oracle}]
   tilted_1.0:
     kind.params.setting: tilted
     scene.hole.clearance_mm: 1.0
-    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: regrasp, params: {model: vit_regression}}]
+    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: regrasp, params: {model: vit_regression}}, {name: pose_oracle, label: oracle}]
   tilted_2.0:
     kind.params.setting: tilted
     scene.hole.clearance_mm: 2.0
-    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: regrasp, params: {model: vit_regression}}]
+    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: regrasp, params: {model: vit_regression}}, {name: pose_oracle, label: oracle}]
