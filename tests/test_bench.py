@@ -137,3 +137,46 @@ def test_the_harness_rotates_the_sides_keeps_each_best_round_and_checks_the_repl
     assert best["b"].wall == 4.0 and best["b"].rate == 5.0
     assert best["a"].max_diff == 0.0 and best["b"].max_diff == 0.25
     assert slowest({"x": 3.0, "y": 1.5}) == ("y", 1.5)
+
+
+def test_the_capture_radius_is_the_largest_offset_captured_with_every_smaller_one():
+    from insertctl.bench.capture import capture_radius
+
+    def cells(rates, along="offset_mm"):
+        other = "tilt_deg" if along == "offset_mm" else "offset_mm"
+        return [{along: x, other: 0.0, "rate": r} for x, r in rates.items()]
+
+    assert capture_radius(cells({0: 1.0, 0.5: 0.75, 1: 0.5, 2: 0.25, 3: 0.6})) == 1
+    assert capture_radius(cells({0: 0.25, 0.5: 1.0})) is None  # even the perfect start fails
+    # the tilt line is read at offset 0 only
+    mixed = cells({0: 1.0, 2: 1.0}, "tilt_deg") + [{"offset_mm": 1.0, "tilt_deg": 5.0, "rate": 1.0}]
+    assert capture_radius(mixed, "tilt_deg") == 2
+
+
+def test_the_capture_bench_inserts_from_the_hole_and_not_from_beside_it(tmp_path, monkeypatch):
+    """The quickstart's cylinder from 0 and 5 mm (1.5 mm clearance), and the collaborative
+    wooden pair from straight above and 5 mm off, upright: in, and not."""
+    from insertctl.bench import capture
+
+    monkeypatch.setattr(capture, "OFFSETS_MM", (0.0, 5.0))
+    monkeypatch.setattr(capture, "TILTS_DEG", (0.0,))
+    out = tmp_path / "capture.json"
+    monkeypatch.setattr(
+        capture,
+        "jobs",
+        lambda kinds, attempts: [
+            capture.Job("glance_loop", "recipes/quickstart.yaml", None, "cylinder", attempts),
+            capture.Job("collaborative", "recipes/collaborative/table_ii.yaml", None, "wooden_peg", attempts),
+        ],
+    )  # fmt: skip
+    figure = tmp_path / "capture.png"
+    argv = ["--out", str(out), "--attempts", "2", "--workers", "1", "--figure", str(figure)]
+    assert capture.main(argv) == 0
+    res = json.loads(out.read_text())
+    glance = res["kinds"]["glance_loop"]["quickstart:cylinder"]
+    assert [c["inserted"] for c in glance["cells"]] == [2, 0]
+    assert glance["capture_radius_mm"] == 0.0
+    pair = res["kinds"]["collaborative"]["collaborative/table_ii:wooden_peg"]
+    assert [c["inserted"] for c in pair["cells"]] == [2, 0] and pair["clearance_mm"] == 1.5
+    assert pair["capture_tilt_deg"] == 0.0
+    assert figure.stat().st_size > 5_000

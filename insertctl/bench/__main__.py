@@ -1,11 +1,21 @@
-"""python -m insertctl.bench [--only glance_loop|scale|collaborative|tactile|glances|hold|tilt|rl]: every bench, in one run."""
+"""python -m insertctl.bench [--only glance_loop|scale|collaborative|tactile|glances|hold|tilt|rl|capture]: every bench, in one run."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from insertctl.bench import collaborative, glance_loop, glances, hold, rl, scale, tactile, tilt
+from insertctl.bench import (
+    capture,
+    collaborative,
+    glance_loop,
+    glances,
+    hold,
+    rl,
+    scale,
+    tactile,
+    tilt,
+)
 
 BENCHES = {
     "glance_loop": glance_loop.main,
@@ -16,6 +26,7 @@ BENCHES = {
     "hold": hold.main,
     "tilt": tilt.main,
     "rl": rl.main,
+    "capture": capture.main,
 }
 
 

@@ -205,6 +205,23 @@ def insertion(scene, scheme, orn, rng: np.random.Generator, p: CollaborativePara
     rate until the peg is fully in or the trial's time is up. Rows (t_s, φ ×6, ω̂ ×3)."""
     if not prepare(scene, orn, p, rates):
         return Outcome(False, False, p.trial_s, [])
+    return descend(scene, scheme, orn, rng, p, rates)
+
+
+def settle_over(scene, orn, xy, p: CollaborativeParams, rates: Rates) -> None:
+    """In place of the search (the capture bench): the tip settled `start_height_mm` above
+    the board at `xy`, with the reference orientation `orn`, as if the search had found the
+    hole there."""
+    k = scene.arm.params
+    scene.arm.set_gains(k.stiffness_n_m, k.stiffness_nm_rad)
+    scene.set_tip_reference([*xy, scene.top_z + p.start_height_mm * 1e-3], orn)
+    scene.advance(int(round(p.settle_s / rates.dt)))
+    scene.found = True
+
+
+def descend(scene, scheme, orn, rng: np.random.Generator, p: CollaborativeParams, rates: Rates):
+    """V-C after the search: the gentle push at the x-y where the tip is, the reference
+    orientation turned by the scheme's ω̂, until fully in, collapsed or out of time."""
     ref_xy = scene.tip()[:2].copy()
     dt_control = rates.control_dt
     k_trans = scene.arm.params.stiffness_n_m
