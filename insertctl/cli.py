@@ -425,13 +425,13 @@ def compare(
     """Compare two runs of one recipe table by table: the same bytes, or every differing cell
     within its 95 % interval (exit 0); else the cells that disagree (exit 1)."""
     from insertctl.errors import InvalidInput
-    from insertctl.report.compare import compare_runs, summary_lines
+    from insertctl.report.compare import compare_runs, kernel_differences, summary_lines
 
     try:
         results = compare_runs(run_a, run_b)
     except InvalidInput as exc:
         _fail(exc)
-    for line in summary_lines(results):
+    for line in summary_lines(results) + kernel_differences(run_a, run_b):
         typer.echo(line)
     bad = [r for r in results if r.status in ("disagrees", "missing")]
     typer.echo(

@@ -72,6 +72,27 @@ def versions() -> dict:
     return out
 
 
+def kernels() -> dict:
+    """The CPU kernels the numbers came from: numpy's OpenBLAS (the architecture it picked,
+    and OPENBLAS_CORETYPE where set) and, where torch is loaded, its CPU capability. Two runs
+    on different kernels can differ in their last bits, and through contact and training by
+    more: `insertctl compare` says so beside its verdict."""
+    import sys
+
+    out: dict = {"openblas_coretype": os.environ.get("OPENBLAS_CORETYPE")}
+    try:
+        from threadpoolctl import threadpool_info
+
+        blas = [i for i in threadpool_info() if i.get("internal_api") == "openblas"]
+        out["openblas"] = blas[0].get("architecture") if blas else None
+    except Exception:  # noqa: BLE001 - a record, never a reason to fail a run
+        out["openblas"] = None
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        out["torch_cpu"] = torch.backends.cpu.get_cpu_capability()
+    return out
+
+
 class RunDir:
     def __init__(self, out: Path, name: str, command: str = "") -> None:
         self.root = out / name
@@ -147,6 +168,7 @@ class RunDir:
             "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "wall_s": round(time.time() - started, 3),
             "code": code,  # the code that made this stage's outputs
+            "kernels": kernels(),  # and the CPU kernels it ran on
             **info,
         }
         m["code"] = code

@@ -135,3 +135,37 @@ def test_rows_are_matched_by_name_and_a_row_of_one_run_only_is_listed(tmp_path):
     result = _compare(RUN, b)
     assert result.exit_code == 1
     assert "tables/collaborative_table_i.csv: E: a row of A only" in result.output
+
+
+def test_runs_on_other_cpu_kernels_are_named_beside_the_verdict(tmp_path):
+    import json
+
+    a, b = _copy(tmp_path, "a"), _copy(tmp_path, "b")
+    for run, arch in ((a, "Haswell"), (b, "SkylakeX")):
+        manifest = json.loads((run / "manifest.json").read_text())
+        manifest["stages"]["collect"]["kernels"] = {"openblas": arch, "openblas_coretype": None}
+        (run / "manifest.json").write_text(json.dumps(manifest))
+    result = _compare(a, b)
+    assert result.exit_code == 0, result.output  # the tables are the same: a note, no verdict
+    assert "note: collect ran on other CPU kernels (openblas Haswell / SkylakeX)" in result.output
+
+
+def test_insertctl_asks_openblas_for_one_set_of_kernels_on_every_avx2_machine():
+    """Set before numpy loads, kept where the user set it; the manifest's record reads it."""
+    import os
+    import subprocess
+    import sys
+
+    flags = open("/proc/cpuinfo").read().split()
+    probe = (
+        "import insertctl, numpy, os; from insertctl.rundir import kernels; "
+        "k = kernels(); print(os.environ.get('OPENBLAS_CORETYPE'), k['openblas'])"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_CORETYPE"}
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
+    if "avx2" in flags and "fma" in flags:
+        assert out.stdout.split() == ["Haswell", "Haswell"], out.stderr
+    env["OPENBLAS_CORETYPE"] = "Prescott"
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
+    kept, used = out.stdout.split()
+    assert kept == "Prescott" and used != "Haswell", out.stderr  # OpenBLAS names it its way

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 import re
 from dataclasses import dataclass, field
@@ -257,6 +258,30 @@ def compare_runs(a: Path, b: Path) -> list[TableResult]:
             out.append(compare_table(name, ta[name], tb[name]))
     if not out:
         raise InvalidInput([f"{a}: no tables (run the report stage first)"])
+    return out
+
+
+def kernel_differences(a: Path, b: Path) -> list[str]:
+    """The stages whose CPU kernels differ between two runs (as their manifests record them):
+    where they do, last-bit differences are expected, and through contact and training more."""
+
+    def stages(root: Path) -> dict:
+        try:
+            return json.loads((Path(root) / "manifest.json").read_text()).get("stages", {})
+        except (OSError, ValueError):
+            return {}
+
+    sa, sb = stages(a), stages(b)
+    out = []
+    for stage in sa:
+        ka, kb = sa[stage].get("kernels"), (sb.get(stage) or {}).get("kernels")
+        if ka and kb and ka != kb:
+            diff = ", ".join(
+                f"{k} {ka.get(k)} / {kb.get(k)}"
+                for k in sorted(set(ka) | set(kb))
+                if ka.get(k) != kb.get(k)
+            )
+            out.append(f"note: {stage} ran on other CPU kernels ({diff})")
     return out
 
 
