@@ -3,7 +3,8 @@
 One insertion attempt per start, from a grid of known errors, with the physics, parts and
 settings of the shipped recipes, for each object (or pair) and clearance:
 
-* ``glance_loop`` (the compliant-hand Table III recipe and the quickstart): the object held at
+* ``glance_loop`` (the compliant-hand Table III recipe, each setting of the hand study, and the
+  quickstart): the object held at
   a planar offset of 0 … 5 mm from its hole (yaw and tilt 0), one glance of the recipe's
   primitive from there; inserted or not (ground truth: `GlanceEpisode.begin`, as every
   episode starts). The offset's direction turns by 360°/attempts from one attempt to the next.
@@ -42,7 +43,11 @@ OFFSETS_MM = (0.0, 0.25, 0.5, 1.0, 2.0, 3.0, 5.0)
 TILTS_DEG = (0.0, 1.0, 2.0, 5.0, 10.0)
 CAPTURED = 0.5  # the share of attempts that makes an offset captured
 
-GLANCE_RECIPES = ("recipes/compliant_hand/table_iii.yaml", "recipes/quickstart.yaml")
+GLANCE_RECIPES = (
+    "recipes/compliant_hand/table_iii.yaml",
+    "recipes/compliant_hand/hand_study.yaml",  # each setting (variant): its hand and primitive
+    "recipes/quickstart.yaml",
+)
 COLLABORATIVE_RECIPES = (
     "recipes/collaborative/table_i.yaml",
     "recipes/collaborative/table_ii.yaml",
@@ -68,10 +73,10 @@ def _seed(*indices: float) -> np.random.Generator:
 def _glance_loop(job: Job) -> dict:
     from insertctl import parts
     from insertctl.episodes.glance_episode import GlanceEpisode
-    from insertctl.recipe.loader import load_recipe, typed
+    from insertctl.recipe.loader import load_variant, typed
     from insertctl.scene.scene import InsertionScene, InvalidEpisode
 
-    loaded = load_recipe(job.recipe)
+    loaded = load_variant(job.recipe, job.variant)
     recipe = typed(loaded.recipe)
     primitive = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
     index = list(loaded.objects).index(job.obj)
@@ -217,14 +222,15 @@ def capture_radius(cells: list[dict], along: str = "offset_mm") -> float | None:
 
 
 def jobs(kinds: list[str], attempts: int) -> list[Job]:
-    from insertctl.recipe.loader import load_recipe
+    from insertctl.recipe.loader import load_recipe, load_variant
 
     out = []
     if "glance_loop" in kinds:
         for path in GLANCE_RECIPES:
-            loaded = load_recipe(path)
-            names = loaded.recipe.eval.objects or list(loaded.objects)
-            out += [Job("glance_loop", path, None, o, attempts) for o in names]
+            for variant in list(load_recipe(path).recipe.variants) or [None]:
+                loaded = load_variant(path, variant)
+                names = loaded.recipe.eval.objects or list(loaded.objects)
+                out += [Job("glance_loop", path, variant, o, attempts) for o in names]
     if "collaborative" in kinds:
         for path in COLLABORATIVE_RECIPES:
             recipe = load_recipe(path).recipe
