@@ -19,6 +19,10 @@ def test_the_committed_scoreboard_is_remade_byte_for_byte(tmp_path):
             shutil.copytree(
                 run, tmp_path / run.name, ignore=shutil.ignore_patterns("data", "models", "figures")
             )
+    capture = RESULTS / "bench" / "capture.json"  # the capture regions' section
+    if capture.exists():
+        (tmp_path / "bench").mkdir()
+        shutil.copy(capture, tmp_path / "bench" / "capture.json")
     result = CliRunner().invoke(app, ["fidelity", "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
     for name in ("fidelity.csv", "fidelity.md"):
@@ -71,3 +75,30 @@ def test_the_oracle_ceiling_is_read_from_rows_or_from_columns(tmp_path):
         "S,0.5,2/10,0/10,1/10,9/10\nM,0.5,3/10,0/10,5/10,10/10\n"
     )
     assert _oracle(columns) == "vertical oracle 95 % (best method vertical vis_tac 30 %)"
+
+
+def test_capture_regions_stand_beside_the_errors_the_methods_leave(tmp_path):
+    """The scoreboard's capture section reads the capture bench and the committed tables:
+    the TCN's held-out error per object, the collaborative grid's tilts."""
+    import json
+
+    from insertctl.report.fidelity import capture_table
+
+    for name in ("compliant_hand_table_iii", "collaborative_table_i"):
+        shutil.copytree(RESULTS / name, tmp_path / name, ignore=shutil.ignore_patterns("data", "models", "figures"))  # fmt: skip
+    cells = [{"offset_mm": 0.0, "tilt_deg": 0.0, "rate": 1.0}]
+    (tmp_path / "bench").mkdir()
+    (tmp_path / "bench" / "capture.json").write_text(json.dumps({"kinds": {
+        "glance_loop": {"compliant_hand/table_iii:cuboid": {"variant": None, "capture_radius_mm": 1.0, "cells": cells}},
+        "collaborative": {"collaborative/table_i:steel_peg": {"variant": None, "capture_radius_mm": 0.5, "capture_tilt_deg": 0.0, "cells": cells}},
+    }}))  # fmt: skip
+    table = capture_table(tmp_path).set_index("object")
+    summary = (RESULTS / "compliant_hand_table_iii" / "tables" / "summary.csv").read_text()
+    row = dict(zip(*[line.split(",") for line in summary.splitlines()[:2]], strict=True))
+    assert (
+        table["error_at_the_attempt"]["cuboid"]
+        == f"{float(row['loc_obj_cuboid_pos_mm']):.2f} mm (TCN, held out)"
+    )
+    # Table I's 5 x 10 grid over ±20°: no start within 0° of the hole's axis
+    assert table["error_at_the_attempt"]["steel_peg"].startswith("0 of 50 grid starts within it")
+    assert table["capture_tilt_deg"]["steel_peg"] == "0"

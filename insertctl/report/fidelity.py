@@ -294,8 +294,139 @@ def markdown(board: pd.DataFrame) -> str:
     return "\n".join(["# Fidelity to the papers", "", note, "", head, rule, *body, ""])
 
 
+# ---- capture regions against the errors the methods leave ----------------------------------
+def _summary_error(results: Path, table: str, variant: str | None, obj: str) -> str:
+    """A glance setting's localisation TCN on the object's held-out glances (mean planar
+    error), from the committed run's summary."""
+    root = results / table / (variant or "")
+    path = root / "tables" / "summary.csv"
+    if not path.exists():
+        return "–"
+    row = next(csv.DictReader(io.StringIO(path.read_text())), {})
+    value = row.get(f"loc_obj_{obj}_pos_mm") or ""
+    return f"{float(value):.2f} mm (TCN, held out)" if value else "–"
+
+
+def _grid_share(results: Path, table: str, tilt_deg: float | None) -> str:
+    """How many of the table's eval starts (its grid of reference tilts) lie within the
+    capture tilt."""
+    path = results / table / "recipe.resolved.yaml"
+    if tilt_deg is None or not path.exists():
+        return "–"
+    p = yaml.safe_load(path.read_text())["kind"]["params"]
+    nx, ny = p["eval_grid"]
+    r = p["eval_range_deg"]
+
+    def at(i: int, n: int) -> float:
+        return 0.0 if n == 1 else -r + 2 * r * i / (n - 1)
+
+    tilts = [math.hypot(at(i, nx), at(j, ny)) for i in range(nx) for j in range(ny)]
+    inside = sum(t <= tilt_deg + 1e-9 for t in tilts)
+    return (
+        f"{inside} of {len(tilts)} grid starts within it (tilts {min(tilts):.1f}–{max(tilts):.1f}°)"
+    )
+
+
+def _tactile_error(results: Path, variant: str, peg: str) -> str:
+    """Vis + Tac's mean estimate error on the peg in that variant of Table II."""
+    path = results / "tactile_table_ii" / variant / "tables" / "tactile_table_ii.csv"
+    if not path.exists():
+        return "–"
+    name = {"tactile_peg_s": "S", "tactile_peg_m": "M", "tactile_peg_l": "L"}.get(peg, peg)
+    rows = [r for r in csv.DictReader(io.StringIO(path.read_text())) if r["peg"] == name]
+    tac = next((r for r in rows if r["method"] == "vis_tac" and r.get("est_err_dx_mm")), None)
+    if tac is None:
+        return "–"
+    return (
+        f"{float(tac['est_err_dx_mm']):.2f} mm, {float(tac['est_err_dtheta_deg']):.2f}° "
+        "(Vis + Tac's estimate, mean absolute error)"
+    )
+
+
+CAPTURE_COLUMNS = [
+    "kind",
+    "setting",
+    "object",
+    "capture_radius_mm",
+    "capture_tilt_deg",
+    "error_at_the_attempt",
+]
+
+
+def capture_table(results: Path) -> pd.DataFrame:
+    """Per setting and object of the committed capture bench (results/bench/capture.json):
+    its capture radius and tilt beside the error the table's method leaves at the attempt."""
+    path = results / "bench" / "capture.json"
+    rows = []
+    if path.exists():
+        kinds = json.loads(path.read_text())["kinds"]
+        for kind, entries in kinds.items():
+            for key, e in entries.items():
+                setting, obj = key.rsplit(":", 1)
+                table = {
+                    "compliant_hand/table_iii": "compliant_hand_table_iii",
+                    "compliant_hand/hand_study": "compliant_hand_hand_study",
+                    "quickstart": "quickstart",
+                }
+                if kind == "glance_loop":
+                    base = setting.split("/" + e["variant"])[0] if e.get("variant") else setting
+                    error = _summary_error(results, table.get(base, base), e.get("variant"), obj)
+                elif kind == "collaborative":
+                    error = _grid_share(
+                        results, setting.replace("/", "_"), e.get("capture_tilt_deg")
+                    )
+                else:
+                    error = _tactile_error(results, e.get("variant") or "", obj)
+                rows.append(
+                    {
+                        "kind": kind,
+                        "setting": setting,
+                        "object": obj,
+                        "capture_radius_mm": "–"
+                        if e["capture_radius_mm"] is None
+                        else f"{e['capture_radius_mm']:g}",
+                        "capture_tilt_deg": "–"
+                        if e.get("capture_tilt_deg", "n/a") in (None, "n/a")
+                        else f"{e['capture_tilt_deg']:g}",
+                        "error_at_the_attempt": error,
+                    }
+                )
+    return pd.DataFrame(rows, columns=CAPTURE_COLUMNS)
+
+
+def _table_md(frame: pd.DataFrame) -> list[str]:
+    head = "| " + " | ".join(frame.columns) + " |"
+    rule = "|" + "|".join("---" for _ in frame.columns) + "|"
+    return [
+        head,
+        rule,
+        *("| " + " | ".join(str(v) for v in row) + " |" for row in frame.itertuples(index=False)),
+    ]
+
+
 def write(results: Path, out: Path) -> pd.DataFrame:
     board = scoreboard(results)
     write_text(out / "fidelity.csv", board.to_csv(index=False))
-    write_text(out / "fidelity.md", markdown(board))
+    text = markdown(board)
+    capture = capture_table(results)
+    if len(capture):
+        text += "\n".join(
+            [
+                "",
+                "## Capture regions against the errors left at the attempt",
+                "",
+                "From the committed capture bench (results/bench/capture.json, `python -m "
+                "insertctl.bench.capture`): capture_radius_mm, the largest offset from which at "
+                "least half the seeded attempts went in (every smaller one too), at tilt 0; "
+                "capture_tilt_deg likewise at offset 0 (– where even the perfect start fails "
+                "half the time: execution caps the table there); beside it, the error the "
+                "table's method leaves where it attempts: the localisation TCN's held-out planar "
+                "error, the grid of reference tilts the collaborative trials start from, the "
+                "tactile estimate's error.",
+                "",
+                *_table_md(capture),
+                "",
+            ]
+        )
+    write_text(out / "fidelity.md", text)
     return board
