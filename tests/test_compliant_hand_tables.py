@@ -227,6 +227,12 @@ def test_a_models_weights_are_the_same_on_one_worker_and_on_two(tmp_path):
     assert weights["one"] == weights["two"]
 
 
+def policy_levels(root) -> list:
+    recipe = yaml.safe_load((root / "recipe.resolved.yaml").read_text())
+    model = next(m for m in recipe["train"]["models"] if m.get("label") == "resrl_cl_policy")
+    return model["params"]["curriculum"]["levels"]
+
+
 def test_table_iii_runs_with_its_claims(tmp_path):
     out = tmp_path / "out"
     run_cli("run", str(tiny("table_iii", tmp_path)), "--out", str(out), "--workers", "2", "--quiet")
@@ -253,6 +259,19 @@ def test_table_iii_runs_with_its_claims(tmp_path):
     policy = json.loads((root / "models" / "resrl_cl_policy.json").read_text())
     assert [r["episode"] for r in policy["log"]] == [0, 1] and policy["log"][0]["frozen"]
     assert policy["prior"]["kp_mm_per_n"] and policy["log"][0]["level"] == 1
+    # the bootstrap: every training object in equal share, both residual choices measured
+    # on held-out glances (the recipe's, sl_minus_prior, keeps its weights)
+    counts = set(policy["bootstrap_objects"].values())
+    assert len(policy["bootstrap_objects"]) >= 2 and len(counts) == 1
+    assert set(policy["bootstrap_heldout_gap_to_sl_mm"]) == {"zero", "sl_minus_prior"}
+    rl = json.loads((root / "models" / "rl_policy.json").read_text())
+    assert set(rl["bootstrap_heldout_gap_to_sl_mm"]) == {"bootstrapped"}
+    assert policy["curriculum_levels"] == {
+        "reached": 1,
+        "of": len(policy_levels(root)),
+        "episodes_per_level": {"1": 2},
+    }
+    assert "resrl_cl_policy: bootstrapped from SL" in md and "curriculum level 1 of" in md
 
 
 def test_tables_iv_and_v_evaluate_the_models_of_table_iii(tmp_path):

@@ -100,7 +100,8 @@ def test_resrl_adds_the_dfc_prior_on_position_only():
         RLTrainer(stub_env, SimpleNamespace(), params, seed=0)
 
 
-def test_the_actor_starts_from_the_sl_model():
+def _sl_and_agent():
+    """An untrained localisation TCN as SL's model record, its TCN, and a fresh agent."""
     from insertctl.model.tcn import build_tcn
 
     torch.manual_seed(0)
@@ -108,7 +109,12 @@ def test_the_actor_starts_from_the_sl_model():
     arrays = {k: v.numpy() for k, v in sl.state_dict().items()}
     arrays |= {"x_mean": np.zeros(6), "x_std": np.ones(6), "y_mid": np.zeros(3),
                "y_half": np.array([15.0, 15.0, 12.0])}  # fmt: skip
-    agent = TD3(TD3Params(), ARCH, (20, 6), seed=1)
+    return {"arrays": arrays}, sl, TD3(TD3Params(), ARCH, (20, 6), seed=1)
+
+
+def test_the_actor_starts_from_the_sl_model():
+    record, sl, agent = _sl_and_agent()
+    arrays = record["arrays"]
     glances = np.random.default_rng(2).normal(size=(128, 20, 6)).astype(np.float32)
     mse = bootstrap_actor(agent, {"arrays": arrays}, glances, (15.0, 15.0, 12.0), steps=300)
     for k, v in sl.state_dict().items():
@@ -119,6 +125,55 @@ def test_the_actor_starts_from_the_sl_model():
         expected = -e * torch.tensor([15.0, 15.0, 12.0]) / torch.tensor([15.0, 15.0, 12.0])
     acts = np.stack([agent.act(g, np.zeros(3), explore=False) for g in glances[:8]])
     np.testing.assert_allclose(acts, expected.clamp(-1, 1).numpy(), atol=0.2)
+
+
+@pytest.mark.parametrize("residual", ["sl_minus_prior", "zero"])
+def test_the_residual_bootstrap_does_not_count_the_prior_twice(residual):
+    """eq. (4): ResRL executes pi_f + pi_phi. Bootstrapped with sl_minus_prior it starts at
+    SL's action on held-out glances, within the fit's error (not at SL + pi_f); with zero the
+    prior acts alone. RL (no prior) starts at SL too."""
+    from insertctl.training.rl import executed_actions, sl_actions
+
+    sl, _, agent = _sl_and_agent()
+    bounds = (15.0, 15.0, 12.0)
+    rng = np.random.default_rng(2)
+    train, held = (rng.normal(size=(n, 20, 6)).astype(np.float32) for n in (256, 64))
+
+    def prior(glances):  # a DFC-like prior: a share of the way, on position only
+        a = sl_actions(sl, agent, glances, bounds) * np.array([0.5, 0.5, 0.0])
+        return a
+
+    bootstrap_actor(agent, sl, train, bounds, steps=400)  # loads SL's trunk for `prior`
+    mse = bootstrap_actor(agent, sl, train, bounds, steps=400, prior=prior(train), residual=residual)  # fmt: skip
+    assert mse < 0.01
+    executed = executed_actions(agent, held, prior(held))
+    target = sl_actions(sl, agent, held, bounds) if residual == "sl_minus_prior" else prior(held)
+    np.testing.assert_allclose(executed, target, atol=0.15)
+    twice = np.clip(sl_actions(sl, agent, held, bounds) + prior(held), -1, 1)
+    if residual == "sl_minus_prior":
+        assert np.abs(executed - target).mean() < 0.5 * np.abs(twice - target).mean()
+    rl = _sl_and_agent()[2]
+    bootstrap_actor(rl, sl, train, bounds, steps=400)
+    np.testing.assert_allclose(executed_actions(rl, held, None), sl_actions(sl, rl, held, bounds), atol=0.15)  # fmt: skip
+
+
+def test_the_bootstrap_glances_hold_every_training_object_in_equal_share():
+    import pandas as pd
+
+    from insertctl.training.rl import bootstrap_set
+
+    objects = ["cylinder", "hex_prism", "cuboid"]
+    glances = pd.DataFrame({
+        "object_name": np.repeat(objects, 200),  # collected object by object
+        "contact": True, "inserted": np.tile([False] * 9 + [True], 60),
+        "split": np.tile(["train"] * 150 + ["test"] * 50, 3),
+    })  # fmt: skip
+    chosen = bootstrap_set(glances, 90, seed=3)
+    assert chosen["object_name"].value_counts().to_dict() == dict.fromkeys(objects, 30)
+    assert (chosen["split"] == "train").all() and not chosen["inserted"].any()
+    assert list(chosen.index) == sorted(chosen.index)
+    assert chosen.index.equals(bootstrap_set(glances, 90, seed=3).index)  # the stage's seed
+    assert not chosen.index.equals(bootstrap_set(glances, 90, seed=4).index)
 
 
 def test_training_progress_shows_episode_success_level_and_time_left(capsys):

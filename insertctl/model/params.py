@@ -222,6 +222,10 @@ class TD3ModelParams(RLTrainParams):
         description="resrl: the dfc_gain model (a train.models label) giving K_p of pi_f.",
     )
     prior_max_step_mm: float = Field(10.0, gt=0, description="resrl: pi_f's planar step bound.")
+    residual_bootstrap: Literal["sl_minus_prior", "zero"] = added_later(
+        "sl_minus_prior",
+        description="resrl with a bootstrap: the residual's head fitted so that pi_f + pi_phi starts at SL's action (sl_minus_prior), or pi_phi started at zero so that the prior acts alone; the model's record gives both choices' executed-action error on held-out glances.",
+    )
     channels: int = Field(32, ge=4, le=1024, description="A fresh actor's TCN channels.")
     blocks: int = Field(3, ge=1, le=8, description="A fresh actor's TCN blocks.")
     seed: int = Field(0, ge=0, description="The agent's seed (added to the recipe's).")

@@ -156,7 +156,7 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
         "episodes; invalid: the object left the hand or the state exploded; false_positives / "
         "false_negatives: glances the insertion classifier called wrongly (it ends the episode).\n"
     )
-    text += _oracle_legend(ctx, models)
+    text += _oracle_legend(ctx, models) + _policy_notes(models)
     if times:
         text += (
             "insertion_time_s: simulated seconds from the first glance to the end of a successful "
@@ -203,6 +203,33 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
         success_heatmap_figure(episodes, ctx.run.figures / "success_heatmap.png")
         traces_figure({ctx.recipe.glance.name: _collected(ctx)}, ctx.run.figures / "traces.png")
     return table
+
+
+def _policy_notes(models: dict) -> str:
+    """What each trained policy started from and how far its curriculum went: the bootstrap's
+    executed first action against SL's on held-out glances, per residual choice (the recipe's
+    is the one kept), and the curriculum's level reached and episodes per level."""
+    lines = []
+    for label, m in models.items():
+        if not isinstance(m, dict) or "log" not in m or "method" not in m:
+            continue
+        said = []
+        gap = m.get("bootstrap_heldout_gap_to_sl_mm")
+        if gap:
+            said.append(
+                "bootstrapped from SL, its first action off SL's by "
+                + ", ".join(f"{v:.2f} mm ({k})" for k, v in gap.items())
+                + " on held-out glances"
+            )
+        cl = m.get("curriculum_levels")
+        if cl:
+            per = ", ".join(f"{k}: {v}" for k, v in cl["episodes_per_level"].items())
+            said.append(
+                f"curriculum level {cl['reached']} of {cl['of']} reached (episodes per level {per})"
+            )
+        if said:
+            lines.append(f"{label}: " + "; ".join(said))
+    return ("policies: " + "; ".join(lines) + ".\n") if lines else ""
 
 
 def _oracle_legend(ctx, models: dict) -> str:

@@ -309,6 +309,45 @@ def dfc_prior(prior: dict) -> Callable:
     return lambda info: dfc.on_reading(info["pushdown_force_n"], info["flange_yaw_rad"])
 
 
+def sl_actions(sl_model: dict, agent: TD3, glances: np.ndarray, step_bounds) -> np.ndarray:
+    """SL's action on each glance, eq. (2), in [-1, 1]^3: clip(-e~ / bounds), e~ the TCN's
+    estimate (with the SL model's trunk and normalisation already in the actor)."""
+    import torch
+
+    arrays = sl_model["arrays"]
+    with torch.no_grad():
+        emb = agent.actor.tcn(agent._obs(glances))
+    y_mid = torch.as_tensor(np.asarray(arrays["y_mid"], np.float32))
+    y_half = torch.as_tensor(np.asarray(arrays["y_half"], np.float32))
+    bounds = torch.as_tensor(np.asarray(step_bounds, np.float32))
+    return (-(emb * y_half + y_mid) / bounds).clamp(-1.0, 1.0).numpy()
+
+
+def executed_actions(agent: TD3, glances: np.ndarray, prior: np.ndarray | None) -> np.ndarray:
+    """The action the agent executes on each glance as a first glance (a_{t-1} = 0), in
+    [-1, 1]^3: the actor's, plus the prior's where the method has one (eq. 4)."""
+    import torch
+
+    with torch.no_grad():
+        emb = agent.actor.tcn(agent._obs(glances))
+        a = agent.actor.head(torch.cat([emb, torch.zeros((len(emb), 3))], dim=1)).numpy()
+    a = a.astype(np.float64)
+    if prior is not None:
+        a = a + prior
+    return np.clip(a, -1.0, 1.0)
+
+
+def prior_actions(prior: Callable, rows, step_m: float) -> np.ndarray:
+    """pi_f's action on each collected glance (its push-down force and wrist yaw), scaled to
+    the actor's [-1, 1] on position (0 on yaw, as eq. (4) adds it on position only)."""
+    out = np.zeros((len(rows), 3))
+    for i, (fx, fy, yaw) in enumerate(rows[["f_x_n", "f_y_n", "flange_yaw_rad"]].to_numpy()):
+        out[i, :2] = (
+            prior({"pushdown_force_n": np.array([fx, fy]), "flange_yaw_rad": yaw})[:2] / step_m
+        )
+    return out
+
+
 def bootstrap_actor(
     agent: TD3,
     sl_model: dict,
@@ -316,11 +355,17 @@ def bootstrap_actor(
     step_bounds: tuple[float, float, float],
     steps: int = 300,
     seed: int = 0,
+    prior: np.ndarray | None = None,
+    residual: str = "sl_minus_prior",
 ) -> float:
     """Start the actor from a trained SL TCN (`model/tcn.py`'s record): its trunk and glance
-    normalisation copied, its head fitted by least squares (Adam) to the SL action
-    a = clip(-e~ * y_half / bounds) on `glances` (B, K, 6), with a_{t-1} drawn uniformly.
-    Returns the head's final mean squared error. step_bounds: (mm, mm, deg) of a = +-1."""
+    normalisation copied, its head fitted by least squares (Adam) on `glances` (B, K, 6), with
+    a_{t-1} drawn uniformly, so that the executed action starts at SL's a = clip(-e~ / bounds).
+    With a prior (eq. 4's pi_f on each glance, (B, 3) in the actor's scale) the head is the
+    residual's: fitted to SL's action less the prior (`residual="sl_minus_prior"`, so that
+    pi_f + pi_phi starts at SL and the prior is not counted twice), or to zero (`"zero"`: the
+    prior acts alone at first). Returns the head's final mean squared error. step_bounds:
+    (mm, mm, deg) of a = +-1."""
     import torch
 
     arrays = sl_model["arrays"]
@@ -329,10 +374,14 @@ def bootstrap_actor(
     agent.set_normalisation(arrays["x_mean"], arrays["x_std"])
     with torch.no_grad():
         emb = trunk(agent._obs(glances))
-    y_mid = torch.as_tensor(np.asarray(arrays["y_mid"], np.float32))
-    y_half = torch.as_tensor(np.asarray(arrays["y_half"], np.float32))
-    bounds = torch.as_tensor(np.asarray(step_bounds, np.float32))
-    target = (-(emb * y_half + y_mid) / bounds).clamp(-1.0, 1.0)  # eq. (2), scaled
+    target = torch.as_tensor(sl_actions(sl_model, agent, glances, step_bounds))  # eq. (2)
+    if prior is not None:
+        residual_target = (
+            torch.zeros_like(target)
+            if residual == "zero"
+            else target - torch.as_tensor(prior, dtype=target.dtype)
+        )
+        target = residual_target.clamp(-1.0, 1.0)
     gen = torch.Generator().manual_seed(int(seed))
     opt = torch.optim.Adam(agent.actor.head.parameters(), lr=1e-3)
     loss = torch.tensor(float("nan"))
@@ -345,6 +394,51 @@ def bootstrap_actor(
         opt.step()
     agent.actor_target.load_state_dict(agent.actor.state_dict())
     return float(loss.detach())
+
+
+def bootstrap_set(glances, n: int, seed: int):
+    """The collected training glances the head is fitted on: pressed on the surface (contact,
+    not in the hole), `n` of them drawn evenly over the objects (each object an equal share,
+    drawn with the stage's seed; fewer where an object has fewer), in collection order."""
+    pool = glances[glances["contact"] & ~glances["inserted"] & (glances["split"] == "train")]
+    objects = list(dict.fromkeys(pool["object_name"]))
+    rng = np.random.default_rng([int(seed), 11])
+    where = {o: np.flatnonzero((pool["object_name"] == o).to_numpy()) for o in objects}
+    # equal shares: n split evenly, or as many as the object with the fewest has
+    share = min([max(1, n // max(1, len(objects)))] + [len(i) for i in where.values()])
+    keep = []
+    for obj in objects:
+        keep.extend(rng.choice(where[obj], size=share, replace=False))
+    return pool.iloc[sorted(keep)]
+
+
+def _bootstrap(agent: TD3, sl: dict, glances, params, bounds, prior_record, step_m, seed) -> dict:
+    """Fit the actor's head from SL (`bootstrap_actor`) and measure it on held-out glances:
+    the executed first action's planar distance from SL's (mm), for every residual choice
+    where the method has a prior, so the record says what the recipe's choice gave and what
+    the other would have."""
+    train = bootstrap_set(glances, params.bootstrap_glances, seed)
+    held = glances[glances["contact"] & ~glances["inserted"] & (glances["split"] == "test")]
+    prior = dfc_prior(prior_record) if prior_record else None
+    p_train = prior_actions(prior, train, step_m) if prior else None
+    p_held = prior_actions(prior, held, step_m) if prior is not None and len(held) else None
+    x_train, scale = _observations(train), np.asarray(bounds[:2])
+    counts = train["object_name"].value_counts(sort=False)
+    out: dict = {"bootstrap_objects": {str(k): int(v) for k, v in counts.items()}}
+    head0 = {k: v.clone() for k, v in agent.actor.head.state_dict().items()}
+    choices = [params.residual_bootstrap] if prior is None else [c for c in ("zero", "sl_minus_prior") if c != params.residual_bootstrap] + [params.residual_bootstrap]  # fmt: skip
+    heldout = {}
+    for choice in choices:  # the recipe's choice last: its weights stay
+        agent.actor.head.load_state_dict(head0)  # each choice fitted from the same start
+        mse = bootstrap_actor(agent, sl, x_train, bounds, seed=seed, prior=p_train, residual=choice)  # fmt: skip
+        if len(held):
+            x_held = _observations(held)
+            gap = executed_actions(agent, x_held, p_held) - sl_actions(sl, agent, x_held, bounds)
+            heldout[choice if prior is not None else "bootstrapped"] = round(float(np.hypot(*(gap[:, :2] * scale).T).mean()), 3)  # fmt: skip
+    out["bootstrap_mse"] = mse
+    if heldout:
+        out["bootstrap_heldout_gap_to_sl_mm"] = heldout
+    return out
 
 
 def training_objects(recipe) -> list[str]:
@@ -409,12 +503,7 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
     pool = None
     try:
         if sl and not checkpoint.exists():
-            pool_glances = glances[glances["contact"] & ~glances["inserted"]]
-            pool_glances = pool_glances[pool_glances["split"] == "train"]
-            record["bootstrap_mse"] = bootstrap_actor(
-                agent, sl, _observations(pool_glances.head(params.bootstrap_glances)), bounds,
-                seed=recipe.seed,
-            )  # fmt: skip
+            record |= _bootstrap(agent, sl, glances, params, bounds, record.get("prior"), env.step_m, recipe.seed)  # fmt: skip
         if workers > 1:
             setup = rollout_setup(recipe, session.objects, agent, arch, record.get("prior"), seed)
             pool = RolloutPool(setup, workers)
@@ -430,6 +519,13 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
             pool.close()
     record["log"] = log
     record["success_rate_last_30"] = float(np.mean([r["success"] for r in log[-30:]]))
+    if params.curriculum and log:
+        levels = [int(r["level"]) for r in log]
+        record["curriculum_levels"] = {
+            "reached": max(levels),
+            "of": len(params.curriculum.levels),
+            "episodes_per_level": {str(v): levels.count(v) for v in sorted(set(levels))},
+        }
     record["arrays"] = {
         f"actor.{n}": v.detach().numpy() for n, v in agent.actor.state_dict().items()
     }
