@@ -129,6 +129,7 @@ eval:
       classifier: null
       noise_mm: 0.0
       noise_deg: 0.0
+      noise_from: null
 report:
   reference: compliant_hand_table_iii
   figures: true
