@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from insertctl.controller.orientation import SCHEMES, Scheme, rotate_by
@@ -89,3 +90,38 @@ def test_the_axis_oracle_turns_the_reference_towards_the_hole_axis():
     e = axis_error(axis)
     np.testing.assert_allclose(e, [-tilt, 0.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(AxisOracle(2.0)(np.zeros(6), None, e), [-2 * tilt, 0, 0])
+
+
+def test_the_learned_map_turns_a_tilted_peg_back_towards_the_hole_axis():
+    """Fig. 1's teacher grasps the robot above the sensor, so φ is the contact's: the GMM over
+    (φ, ω) of demonstrations tilted about +x and about −x regresses, from the wrenches of
+    each, ω̂ about x of the sign that turns that peg back (−x for a +x tilt)."""
+    from insertctl.controller.params import TeacherParams
+    from insertctl.episodes.collaborative import Rates, demonstration, perturbed_by
+    from insertctl.episodes.params import CollaborativeParams
+    from insertctl.model.gmm import OMEGA, PHI, fit_gmm
+    from insertctl.model.params import GMMParams
+    from tests.test_impedance import DT, steel_pair
+
+    rows, side = [], []
+    for sign in (1.0, -1.0):
+        for seed in (0, 1):
+            with BulletClient() as c:
+                scene = steel_pair(c)
+                orn = perturbed_by(scene, sign * math.radians(10), 0.0)
+                out = demonstration(
+                    scene, orn, TeacherParams(), np.random.default_rng([2, seed]),
+                    CollaborativeParams(), Rates.of(DT, 100),
+                )  # fmt: skip
+            assert out.inserted
+            tilted = np.array(out.rows)[: len(out.rows) // 2, 1:]  # while still tilted
+            rows.append(tilted)
+            side += [sign] * len(tilted)
+    data = np.concatenate(rows)
+    frame = pd.DataFrame(data, columns=PHI + OMEGA)
+    frame["object_name"], frame["episode_id"] = "steel_peg", np.repeat(np.arange(4), [len(r) for r in rows])  # fmt: skip
+    model = fit_gmm(frame, GMMParams(k_max=4, completed_only=False))
+    gmr = Scheme.from_model("E", model)
+    side = np.array(side)
+    omega_x = np.array([gmr(phi, None)[0] for phi in data[:, :6]])
+    assert np.median(omega_x[side > 0]) < 0 < np.median(omega_x[side < 0])

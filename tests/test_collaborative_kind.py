@@ -33,7 +33,8 @@ def tiny_of(table: str, trials: int = 1) -> dict:
     data["collect"]["episodes_per_object"] = 2
     data["eval"]["episodes_per_object"] = trials
     for m in data["train"]["models"]:
-        m.setdefault("params", {})["k_max"] = 2
+        # 2.5 s demonstrations seldom complete: the tiny GMMs take the failed ones too
+        m.setdefault("params", {}).update(k_max=2, completed_only=False)
     return data
 
 
@@ -47,7 +48,7 @@ def test_a_tiny_recipe_of_each_table_runs_every_stage(tmp_path, table):
     demos = pd.read_parquet(root / "data" / "collect" / "samples.parquet")
     assert list(demos.columns[4:]) == [
         "t_s", "f_x_n", "f_y_n", "f_z_n", "t_x_nm", "t_y_nm", "t_z_nm",
-        "w_x_rad_s", "w_y_rad_s", "w_z_rad_s",
+        "w_x_rad_s", "w_y_rad_s", "w_z_rad_s", "episode_success",
     ]  # fmt: skip
     assert np.allclose(np.diff(demos[demos["episode_id"] == 0]["t_s"]), 0.01)  # 100 Hz
     episodes = pd.read_parquet(root / "data" / "eval" / "episodes.parquet")
@@ -292,6 +293,15 @@ def test_gmm_model_fits_the_chosen_pairs_demonstrations():
     assert np.allclose(np.array(steel["omega_cov"]), np.cov(frame[OMEGA][:300].to_numpy().T))
     with pytest.raises(ValueError, match="no demonstrations of tactile_peg_s"):
         fit_gmm(frame, GMMParams(objects=["tactile_peg_s"]))
+    # only the completed demonstrations enter (the paper's 15 were completed insertions)
+    frame["episode_success"] = frame["episode_id"].isin([0, 2])
+    done = fit_gmm(frame, GMMParams(k_max=2, objects=["steel_peg"]))
+    assert (done["n_demonstrations"], done["n_attempts"], done["n_samples"]) == (2, 3, 200)
+    every = fit_gmm(frame, GMMParams(k_max=2, objects=["steel_peg"], completed_only=False))
+    assert (every["n_demonstrations"], every["n_samples"]) == (3, 300)
+    frame["episode_success"] = False
+    with pytest.raises(ValueError, match="0 completed demonstrations' samples of 3 attempts"):
+        fit_gmm(frame, GMMParams(objects=["steel_peg"]))
 
 
 def test_the_bench_loops_integrate_the_same_trajectory(monkeypatch):

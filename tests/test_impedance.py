@@ -203,3 +203,31 @@ def test_the_wrist_wrench_at_rest_is_the_pegs_weight_about_the_flange():
         assert np.linalg.norm(w[3:]) < 0.01  # the peg hangs nearly straight down
     finally:
         c.close()
+
+
+def test_a_tared_sensor_reads_zero_with_the_peg_at_rest_in_free_space():
+    """Zeroed as a real one is before contact: the weight, its moment and the sensor's bias
+    are gone, the noise stays; reset clears the tare."""
+    from insertctl.recipe.schema import FTSensorConfig
+    from insertctl.scene.ft_sensor import FTSensor
+
+    c = BulletClient()
+    try:
+        s = steel_pair(c)
+        s.sensor = FTSensor(FTSensorConfig(force_bias_n=(0.2, -0.1, 0.3), force_noise_n=0.05, torque_noise_nm=0.002))  # fmt: skip
+        s.sensor_rng = np.random.default_rng(0)
+        s.set_tip_reference(s.tip(), s.down)
+        s.advance(int(1.0 / DT))
+        s.wrench()
+        s.tare(2)
+        reads = []
+        for _ in range(50):
+            s.advance(2)
+            reads.append(s.wrench())
+        reads = np.array(reads)
+        np.testing.assert_allclose(reads.mean(axis=0)[:3], 0.0, atol=3 * 0.05 / np.sqrt(50))
+        np.testing.assert_allclose(reads.mean(axis=0)[3:], 0.0, atol=3 * 0.002 / np.sqrt(50))
+        assert reads[:, :3].std(axis=0) == pytest.approx([0.05] * 3, rel=0.35)  # the noise stays
+        assert np.any(s.tare_offset != 0)
+    finally:
+        c.close()

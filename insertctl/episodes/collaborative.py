@@ -11,9 +11,10 @@
 The teacher stands for the human of Fig. 1: a proportional-integral corrective torque on the
 end-effector towards the hole axis, computed from what it saw `delay_s` ago (reaction time),
 with Gaussian noise and a torque limit (the integral stops growing at the limit); its
-parameters are the collect policy's (`teacher`). By default the torque acts on the holder,
-below the wrist sensor, as a hand grasping the tool does: the sensed wrench includes it
-(`teacher_grip`).
+parameters are the collect policy's (`teacher`). By default the torque acts on the flange,
+above the wrist sensor, as the paper's teacher grasps the robot (Fig. 1): the sensor reads the
+contact alone; `teacher_grip: holder` puts it below the sensor instead. The sensor is zeroed
+with the peg hanging in free space after the settle (`tare_sensor`), as a real one is.
 
 `Collaborative` is the registered episode kind: collect plays demonstrations, eval plays
 insertions, each episode's samples at the control rate are its rows.
@@ -90,6 +91,7 @@ def prepare(scene, orn, p: CollaborativeParams, rates: Rates) -> bool:
     start = np.array([*scene.start_xy, scene.top_z + p.start_height_mm * 1e-3])
     scene.set_tip_reference(start, orn)
     scene.advance(int(round(p.settle_s / rates.dt)))
+    _tare(scene, p, rates)
     search = SpiralSearch(p.spiral, start, k.stiffness_n_m)
     t, dt_control = 0.0, rates.control_dt
     while search.phase not in ("found", "timeout", "no_contact"):
@@ -216,7 +218,14 @@ def settle_over(scene, orn, xy, p: CollaborativeParams, rates: Rates) -> None:
     scene.arm.set_gains(k.stiffness_n_m, k.stiffness_nm_rad)
     scene.set_tip_reference([*xy, scene.top_z + p.start_height_mm * 1e-3], orn)
     scene.advance(int(round(p.settle_s / rates.dt)))
+    _tare(scene, p, rates)
     scene.found = True
+
+
+def _tare(scene, p: CollaborativeParams, rates: Rates) -> None:
+    """Zero the wrist sensor over one control period with the settled peg in free space."""
+    if p.tare_sensor:
+        scene.tare(rates.per_control)
 
 
 def descend(scene, scheme, orn, rng: np.random.Generator, p: CollaborativeParams, rates: Rates):
@@ -262,6 +271,7 @@ SAMPLE_COLUMNS = [
     "w_x_rad_s",  # collect: the peg's measured ω; eval: the scheme's ω̂
     "w_y_rad_s",
     "w_z_rad_s",
+    "episode_success",  # the episode's outcome (a demonstration completed, a trial inserted)
 ]
 
 
@@ -373,7 +383,8 @@ class CollaborativeWorker:
                 "object_name": task.object_name,
                 "controller": name,
                 "step": i,
-                **dict(zip(SAMPLE_COLUMNS[4:], row, strict=True)),
+                **dict(zip(SAMPLE_COLUMNS[4:-1], row, strict=True)),
+                "episode_success": record["success"],
             }
             for i, row in enumerate(out.rows)
         ]

@@ -39,9 +39,13 @@ class CollaborativeParams(BaseModel):
     demo_stiffness_nm_rad: float = Field(
         0.5, ge=0, description="Rotational stiffness while the teacher guides (V-B)."
     )
+    tare_sensor: bool = Field(
+        True,
+        description="Zero the wrist sensor with the peg hanging in free space at the start of each trial (as a real one is before contact): the wrench φ, and the tables' force and torque norms, are then the contact's; false keeps the weight in them.",
+    )
     teacher_grip: Literal["holder", "flange"] = Field(
-        "holder",
-        description="Where the teacher's torque acts: on the holder below the wrist sensor (the sensed wrench includes it, as when a hand grasps the tool) or on the flange above it (the sensor reads contact only).",
+        "flange",
+        description="Where the teacher's torque acts: on the flange above the wrist sensor, as the paper's teacher grasps the robot (Fig. 1: the sensor reads the contact only), or on the holder below it (the sensed wrench includes the teacher's torque, as when a hand grasps the tool).",
     )
     push_force_n: float = Field(3.0, gt=0, description="Gentle downward push after the search.")
     settle_s: float = Field(

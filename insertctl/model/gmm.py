@@ -128,10 +128,14 @@ def fit_gmm(samples, params) -> dict:
         raise ValueError(
             f"train.models: gmm: no demonstrations of {', '.join(missing)} were collected"
         )
+    attempts = int(rows["episode_id"].nunique())
+    if params.completed_only and "episode_success" in rows:
+        rows = rows[rows["episode_success"].astype(bool)]
     data = rows[PHI + OMEGA].to_numpy(dtype=float)
     if len(data) < 10:
+        what = "completed demonstrations'" if params.completed_only else "demonstration"
         raise ValueError(
-            f"train.models: gmm: {len(data)} demonstration samples; collect more (the hole found and the teacher guiding)"
+            f"train.models: gmm: {len(data)} {what} samples of {attempts} attempts; collect more (the hole found and the teacher completing the insertion)"
         )
     gmm, sweep = fit_gmm_bic(data, params.k_max, params.seed, params.n_init)
     return {
@@ -142,6 +146,7 @@ def fit_gmm(samples, params) -> dict:
         "bic": {"k": sweep.ks, "bic": sweep.bic},
         "n_samples": len(data),
         "n_demonstrations": int(rows["episode_id"].nunique()),
+        "n_attempts": attempts,  # collected; the failed ones left out where completed_only
         "objects": sorted(set(rows["object_name"])),
         **omega_stats(data[:, 6:]),
     }

@@ -43,6 +43,10 @@ class GMMParams(BaseModel):
         default_factory=list,
         description="Demonstrations of these objects only (default: all collected).",
     )
+    completed_only: bool = Field(
+        True,
+        description="Fit on the demonstrations that completed the insertion only (the paper's 15 were completed collaborative insertions); false keeps the failed ones too.",
+    )
 
 
 class PoseViTParams(BaseModel):

@@ -95,6 +95,7 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     text += to_markdown(table) + _legend(
         reference, r.kind.params.trial_s, r.kind.params.collapse_deg, list(table["scheme"])
     )
+    text += _demonstrations(models, r.kind.params)
     if len(verdicts):
         text += "\n## Claims\n\n" + to_markdown(verdicts)
     write_text(tables / f"{name}.md", text)
@@ -108,6 +109,30 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
         for f in figures:
             f.unlink(missing_ok=True)  # a figure of an older table would mislead
     return table
+
+
+def _demonstrations(models: dict, p) -> str:
+    """What each GMM was fitted on: its completed demonstrations of those collected, where the
+    teacher held the robot, and what the wrench holds."""
+    said = [
+        f"{label}: K = {m['k']} from {m['n_demonstrations']} demonstrations"
+        + (f" of {m['n_attempts']} collected" if "n_attempts" in m else "")
+        for label, m in models.items()
+        if isinstance(m, dict) and "n_demonstrations" in m
+    ]
+    if not said:
+        return ""
+    grip = (
+        "the flange, above the wrist sensor"
+        if p.teacher_grip == "flange"
+        else "the holder, below the wrist sensor"
+    )
+    wrench = (
+        "zeroed with the peg hanging in free space (contact only)"
+        if p.tare_sensor
+        else "with the peg's weight in it"
+    )
+    return f"models: {'; '.join(said)}; the teacher grasps {grip}; the wrench φ is {wrench}.\n"
 
 
 def _legend(reference: str, trial_s: float, collapse: float, labels: list[str]) -> str:

@@ -72,6 +72,7 @@ class PegOnArm:
         self.sensor_rng: np.random.Generator | None = None
         self._sum = [0.0] * 6
         self._count = 0
+        self.tare_offset = np.zeros(6)  # the reading zeroed by `tare` (none until then)
         for body in self.board:
             c.resetBasePositionAndOrientation(body, [*self.hole_xy, top_z], [0, 0, 0, 1])
         centre = c.multiplyTransforms(flange, self.down, [0, 0, length_m / 2], [0, 0, 0, 1])[0]
@@ -105,6 +106,7 @@ class PegOnArm:
         self.holder_torque = None
         self.found = False
         self._sum, self._count = [0.0] * 6, 0
+        self.tare_offset = np.zeros(6)
         self.place_hole((0.0, 0.0))
         self.steps = 0
 
@@ -148,6 +150,16 @@ class PegOnArm:
         """How far the tip is below the board's top face (m); negative above it."""
         return self.top_z - self.tip()[2]
 
+    def tare(self, steps: int) -> None:
+        """Zero the wrist sensor as a real one is before contact: the mean reading over `steps`
+        physics steps with the peg hanging in free space (its weight, and the sensor's bias)
+        becomes the offset every later reading is taken from."""
+        self.tare_offset = np.zeros(6)
+        self._clean()  # what has been summed so far belongs to before the tare
+        self.advance(steps)
+        bias = self.sensor.bias if self.sensor is not None else 0.0
+        self.tare_offset = self._clean() + bias
+
     def wrench(self) -> np.ndarray:
         """The load the peg puts on the flange, as a wrist F/T sensor between flange and holder
         reads it, in the base frame: force (N; at rest −m·g along z, the weight included) and
@@ -155,7 +167,16 @@ class PegOnArm:
         torque in the peg's frame about the peg's centre of mass: both are brought to the base
         frame and the flange here. With a `sensor`, the reading is the mean over the physics
         steps since the previous one (the sensor's anti-alias filter), plus its bias and noise;
-        the pose is the current one (it changes by micrometres within a sample)."""
+        the pose is the current one (it changes by micrometres within a sample). After a
+        `tare`, the reading taken then is subtracted first, as a zeroed sensor reads."""
+        out = self._clean() - self.tare_offset
+        if self.sensor is not None:
+            return self.sensor.corrupt(out, self.sensor_rng)
+        return out
+
+    def _clean(self) -> np.ndarray:
+        """The weld's wrench since the last reading (its mean over the steps), base frame,
+        torque about the flange: no offset, bias or noise."""
         c = self.client
         if self._count:
             raw = [v / self._count for v in self._sum]
@@ -172,8 +193,6 @@ class PegOnArm:
         out[3] += ly * fz - lz * fy  # + lever × force
         out[4] += lz * fx - lx * fz
         out[5] += lx * fy - ly * fx
-        if self.sensor is not None:
-            return self.sensor.corrupt(out, self.sensor_rng)
         return out
 
     def step(self) -> None:
