@@ -71,10 +71,13 @@ def test_the_oracle_ceiling_is_read_from_rows_or_from_columns(tmp_path):
     )
     columns = tmp_path / "columns.csv"
     columns.write_text(
-        "peg,clearance_mm,vertical vis,paper vertical vis,vertical vis_tac,vertical oracle\n"
-        "S,0.5,2/10,0/10,1/10,9/10\nM,0.5,3/10,0/10,5/10,10/10\n"
+        "peg,clearance_mm,vertical vis,paper vertical vis,vertical vis_tac,vertical oracle,tilted vis,tilted oracle\n"
+        "S,0.5,2/10,0/10,1/10,9/10,8/10,1/10\nM,0.5,3/10,0/10,5/10,10/10,8/10,1/10\n"
+    )  # each oracle beside its own setting's best method
+    assert _oracle(columns) == (
+        "vertical oracle 95 % (best method vertical vis_tac 30 %); "
+        "tilted oracle 10 % (best method tilted vis 80 %)"
     )
-    assert _oracle(columns) == "vertical oracle 95 % (best method vertical vis_tac 30 %)"
 
 
 def test_capture_regions_stand_beside_the_errors_the_methods_leave(tmp_path):

@@ -237,12 +237,14 @@ def _oracle_columns(rows: list[dict]) -> str:
             pooled[column] = 100.0 * k / n if n else math.nan
     oracles = {c: v for c, v in pooled.items() if c.split(" ")[-1].startswith("oracle")}
     methods = {c: v for c, v in pooled.items() if c not in oracles}
-    if not oracles or not methods:
-        return "–"
-    best = max(methods, key=methods.get)
-    return "; ".join(
-        f"{c} {v:.0f} % (best method {best} {methods[best]:.0f} %)" for c, v in oracles.items()
-    )
+    out = []
+    for c, v in oracles.items():  # beside the best method of its own setting (`<setting> …`)
+        setting = c.rsplit(" ", 1)[0] if " " in c else ""
+        mine = {m: r for m, r in methods.items() if m.rsplit(" ", 1)[0] == setting} or methods
+        if mine:
+            best = max(mine, key=mine.get)
+            out.append(f"{c} {v:.0f} % (best method {best} {mine[best]:.0f} %)")
+    return "; ".join(out) or "–"
 
 
 def scoreboard(results: Path) -> pd.DataFrame:

@@ -105,6 +105,7 @@ scene:
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
+  curve_segments: 64
   tactile:
     name: gelsight_mini
     label: null
@@ -126,6 +127,8 @@ physics:
   solver_iterations: 300
   contact_threshold_mm: null
   contact_erp: null
+  solver: sequential_impulse
+  global_cfm: null
   cone_friction: true
   max_speed_m_s: 2.0
 controller:
@@ -142,6 +145,9 @@ collect:
   - tactile_peg_m
   test_episodes_per_object: 0
   test_objects: []
+  test_object_episodes: null
+  from_recipe: null
+  from_variant: null
 train:
   models:
   - name: pose_vit
@@ -174,6 +180,11 @@ eval:
     label: null
     params:
       model: vit_regression
+  - name: pose_oracle
+    label: oracle
+    params:
+      noise_mm: 0.0
+      noise_deg: 0.0
 report:
   reference: tactile_table_ii
   figures: true
