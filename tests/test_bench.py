@@ -180,3 +180,6 @@ def test_the_capture_bench_inserts_from_the_hole_and_not_from_beside_it(tmp_path
     assert [c["inserted"] for c in pair["cells"]] == [2, 0] and pair["clearance_mm"] == 1.5
     assert pair["capture_tilt_deg"] == 0.0
     assert figure.stat().st_size > 5_000
+    again = tmp_path / "again.png"
+    capture.replot(out, again)  # the figure from the file alone
+    assert again.stat().st_size > 5_000

@@ -282,26 +282,65 @@ def measure(kinds: list[str], attempts: int, workers: int, figure: Path | None) 
     return out
 
 
+def _lines(kind: str, entries: dict) -> dict[str, tuple[list, list, str]]:
+    """label -> (offsets, success %, line style) at tilt 0: the glance settings averaged over
+    their objects, each collaborative pair, each tactile peg and clearance."""
+    groups: dict[str, list[dict]] = {}
+    for name, entry in entries.items():
+        setting, obj = name.rsplit(":", 1)
+        key = (
+            setting.split("/", 1)[-1]
+            if kind == "glance_loop"
+            else f"{setting.rsplit('/', 1)[-1]} {obj}"
+        )
+        groups.setdefault(key, []).append(entry)
+    out = {}
+    for key, group in groups.items():
+        offsets = sorted({c["offset_mm"] for c in group[0]["cells"] if c["tilt_deg"] == 0})
+        rates = [
+            100
+            * float(
+                np.mean(
+                    [
+                        c["rate"]
+                        for e in group
+                        for c in e["cells"]
+                        if c["tilt_deg"] == 0 and c["offset_mm"] == o
+                    ]
+                )
+            )
+            for o in offsets
+        ]
+        style = "--" if "hand_study" in key else "-"
+        out[key + (f" (mean of {len(group)} objects)" if len(group) > 1 else "")] = (
+            offsets,
+            rates,
+            style,
+        )
+    return out
+
+
 def _figure(res: dict, path: Path) -> None:
+    """Success against the offset at tilt 0, one panel per kind."""
     from insertctl.report.plotting import plt, save
 
     kinds = list(res["kinds"])
-    fig, axes = plt().subplots(1, len(kinds), figsize=(5.2 * len(kinds), 3.8), squeeze=False)
+    fig, axes = plt().subplots(1, len(kinds), figsize=(5.6 * len(kinds), 4.6), squeeze=False)
     for ax, kind in zip(axes[0], kinds, strict=True):
-        for name, entry in res["kinds"][kind].items():
-            line = [c for c in entry["cells"] if c["tilt_deg"] == 0]
-            ax.plot(
-                [c["offset_mm"] for c in line],
-                [100 * c["rate"] for c in line],
-                marker="o",
-                label=name.split("/", 1)[-1],
-            )
-        ax.axhline(100 * CAPTURED, color="grey", lw=0.8, ls="--")
+        for label, (x, y, style) in _lines(kind, res["kinds"][kind]).items():
+            ax.plot(x, y, style, marker="o", ms=3, label=label)
+        ax.axhline(100 * CAPTURED, color="grey", lw=0.8, ls=":")
         ax.set(title=kind, xlabel="offset at the attempt (mm), tilt 0", ylabel="inserted (%)")
-        ax.set_xscale("symlog", linthresh=0.25)
         ax.set_ylim(-3, 103)
-        ax.legend(fontsize=6)
+        ax.legend(fontsize=6, loc="upper right")
     save(fig, path)
+
+
+def replot(json_path: Path, figure: Path) -> None:
+    """The figure again from a capture.json (no attempt re-run)."""
+    import json
+
+    _figure(json.loads(Path(json_path).read_text()), figure)
 
 
 def _options(ap) -> None:
