@@ -19,7 +19,8 @@ kind:
     hole_offset_mm: 2.0
     demo_stiffness_n_m: 100.0
     demo_stiffness_nm_rad: 0.5
-    teacher_grip: holder
+    tare_sensor: true
+    teacher_grip: flange
     push_force_n: 2.0
     settle_s: 8.0
     start_height_mm: 5.0
@@ -114,6 +115,7 @@ train:
       seed: 0
       n_init: 1
       objects: []
+      completed_only: true
   from_recipe: null
 eval:
   episodes_per_object: 50

@@ -16,7 +16,8 @@ kind:
     hole_offset_mm: 2.0
     demo_stiffness_n_m: 100.0
     demo_stiffness_nm_rad: 0.5
-    teacher_grip: holder
+    tare_sensor: true
+    teacher_grip: flange
     push_force_n: 2.0
     settle_s: 8.0
     start_height_mm: 5.0
@@ -113,6 +114,7 @@ train:
       n_init: 1
       objects:
       - steel_peg
+      completed_only: true
   - name: gmm
     label: gmm_wood
     params:
@@ -121,6 +123,7 @@ train:
       n_init: 1
       objects:
       - wooden_peg
+      completed_only: true
   from_recipe: null
 eval:
   episodes_per_object: 20
