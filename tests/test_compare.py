@@ -52,7 +52,9 @@ def test_cells_that_moved_within_their_intervals_agree(tmp_path):
     b = _copy(tmp_path, "b")
     # one success more in 50 trials: [0, 7] against [0, 10]; a mean force within its spread
     _edit(b, TABLE, "D", successes="1", **{"success_%": "2.0", "success_95ci_%": "[0, 10]"})
-    _edit(b, TABLE, "A", force_n="0.51 (0.13)")
+    force = next(r for r in csv.DictReader(io.StringIO((RUN / TABLE).read_text())) if r["scheme"] == "A")["force_n"]  # fmt: skip
+    mean, spread = (float(x) for x in force.replace("(", "").replace(")", "").split())
+    _edit(b, TABLE, "A", force_n=f"{mean + 0.2 * spread:.2f} ({spread:.2f})")
     result = _compare(RUN, b)
     assert result.exit_code == 0, result.output
     assert "tables/collaborative_table_i.csv: agrees (3 cells differ" in result.output
@@ -77,12 +79,14 @@ def test_cells_outside_their_intervals_or_without_one_disagree(tmp_path):
 def test_claims_are_compared_by_their_verdicts(tmp_path):
     b = _copy(tmp_path, "b")
     claims = "tables/claims.csv"
+    verdict = next(r for r in csv.DictReader(io.StringIO((RUN / claims).read_text())) if r["claim"] == "C beats B in success")["reproduced"]  # fmt: skip
+    other = "no" if verdict == "yes" else "yes"
     _edit(b, claims, "C beats B in success", evidence="success: C 3, B 0")
     assert _compare(RUN, b).exit_code == 0
-    _edit(b, claims, "C beats B in success", reproduced="no")
+    _edit(b, claims, "C beats B in success", reproduced=other)
     result = _compare(RUN, b)
     assert result.exit_code == 1
-    assert "C beats B in success: reproduced: yes against no" in result.output
+    assert f"C beats B in success: reproduced: {verdict} against {other}" in result.output
 
 
 def test_a_table_missing_from_one_run_disagrees(tmp_path):
