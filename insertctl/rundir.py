@@ -89,7 +89,10 @@ def kernels() -> dict:
         out["openblas"] = None
     torch = sys.modules.get("torch")
     if torch is not None:
-        out["torch_cpu"] = torch.backends.cpu.get_cpu_capability()
+        try:
+            out["torch_cpu"] = torch.backends.cpu.get_cpu_capability()
+        except Exception:  # noqa: BLE001 - a record, never a reason to fail a run
+            out["torch_cpu"] = None
     return out
 
 

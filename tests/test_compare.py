@@ -152,6 +152,11 @@ def test_runs_on_other_cpu_kernels_are_named_beside_the_verdict(tmp_path):
     result = _compare(a, b)
     assert result.exit_code == 0, result.output  # the tables are the same: a note, no verdict
     assert "note: collect ran on other CPU kernels (openblas Haswell / SkylakeX)" in result.output
+    # the same kernels, asked for or picked by OpenBLAS itself: nothing to say
+    manifest = json.loads((b / "manifest.json").read_text())
+    manifest["stages"]["collect"]["kernels"] = {"openblas": "Haswell", "openblas_coretype": "Haswell"}  # fmt: skip
+    (b / "manifest.json").write_text(json.dumps(manifest))
+    assert "note:" not in _compare(a, b).output
 
 
 def test_insertctl_asks_openblas_for_one_set_of_kernels_on_every_avx2_machine():

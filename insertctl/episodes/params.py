@@ -41,7 +41,7 @@ class CollaborativeParams(BaseModel):
     )
     tare_sensor: bool = Field(
         True,
-        description="Zero the wrist sensor with the peg hanging in free space at the start of each trial (as a real one is before contact): the wrench φ, and the tables' force and torque norms, are then the contact's; false keeps the weight in them.",
+        description="Zero the wrist sensor with the peg hanging in free space at the start of each trial (as a real one is before contact): the weight's force and the sensor's bias leave φ and the tables' norms, and the weight's moment at the start pose (as the peg turns, a real zeroed sensor feels the change of that moment too); false keeps the weight in them.",
     )
     teacher_grip: Literal["holder", "flange"] = Field(
         "flange",

@@ -14,7 +14,8 @@ the paper (`paper_effect`, from the table's `paper_<column>` values where it has
 rate, the claimed row's value less its strongest rival's (the highest of the rivals where the
 claim is "higher", the lowest where "lower"), in percentage points; for any other quantity
 (an error, a time, glances) their ratio; for "at least" the value against the bound. A claim
-holds where the sign says so: a positive difference or a ratio above 1 for "higher".
+holds where the sign says so: a positive difference or a ratio above 1 for "higher", a
+negative difference or a ratio below 1 for "lower" ("random has the lowest success: −25 pp").
 """
 
 from __future__ import annotations

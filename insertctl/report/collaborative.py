@@ -128,7 +128,8 @@ def _demonstrations(models: dict, p) -> str:
         else "the holder, below the wrist sensor"
     )
     wrench = (
-        "zeroed with the peg hanging in free space (contact only)"
+        "zeroed with the peg hanging in free space at the start (the weight's force out of it; "
+        "its moment changes as the peg turns, as a real zeroed sensor feels)"
         if p.tare_sensor
         else "with the peg's weight in it"
     )

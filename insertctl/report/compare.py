@@ -275,12 +275,12 @@ def kernel_differences(a: Path, b: Path) -> list[str]:
     out = []
     for stage in sa:
         ka, kb = sa[stage].get("kernels"), (sb.get(stage) or {}).get("kernels")
-        if ka and kb and ka != kb:
-            diff = ", ".join(
-                f"{k} {ka.get(k)} / {kb.get(k)}"
-                for k in sorted(set(ka) | set(kb))
-                if ka.get(k) != kb.get(k)
-            )
+        if not (ka and kb):
+            continue
+        # the kernels used, not how they were asked for (OPENBLAS_CORETYPE set or not)
+        keys = sorted((set(ka) | set(kb)) - {"openblas_coretype"})
+        diff = ", ".join(f"{k} {ka.get(k)} / {kb.get(k)}" for k in keys if ka.get(k) != kb.get(k))
+        if diff:
             out.append(f"note: {stage} ran on other CPU kernels ({diff})")
     return out
 
