@@ -90,12 +90,16 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
     ]
     assert set(table["metric"]) == {
         "mean error, position",
+        "mean absolute error, x / y",
         "mean error, orientation",
         "success",
         "glances",
         "classifier false positives / negatives",
     }
     assert "(paper 93 %)" in table[table["metric"] == "success"]["cylinder"].iloc[-1]
+    # the error both ways: the planar norm's mean and, per axis, the mean absolute error
+    per_axis = table[table["metric"] == "mean absolute error, x / y"]["all"]
+    assert len(per_axis) == 3 and per_axis.str.fullmatch(r"\d+\.\d / \d+\.\d mm").all()
     clf = pd.read_csv(root / "tables" / "compliant_hand_classifier.csv")
     assert set(clf["objects"]) == {"train objects", "test objects"}
     # the baseline of answering "on the surface" to every scored glance

@@ -256,8 +256,11 @@ def _test_figures(est, test, params: TCNParams, train_objects: list[str]) -> dic
         return {
             "n": int(len(test)),
             "episodes": int(len(np.unique(episodes))),
-            "pos_err_mm": float(pos.mean()),
+            "pos_err_mm": float(pos.mean()),  # the planar norm's mean
             "pos_err_std_mm": float(pos.std()),
+            # the mean absolute error per axis: the paper does not say which of the two it gives
+            "pos_mae_x_mm": float(np.abs(e[:, 0]).mean()),
+            "pos_mae_y_mm": float(np.abs(e[:, 1]).mean()),
             "pos_err_lo_mm": pos_lo,
             "pos_err_hi_mm": pos_hi,
             "orn_err_deg": float(orn.mean()),

@@ -367,6 +367,14 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
                 **{o: pos if o == "all" else _object_mean(s, o, "pos_mm", " mm") for o in objs},
             }
         )
+        if "loc_pos_mae_x_mm" in s and s["loc_pos_mae_x_mm"] == s["loc_pos_mae_x_mm"]:
+            rows.append(
+                {
+                    "primitive": prim,
+                    "metric": "mean absolute error, x / y",
+                    "all": f"{s['loc_pos_mae_x_mm']:.1f} / {s['loc_pos_mae_y_mm']:.1f} mm",
+                }
+            )
         rows.append(
             {
                 "primitive": prim,
@@ -449,7 +457,8 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     text += (
         "\nMean error: the TCN's localisation error on the held-out glances (mean ± std of the "
         "planar position error's norm, and of the yaw error, over all of them; per object the "
-        "mean over that object's glances; the paper gives one value per primitive). "
+        "mean over that object's glances; the paper gives one value per primitive, and does not "
+        "say whether as a norm or per axis: the mean absolute error per axis is beside it). "
         "Classifier false positives / negatives: SL's episodes' glances the insertion "
         "classifier called in while not in (ending the episode) or not in while in. "
         "Success: SL (eq. 2) over valid episodes, with the Wilson 95 % interval; glances: mean over valid episodes. The "
