@@ -52,6 +52,11 @@ scene:
       pad_spin_mm: 0.0
       pad_roll_mm: 0.0
       joint_damping_nms_rad: 0.002
+      pad_shear_n_m: 0.0
+      pad_travel_mm: 3.0
+      pad_mass_g: 30.0
+      pad_damping_ns_m: 2.0
+      pad_thickness_mm: 2.0
       gap_mm: 0.0
       tip_clearance_mm: 10.0
       drop_mm: 25.0
@@ -85,7 +90,6 @@ scene:
     construction: trimesh
     ring_boxes: 96
   curve_segments: 32
-  tactile: null
 physics:
   timestep_s: 0.0033333333333333335
   solver_iterations: 120
@@ -139,6 +143,20 @@ eval:
     params:
       classifier: insertion_classifier
       model: resrl_cl_policy
+  - name: oracle
+    label: oracle
+    params:
+      classifier: null
+      noise_mm: 0.0
+      noise_deg: 0.0
+      noise_from: null
+  - name: oracle
+    label: oracle_tcn
+    params:
+      classifier: insertion_classifier
+      noise_mm: 0.0
+      noise_deg: 0.0
+      noise_from: tcn
 report:
   reference: compliant_hand_table_v
   figures: true
