@@ -124,8 +124,7 @@ def _collaborative(job: Job) -> dict:
                 wins = lost = 0
                 for k in range(job.attempts):
                     rng = _seed(recipe.seed, i, j, k)
-                    scene.reset(state)
-                    scene.place_hole((0.0, 0.0))
+                    scene.reset(state)  # the hole back at the start's x-y too
                     scene.sensor_rng = np.random.default_rng(rng.integers(2**63))
                     angle = 2 * math.pi * k / job.attempts
                     axis = rng.uniform(0, 2 * math.pi)

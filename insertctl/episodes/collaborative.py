@@ -86,13 +86,8 @@ class Rates:
 def prepare(scene, orn, p: CollaborativeParams, rates: Rates) -> bool:
     """Settle above the start with the given reference orientation, then V-A's search, its
     reference updated at the control rate."""
-    k = scene.arm.params
-    scene.arm.set_gains(k.stiffness_n_m, k.stiffness_nm_rad)
-    start = np.array([*scene.start_xy, scene.top_z + p.start_height_mm * 1e-3])
-    scene.set_tip_reference(start, orn)
-    scene.advance(int(round(p.settle_s / rates.dt)))
-    _tare(scene, p, rates)
-    search = SpiralSearch(p.spiral, start, k.stiffness_n_m)
+    start = _settle(scene, orn, scene.start_xy, p, rates)
+    search = SpiralSearch(p.spiral, start, scene.arm.params.stiffness_n_m)
     t, dt_control = 0.0, rates.control_dt
     while search.phase not in ("found", "timeout", "no_contact"):
         scene.set_tip_reference(search.reference(t, scene.wrench(), scene.tip()[2]), orn)
@@ -214,18 +209,22 @@ def settle_over(scene, orn, xy, p: CollaborativeParams, rates: Rates) -> None:
     """In place of the search (the capture bench): the tip settled `start_height_mm` above
     the board at `xy`, with the reference orientation `orn`, as if the search had found the
     hole there."""
-    k = scene.arm.params
-    scene.arm.set_gains(k.stiffness_n_m, k.stiffness_nm_rad)
-    scene.set_tip_reference([*xy, scene.top_z + p.start_height_mm * 1e-3], orn)
-    scene.advance(int(round(p.settle_s / rates.dt)))
-    _tare(scene, p, rates)
+    _settle(scene, orn, xy, p, rates)
     scene.found = True
 
 
-def _tare(scene, p: CollaborativeParams, rates: Rates) -> None:
-    """Zero the wrist sensor over one control period with the settled peg in free space."""
+def _settle(scene, orn, xy, p: CollaborativeParams, rates: Rates) -> np.ndarray:
+    """The arm at its stiffness, the tip's reference `start_height_mm` above the board at
+    `xy` with the orientation `orn`, held for `settle_s`; then the wrist sensor zeroed over
+    one control period with the peg in free space (`tare_sensor`). Returns the reference."""
+    k = scene.arm.params
+    scene.arm.set_gains(k.stiffness_n_m, k.stiffness_nm_rad)
+    start = np.array([*xy, scene.top_z + p.start_height_mm * 1e-3])
+    scene.set_tip_reference(start, orn)
+    scene.advance(int(round(p.settle_s / rates.dt)))
     if p.tare_sensor:
         scene.tare(rates.per_control)
+    return start
 
 
 def descend(scene, scheme, orn, rng: np.random.Generator, p: CollaborativeParams, rates: Rates):

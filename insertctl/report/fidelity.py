@@ -30,6 +30,7 @@ import yaml
 from insertctl import parts
 from insertctl.atomic import write_text
 from insertctl.report.compare import interval, split_unit
+from insertctl.report.tables import to_markdown
 
 _NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e-?\d+)?")
 _FRACTION = re.compile(r"^\s*(\d+)\s*/\s*(\d+)\s*$")
@@ -276,14 +277,6 @@ def _total(name: str, scores: list[TableScore]) -> dict:
 
 
 def markdown(board: pd.DataFrame) -> str:
-    def cell(v) -> str:
-        if isinstance(v, float):
-            return "–" if math.isnan(v) else f"{v:g}"
-        return str(v)
-
-    head = "| " + " | ".join(board.columns) + " |"
-    rule = "|" + "|".join("---" for _ in board.columns) + "|"
-    body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in board.itertuples(index=False)]
     note = (
         "Made by `insertctl fidelity` from the committed run folders' tables and claims: "
         "claims held on the point estimates, settled (95 % intervals apart as the paper says), "
@@ -293,7 +286,7 @@ def markdown(board: pd.DataFrame) -> str:
         "the claims file gives each claim's size here and in the paper (`sim_effect`, "
         "`paper_effect`), or was made by the code named, before the claims had their size."
     )
-    return "\n".join(["# Fidelity to the papers", "", note, "", head, rule, *body, ""])
+    return "\n".join(["# Fidelity to the papers", "", note, "", to_markdown(board)])
 
 
 # ---- capture regions against the errors the methods leave ----------------------------------
@@ -345,6 +338,12 @@ def _tactile_error(results: Path, variant: str, peg: str) -> str:
     )
 
 
+# the capture bench's glance settings -> the committed run folder of their tables
+GLANCE_RUNS = {
+    "compliant_hand/table_iii": "compliant_hand_table_iii",
+    "compliant_hand/hand_study": "compliant_hand_hand_study",
+    "quickstart": "quickstart",
+}
 CAPTURE_COLUMNS = [
     "kind",
     "setting",
@@ -365,14 +364,11 @@ def capture_table(results: Path) -> pd.DataFrame:
         for kind, entries in kinds.items():
             for key, e in entries.items():
                 setting, obj = key.rsplit(":", 1)
-                table = {
-                    "compliant_hand/table_iii": "compliant_hand_table_iii",
-                    "compliant_hand/hand_study": "compliant_hand_hand_study",
-                    "quickstart": "quickstart",
-                }
                 if kind == "glance_loop":
                     base = setting.split("/" + e["variant"])[0] if e.get("variant") else setting
-                    error = _summary_error(results, table.get(base, base), e.get("variant"), obj)
+                    error = _summary_error(
+                        results, GLANCE_RUNS.get(base, base), e.get("variant"), obj
+                    )
                 elif kind == "collaborative":
                     error = _grid_share(
                         results, setting.replace("/", "_"), e.get("capture_tilt_deg")
@@ -396,16 +392,6 @@ def capture_table(results: Path) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=CAPTURE_COLUMNS)
 
 
-def _table_md(frame: pd.DataFrame) -> list[str]:
-    head = "| " + " | ".join(frame.columns) + " |"
-    rule = "|" + "|".join("---" for _ in frame.columns) + "|"
-    return [
-        head,
-        rule,
-        *("| " + " | ".join(str(v) for v in row) + " |" for row in frame.itertuples(index=False)),
-    ]
-
-
 def write(results: Path, out: Path) -> pd.DataFrame:
     board = scoreboard(results)
     write_text(out / "fidelity.csv", board.to_csv(index=False))
@@ -426,8 +412,7 @@ def write(results: Path, out: Path) -> pd.DataFrame:
                 "error, the grid of reference tilts the collaborative trials start from, the "
                 "tactile estimate's error.",
                 "",
-                *_table_md(capture),
-                "",
+                to_markdown(capture),
             ]
         )
     write_text(out / "fidelity.md", text)

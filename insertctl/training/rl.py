@@ -423,6 +423,7 @@ def _bootstrap(agent: TD3, sl: dict, glances, params, bounds, prior_record, step
     p_train = prior_actions(prior, train, step_m) if prior else None
     p_held = prior_actions(prior, held, step_m) if prior is not None and len(held) else None
     x_train, scale = _observations(train), np.asarray(bounds[:2])
+    x_held = _observations(held) if len(held) else None
     counts = train["object_name"].value_counts(sort=False)
     out: dict = {"bootstrap_objects": {str(k): int(v) for k, v in counts.items()}}
     head0 = {k: v.clone() for k, v in agent.actor.head.state_dict().items()}
@@ -431,8 +432,7 @@ def _bootstrap(agent: TD3, sl: dict, glances, params, bounds, prior_record, step
     for choice in choices:  # the recipe's choice last: its weights stay
         agent.actor.head.load_state_dict(head0)  # each choice fitted from the same start
         mse = bootstrap_actor(agent, sl, x_train, bounds, seed=seed, prior=p_train, residual=choice)  # fmt: skip
-        if len(held):
-            x_held = _observations(held)
+        if x_held is not None:
             gap = executed_actions(agent, x_held, p_held) - sl_actions(sl, agent, x_held, bounds)
             heldout[choice if prior is not None else "bootstrapped"] = round(float(np.hypot(*(gap[:, :2] * scale).T).mean()), 3)  # fmt: skip
     out["bootstrap_mse"] = mse
