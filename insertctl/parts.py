@@ -263,7 +263,7 @@ for _name, _what in (
     CONTROLLERS.add(
         _name,
         f"insertctl.controller.tactile:{_name}",
-        "insertctl.controller.params:PoseEstimateParams",
+        "insertctl.controller.params:InsertionEstimateParams",
         f"tactile paper V-C {_what}",
         kinds=TACTILE_INSERTION,
         stages=("eval",),

@@ -167,3 +167,38 @@ def test_a_trial_does_not_depend_on_the_trials_its_worker_ran_before():
     after = run([(0, 1), (1, 0)])  # a regrasp trial first: the longest, with a release
     keys = ("pivot_tilt_deg", "grasp_dx_mm", "grasp_dtheta_deg", "push_deg", "in_hand_dx_mm", "depth_mm", "success")  # fmt: skip
     assert {k: alone.get(k) for k in keys} == {k: after.get(k) for k in keys}
+
+
+@pytest.mark.parametrize("read_at", ["grasp", "hover"])
+def test_a_method_reading_at_the_hover_reads_the_pose_there_and_corrects_before_descending(
+    read_at,
+):
+    """`read_at: hover`: the pose is read again over the hole, after the turn and the carry,
+    and the wrist corrects to it; the trial logs the true in-hand pose at the hover either way
+    (what the carry did to the grasp), and the second read as its own row. The noiseless
+    oracle's second read is the truth at the hover."""
+    from insertctl.controller.params import PoseOracleParams
+    from insertctl.controller.tactile import PoseOracle
+    from insertctl.episodes.tactile_insertion import TactileInsertionWorker
+    from insertctl.episodes.task import EpisodeTask
+    from insertctl.recipe.loader import load_variant
+
+    loaded = load_variant(TABLE_II, "vertical_2.0")
+    worker = TactileInsertionWorker(loaded.recipe, loaded.objects, [], {})
+    worker.built = [("oracle", PoseOracle(PoseOracleParams(read_at=read_at)))]
+    index = list(loaded.objects).index("tactile_peg_m")
+    try:
+        record, rows = worker.trial(EpisodeTask("eval", 0, "tactile_peg_m", index, 0, 0))
+    finally:
+        worker.close()
+    assert not record["invalid"] and record["failure"] != "grasp"
+    for c in ("dx_mm", "dz_mm", "dtheta_deg"):
+        assert math.isfinite(record[f"hover_{c}"])
+    assert [r["phase"] for r in rows] == (["insert", "hover"] if read_at == "hover" else ["insert"])
+    if read_at == "hover":
+        hover = rows[1]
+        for c in ("dx_mm", "dz_mm", "dtheta_deg"):
+            assert record[f"hover_est_{c}"] == hover[f"est_{c}"] == hover[f"true_{c}"]
+            assert hover[f"true_{c}"] == pytest.approx(record[f"hover_{c}"], abs=1e-3)
+    else:
+        assert "hover_est_dx_mm" not in record

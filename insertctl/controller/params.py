@@ -149,6 +149,12 @@ class AxisOracleParams(BaseModel):
     )
 
 
+READ_AT = Field(
+    "grasp",
+    description="Where the in-hand pose is read: grasp, once after the grasp (and the push or regrasp), before the wrist's turn and carry (the paper's); hover, read again over the hole just before the descent, where the wrist corrects once more (not in the paper).",
+)
+
+
 class PoseOracleParams(BaseModel):
     """Not in the paper: Vis + Tac with the true in-hand pose as the estimate, optionally off
     by Gaussian noise, as a tactile estimate of that accuracy would be."""
@@ -158,6 +164,7 @@ class PoseOracleParams(BaseModel):
         0.0, ge=0, le=10, description="σ of the estimate's error in dx and dz (mm)."
     )
     noise_deg: float = Field(0.0, ge=0, le=45, description="σ of the estimate's error in dθ (deg).")
+    read_at: Literal["grasp", "hover"] = READ_AT
 
 
 class PoseEstimateParams(BaseModel):
@@ -168,3 +175,9 @@ class PoseEstimateParams(BaseModel):
 
     def required_models(self) -> list[str]:
         return [self.model]
+
+
+class InsertionEstimateParams(PoseEstimateParams):
+    """A Table II method that reads the pads: its pose_vit model, and where it reads."""
+
+    read_at: Literal["grasp", "hover"] = READ_AT

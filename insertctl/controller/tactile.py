@@ -32,9 +32,12 @@ class InsertionMethod:
 
     reads_truth = False
 
-    def __init__(self, method: str, estimator=None, regrasp: bool = False) -> None:
+    def __init__(
+        self, method: str, estimator=None, regrasp: bool = False, read_at: str = "grasp"
+    ) -> None:
         self.method, self.estimator, self.regrasp = method, estimator, regrasp
         self.tactile = estimator is not None
+        self.read_at = read_at  # grasp: once; hover: again just before the descent
 
     def estimate(self, images):
         return self.estimator.estimate(images)
@@ -48,7 +51,7 @@ class PoseOracle(InsertionMethod):
     reads_truth = True
 
     def __init__(self, params) -> None:
-        super().__init__("oracle")
+        super().__init__("oracle", read_at=params.read_at)
         self.sigma = np.array([params.noise_mm, params.noise_mm, params.noise_deg])
 
     def from_truth(self, true, rng: np.random.Generator) -> np.ndarray:
@@ -67,8 +70,10 @@ def vis(params, models) -> InsertionMethod:
 
 
 def vis_tac(params, models) -> InsertionMethod:
-    return InsertionMethod("vis_tac", tactile_estimate(params, models))
+    return InsertionMethod("vis_tac", tactile_estimate(params, models), read_at=params.read_at)
 
 
 def regrasp(params, models) -> InsertionMethod:
-    return InsertionMethod("regrasp", tactile_estimate(params, models), regrasp=True)
+    return InsertionMethod(
+        "regrasp", tactile_estimate(params, models), regrasp=True, read_at=params.read_at
+    )

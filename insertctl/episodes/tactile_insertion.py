@@ -10,7 +10,10 @@
   - `vis`: inserts as if the peg sat where vision and the grasp put it (centred, as aligned);
   - `vis_tac`: estimates the in-hand pose from both pads' images with the regression model
     and corrects the wrist;
-  - `regrasp`: places the peg on the table, grasps it again, then corrects as `vis_tac`.
+  - `regrasp`: places the peg on the table, grasps it again, then corrects as `vis_tac`;
+  - `pose_oracle` (not in the paper): corrects by the true in-hand pose.
+  A method with `read_at: hover` reads the pose again over the hole, just before the descent,
+  and the wrist corrects once more: the carry may have turned the peg in the hand.
   The peg is carried over the hole and pushed down under force control; success is the
   peg's bottom `full_depth_mm` deep within `trial_s`.
 
@@ -28,7 +31,7 @@ from insertctl.episodes.kind import build_controllers
 from insertctl.episodes.tactile_pose import PairImager, TactilePose, TactilePoseWorker
 from insertctl.recipe.loader import typed
 
-TRIAL_COLUMNS = [  # one row per image pair a trial reads (the one before insertion)
+TRIAL_COLUMNS = [  # one row per pose a trial reads: after the grasp (insert), at the hover
     "episode_id",
     "pair",
     "object_name",
@@ -154,23 +157,37 @@ class TactileInsertionWorker:
         true = self._in_hand(rig)
         if not self._held(rig):
             return out | {"inserted": False, "failure": "dropped"}
-        if method.reads_truth:  # the oracle: the true in-hand pose
-            estimate = method.from_truth(true, noise)
-        elif method.tactile:
-            images = self._images(rig, task.object_name, noise)
-            estimate = method.estimate(images)[0]
-        else:
-            estimate = np.zeros(3)
-        rows.append({"episode_id": task.episode_id, "pair": 0, "object_name": task.object_name, "controller": name,
-                     "phase": "insert", **dict(zip(TRIAL_COLUMNS[5:8], map(float, true), strict=True)),
-                     **dict(zip(TRIAL_COLUMNS[8:], map(float, estimate), strict=True))})  # fmt: skip
+        estimate = self._read(rig, task, method, true, noise, rows, name, "insert")
+        reread, again = None, {}
+        if method.read_at == "hover" and (method.reads_truth or method.tactile):
+
+            def reread():  # over the hole, just before the descent: read the pads again
+                est = self._read(rig, task, method, self._in_hand(rig), noise, rows, name, "hover")
+                again.update(zip(("hover_est_dx_mm", "hover_est_dz_mm", "hover_est_dtheta_deg"), map(float, est), strict=True))  # fmt: skip
+                return tuple(float(x) for x in est)
+
         # the wrist turns the peg upright as it believes it sits in the hand
-        inserted, depth, t, ft = rig.insert(tuple(float(x) for x in estimate), noise)
+        inserted, depth, t, ft = rig.insert(tuple(float(x) for x in estimate), noise, reread)
         out |= {"in_hand_dx_mm": true[0], "in_hand_dz_mm": true[1], "in_hand_dtheta_deg": true[2],
                 "est_dx_mm": float(estimate[0]), "est_dz_mm": float(estimate[1]),
                 "est_dtheta_deg": float(estimate[2]), "depth_mm": round(depth, 3),
-                "insert_time_s": round(t, 3), "failure": "" if inserted else "insertion"} | ft  # fmt: skip
+                "insert_time_s": round(t, 3), "failure": "" if inserted else "insertion"} | ft | again  # fmt: skip
         return out | {"inserted": inserted}
+
+    def _read(self, rig, task, method, true, noise, rows, name, phase) -> np.ndarray:
+        """The method's estimate of the in-hand pose as the peg sits now (the truth for the
+        oracle, the pads' images through the model for a tactile method, centred for Vis),
+        logged as one row of the trial's table."""
+        if method.reads_truth:  # the oracle: the true in-hand pose
+            estimate = method.from_truth(true, noise)
+        elif method.tactile:
+            estimate = method.estimate(self._images(rig, task.object_name, noise))[0]
+        else:
+            estimate = np.zeros(3)
+        rows.append({"episode_id": task.episode_id, "pair": len(rows), "object_name": task.object_name, "controller": name,
+                     "phase": phase, **dict(zip(TRIAL_COLUMNS[5:8], map(float, true), strict=True)),
+                     **dict(zip(TRIAL_COLUMNS[8:], map(float, estimate), strict=True))})  # fmt: skip
+        return estimate
 
     @staticmethod
     def _held(rig) -> bool:

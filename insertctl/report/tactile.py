@@ -262,6 +262,10 @@ def _trials_table(episodes: pd.DataFrame, sizes: dict) -> pd.DataFrame:
                 row[f"est_err_{c}"] = round(
                     float((g[f"est_{c}"] - g[f"in_hand_{c}"]).abs().mean()), 3
                 )
+        if "hover_dtheta_deg" in g and g["hover_dtheta_deg"].notna().any():
+            # how far the turn and the carry moved the peg in the hand (after the read)
+            row["carry_shift_mm"] = round(float((g["hover_dx_mm"] - g["in_hand_dx_mm"]).abs().mean()), 3)  # fmt: skip
+            row["carry_turn_deg"] = round(float((g["hover_dtheta_deg"] - g["in_hand_dtheta_deg"]).abs().mean()), 3)  # fmt: skip
         if "contact_force_peak_n" in g and g["contact_force_peak_n"].notna().any():
             row["contact_force_peak_n"] = round(float(g["contact_force_peak_n"].mean()), 2)
         if "failure" in g:
@@ -283,7 +287,7 @@ def insertion_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     text += (
         f"\ncompletion: the peg {p.full_depth_mm:g} mm deep within {p.trial_s:g} s of descent; 95ci: Wilson interval; "
         "mean_abs_in_hand_*: the true in-hand error before insertion (after the grasp, the push and the regrasp); "
-        "est_err_*: the tactile estimate's error on it; contact_force_peak_n: the peak contact force along the wrist axis that the wrist's F/T sensor read during the descent, mean over the trials; "
+        "est_err_*: the tactile estimate's error on it; carry_shift_mm, carry_turn_deg: how far the peg moved in the hand (dx, dθ) between that read and the hover over the hole, mean |change|; contact_force_peak_n: the peak contact force along the wrist axis that the wrist's F/T sensor read during the descent, mean over the trials; "
         "failures: where the failed trials ended.\n"
     )
     write_text(ctx.run.tables / f"{name}.md", text)
@@ -319,7 +323,12 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
             )  # fmt: skip
         cells.append(row)
     table = pd.DataFrame(cells)
-    order = [c for c in ("vertical vis", "vertical vis_tac", "vertical oracle", "tilted vis", "tilted vis_tac", "tilted regrasp", "tilted oracle") if c in table]  # fmt: skip
+    known = ("vertical vis", "vertical vis_tac", "vertical oracle", "tilted vis", "tilted vis_tac", "tilted regrasp", "tilted oracle")  # fmt: skip
+    # the paper's columns in its order, each setting's others (not in the paper) after them
+    order = [c for c in known if c in table] + [
+        c for c in dict.fromkeys(long["column"]) if c not in known
+    ]
+    order.sort(key=lambda c: c.startswith("tilted"))
     shown = ["peg", "clearance_mm"] + [x for c in order for x in (c, f"paper {c}") if x in table]
     # each peg's Tilted Vis + Tac over its clearances (the "hardest peg" claim)
     pooled = long[long["column"] == "tilted vis_tac"].groupby("peg", sort=False)
@@ -346,13 +355,18 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
         "regrasp: placed, grasped again, then corrected). The CSV has the Wilson 95 % interval of each cell; "
         "each variant's own table (under its folder) says where the failed trials ended.\n"
     )
-    oracles = [c for c in order if c.endswith(" oracle")]
+    oracles = [c for c in order if c.split(" ", 1)[1].startswith("oracle")]
     if oracles:
         rates = ", ".join(f"{c} {_pooled(long, c)}" for c in oracles)
         text += (
             "oracle (not in the paper, a ceiling): Vis + Tac with the true in-hand pose as its "
             "estimate, what grasp, motion and contact allow from a perfect tactile estimate; "
             f"over the pegs and clearances: {rates}.\n"
+        )
+    if any(c.endswith("_hover") for c in order):
+        text += (
+            "*_hover (not in the paper): the same method reading the in-hand pose again over the "
+            "hole, just before the descent (`read_at: hover`), after the turn and the carry.\n"
         )
     if reference != "none":
         text += f"paper *: {REFERENCES[reference][0]} (real robot), for comparison only.\n"

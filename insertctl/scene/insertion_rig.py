@@ -201,22 +201,36 @@ class InsertionRig:
         palm_now, _ = self.target
         self.move(palm_now + [0, 0, 0.05], 0.0, p.move_speed_mm_s, settle_s=0.3)
 
-    def insert(self, belief, rng: np.random.Generator) -> tuple[bool, float, float, dict]:
-        """Carry the peg over the hole so that, if it sits in the hand as `belief` (dx, dz mm,
-        dθ deg) says, it is upright and centred `hover_mm` above the board; then go down
-        under force control. The wrist's F/T sensor (the core's: each sample the mean of the
-        physics steps, plus bias and noise, at `scene.ft_sensor.rate_hz`) is read through
-        the descent, tared on the hovering hand. (inserted, depth reached in mm, time to
-        insert in s, the contact force's peak and mean along the wrist axis in N)."""
-        p = self.p
+    def _hover(self, belief) -> tuple[np.ndarray, float]:
+        """The pads' centre and tilt φ that put a peg sitting in the hand as `belief` (dx, dz
+        mm, dθ deg) says upright and centred `hover_mm` above the hole."""
         dx, dz, dth = belief[0] * 1e-3, belief[1] * 1e-3, math.radians(belief[2])
         phi = -dth
-        r = rot_x_palm(phi)
-        peg_centre = np.array([*self.hole_xy, self.board_top + p.hover_mm * 1e-3 + self.L / 2])
-        pads = peg_centre - r @ np.array([0.0, dx, dz])
-        high = pads + [0, 0, 0.05]
-        self.move(self.palm_for(high, phi), phi, p.move_speed_mm_s, settle_s=0.2)
+        peg_centre = np.array([*self.hole_xy, self.board_top + self.p.hover_mm * 1e-3 + self.L / 2])
+        return peg_centre - rot_x_palm(phi) @ np.array([0.0, dx, dz]), phi
+
+    def insert(
+        self, belief, rng: np.random.Generator, reread=None
+    ) -> tuple[bool, float, float, dict]:
+        """Carry the peg over the hole so that, if it sits in the hand as `belief` (dx, dz mm,
+        dθ deg) says, it is upright and centred `hover_mm` above the board; then go down
+        under force control. `reread`: called at the hover with no argument, a new belief
+        read there, where the wrist corrects again before the descent (None: the one read).
+        The wrist's F/T sensor (the core's: each sample the mean of the physics steps, plus
+        bias and noise, at `scene.ft_sensor.rate_hz`) is read through the descent, tared on
+        the hovering hand. (inserted, depth reached in mm, time to insert in s, a dict: the
+        contact force's peak and mean along the wrist axis in N, and the true in-hand pose at
+        the hover, `hover_dx_mm`, `hover_dz_mm`, `hover_dtheta_deg`, before any re-read.)"""
+        p = self.p
+        pads, phi = self._hover(belief)
+        self.move(self.palm_for(pads + [0, 0, 0.05], phi), phi, p.move_speed_mm_s, settle_s=0.2)
         self.move(self.palm_for(pads, phi), phi, p.approach_speed_mm_s, settle_s=0.3)
+        v = self.gripper.pad_views(self.peg)[0]
+        hover = {"hover_dx_mm": round(v.u_mm, 4), "hover_dz_mm": round(v.v_mm, 4),
+                 "hover_dtheta_deg": round(math.degrees(v.theta_rad), 4)}  # fmt: skip
+        if reread is not None:
+            pads, phi = self._hover(reread())
+            self.move(self.palm_for(pads, phi), phi, p.approach_speed_mm_s, settle_s=0.3)
         start = self.time_s
         goal = self.palm_for(pads - [0, 0, (p.hover_mm + p.full_depth_mm + 5) * 1e-3], phi)
         c = self.c
@@ -251,4 +265,4 @@ class InsertionRig:
             "contact_force_peak_n": round(float(f.max()), 3),
             "contact_force_mean_n": round(float(f.mean()), 3),
         }
-        return inserted, depth * 1e3, self.time_s - start, ft
+        return inserted, depth * 1e3, self.time_s - start, ft | hover
