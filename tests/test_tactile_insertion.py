@@ -40,8 +40,9 @@ def test_a_tiny_table_ii_runs_every_stage_and_joins_its_variants(tmp_path):
     assert stages["train"]["reused_from"] == "vertical_1.0"
     vertical = pd.read_parquet(root / "vertical_1.0" / "data" / "eval" / "episodes.parquet")
     tilted = pd.read_parquet(root / "tilted_2.0" / "data" / "eval" / "episodes.parquet")
-    assert list(vertical["controller"].unique()) == ["vis", "vis_tac", "oracle"]
-    assert list(tilted["controller"].unique()) == ["vis", "vis_tac", "regrasp", "oracle"]
+    hover = ["vis_tac_hover"]
+    assert list(vertical["controller"].unique()) == ["vis", "vis_tac", *hover, "oracle", "oracle_hover"]  # fmt: skip
+    assert list(tilted["controller"].unique()) == ["vis", "vis_tac", *hover, "regrasp", "oracle", "oracle_hover"]  # fmt: skip
     assert set(vertical["clearance_mm"]) == {1.0} and set(tilted["clearance_mm"]) == {2.0}
     assert vertical["pivot_upright"].all()  # every trial starts with the pivot
     ok = tilted[~tilted["invalid"] & (tilted["failure"] != "grasp")]
@@ -70,6 +71,16 @@ def test_a_tiny_table_ii_runs_every_stage_and_joins_its_variants(tmp_path):
     checked = claims[claims["reproduced"] != "not checked"]
     assert len(checked) == 3 + 3 + 3 + 1  # the cells of the two variants run, and the L claim
     assert "vertical oracle" in table.columns and "tilted oracle" in table.columns
+    # the columns not in the paper come after the paper's, each setting's with its own
+    columns = [c for c in table.columns if c.startswith(("vertical ", "tilted "))]
+    assert columns.index("vertical oracle_hover") < columns.index("tilted vis")
+    assert columns[-1] == "tilted oracle_hover_95ci_%" or "tilted oracle_hover" in columns
+    # the trials say how far the carry moved the peg in the hand, and its tilt out of the pads
+    assert ok["hover_dtheta_deg"].notna().all() and ok["hover_tilt_out_deg"].notna().all()
+    own = pd.read_csv(root / "tilted_2.0" / "tables" / "tactile_table_ii.csv")
+    assert {"carry_turn_deg", "carry_shift_mm", "tilt_out_deg", "failed_tilted_out"} <= set(
+        own.columns
+    )
     md = (root / "tables" / "tactile_table_ii.md").read_text()
     assert md.count("/10") >= 6 and "oracle (not in the paper, a ceiling)" in md
     assert (root / "figures" / "pivot.png").stat().st_size > 10_000  # the paper's Fig. 4

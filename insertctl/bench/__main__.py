@@ -1,4 +1,4 @@
-"""python -m insertctl.bench [--only glance_loop|scale|collaborative|tactile|glances|hold|tilt|rl|capture]: every bench, in one run."""
+"""python -m insertctl.bench [--only glance_loop|scale|collaborative|tactile|glances|hold|tilt|rl|capture|carry]: every bench, in one run."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from pathlib import Path
 
 from insertctl.bench import (
     capture,
+    carry,
     collaborative,
     glance_loop,
     glances,
@@ -27,6 +28,7 @@ BENCHES = {
     "tilt": tilt.main,
     "rl": rl.main,
     "capture": capture.main,
+    "carry": carry.main,
 }
 
 

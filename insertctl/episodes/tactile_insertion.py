@@ -143,7 +143,8 @@ class TactileInsertionWorker:
         peg = rig.peg_state()
         rig.grasp_at(peg.centre + vision[:3], peg.tilt + vision[3])
         true = self._in_hand(rig)
-        out |= {"grasp_dx_mm": true[0], "grasp_dz_mm": true[1], "grasp_dtheta_deg": true[2]}
+        out |= {"grasp_dx_mm": true[0], "grasp_dz_mm": true[1], "grasp_dtheta_deg": true[2],
+                "grasp_tilt_out_deg": rig.tilt_out_of_pads_deg()}  # fmt: skip
         if not self._held(rig):  # e.g. the first finger's touch tipped the standing peg over
             return out | {"inserted": False, "failure": "grasp"}
         if self.recipe.kind.params.setting == "tilted":

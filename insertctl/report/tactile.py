@@ -242,6 +242,9 @@ def pivot_figure(plan, run, path) -> None:
 
 
 # ---- Table II ---------------------------------------------------------------------------
+TILTED_OUT_DEG = 0.5  # a peg tilted out of the pads' plane past this: above a tight hole's play
+
+
 def _trials_table(episodes: pd.DataFrame, sizes: dict) -> pd.DataFrame:
     """One row per (peg, method): completions k/n with the Wilson interval, and what went on
     in the trials (pivot, the in-hand error after the grasp and the push, the estimate's)."""
@@ -266,6 +269,12 @@ def _trials_table(episodes: pd.DataFrame, sizes: dict) -> pd.DataFrame:
             # how far the turn and the carry moved the peg in the hand (after the read)
             row["carry_shift_mm"] = round(float((g["hover_dx_mm"] - g["in_hand_dx_mm"]).abs().mean()), 3)  # fmt: skip
             row["carry_turn_deg"] = round(float((g["hover_dtheta_deg"] - g["in_hand_dtheta_deg"]).abs().mean()), 3)  # fmt: skip
+        if "hover_tilt_out_deg" in g and g["hover_tilt_out_deg"].notna().any():
+            row["tilt_out_deg"] = round(float(g["hover_tilt_out_deg"].abs().mean()), 3)
+            out = g["hover_tilt_out_deg"].abs() > TILTED_OUT_DEG
+            row["failed_tilted_out"] = (
+                f"{int((out & ~g['success']).sum())} of {int((~g['success']).sum())}"
+            )
         if "contact_force_peak_n" in g and g["contact_force_peak_n"].notna().any():
             row["contact_force_peak_n"] = round(float(g["contact_force_peak_n"].mean()), 2)
         if "failure" in g:
@@ -287,7 +296,7 @@ def insertion_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     text += (
         f"\ncompletion: the peg {p.full_depth_mm:g} mm deep within {p.trial_s:g} s of descent; 95ci: Wilson interval; "
         "mean_abs_in_hand_*: the true in-hand error before insertion (after the grasp, the push and the regrasp); "
-        "est_err_*: the tactile estimate's error on it; carry_shift_mm, carry_turn_deg: how far the peg moved in the hand (dx, dθ) between that read and the hover over the hole, mean |change|; contact_force_peak_n: the peak contact force along the wrist axis that the wrist's F/T sensor read during the descent, mean over the trials; "
+        f"est_err_*: the tactile estimate's error on it; carry_shift_mm, carry_turn_deg: how far the peg moved in the hand (dx, dθ) between that read and the hover over the hole, mean |change|; tilt_out_deg: the peg's axis out of the pads' plane at the hover, mean |angle| (no method's (dx, dz, dθ) holds it); failed_tilted_out: the failed trials whose peg was tilted more than {TILTED_OUT_DEG:g}° out of that plane, of all failed; contact_force_peak_n: the peak contact force along the wrist axis that the wrist's F/T sensor read during the descent, mean over the trials; "
         "failures: where the failed trials ended.\n"
     )
     write_text(ctx.run.tables / f"{name}.md", text)

@@ -101,6 +101,14 @@ class InsertionRig:
             axis = -axis
         return PegState(np.array(pos), math.atan2(axis[0], axis[2]), axis)
 
+    def tilt_out_of_pads_deg(self) -> float:
+        """The peg's axis turned out of the pads' plane (towards one pad), deg: a tilt that the
+        pads' (dx, dz, dθ) does not hold, as a grasp on an edge leaves it."""
+        _, palm_q = self.c.getBasePositionAndOrientation(self.gripper.body)
+        closing = np.array(self.c.getMatrixFromQuaternion(palm_q)).reshape(3, 3)[:, 0]
+        s = float(np.clip(self.peg_state().axis @ closing, -1.0, 1.0))
+        return round(math.degrees(math.asin(s)), 4)
+
     def evaluate(self) -> dict:
         """The one definition of success: the peg's lowest point at least the kind's
         `full_depth_mm` below the board's top face, and within the board (a peg beside it, on
@@ -220,14 +228,16 @@ class InsertionRig:
         bias and noise, at `scene.ft_sensor.rate_hz`) is read through the descent, tared on
         the hovering hand. (inserted, depth reached in mm, time to insert in s, a dict: the
         contact force's peak and mean along the wrist axis in N, and the true in-hand pose at
-        the hover, `hover_dx_mm`, `hover_dz_mm`, `hover_dtheta_deg`, before any re-read.)"""
+        the hover, `hover_dx_mm`, `hover_dz_mm`, `hover_dtheta_deg`, before any re-read, and its
+        tilt out of the pads' plane, `hover_tilt_out_deg`.)"""
         p = self.p
         pads, phi = self._hover(belief)
         self.move(self.palm_for(pads + [0, 0, 0.05], phi), phi, p.move_speed_mm_s, settle_s=0.2)
         self.move(self.palm_for(pads, phi), phi, p.approach_speed_mm_s, settle_s=0.3)
         v = self.gripper.pad_views(self.peg)[0]
         hover = {"hover_dx_mm": round(v.u_mm, 4), "hover_dz_mm": round(v.v_mm, 4),
-                 "hover_dtheta_deg": round(math.degrees(v.theta_rad), 4)}  # fmt: skip
+                 "hover_dtheta_deg": round(math.degrees(v.theta_rad), 4),
+                 "hover_tilt_out_deg": self.tilt_out_of_pads_deg()}  # fmt: skip
         if reread is not None:
             pads, phi = self._hover(reread())
             self.move(self.palm_for(pads, phi), phi, p.approach_speed_mm_s, settle_s=0.3)

@@ -29,7 +29,11 @@ scene:
   objects: [tactile_peg_s, tactile_peg_m, tactile_peg_l]
   hole: {clearance_mm: 1.0, board_size_mm: 120, thickness_mm: 30}
 
-physics: {timestep_s: 0.004166666666666667, solver_iterations: 300}
+# 600 solver iterations, chosen by the carry bench (results/bench/carry.json,
+# python -m insertctl.bench.carry): at 300 the peg creeps round the closing axis by up to 11°
+# during the wrist's turn and carry, and the pose oracle inserts 13 of 36 at 0.5 mm; at 600 the
+# turn stays within 4° and it inserts 24 (30 reading the pose at the hover); 1,000 adds nothing
+physics: {timestep_s: 0.004166666666666667, solver_iterations: 600}
 
 controller: {name: vis}
 
@@ -48,8 +52,11 @@ eval:
   episodes_per_object: 10
   baselines:
     - {name: vis_tac, params: {model: vit_regression}}
-    # not in the paper, a ceiling: Vis + Tac from the true in-hand pose
+    # not in the paper: Vis + Tac reading the pads again over the hole, just before the descent
+    - {name: vis_tac, label: vis_tac_hover, params: {model: vit_regression, read_at: hover}}
+    # not in the paper, ceilings: Vis + Tac from the true in-hand pose, read once or at the hover
     - {name: pose_oracle, label: oracle}
+    - {name: pose_oracle, label: oracle_hover, params: {read_at: hover}}
 
 report:
   reference: tactile_table_ii
@@ -61,12 +68,12 @@ variants:
   tilted_0.5:
     kind.params.setting: tilted
     scene.hole.clearance_mm: 0.5
-    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: regrasp, params: {model: vit_regression}}, {name: pose_oracle, label: oracle}]
+    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: vis_tac, label: vis_tac_hover, params: {model: vit_regression, read_at: hover}}, {name: regrasp, params: {model: vit_regression}}, {name: pose_oracle, label: oracle}, {name: pose_oracle, label: oracle_hover, params: {read_at: hover}}]
   tilted_1.0:
     kind.params.setting: tilted
     scene.hole.clearance_mm: 1.0
-    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: regrasp, params: {model: vit_regression}}, {name: pose_oracle, label: oracle}]
+    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: vis_tac, label: vis_tac_hover, params: {model: vit_regression, read_at: hover}}, {name: regrasp, params: {model: vit_regression}}, {name: pose_oracle, label: oracle}, {name: pose_oracle, label: oracle_hover, params: {read_at: hover}}]
   tilted_2.0:
     kind.params.setting: tilted
     scene.hole.clearance_mm: 2.0
-    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: regrasp, params: {model: vit_regression}}, {name: pose_oracle, label: oracle}]
+    eval.baselines: [{name: vis_tac, params: {model: vit_regression}}, {name: vis_tac, label: vis_tac_hover, params: {model: vit_regression, read_at: hover}}, {name: regrasp, params: {model: vit_regression}}, {name: pose_oracle, label: oracle}, {name: pose_oracle, label: oracle_hover, params: {read_at: hover}}]
