@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow test-hold bench lint format clean install
+.PHONY: demo test test-slow test-hold bench lint format clean install docs docs-serve
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -36,6 +36,14 @@ test-hold: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m insertctl.bench --out-dir results/bench
 
+# the documentation site into site/: the generated reference pages and the committed
+# results are read at build time; --strict makes a broken link or a missing file an error
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
+
+docs-serve: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs serve
+
 lint: $(STAMP)
 	$(BIN)/ruff check insertctl tests
 	$(BIN)/ruff format --check insertctl tests
@@ -46,4 +54,4 @@ format: $(STAMP)
 	$(BIN)/ruff check --fix insertctl tests
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .ruff_cache site

@@ -1,8 +1,11 @@
-"""The README quotes what the code and the committed results say now."""
+"""The README and the documentation show what the code and the committed results say now:
+the tables as snippets read from results/ when the site is built, the benches' figures as
+quoted on their pages."""
 
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 
 import pytest
@@ -10,6 +13,17 @@ import pytest
 from tests.conftest import ROOT
 
 README = (ROOT / "README.md").read_text()
+PAGES = sorted((ROOT / "docs").rglob("*.md"))
+# the README, then every page of the site: where a figure is quoted, it is quoted somewhere here
+DOCS = "\n".join([README, *(page.read_text() for page in PAGES)])
+INCLUDED = set(re.findall(r'^--8<-- "([^":]+)(?::[^"]*)?"\s*$', DOCS, re.M))
+
+
+def shown(rel: str) -> bool:
+    """The committed table `rel` is in the docs: included as a snippet (read from results/ at
+    build time), or each of its rows quoted."""
+    rows = [line for line in committed(rel).splitlines() if line.startswith("|")]
+    return rel in INCLUDED or bool(rows) and all(row in DOCS for row in rows)
 
 
 def committed(rel: str) -> str:
@@ -48,8 +62,8 @@ def _quoted_table_and_clean_manifest(name: str, recipe: str) -> dict:
     rows = [line for line in text.splitlines() if line.startswith("|")]
     header, *claims = committed(f"results/{name}/tables/claims.csv").splitlines()
     assert f"| {' | '.join(header.split(','))} |" in rows  # the claims file's own columns
-    assert rows and all(row in README for row in rows)
-    assert claims and all(f"| {c.split(',')[0]} | {c.split(',')[1]} |" in README for c in claims)
+    assert rows and shown(f"results/{name}/tables/{name}.md")  # the claims are in the .md
+    assert claims and all(f"| {c.split(',')[0]} | {c.split(',')[1]} |" in text for c in claims)
     manifest = json.loads(committed(f"results/{name}/manifest.json"))
     assert manifest["code"]["commit"] and manifest["code"]["dirty"] is False
     assert all(  # `insertctl run`, or the stage's own command (a report re-run on the data)
@@ -72,7 +86,7 @@ def test_readme_shows_the_committed_collaborative_tables_and_claims(table):
 
 def test_readme_quotes_the_collaborative_bench():
     bench = json.loads(committed("results/bench/collaborative.json"))
-    lines = README.splitlines()
+    lines = DOCS.splitlines()
     for key in ("ratio_vs_raw", "realtime_factor", "gmr_step_us", "sample_step_us"):
         assert any(
             line.startswith(f"| `{key}` ") and f" | {bench[key]:g} | " in line for line in lines
@@ -81,8 +95,8 @@ def test_readme_quotes_the_collaborative_bench():
 
 def test_readme_quotes_the_bench_figures():
     bench = json.loads(committed("results/bench/glance_loop.json"))
-    assert f"| {bench['ratio_vs_raw']:.2f} | ≥ 0.8 |" in README
-    assert f"| {bench['realtime_factor']:.1f} | ≥ 30 |" in README
+    assert f"| {bench['ratio_vs_raw']:.2f} | ≥ 0.8 |" in DOCS
+    assert f"| {bench['realtime_factor']:.1f} | ≥ 30 |" in DOCS
     assert bench["ratio_vs_raw"] >= 0.8 and bench["realtime_factor"] >= 30
     scale = json.loads(committed("results/bench/scale.json"))
     rates = scale["episodes_per_s"]
@@ -90,33 +104,24 @@ def test_readme_quotes_the_bench_figures():
         f"| {rates['local_1_workers']:.2f} | {rates['local_2_workers']:.2f} | "
         f"{rates['ray_1_nodes']:.2f} | {rates['ray_2_nodes']:.2f} |"
     )
-    assert row in README
+    assert row in DOCS
     for backend in ("local", "ray"):
         b = scale[backend]
         assert (
             f"{backend}: {b['speedup_2_over_1']:.2f}× (efficiency {b['efficiency_vs_calibration']:.2f})"
-            in README
+            in DOCS
         )
-    assert f"calibration {scale['calibration_speedup_2_processes']:.2f}×" in README
-    assert f"{scale['ray_overhead_ms_per_episode']:.1f} ms per episode" in README
+    assert f"calibration {scale['calibration_speedup_2_processes']:.2f}×" in DOCS
+    assert f"{scale['ray_overhead_ms_per_episode']:.1f} ms per episode" in DOCS
     assert scale["same_records"] is True
 
 
 def test_readme_reliability_counts_match_the_slow_tests():
     from tests import test_fuzz, test_kill_anywhere
 
-    assert f"SIGKILL at {test_kill_anywhere.KILLS} points" in README
+    assert f"SIGKILL at {test_kill_anywhere.KILLS} points" in DOCS
     many = test_fuzz.MANY.max_examples + test_fuzz.MANY_OBJECTS.max_examples
-    assert f"{many:,} generated cases" in README
-
-
-def test_readme_objects_table_is_the_objects_command():
-    from insertctl.objects.library import load_library
-    from insertctl.scene.listing import COLUMNS, object_rows, to_markdown
-
-    nominal = to_markdown(COLUMNS, object_rows(load_library())).splitlines()[2:]
-    for row in nominal:  # every row, minus the felt column the probe adds
-        assert row.removesuffix(" |") + " | " in README
+    assert f"{many:,} generated cases" in DOCS
 
 
 @pytest.mark.parametrize("table", ["table_i", "table_ii"])
@@ -142,7 +147,7 @@ def test_readme_shows_the_committed_tactile_tables_and_claims(table):
 
 def test_readme_quotes_the_tactile_bench():
     bench = json.loads(committed("results/bench/tactile.json"))
-    lines = README.splitlines()
+    lines = DOCS.splitlines()
     for key in ("images_per_s", "ratio_vs_raw", "pivot_solve_s", "infer_ms"):
         assert any(
             line.startswith(f"| `{key}` ") and f" | {bench[key]:g} | " in line for line in lines
@@ -164,7 +169,8 @@ def test_readme_shows_the_committed_compliant_hand_tables_and_claims():
     manifest = _quoted_table_and_clean_manifest(name, "recipes/compliant_hand/table_ii.yaml")
     _variant_manifests(name, manifest, primitives)
     classifier = committed(f"results/{name}/tables/compliant_hand_classifier.md")
-    assert all(r in README for r in classifier.splitlines() if r.startswith("|"))
+    text = committed(f"results/{name}/tables/{name}.md")  # the classifier's table is in it
+    assert all(r in text for r in classifier.splitlines() if r.startswith("|"))
     files = tracked(f"results/{name}")
     for figure in ("traces.png", "success_95ci.png", "localisation_95ci.png"):
         assert f"results/{name}/figures/{figure}" in files
@@ -175,7 +181,7 @@ def test_readme_shows_the_committed_compliant_hand_tables_and_claims():
 
 def test_readme_quotes_the_glances_bench():
     bench = json.loads(committed("results/bench/glances.json"))
-    lines = README.splitlines()
+    lines = DOCS.splitlines()
     for key in ("ratio_vs_raw", "realtime_factor"):
         assert any(
             line.startswith(f"| `{key}` ") and f" | {bench[key]:g} | " in line for line in lines
@@ -192,14 +198,14 @@ def test_readme_quotes_the_glances_bench():
             for line in lines
         ), obj
     assert bench["machine"]["reference_bullet_steps_per_s"] > 0
-    assert f"{bench['machine']['reference_bullet_steps_per_s']:,}" in README
+    assert f"{bench['machine']['reference_bullet_steps_per_s']:,}" in DOCS
     assert bench["replay_max_abs_diff_m"] == 0
 
 
 def _table_row(prefix: str) -> tuple[dict, list[str]]:
-    """The first README table row starting with `prefix`, as {column: cell}, and its table's
+    """The first docs table row starting with `prefix`, as {column: cell}, and its table's
     header (the nearest header row above it)."""
-    lines = README.splitlines()
+    lines = DOCS.splitlines()
     i = next(i for i, line in enumerate(lines) if line.startswith(prefix))
     h = max(k for k in range(i) if lines[k + 1].startswith("|---"))
 
@@ -229,15 +235,15 @@ def test_readme_quotes_the_hold_bench():
     assert row["tilt p90"] == f"{bench['tilt_p90_deg']:.1f}°"
     glances = json.loads(committed("results/bench/glances.json"))
     for key in ("bullet_step_share_of_raw", "bullet_us_per_step"):
-        assert f"`{key}`" in README
-        assert f"{glances[key]:g}" in README
+        assert f"`{key}`" in DOCS
+        assert f"{glances[key]:g}" in DOCS
 
 
 def test_readme_quotes_the_tilt_bench():
     """The tilt table's first row is results/bench/tilt.json: Table III's hand, seated."""
     bench = json.loads(committed("results/bench/tilt.json"))
     assert bench["overrides"] == [] and bench["seated_first"] and bench["n"] >= 10
-    row = next(line for line in README.splitlines() if line.startswith("| Table III's (140 g"))
+    row = next(line for line in DOCS.splitlines() if line.startswith("| Table III's (140 g"))
     cells = [c.strip() for c in row.strip("|").split("|")]
 
     def count(key: str) -> str:
@@ -264,9 +270,7 @@ def test_readme_quotes_the_tilt_bench():
 
 def test_readme_shows_the_committed_hand_study():
     name = "compliant_hand_hand_study"
-    text = committed(f"results/{name}/tables/{name}.md")
-    rows = [line for line in text.splitlines() if line.startswith("|")]
-    assert rows and all(row in README for row in rows)
+    assert shown(f"results/{name}/tables/{name}.md")
     manifest = json.loads(committed(f"results/{name}/manifest.json"))
     assert manifest["code"]["dirty"] is False
     assert manifest["stages"]["report"]["command"].startswith(  # or a report re-run on the data

@@ -30,6 +30,24 @@ def _default(field) -> str:
     return "required" if field.default is PydanticUndefined else repr(field.default)
 
 
+# a setting's unit, from the end of its name (the longest suffix first)
+UNITS = (
+    ("_mm_per_n", "mm/N"), ("_n_per_mm", "N/mm"), ("_nm_per_rad", "N·m/rad"),
+    ("_per_s", "1/s"), ("_mm_s", "mm/s"), ("_m_s", "m/s"), ("_deg_s", "°/s"), ("_rad_s", "rad/s"),
+    ("_mm", "mm"), ("_m", "m"), ("_deg", "°"), ("_rad", "rad"), ("_nm", "N·m"), ("_n", "N"),
+    ("_s", "s"), ("_hz", "Hz"), ("_g", "g"), ("_kg", "kg"), ("_px", "px"), ("_pct", "%"),
+)  # fmt: skip
+
+
+def unit_of(path: str) -> str:
+    """The unit a setting's name gives (`hole.clearance_mm` → mm), or '' where it gives none."""
+    name = path.rsplit(".", 1)[-1].lower()
+    for suffix, unit in UNITS:
+        if name.endswith(suffix):
+            return unit
+    return ""
+
+
 def walk(model: type[BaseModel], prefix: str = "") -> list[tuple[str, str, str, str]]:
     """(dotted path, type, default, description) for every field, sections expanded; items
     of a list are `path.N.field` (as `--set` writes them)."""
