@@ -38,24 +38,14 @@ class _Recorder:
     def grab(self):
         from PIL import Image
 
+        from insertctl.scene.camera import rgb_frame
+
         c = self.scene.client
         # colours tell the object (blue) from the hand (grey) and the board (wood)
         c.changeVisualShape(self.scene.obj, -1, rgbaColor=[0.25, 0.45, 0.85, 1])
         target = self.scene.object_pose()[0]
-        view = c.computeViewMatrixFromYawPitchRoll(
-            cameraTargetPosition=[target[0], target[1], 0.0],
-            distance=0.25,
-            yaw=35,
-            pitch=-25,
-            roll=0,
-            upAxisIndex=2,
-        )
-        proj = c.computeProjectionMatrixFOV(fov=50, aspect=WIDTH / HEIGHT, nearVal=0.01, farVal=2.0)
-        _, _, rgba, _, _ = c.getCameraImage(WIDTH, HEIGHT, view, proj, renderer=c.ER_TINY_RENDERER)
-        import numpy as np
-
         return Image.fromarray(
-            np.reshape(np.asarray(rgba, dtype=np.uint8), (HEIGHT, WIDTH, 4))[:, :, :3]
+            rgb_frame(c, [target[0], target[1], 0.0], width=WIDTH, height=HEIGHT)
         )
 
 

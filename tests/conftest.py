@@ -89,3 +89,26 @@ def start_collect(recipe: Path, out: Path, *args: str, env: dict | None = None, 
     while time.time() < deadline and len(list(shards.glob("*.episode.json"))) < episodes:
         time.sleep(0.02)
     return proc
+
+
+def assert_sb3_trains_unchanged(algorithm: str, env, steps: int, **kwargs) -> None:
+    """A Stable-Baselines3 agent (`algorithm`: TD3, SAC, ...) learns `steps` steps on `env`
+    as it comes: every step reaches its replay buffer, its actor's weights move, and its action
+    lies in the env's action space. Closes the env."""
+    sb3 = pytest.importorskip("stable_baselines3")
+    import numpy as np
+
+    try:
+        model = getattr(sb3, algorithm)(
+            "MlpPolicy", env, train_freq=1, gradient_steps=1, batch_size=32, seed=0, verbose=0,
+            **kwargs,
+        )  # fmt: skip
+        before = [p.detach().clone() for p in model.actor.parameters()]
+        model.learn(total_timesteps=steps)
+        assert model.num_timesteps == steps and model.replay_buffer.size() == steps
+        after = list(model.actor.parameters())
+        assert any(not np.array_equal(a.detach(), b) for a, b in zip(after, before, strict=True))
+        action, _ = model.predict(env.reset(seed=1)[0], deterministic=True)
+        assert env.action_space.contains(action)
+    finally:
+        env.close()

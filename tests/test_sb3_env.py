@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from insertctl.envs import ENV_ID
+from tests.conftest import assert_sb3_trains_unchanged
 
 # cheap glances and grasps: what is tested is the interface, not the physics
 FAST = (
@@ -26,23 +27,9 @@ def make(object_name="cuboid"):
 
 @pytest.mark.slow  # 200 glances: about half a minute
 def test_an_sb3_td3_agent_trains_on_the_environment_unchanged():
-    sb3 = pytest.importorskip("stable_baselines3")
-    env = make()
-    try:
-        model = sb3.TD3(
-            "MlpPolicy", env, learning_starts=60, train_freq=1, gradient_steps=1, batch_size=32,
-            policy_kwargs={"net_arch": [64, 64]}, seed=0, verbose=0,
-        )  # fmt: skip
-        before = [p.detach().clone() for p in model.actor.parameters()]
-        model.learn(total_timesteps=200)
-        assert model.num_timesteps == 200
-        assert model.replay_buffer.size() == 200
-        after = list(model.actor.parameters())
-        assert any(not np.array_equal(a.detach(), b) for a, b in zip(after, before, strict=True))
-        action, _ = model.predict(env.reset(seed=1)[0], deterministic=True)
-        assert env.action_space.contains(action)
-    finally:
-        env.close()
+    assert_sb3_trains_unchanged(
+        "TD3", make(), 200, learning_starts=60, policy_kwargs={"net_arch": [64, 64]}
+    )
 
 
 def test_async_vector_env_gives_the_same_episodes_as_single_envs():

@@ -1,4 +1,4 @@
-"""python -m insertctl.bench [--only glance_loop|scale|collaborative|tactile|glances|hold|tilt|rl|capture|carry]: every bench, in one run."""
+"""python -m insertctl.bench [--only glance_loop|scale|collaborative|tactile|glances|hold|tilt|rl|capture|carry|envs]: every bench, in one run."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from insertctl.bench import (
     capture,
     carry,
     collaborative,
+    envs,
     glance_loop,
     glances,
     hold,
@@ -29,6 +30,7 @@ BENCHES = {
     "rl": rl.main,
     "capture": capture.main,
     "carry": carry.main,
+    "envs": envs.main,
 }
 
 

@@ -2,6 +2,7 @@
 
 import gymnasium
 env = gymnasium.make("insertctl.envs:insertctl/GlanceInsertion-v0", object_name="cuboid")
+env = gymnasium.make("insertctl.envs:insertctl/ImpedanceInsertion-v0")
 """
 
 from __future__ import annotations
@@ -9,10 +10,16 @@ from __future__ import annotations
 import gymnasium
 
 from insertctl.envs.glance_insertion import GlanceInsertionEnv
+from insertctl.envs.impedance_insertion import ImpedanceInsertionEnv
 
 ENV_ID = "insertctl/GlanceInsertion-v0"
+IMPEDANCE_ID = "insertctl/ImpedanceInsertion-v0"
 
-if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="insertctl.envs.glance_insertion:GlanceInsertionEnv")
+for _id, _entry in (
+    (ENV_ID, "insertctl.envs.glance_insertion:GlanceInsertionEnv"),
+    (IMPEDANCE_ID, "insertctl.envs.impedance_insertion:ImpedanceInsertionEnv"),
+):
+    if _id not in gymnasium.registry:
+        gymnasium.register(id=_id, entry_point=_entry)
 
-__all__ = ["ENV_ID", "GlanceInsertionEnv"]
+__all__ = ["ENV_ID", "IMPEDANCE_ID", "GlanceInsertionEnv", "ImpedanceInsertionEnv"]

@@ -44,7 +44,10 @@ def peg_axis(scene) -> np.ndarray:
 
 def axis_error(axis: np.ndarray) -> np.ndarray:
     """The rotation vector that turns the peg's axis onto the hole's."""
-    cross = np.cross(axis, HOLE_AXIS)
+    a, b = axis, HOLE_AXIS  # np.cross's own products, without its generality's cost per step
+    cross = np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
     s = float(np.linalg.norm(cross))
     angle = math.atan2(s, float(axis @ HOLE_AXIS))
     return cross * (angle / s) if s > 1e-12 else np.zeros(3)
@@ -227,29 +230,45 @@ def _settle(scene, orn, xy, p: CollaborativeParams, rates: Rates) -> np.ndarray:
     return start
 
 
+def control_step(scene, orn, omega: np.ndarray, ref_xy, p: CollaborativeParams, rates: Rates):
+    """One control period of V-C after the search: ω̂ bounded to `max_angular_speed_rad_s`,
+    the reference orientation turned by it, the gentle push at `ref_xy`, the physics steps.
+    (the new reference orientation, ω̂ as applied)."""
+    limit = p.max_angular_speed_rad_s
+    speed = math.sqrt(float(omega @ omega))
+    if speed > limit:
+        omega = omega * (limit / speed)
+    orn = rotate_by(orn, omega, rates.control_dt, scene.client)
+    _push_reference(scene, orn, ref_xy, scene.arm.params.stiffness_n_m, p.push_force_n)
+    scene.advance(rates.per_control)
+    scene.check_speed()
+    return orn, omega
+
+
+def verdict(scene, p: CollaborativeParams) -> str:
+    """After a control period: `inserted` (fully in, and in along the axis), `collapsed` (the
+    peg turned `collapse_deg` off the hole axis), or '' (go on)."""
+    if scene.evaluate()["success"]:
+        _check_aligned(scene, p)
+        return "inserted"
+    return "collapsed" if tilt_deg(scene) > p.collapse_deg else ""
+
+
 def descend(scene, scheme, orn, rng: np.random.Generator, p: CollaborativeParams, rates: Rates):
     """V-C after the search: the gentle push at the x-y where the tip is, the reference
     orientation turned by the scheme's ω̂, until fully in, collapsed or out of time."""
     ref_xy = scene.tip()[:2].copy()
     dt_control = rates.control_dt
-    k_trans = scene.arm.params.stiffness_n_m
-    limit = p.max_angular_speed_rad_s
     rows: list[list[float]] = []
     for k in range(int(round(p.trial_s / dt_control))):
         phi = scene.wrench()
         omega = scheme(phi, rng, axis_error(peg_axis(scene)) if scheme.reads_truth else None)
-        speed = math.sqrt(float(omega @ omega))
-        if speed > limit:
-            omega = omega * (limit / speed)
-        orn = rotate_by(orn, omega, dt_control, scene.client)
+        orn, omega = control_step(scene, orn, omega, ref_xy, p, rates)
         rows.append([k * dt_control, *phi, *omega])
-        _push_reference(scene, orn, ref_xy, k_trans, p.push_force_n)
-        scene.advance(rates.per_control)
-        scene.check_speed()
-        if scene.evaluate()["success"]:
-            _check_aligned(scene, p)
+        ended = verdict(scene, p)
+        if ended == "inserted":
             return Outcome(True, True, (k + 1) * dt_control, rows)
-        if tilt_deg(scene) > p.collapse_deg:
+        if ended == "collapsed":
             return Outcome(True, False, p.trial_s, rows, collapsed=True)
     return Outcome(True, False, p.trial_s, rows)
 
@@ -331,11 +350,13 @@ class CollaborativeWorker:
         self.scenes[name] = (scene, state)
         return scene, state
 
-    def run(self, task) -> tuple[dict, list[dict]]:
-        # pybullet: not imported at validation
-        from insertctl.scene.scene import InvalidEpisode
-
-        p, rates = self.p, self.rates
+    def start(self, task, tilt_deg=None):
+        """The task's start: the object's scene reset, the hole placed off by the trial's
+        offset, the sensor's noise seeded by the trial, the reference orientation tilted
+        (collect: the trial's draw; eval: its grid point; `tilt_deg`, (about x, about y),
+        in its place where given). (scene, reference orientation, hole offset in m, tilt in
+        deg, the episode's own generator.)"""
+        p = self.p
         scene, state = self.scene_for(task.object_name)
         scene.reset(state)
         init_rng, run_rng = task.rngs(self.recipe.seed)
@@ -345,9 +366,18 @@ class CollaborativeWorker:
             tilt = init_rng.uniform(-p.perturbation_deg, p.perturbation_deg, size=2)
         else:
             tilt = np.array(grid_tilt(task.trial, p.eval_grid, p.eval_range_deg))
+        if tilt_deg is not None:
+            tilt = np.asarray(tilt_deg, dtype=float)
         scene.sensor_rng = np.random.default_rng(init_rng.integers(2**63))  # same for every scheme
         scene.place_hole(offset)
-        orn = perturbed_by(scene, *np.radians(tilt))
+        return scene, perturbed_by(scene, *np.radians(tilt)), offset, tilt, run_rng
+
+    def run(self, task) -> tuple[dict, list[dict]]:
+        # pybullet: not imported at validation
+        from insertctl.scene.scene import InvalidEpisode
+
+        p, rates = self.p, self.rates
+        scene, orn, offset, tilt, run_rng = self.start(task)
         name, policy = self.controllers[task.controller_index]
         reason = ""
         try:

@@ -1,0 +1,105 @@
+"""What the gymnasium interface costs: `insertctl/ImpedanceInsertion-v0`'s steps per second
+against the bare episode loop it wraps, in one run.
+
+Both sides play the same trials of the collaborative Table I recipe (the steel pair, trial k's
+start and the spiral search, then `--steps` control periods with no correction, scheme A):
+`bare` calls the kind's own control period (`control_step`, `verdict`, the wrench read) in a
+loop, as the eval stage does; `env` calls `env.step` (the observation, the reward and `info`
+around the same period). Only the control periods are timed, not the searches; interleaved
+rounds, the best kept (`insertctl.bench.harness`). `ratio` is env/bare (1: the interface costs
+nothing); the end states must agree exactly.
+
+    python -m insertctl.bench.envs [--rounds 3] [--steps 300]
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from insertctl.bench.harness import bench_main, interleaved
+
+RECIPE = "recipes/collaborative/table_i.yaml"
+TRIALS = (0, 1)
+
+
+def measure(rounds: int, steps: int) -> dict[str, Any]:
+    from insertctl.envs.impedance_insertion import ImpedanceInsertionEnv
+    from insertctl.episodes.collaborative import control_step, verdict
+
+    overrides = [f"kind.params.trial_s={steps / 100 + 1:g}", "kind.params.collapse_deg=90"]
+    env = ImpedanceInsertionEnv(recipe=RECIPE, overrides=overrides)
+    zero = np.zeros(3, dtype=np.float32)
+
+    def bare():
+        wall, work, end = 0.0, 0, None
+        for trial in TRIALS:
+            env.reset(options={"trial": trial})
+            scene, orn, p, rates = env.scene, env.orn, env.p, env.rates
+            omega, ref_xy = np.zeros(3), env.ref_xy
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                scene.wrench()
+                orn, _ = control_step(scene, orn, omega, ref_xy, p, rates)
+                if verdict(scene, p):
+                    break
+                work += 1
+            wall += time.perf_counter() - t0
+            end = [*scene.tip()]
+        return wall, work, end
+
+    def wrapped():
+        wall, work, end = 0.0, 0, None
+        for trial in TRIALS:
+            env.reset(options={"trial": trial})
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                _, _, term, trunc, _ = env.step(zero)
+                if term or trunc:
+                    break
+                work += 1
+            wall += time.perf_counter() - t0
+            end = [*env.scene.tip()]
+        return wall, work, end
+
+    try:
+        reference = bare()[2]
+        best = interleaved({"bare": bare, "env": wrapped}, rounds, reference)
+    finally:
+        env.close()
+    return {
+        "recipe": RECIPE,
+        "env_id": "insertctl/ImpedanceInsertion-v0",
+        "trials": list(TRIALS),
+        "steps_per_trial": steps,
+        "rounds": rounds,
+        "bare_steps_per_s": round(best["bare"].rate, 1),
+        "env_steps_per_s": round(best["env"].rate, 1),
+        "ratio": round(best["env"].rate / best["bare"].rate, 3),
+        "max_abs_diff_m": max(b.max_diff for b in best.values()),
+    }
+
+
+def _options(ap) -> None:
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--steps", type=int, default=300, help="control periods per trial")
+
+
+main = bench_main(
+    "insertctl.bench.envs",
+    __doc__,
+    _options,
+    lambda args: measure(args.rounds, args.steps),
+    lambda res: [
+        f"ImpedanceInsertion-v0: {res['env_steps_per_s']} steps/s against the bare loop's "
+        f"{res['bare_steps_per_s']} (ratio {res['ratio']}, end states differ by "
+        f"{res['max_abs_diff_m']} m)"
+    ],
+    ok=lambda res: res["ratio"] >= 0.8 and res["max_abs_diff_m"] == 0,
+    at_least_one=("rounds", "steps"),
+)
+
+if __name__ == "__main__":
+    raise SystemExit(main())
