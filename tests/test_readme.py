@@ -339,3 +339,20 @@ def test_every_committed_claims_file_has_the_claims_columns():
         if score is not None:
             sized = score.row()["claim_sizes"]
             assert sized.startswith("unsized" if header == UNSIZED_COLUMNS else "yes"), rel
+
+
+def test_the_docs_quote_the_carry_and_envs_benches():
+    carry = json.loads(committed("results/bench/carry.json"))
+    for key, e in carry["iterations"].items():
+        iterations, read_at = key.split()
+        row = (
+            f"| {iterations} | {read_at} | {e['inserted']}/{e['trials']} | "
+            f"{e['worst_cell_inserted']}/{carry['trials_per_cell']} | {e['carry_turn_max_deg']:g}° |"
+        )
+        assert row in DOCS, row
+    envs = json.loads(committed("results/bench/envs.json"))
+    assert envs["ratio"] >= 0.8 and envs["max_abs_diff_m"] == 0
+    assert (
+        f"| {envs['env_steps_per_s']:g} | {envs['bare_steps_per_s']:g} | {envs['ratio']:g} | "
+        f"{envs['max_abs_diff_m']:g} m |"
+    ) in DOCS
