@@ -503,7 +503,11 @@ def show(
     names = [c.key for c in loaded.recipe.controllers()]
     if not parts.EPISODE_KINDS.get(loaded.recipe.kind.name).load().replayable:
         problems.append(
-            f"kind.name: show replays glance-loop episodes; this recipe's episodes are {loaded.recipe.kind.name!r} (its eval samples are in data/eval/)"
+            f"kind.name: show replays glance-loop and collaborative episodes; this recipe's episodes are {loaded.recipe.kind.name!r} (its eval trials are in data/eval/)"
+        )
+    if gui and loaded.recipe.kind.name != "glance_loop":
+        problems.append(
+            "--gui: the pybullet window shows glance-loop episodes; use --record FILE.gif"
         )
     if trial >= loaded.recipe.eval.episodes_per_object:
         problems.append(
@@ -515,11 +519,15 @@ def show(
         )
     if problems:
         _fail(InvalidInput(problems))
-    from insertctl.show import show_episode
+    from insertctl.show import show_collaborative, show_episode
 
     with _reported("insertctl show"):
         ci = names.index(controller) if controller else 0
-        show_episode(loaded, object_name or next(iter(loaded.objects)), ci, trial, record, gui, out)
+        name = object_name or next(iter(loaded.recipe.eval_objects()))
+        if loaded.recipe.kind.name == "collaborative":
+            show_collaborative(loaded, name, ci, trial, record, out)
+        else:
+            show_episode(loaded, name, ci, trial, record, gui, out)
 
 
 def main() -> None:

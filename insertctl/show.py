@@ -121,3 +121,56 @@ def show_episode(
         )
         print(f"wrote {record} ({len(frames)} frames rendered; the GIF merges identical ones)")
     return episode
+
+
+def show_collaborative(
+    loaded: Loaded, object_name: str, controller_index: int, trial: int, record: Path | None,
+    out: Path,
+) -> dict:  # fmt: skip
+    """A collaborative eval trial replayed through `ImpedanceInsertion-v0` with the eval
+    stage's seeds and the scheme's model: the search, then a line every half second (tilt off
+    the hole's axis, depth, contact force, ω̂), and the outcome; `record`: a GIF of the arm and
+    the peg, 20 frames per simulated second."""
+    import numpy as np
+
+    from insertctl.envs.impedance_insertion import ImpedanceInsertionEnv, scheme_policy
+
+    comp = loaded.recipe.controllers()[controller_index]
+    models = load_models(Context(loaded, out, 1, False, True), [comp])
+    ((_, scheme),) = build_controllers([comp], models)
+    env = ImpedanceInsertionEnv(loaded, render_mode="rgb_array" if record else None)
+    frames = []
+    try:
+        options = {"object_name": object_name, "trial": trial, "controller_index": controller_index}
+        obs, info = env.reset(options=options)
+        tilt = ", ".join(f"{t:+.1f}" for t in info["start_tilt_deg"])
+        print(f"eval trial {trial}: {object_name}, scheme {comp.key}, reference tilted ({tilt})°; "
+              f"search: {'found the hole' if info['found'] else info['outcome']}")  # fmt: skip
+        act, every = scheme_policy(env, scheme), int(round(0.5 / env.rates.control_dt))
+        frame_every = max(1, int(round(0.05 / env.rates.control_dt)))
+        done, k = bool(info["outcome"]), 0
+        while not done:
+            if record and k % frame_every == 0:
+                frames.append(env.render())
+            action = act(obs, info)
+            obs, _, term, trunc, info = env.step(action)
+            done, k = term or trunc, k + 1
+            if k % every == 0 or done:
+                print(f"t {info['time_s']:5.2f} s  tilt {info['tilt_deg']:5.2f}°  depth "
+                      f"{info['depth_mm']:6.2f} mm  |F| {float(np.linalg.norm(obs[:3])):5.2f} N  "
+                      f"ω̂ ({', '.join(f'{w:+.3f}' for w in np.asarray(action, float))}) rad/s")  # fmt: skip
+        if record:
+            frames.append(env.render())
+    finally:
+        env.close()
+    print(
+        f"{object_name} with {comp.key}: {info['outcome'] or 'timeout'} after {info['time_s']:.2f} s"
+    )
+    if record:
+        from PIL import Image
+
+        images = [Image.fromarray(f) for f in frames]
+        write_atomic(record, lambda p: images[0].save(p, format="GIF", save_all=True,
+                                                      append_images=images[1:], duration=50, loop=0))  # fmt: skip
+        print(f"wrote {record} ({len(images)} frames)")
+    return info

@@ -121,6 +121,15 @@ def test_the_papers_schemes_through_the_environment_meet_the_eval_stages_trials(
     finally:
         env.close()
     assert checked == len(episodes) == 6 * 2
+    # `insertctl show` replays a trial of the table through the environment, with a GIF
+    row = episodes[episodes["controller"] == "oracle"].iloc[1]
+    gif = tmp_path / "trial.gif"
+    shown = run_cli("show", str(recipe), "--out", str(tmp_path / "out"), "--controller", "oracle",
+                    "--trial", "1", "--object", row["object_name"], "--record", str(gif))  # fmt: skip
+    outcome = "inserted" if row["success"] else ("collapsed" if row["collapsed"] else "timeout")
+    assert f"{row['object_name']} with oracle: {outcome} after" in shown.output
+    assert "search: found the hole" in shown.output and "depth" in shown.output
+    assert gif.stat().st_size > 10_000
 
 
 @pytest.mark.slow  # 300 control periods and their updates: about half a minute

@@ -40,7 +40,7 @@ from insertctl.episodes.collaborative import (
     verdict,
 )
 from insertctl.episodes.task import EpisodeTask
-from insertctl.recipe.loader import load_recipe, load_variant, typed
+from insertctl.recipe.loader import Loaded, load_recipe, load_variant, typed
 from insertctl.scene.scene import InvalidEpisode
 
 DEFAULT_RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "collaborative" / "table_i.yaml"
@@ -52,7 +52,7 @@ class ImpedanceInsertionEnv(gymnasium.Env):
 
     def __init__(
         self,
-        recipe: str | Path | None = None,
+        recipe: str | Path | Loaded | None = None,
         variant: str | None = None,
         object_name: str | None = None,
         overrides: tuple[str, ...] | list[str] = (),
@@ -68,9 +68,12 @@ class ImpedanceInsertionEnv(gymnasium.Env):
                 )
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rgb_array'")
-        if variant is not None and variant not in load_recipe(recipe).recipe.variants:
-            raise ValueError(f"variant: {variant!r} is not among the recipe's variants")
-        self.loaded = load_variant(recipe, variant, list(overrides))
+        if isinstance(recipe, Loaded):  # a recipe already loaded (`insertctl show`)
+            self.loaded = recipe
+        else:
+            if variant is not None and variant not in load_recipe(recipe).recipe.variants:
+                raise ValueError(f"variant: {variant!r} is not among the recipe's variants")
+            self.loaded = load_variant(recipe, variant, list(overrides))
         r = self.recipe = typed(self.loaded.recipe)
         if r.kind.name != "collaborative":
             raise ValueError(f"recipe: kind.name is {r.kind.name!r}; this environment needs 'collaborative'")  # fmt: skip

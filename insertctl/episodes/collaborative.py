@@ -427,6 +427,7 @@ class CollaborativeWorker:
 
 class Collaborative(EpisodeKind):
     name = "collaborative"
+    replayable = True  # `insertctl show`, through ImpedanceInsertion-v0
     # the peg is welded to the arm's flange: no hand holds it
     unused = ("uncertainty", "episode", "glance", "scene.hand", "scene.tactile")
     rows = "samples"
