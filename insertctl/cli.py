@@ -480,15 +480,30 @@ def show(
     gui: Annotated[
         bool, typer.Option("--gui", help="Open the pybullet window (needs a display).")
     ] = False,
+    variant: Annotated[
+        str,
+        typer.Option(
+            "--variant", help="The recipe's variant (default: its first, where it has some)."
+        ),
+    ] = None,
     out: OutOpt = Path("results"),
     debug: DebugOpt = False,
 ) -> None:
-    """Replay one eval episode (object, controller, trial) and describe it glance by glance."""
+    """Replay one eval episode (object, controller, trial) and describe it step by step."""
     _STATE["debug"] = debug
     from insertctl import parts
     from insertctl.errors import InvalidInput
+    from insertctl.recipe.loader import load_variant
 
-    loaded = _load(recipe, set_)
+    base = _load(recipe, set_)
+    names_v = list(base.recipe.variants)
+    if variant is not None and variant not in names_v:
+        _fail(InvalidInput([f"--variant: {variant!r} is not among the recipe's variants ({', '.join(names_v) or 'none'})"]))  # fmt: skip
+    variant = variant or (names_v[0] if names_v else None)
+    try:
+        loaded = load_variant(recipe, variant, set_ or []) if variant else base
+    except InvalidInput as exc:
+        _fail(exc)
     problems = []
     if gui and not os.environ.get("DISPLAY"):
         problems.append(
@@ -503,8 +518,15 @@ def show(
     names = [c.key for c in loaded.recipe.controllers()]
     if not parts.EPISODE_KINDS.get(loaded.recipe.kind.name).load().replayable:
         problems.append(
-            f"kind.name: show replays glance-loop and collaborative episodes; this recipe's episodes are {loaded.recipe.kind.name!r} (its eval trials are in data/eval/)"
+            f"kind.name: show replays glance-loop, collaborative and tactile_insertion episodes; this recipe's episodes are {loaded.recipe.kind.name!r} (its eval trials are in data/eval/)"
         )
+    if loaded.recipe.kind.name == "tactile_insertion" and not problems:
+        comp = loaded.recipe.controllers()[names.index(controller) if controller else 0]
+        params = comp.params
+        if comp.name == "regrasp" or getattr(params, "read_at", "grasp") != "grasp" or getattr(params, "noise_mm", 0) or getattr(params, "noise_deg", 0):  # fmt: skip
+            problems.append(
+                f"--controller: show replays the tactile methods that read the pose once after the grasp (vis, vis_tac, the noiseless pose_oracle); {comp.key!r} is not one"
+            )
     if gui and loaded.recipe.kind.name != "glance_loop":
         problems.append(
             "--gui: the pybullet window shows glance-loop episodes; use --record FILE.gif"
@@ -519,15 +541,17 @@ def show(
         )
     if problems:
         _fail(InvalidInput(problems))
-    from insertctl.show import show_collaborative, show_episode
+    from insertctl.show import show_collaborative, show_episode, show_tactile
 
     with _reported("insertctl show"):
         ci = names.index(controller) if controller else 0
         name = object_name or next(iter(loaded.recipe.eval_objects()))
         if loaded.recipe.kind.name == "collaborative":
-            show_collaborative(loaded, name, ci, trial, record, out)
+            show_collaborative(loaded, name, ci, trial, record, out, variant)
+        elif loaded.recipe.kind.name == "tactile_insertion":
+            show_tactile(loaded, name, ci, trial, record, out, variant)
         else:
-            show_episode(loaded, name, ci, trial, record, gui, out)
+            show_episode(loaded, name, ci, trial, record, gui, out, variant)
 
 
 def main() -> None:

@@ -74,11 +74,12 @@ def show_episode(
     record: Path | None,
     gui: bool,
     out: Path,
+    variant: str | None = None,
 ) -> dict:
     recipe = loaded.recipe
     comp = recipe.controllers()[controller_index]
 
-    ctx = Context(loaded, out, 1, False, True)
+    ctx = Context(loaded, out, 1, False, True, variant=variant)
     # the same check as the eval stage: models trained with the current settings only
     models = load_models(ctx, [comp])
     ((_, controller),) = build_controllers([comp], models)
@@ -125,7 +126,7 @@ def show_episode(
 
 def show_collaborative(
     loaded: Loaded, object_name: str, controller_index: int, trial: int, record: Path | None,
-    out: Path,
+    out: Path, variant: str | None = None,
 ) -> dict:  # fmt: skip
     """A collaborative eval trial replayed through `ImpedanceInsertion-v0` with the eval
     stage's seeds and the scheme's model: the search, then a line every half second (tilt off
@@ -136,7 +137,7 @@ def show_collaborative(
     from insertctl.envs.impedance_insertion import ImpedanceInsertionEnv, scheme_policy
 
     comp = loaded.recipe.controllers()[controller_index]
-    models = load_models(Context(loaded, out, 1, False, True), [comp])
+    models = load_models(Context(loaded, out, 1, False, True, variant=variant), [comp])
     ((_, scheme),) = build_controllers([comp], models)
     env = ImpedanceInsertionEnv(loaded, render_mode="rgb_array" if record else None)
     frames = []
@@ -167,10 +168,62 @@ def show_collaborative(
         f"{object_name} with {comp.key}: {info['outcome'] or 'timeout'} after {info['time_s']:.2f} s"
     )
     if record:
-        from PIL import Image
-
-        images = [Image.fromarray(f) for f in frames]
-        write_atomic(record, lambda p: images[0].save(p, format="GIF", save_all=True,
-                                                      append_images=images[1:], duration=50, loop=0))  # fmt: skip
-        print(f"wrote {record} ({len(images)} frames)")
+        _write_gif(record, frames)
     return info
+
+
+def show_tactile(
+    loaded: Loaded, object_name: str, controller_index: int, trial: int, record: Path | None,
+    out: Path, variant: str | None = None,
+) -> dict:  # fmt: skip
+    """A tactile Table II trial replayed through `TactileInsertion-v0` with the eval stage's
+    seeds and the method's model: the grasp and the estimate, a line every 0.25 s of the
+    descent (depth, the contact force, the true in-hand pose), the outcome; `record`: a GIF of
+    the gripper and the peg with both pads' images beside them."""
+    import numpy as np
+
+    from insertctl.envs.tactile_insertion import TactileInsertionEnv, method_policy
+
+    comp = loaded.recipe.controllers()[controller_index]
+    models = load_models(Context(loaded, out, 1, False, True, variant=variant), [comp])
+    ((_, method),) = build_controllers([comp], models)
+    env = TactileInsertionEnv(loaded, render_mode="rgb_array" if record else None)
+    frames = []
+    try:
+        obs, info = env.reset(options={"object_name": object_name, "trial": trial})
+        dx, dz, dth = info["in_hand"]
+        print(f"eval trial {trial}: {object_name}, method {comp.key}; the peg sits in the hand "
+              f"at dx {dx:+.2f} mm, dz {dz:+.2f} mm, dθ {dth:+.2f}° "
+              f"{'(the grasp failed: ' + info['outcome'] + ')' if info['outcome'] else ''}")  # fmt: skip
+        act, done, k = method_policy(env, method), bool(info["outcome"]), 0
+        every = max(1, int(round(0.25 / (env.per_step * env.recipe.physics.timestep_s))))
+        while not done:
+            if record:
+                frames.append(env.render())
+            action = act(obs, info)
+            if k == 0:
+                print(f"estimate: dx {action[0]:+.2f} mm, dz {action[1]:+.2f} mm, dθ {action[2]:+.2f}°; carried over the hole")  # fmt: skip
+            obs, _, term, trunc, info = env.step(action)
+            done, k = term or trunc, k + 1
+            if k % every == 0 or done:
+                f = float(np.linalg.norm(obs["wrench"][:3]))
+                print(f"t {info['time_s']:5.2f} s  depth {info['depth_mm']:6.2f} mm  |F| {f:5.2f} N  "
+                      f"in hand ({', '.join(f'{x:+.2f}' for x in info['in_hand'])})")  # fmt: skip
+        if record:
+            frames.append(env.render())
+    finally:
+        env.close()
+    print(f"{object_name} with {comp.key}: {info['outcome'] or 'timeout'} after {info['time_s']:.2f} s of descent")  # fmt: skip
+    if record:
+        _write_gif(record, frames)
+    return info
+
+
+def _write_gif(record: Path, frames: list) -> None:
+    """The frames (H × W × 3 uint8), 20 per second, as a GIF written atomically."""
+    from PIL import Image
+
+    images = [Image.fromarray(f) for f in frames]
+    write_atomic(record, lambda p: images[0].save(p, format="GIF", save_all=True,
+                                                  append_images=images[1:], duration=50, loop=0))  # fmt: skip
+    print(f"wrote {record} ({len(images)} frames)")

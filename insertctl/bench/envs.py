@@ -1,5 +1,5 @@
-"""What the gymnasium interface costs: `insertctl/ImpedanceInsertion-v0`'s steps per second
-against the bare episode loop it wraps, in one run.
+"""What the gymnasium interface costs: each environment's steps per second against the bare
+episode loop it wraps, in one run.
 
 Both sides play the same trials of the collaborative Table I recipe (the steel pair, trial k's
 start and the spiral search, then `--steps` control periods with no correction, scheme A):
@@ -8,6 +8,11 @@ loop, as the eval stage does; `env` calls `env.step` (the observation, the rewar
 around the same period). Only the control periods are timed, not the searches; interleaved
 rounds, the best kept (`insertctl.bench.harness`). `ratio` is env/bare (1: the interface costs
 nothing); the end states must agree exactly.
+
+`tactile`: `insertctl/TactileInsertion-v0` on Table II's recipe (peg L, Vertical, 1 mm), its
+descent after the carry, with the true in-hand pose as the belief: `bare` advances the rig's
+`Descent` one control period at a time as the table's trial does (no images), `env` steps the
+environment, whose observation holds both pads' images, rendered at every step.
 
     python -m insertctl.bench.envs [--rounds 3] [--steps 300]
 """
@@ -23,6 +28,58 @@ from insertctl.bench.harness import bench_main, interleaved
 
 RECIPE = "recipes/collaborative/table_i.yaml"
 TRIALS = (0, 1)
+
+
+def measure_tactile(rounds: int) -> dict[str, Any]:
+    from insertctl.envs.tactile_insertion import TactileInsertionEnv
+
+    # a deeper goal than the table's, so that every round descends the whole trial time
+    env = TactileInsertionEnv(
+        object_name="tactile_peg_l", overrides=["kind.params.full_depth_mm=25"]
+    )
+
+    def start():
+        _, info = env.reset(options={"trial": 0})
+        act = np.append(info["in_hand"], 1.0)
+        env.step(act)  # the carry, untimed
+        return act
+
+    def bare():
+        start()
+        d, n = env.descent, 0
+        t0 = time.perf_counter()
+        while not d.done:
+            d.advance(env.per_step, 1.0)
+            n += 1
+        return time.perf_counter() - t0, n, [*env.rig.peg_state().centre]
+
+    def wrapped():
+        act, n = start(), 0
+        t0 = time.perf_counter()
+        while True:
+            _, _, term, trunc, _ = env.step(act)
+            n += 1
+            if term or trunc:
+                break
+        return time.perf_counter() - t0, n, [*env.rig.peg_state().centre]
+
+    try:
+        reference = bare()[2]
+        best = interleaved({"bare": bare, "env": wrapped}, rounds, reference)
+    finally:
+        env.close()
+    return {"env_id": "insertctl/TactileInsertion-v0",
+            "control_s": env.per_step * env.recipe.physics.timestep_s} | _rates(best)  # fmt: skip
+
+
+def _rates(best) -> dict:
+    """The two sides' best rates, their ratio and the largest end-state difference."""
+    return {
+        "bare_steps_per_s": round(best["bare"].rate, 1),
+        "env_steps_per_s": round(best["env"].rate, 1),
+        "ratio": round(best["env"].rate / best["bare"].rate, 3),
+        "max_abs_diff_m": max(b.max_diff for b in best.values()),
+    }
 
 
 def measure(rounds: int, steps: int) -> dict[str, Any]:
@@ -75,10 +132,8 @@ def measure(rounds: int, steps: int) -> dict[str, Any]:
         "trials": list(TRIALS),
         "steps_per_trial": steps,
         "rounds": rounds,
-        "bare_steps_per_s": round(best["bare"].rate, 1),
-        "env_steps_per_s": round(best["env"].rate, 1),
-        "ratio": round(best["env"].rate / best["bare"].rate, 3),
-        "max_abs_diff_m": max(b.max_diff for b in best.values()),
+        **_rates(best),
+        "tactile": measure_tactile(rounds),
     }
 
 
@@ -93,11 +148,15 @@ main = bench_main(
     _options,
     lambda args: measure(args.rounds, args.steps),
     lambda res: [
-        f"ImpedanceInsertion-v0: {res['env_steps_per_s']} steps/s against the bare loop's "
-        f"{res['bare_steps_per_s']} (ratio {res['ratio']}, end states differ by "
-        f"{res['max_abs_diff_m']} m)"
+        f"{r['env_id']}: {r['env_steps_per_s']} steps/s against the bare loop's "
+        f"{r['bare_steps_per_s']} (ratio {r['ratio']}, end states differ by {r['max_abs_diff_m']} m)"
+        for r in (res, res["tactile"])
     ],
-    ok=lambda res: res["ratio"] >= 0.8 and res["max_abs_diff_m"] == 0,
+    # the tactile observation renders two images a step, which the bare loop does not: its
+    # ratio is measured and reported, not required
+    ok=lambda res: (
+        res["ratio"] >= 0.8 and res["max_abs_diff_m"] == 0 == res["tactile"]["max_abs_diff_m"]
+    ),
     at_least_one=("rounds", "steps"),
 )
 

@@ -31,6 +31,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from insertctl.envs.recipe import env_recipe, trial_of
 from insertctl.episodes.collaborative import (
     CollaborativeWorker,
     axis_error,
@@ -40,11 +41,8 @@ from insertctl.episodes.collaborative import (
     verdict,
 )
 from insertctl.episodes.task import EpisodeTask
-from insertctl.recipe.loader import Loaded, load_recipe, load_variant, typed
+from insertctl.recipe.loader import Loaded
 from insertctl.scene.scene import InvalidEpisode
-
-DEFAULT_RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "collaborative" / "table_i.yaml"
-TRIALS = 1_000_000  # the trials `reset` draws among where options name none
 
 
 class ImpedanceInsertionEnv(gymnasium.Env):
@@ -59,28 +57,11 @@ class ImpedanceInsertionEnv(gymnasium.Env):
         observe_axis_error: bool = False,
         render_mode: str | None = None,
     ) -> None:
-        if recipe is None:
-            recipe = DEFAULT_RECIPE
-            if not recipe.is_file():
-                raise FileNotFoundError(
-                    "ImpedanceInsertion-v0's default recipe is the repository's "
-                    f"recipes/collaborative/table_i.yaml, not found at {recipe}: pass recipe=<path>"
-                )
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rgb_array'")
-        if isinstance(recipe, Loaded):  # a recipe already loaded (`insertctl show`)
-            self.loaded = recipe
-        else:
-            if variant is not None and variant not in load_recipe(recipe).recipe.variants:
-                raise ValueError(f"variant: {variant!r} is not among the recipe's variants")
-            self.loaded = load_variant(recipe, variant, list(overrides))
-        r = self.recipe = typed(self.loaded.recipe)
-        if r.kind.name != "collaborative":
-            raise ValueError(f"recipe: kind.name is {r.kind.name!r}; this environment needs 'collaborative'")  # fmt: skip
-        names = list(r.eval.objects or r.scene.objects)
-        if object_name is not None and object_name not in self.loaded.objects:
-            raise ValueError(f"object_name: {object_name!r} is not among the recipe's scene.objects")  # fmt: skip
-        self.objects = [object_name] if object_name else names
+        self.loaded, r, self.objects = env_recipe(
+            "ImpedanceInsertion-v0", "collaborative", recipe, "recipes/collaborative/table_i.yaml",
+            variant, overrides, object_name, render_mode, missing_variant="error",
+        )  # fmt: skip
+        self.recipe = r
         self.worker = CollaborativeWorker(r, self.loaded.objects, [], {})
         self.p, self.rates = self.worker.p, self.worker.rates
         self.observe_axis_error = observe_axis_error
@@ -102,18 +83,9 @@ class ImpedanceInsertionEnv(gymnasium.Env):
         (the eval stage's controller whose trial this replays: the episode's own generator,
         `run_rng`, a stochastic scheme's draws, is that controller's; default 0)."""
         super().reset(seed=seed)
-        options = dict(options or {})
-        known = {"object_name", "trial", "tilt_deg", "controller_index"}
-        unknown = set(options) - known
-        if unknown:
-            raise ValueError(f"options: unknown {', '.join(sorted(unknown))} (valid: {', '.join(sorted(known))})")  # fmt: skip
-        rng = self.np_random
-        name = options.get("object_name") or self.objects[int(rng.integers(len(self.objects)))]
-        if name not in self.loaded.objects:
-            raise ValueError(f"options.object_name: {name!r} is not among the recipe's scene.objects")  # fmt: skip
-        trial = options.get("trial")
-        trial = int(rng.integers(TRIALS)) if trial is None else int(trial)
-        index = list(self.recipe.scene.objects).index(name)
+        options, name, index, trial = trial_of(
+            self, options, {"object_name", "trial", "tilt_deg", "controller_index"}
+        )
         controller = int(options.get("controller_index", 0))
         self.task = EpisodeTask("eval", trial, name, index, trial, controller)
         self.scene, self.orn, offset, tilt, self.run_rng = self.worker.start(

@@ -108,13 +108,7 @@ class TactileInsertionWorker:
             self.built = build_controllers(self.controller_comps, self.models)
         name, method = self.built[task.controller_index]
         p = self.recipe.kind.params
-        rig = self._rig(task.object_name)
-        rig.reset()
-        init_rng, _ = task.rngs(self.recipe.seed)
-        vision, regrasp_vision = vision_error(init_rng, p), vision_error(init_rng, p)
-        push_deg = init_rng.uniform(*p.push_deg)
-        push_sign = 1.0 if init_rng.random() < 0.5 else -1.0
-        noise = np.random.default_rng(init_rng.integers(2**63))
+        rig, (vision, regrasp_vision), push_deg, push_sign, noise = self.start(task)
         record = task.record(name) | {"setting": p.setting, "method": getattr(method, "method", name),
                                       "clearance_mm": float(self.recipe.scene.hole.clearance_for(self.objects[task.object_name]))}  # fmt: skip
         rows, reason, outcome = [], "", {}
@@ -132,8 +126,23 @@ class TactileInsertionWorker:
         } | {k: v for k, v in outcome.items() if k != "inserted"}
         return record, rows
 
-    def _play(self, rig, task, method, visions, push_deg, push_sign, noise, rows, name) -> dict:
-        vision, regrasp_vision = visions
+    def start(self, task):
+        """The trial's world and draws, which depend on (seed, object, trial) alone, so that
+        every method meets the same errors: (rig reset, (vision error, the regrasp's), push in
+        deg, its sign, the trial's noise generator: images and the F/T sensor)."""
+        p = self.recipe.kind.params
+        rig = self._rig(task.object_name)
+        rig.reset()
+        init_rng, _ = task.rngs(self.recipe.seed)
+        vision, regrasp_vision = vision_error(init_rng, p), vision_error(init_rng, p)
+        push_deg = init_rng.uniform(*p.push_deg)
+        push_sign = 1.0 if init_rng.random() < 0.5 else -1.0
+        noise = np.random.default_rng(init_rng.integers(2**63))
+        return rig, (vision, regrasp_vision), push_deg, push_sign, noise
+
+    def grasped(self, rig, vision, push_deg, push_sign) -> dict:
+        """Pivot the lying peg upright, grasp it at the vision estimate and (Tilted) push it in
+        the grasp. The record's fields so far; `failure` set where the trial ends here."""
         run = rig.pivot.run(rig.plan, rig.dt, restore=False)
         rig.time_s += len(run.t_s) * rig.dt
         rig.c.resetBasePositionAndOrientation(rig.pivot.finger, [0.35, 0.25, 0.01], [0, 0, 0, 1])
@@ -149,6 +158,13 @@ class TactileInsertionWorker:
             return out | {"inserted": False, "failure": "grasp"}
         if self.recipe.kind.params.setting == "tilted":
             out["push_deg"] = round(rig.push(push_deg, push_sign), 3)
+        return out
+
+    def _play(self, rig, task, method, visions, push_deg, push_sign, noise, rows, name) -> dict:
+        vision, regrasp_vision = visions
+        out = self.grasped(rig, vision, push_deg, push_sign)
+        if "failure" in out:
+            return out
         if method.regrasp:  # place it, look again, grasp it again
             rig.place()
             peg = rig.peg_state()
@@ -216,6 +232,7 @@ class TactileInsertionWorker:
 
 class TactileInsertion(TactilePose):
     name = "tactile_insertion"
+    replayable = True  # `insertctl show`, through TactileInsertion-v0
     unused = ("uncertainty", "episode", "glance")  # a floating wrist carries the gripper
     worker_class = TactileInsertionWorker
     report_target = "insertctl.report.tactile:insertion_report"

@@ -230,49 +230,104 @@ class InsertionRig:
         contact force's peak and mean along the wrist axis in N, and the true in-hand pose at
         the hover, `hover_dx_mm`, `hover_dz_mm`, `hover_dtheta_deg`, before any re-read, and its
         tilt out of the pads' plane, `hover_tilt_out_deg`.)"""
+        hover = self.carry(belief)
+        if reread is not None:
+            self.correct(reread())
+        descent = Descent(self, rng)
+        descent.advance(descent.n_max)
+        return descent.inserted, descent.depth_m * 1e3, descent.time_s, descent.forces() | hover
+
+    def carry(self, belief) -> dict:
+        """The wrist's turn and carry over the hole, then down to the hover, for a peg that
+        sits in the hand as `belief` says; the true in-hand pose there (`hover_*`) and its
+        tilt out of the pads' plane."""
         p = self.p
         pads, phi = self._hover(belief)
         self.move(self.palm_for(pads + [0, 0, 0.05], phi), phi, p.move_speed_mm_s, settle_s=0.2)
         self.move(self.palm_for(pads, phi), phi, p.approach_speed_mm_s, settle_s=0.3)
+        self.hover_at = (pads, phi)
         v = self.gripper.pad_views(self.peg)[0]
-        hover = {"hover_dx_mm": round(v.u_mm, 4), "hover_dz_mm": round(v.v_mm, 4),
-                 "hover_dtheta_deg": round(math.degrees(v.theta_rad), 4),
-                 "hover_tilt_out_deg": self.tilt_out_of_pads_deg()}  # fmt: skip
-        if reread is not None:
-            pads, phi = self._hover(reread())
-            self.move(self.palm_for(pads, phi), phi, p.approach_speed_mm_s, settle_s=0.3)
-        start = self.time_s
-        goal = self.palm_for(pads - [0, 0, (p.hover_mm + p.full_depth_mm + 5) * 1e-3], phi)
-        c = self.c
-        sensor = FTSensor(self.recipe.scene.ft_sensor)
-        per_sample = max(1, int(round(1.0 / (self.recipe.scene.ft_sensor.rate_hz * self.dt))))
-        state, cid = c.getConstraintState, self.wrist.constraint
-        orn = palm_orn(c, phi)
-        acc, k, forces = np.zeros(6), 0, []
-        tare = None
-        palm0, _ = self.target
-        n = int(round(p.trial_s / self.dt))
-        speed = p.insert_speed_mm_s * 1e-3 * self.dt
-        depth, inserted = 0.0, False
-        for i in range(n):
-            a = min(1.0, (i + 1) * speed / max(1e-9, float(np.linalg.norm(goal - palm0))))
-            self.wrist.command(list(palm0 + a * (goal - palm0)), orn, p.insert_force_n)
-            self.step()
-            acc += state(cid)
-            k += 1
-            if k == per_sample:
-                sample = sensor.corrupt(to_sensor_frame(c, list(acc / k), orn), rng)
-                tare = sample[2] if tare is None else tare
-                forces.append(sample[2] - tare)
-                acc[:], k = 0.0, 0
-            now = self.evaluate()
-            depth = now["depth_m"]
+        return {"hover_dx_mm": round(v.u_mm, 4), "hover_dz_mm": round(v.v_mm, 4),
+                "hover_dtheta_deg": round(math.degrees(v.theta_rad), 4),
+                "hover_tilt_out_deg": self.tilt_out_of_pads_deg()}  # fmt: skip
+
+    def correct(self, belief) -> None:
+        """At the hover: the wrist moves to the hover of a new belief (a second read)."""
+        pads, phi = self.hover_at = self._hover(belief)
+        self.move(self.palm_for(pads, phi), phi, self.p.approach_speed_mm_s, settle_s=0.3)
+
+
+class Descent:
+    """The descent under force control from the hover (`InsertionRig.carry`), physics step by
+    physics step: the wrist's reference goes down at `insert_speed_mm_s` (times `fraction`)
+    towards `full_depth_mm` + 5 mm below the hover's believed peg bottom, pushing with at most
+    `insert_force_n`; the wrist's F/T sensor is read at its rate, tared on its first sample; the
+    scene's `evaluate()` after every step. `advance(n)` plays n steps (the whole descent: the
+    table's trial; a few: an environment's step)."""
+
+    def __init__(self, rig: InsertionRig, rng: np.random.Generator) -> None:
+        self.rig, self.rng = rig, rng
+        p, c = rig.p, rig.c
+        self.sensor = FTSensor(rig.recipe.scene.ft_sensor)
+        self.per_sample = max(1, int(round(1.0 / (rig.recipe.scene.ft_sensor.rate_hz * rig.dt))))
+        self.aim(*rig.hover_at)
+        self.n_max = int(round(p.trial_s / rig.dt))
+        self.speed = p.insert_speed_mm_s * 1e-3 * rig.dt
+        self.acc, self.k, self.tare = np.zeros(6), 0, None
+        self.force_samples: list[float] = []
+        self.i, self.progress = 0, 0.0  # physics steps played; full-speed steps gone down
+        self.depth_m, self.inserted = 0.0, False
+        self.start = rig.time_s
+        self.state, self.cid, self.c = c.getConstraintState, rig.wrist.constraint, c
+
+    def aim(self, pads, phi) -> None:
+        """Descend towards the hover (pads, φ) of a belief (a new belief mid-way: the wrist's
+        reference turns and shifts to it at the depth reached)."""
+        rig = self.rig
+        p = rig.p
+        self.goal = rig.palm_for(pads - [0, 0, (p.hover_mm + p.full_depth_mm + 5) * 1e-3], phi)
+        self.top = rig.palm_for(pads, phi)  # where the wrist hovers for it
+        self.orn = palm_orn(rig.c, phi)
+
+    @property
+    def done(self) -> bool:
+        return self.inserted or self.i >= self.n_max
+
+    @property
+    def time_s(self) -> float:
+        return self.rig.time_s - self.start
+
+    def advance(self, n: int, fraction: float = 1.0) -> None:
+        rig, p = self.rig, self.rig.p
+        palm0, goal = self.top, self.goal
+        span = max(1e-9, float(np.linalg.norm(goal - palm0)))
+        for _ in range(n):
+            if self.done:
+                return
+            self.progress += fraction
+            a = min(1.0, self.progress * self.speed / span)
+            rig.wrist.command(list(palm0 + a * (goal - palm0)), self.orn, p.insert_force_n)
+            rig.step()
+            self.i += 1
+            self.acc += self.state(self.cid)
+            self.k += 1
+            if self.k == self.per_sample:
+                sample = self.sensor.corrupt(
+                    to_sensor_frame(self.c, list(self.acc / self.k), self.orn), self.rng
+                )
+                self.tare = sample[2] if self.tare is None else self.tare
+                self.force_samples.append(sample[2] - self.tare)
+                self.last_wrench = sample
+                self.acc[:], self.k = 0.0, 0
+            now = rig.evaluate()
+            self.depth_m = now["depth_m"]
             if now["success"]:
-                inserted = True
-                break
-        f = np.abs(forces) if forces else np.zeros(1)
-        ft = {
+                self.inserted = True
+
+    def forces(self) -> dict:
+        """The contact force's peak and mean along the wrist axis over the descent, N."""
+        f = np.abs(self.force_samples) if self.force_samples else np.zeros(1)
+        return {
             "contact_force_peak_n": round(float(f.max()), 3),
             "contact_force_mean_n": round(float(f.mean()), 3),
         }
-        return inserted, depth * 1e3, self.time_s - start, ft | hover
