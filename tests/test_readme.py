@@ -352,7 +352,8 @@ def test_the_docs_quote_the_carry_and_envs_benches():
         assert row in DOCS, row
     envs = json.loads(committed("results/bench/envs.json"))
     assert envs["ratio"] >= 0.8 and envs["max_abs_diff_m"] == 0
-    assert (
-        f"| {envs['env_steps_per_s']:g} | {envs['bare_steps_per_s']:g} | {envs['ratio']:g} | "
-        f"{envs['max_abs_diff_m']:g} m |"
-    ) in DOCS
+    for e in (envs, envs["tactile"]):
+        assert (
+            f"| `{e['env_id']}` | {e['env_steps_per_s']:g} | {e['bare_steps_per_s']:g} | "
+            f"{e['ratio']:g} | {e['max_abs_diff_m']:g} m |"
+        ) in DOCS
