@@ -53,6 +53,11 @@ scene:
       pad_spin_mm: 0.0
       pad_roll_mm: 0.0
       joint_damping_nms_rad: 0.002
+      pad_shear_n_m: 0.0
+      pad_travel_mm: 3.0
+      pad_mass_g: 30.0
+      pad_damping_ns_m: 2.0
+      pad_thickness_mm: 2.0
       gap_mm: 0.0
       tip_clearance_mm: 10.0
       drop_mm: 25.0
@@ -91,7 +96,6 @@ scene:
     construction: trimesh
     ring_boxes: 96
   curve_segments: 32
-  tactile: null
 physics:
   timestep_s: 0.0033333333333333335
   solver_iterations: 120
@@ -151,6 +155,8 @@ collect:
   - star_prism
   - flower_prism
   test_object_episodes: 8
+  from_recipe: null
+  from_variant: null
 train:
   models:
   - name: tcn
@@ -168,6 +174,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: 600
+      max_episodes_per_object: null
       train_glances: null
       test_glances: 600
       seed: 0
@@ -187,6 +194,7 @@ train:
       lr: 0.001
       validation_fraction: 0.15
       max_glances_per_object: null
+      max_episodes_per_object: null
       train_glances: 1600
       test_glances: 300
       seed: 0
