@@ -2,10 +2,11 @@
 
 Each page's code blocks with a `title="path"` are the files it tells you to write: a file
 under `insertctl/` becomes a module of the package (its folder added to the package's path for
-the test), `insertctl/parts.py` is the registry line, run against the table of parts, and any
-other file is written into the test's folder. The `insertctl` lines of the page's ```bash
-blocks then run in that folder, in this process, with tiny episodes. Registrations are undone
-after each test, so no other test sees them.
+the test), the `insertctl/parts.py` blocks are the registry lines, run in order against the
+table of parts, and any other file is written into the test's folder. The `insertctl` lines of
+the page's ```bash blocks then run in that folder, in this process, with tiny episodes (the
+glance loop's pages) or as the page gives them. Registrations and the page's modules are
+undone after each test, so no other test sees them.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import importlib
 import re
 import shlex
 import sys
+from itertools import product
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +25,7 @@ import yaml
 
 from insertctl import parts
 from insertctl.registry import Registry
-from tests.conftest import ROOT, run_cli, write_recipe
+from tests.conftest import ROOT, run_cli
 
 HOWTO = ROOT / "docs" / "howto"
 PAGES = sorted(HOWTO.glob("*.md"))
@@ -50,6 +52,11 @@ def titled(page: Path) -> dict[str, str]:
     return {title: text for _, title, text in blocks(page) if title}
 
 
+def registry_lines(page: Path) -> str:
+    """Every `insertctl/parts.py` block of a page, in order."""
+    return "\n".join(text for _, title, text in blocks(page) if title == PARTS_BLOCK)
+
+
 def write_files(page: Path, folder: Path) -> None:
     """The page's files that are not part of the package, written into `folder`."""
     for title, text in titled(page).items():
@@ -59,9 +66,10 @@ def write_files(page: Path, folder: Path) -> None:
             path.write_text(text)
 
 
-def run_commands(page: Path) -> list[str]:
+def run_commands(page: Path, sets: tuple[str, ...] = TINY_SETS) -> list[str]:
     """Every `insertctl` line of the page's bash blocks, in order, through the CLI in this
-    process (one worker: the parts registered here reach the episodes); their outputs."""
+    process (one worker: the parts registered here reach the episodes), each stage command
+    with `sets`; their outputs."""
     outputs = []
     for lang, _, text in blocks(page):
         if lang != "bash":
@@ -72,7 +80,7 @@ def run_commands(page: Path) -> list[str]:
             args = shlex.split(line)[1:]
             if args[0] in STAGE_COMMANDS:
                 args += ["--quiet", "--workers", "1"]
-                args += [a for s in TINY_SETS for a in ("--set", s)]
+                args += [a for s in sets for a in ("--set", s)]
             outputs.append(run_cli(*args).output)
     assert outputs, f"{page.name}: no insertctl command"
     return outputs
@@ -81,7 +89,8 @@ def run_commands(page: Path) -> list[str]:
 @pytest.fixture
 def register(monkeypatch, tmp_path):
     """`register(page)`: the page's modules and its `insertctl/parts.py` lines, added in this
-    process as the page adds them to the package."""
+    process as the page adds them to the package; the registries, the packages' paths and
+    `sys.modules` are put back afterwards."""
     for value in vars(parts).values():
         if isinstance(value, Registry):  # a copy, put back after the test
             monkeypatch.setattr(value, "_entries", dict(value._entries))
@@ -101,7 +110,7 @@ def register(monkeypatch, tmp_path):
             monkeypatch.setattr(package, "__path__", [*package.__path__, str(path.parent)])
             added.append(title.removesuffix(".py").replace("/", "."))
         importlib.invalidate_caches()
-        exec(compile(files[PARTS_BLOCK], PARTS_BLOCK, "exec"), dict(vars(parts)))
+        exec(compile(registry_lines(page), PARTS_BLOCK, "exec"), dict(vars(parts)))
 
     yield _register
     for module in added:
@@ -204,26 +213,69 @@ def test_add_controller(tmp_path, monkeypatch, register):
     assert "controller.params[scaled_dfc].scale" in run_cli("fields").output
 
 
-def test_add_episode_kind(tmp_path, register):
+def test_add_episode_kind(tmp_path, monkeypatch, register):
+    import pandas.testing as pdt
+
     from insertctl.episodes.kind import EpisodeKind
     from insertctl.errors import InvalidInput
     from insertctl.recipe.loader import load_recipe
 
     page = HOWTO / "add-episode-kind.md"
     register(page)
-    kind = parts.EPISODE_KINDS.get("my_kind").load()
-    assert isinstance(kind, EpisodeKind) and kind.name == "my_kind"
+    entry = parts.EPISODE_KINDS.get("drop_test")
+    kind = entry.load()
+    assert isinstance(kind, EpisodeKind) and kind.name == "drop_test"
     assert set(kind.row_order) <= set(kind.columns)
-    assert callable(kind.worker_class.run) and callable(kind.worker_class.close)
-    # registered: a recipe may name it, and the glance loop's controllers do not fit it
-    recipe = {
-        "name": "k",
-        "kind": {"name": "my_kind"},
-        "scene": {"objects": ["cuboid"]},
-        "controller": {"name": "random"},
-    }
+    assert parts.CONTROLLERS.fitting("drop_test") == ["drop_from", "release"]
+    write_files(page, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    # the glance loop's controllers do not fit the kind; its own rule refuses a small floor
+    recipe = tmp_path / "my_drop.yaml"
     with pytest.raises(InvalidInput) as err:
-        load_recipe(write_recipe(tmp_path / "k.yaml", recipe))
-    assert any("does not fit episode kind 'my_kind'" in p for p in err.value.problems), (
+        load_recipe(recipe, ["controller={name: random}"])
+    assert any("does not fit episode kind 'drop_test'" in p for p in err.value.problems), (
         err.value.problems
     )
+    with pytest.raises(InvalidInput) as err:
+        load_recipe(recipe, ["kind.params.floor_size_mm=50"])
+    assert any(
+        p.startswith("scene.objects.0: 'cuboid'") and "floor_size_mm" in p
+        for p in err.value.problems
+    ), err.value.problems
+
+    # the page's commands: validate, then every stage on one worker
+    validated, _ = run_commands(page, sets=())
+    assert validated.strip() == "my_drop.yaml: ok"
+    run = tmp_path / "runs" / "my_drop"
+    table = pd.read_csv(run / "tables" / "drop_test.csv")
+    assert sorted(zip(table["controller"], table["object"], strict=True)) == sorted(
+        product(["drop_from", "release"], ["cuboid", "cylinder"])
+    )
+    assert (table["episodes"] == 3).all() and (table["invalid"] == 0).all()
+    assert (run / "tables" / "drop_test.md").read_text().startswith("# my_drop: drop_test")
+    assert len(pd.read_parquet(run / "data" / "collect" / "episodes.parquet")) == 2
+    episodes = pd.read_parquet(run / "data" / "eval" / "episodes.parquet")
+    assert len(episodes) == 12 and not episodes["invalid"].any()
+    # the same starts for both controllers: drop_from 30 mm above release
+    heights = episodes.pivot(
+        index=["object_name", "trial"], columns="controller", values="drop_height_mm"
+    )
+    assert np.allclose(heights["drop_from"] - heights["release"], 30.0)
+    assert heights["release"].between(40, 120).all()
+    rested = episodes[episodes["at_rest"]]
+    assert rested["final_z_mm"].between(0, 60).all() and not rested["fell_off"].any()
+    assert (episodes["bounces"] >= 0).all()
+    rows = pd.read_parquet(run / "data" / "eval" / "drops.parquet")
+    every = entry.params().row_every_steps
+    assert set(rows["episode_id"]) == set(episodes["episode_id"])
+    assert (rows["step"] % every == 0).all() and list(rows.columns) == kind.columns
+
+    # the same seed, the same numbers: a second run writes the same table, byte for byte
+    first = {p: (run / "tables" / p).read_bytes() for p in ("drop_test.csv", "drop_test.md")}
+    (tmp_path / "runs").rename(tmp_path / "first")
+    run_commands(page, sets=())
+    assert {p: (run / "tables" / p).read_bytes() for p in first} == first
+    for name in ("episodes", "drops"):
+        again = pd.read_parquet(run / "data" / "eval" / f"{name}.parquet")
+        before = pd.read_parquet(tmp_path / "first" / "my_drop" / "data" / "eval" / f"{name}.parquet")  # fmt: skip
+        pdt.assert_frame_equal(again, before)
