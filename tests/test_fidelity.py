@@ -78,6 +78,12 @@ def test_the_oracle_ceiling_is_read_from_rows_or_from_columns(tmp_path):
         "vertical oracle 95 % (best method vertical vis_tac 30 %); "
         "tilted oracle 10 % (best method tilted vis 80 %)"
     )
+    added = tmp_path / "added.csv"  # a column not in the paper (its paper column empty)
+    added.write_text(
+        "peg,vertical vis,paper vertical vis,vertical vis_hover,paper vertical vis_hover,vertical oracle\n"
+        "S,2/10,0/10,9/10,–,10/10\nM,3/10,0/10,8/10,–,10/10\n"
+    )  # beside the paper's best method, not beside one added to the table
+    assert _oracle(added) == "vertical oracle 100 % (best method vertical vis 25 %)"
 
 
 def test_capture_regions_stand_beside_the_errors_the_methods_leave(tmp_path):

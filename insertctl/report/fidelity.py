@@ -238,6 +238,9 @@ def _oracle_columns(rows: list[dict]) -> str:
             pooled[column] = 100.0 * k / n if n else math.nan
     oracles = {c: v for c, v in pooled.items() if c.split(" ")[-1].startswith("oracle")}
     methods = {c: v for c, v in pooled.items() if c not in oracles}
+    # not a method of the paper: a column whose paper column holds no value (added beside them)
+    added = {c for c in methods if f"paper {c}" in rows[0] and all(r[f"paper {c}"] in ("–", "") for r in rows)}  # fmt: skip
+    methods = {c: v for c, v in methods.items() if c not in added} or methods
     out = []
     for c, v in oracles.items():  # beside the best method of its own setting (`<setting> …`)
         setting = c.rsplit(" ", 1)[0] if " " in c else ""

@@ -124,7 +124,7 @@ scene:
       background_seed: 0
 physics:
   timestep_s: 0.004166666666666667
-  solver_iterations: 300
+  solver_iterations: 600
   contact_threshold_mm: null
   contact_erp: null
   solver: sequential_impulse
@@ -180,15 +180,29 @@ eval:
     label: null
     params:
       model: vit_regression
+      read_at: grasp
+  - name: vis_tac
+    label: vis_tac_hover
+    params:
+      model: vit_regression
+      read_at: hover
   - name: regrasp
     label: null
     params:
       model: vit_regression
+      read_at: grasp
   - name: pose_oracle
     label: oracle
     params:
       noise_mm: 0.0
       noise_deg: 0.0
+      read_at: grasp
+  - name: pose_oracle
+    label: oracle_hover
+    params:
+      noise_mm: 0.0
+      noise_deg: 0.0
+      read_at: hover
 report:
   reference: tactile_table_ii
   figures: true
