@@ -13,7 +13,9 @@ kind:
   params:
     data: {pairs_per_episode: 50, store_downsample: 4}
     setting: vertical
-    # AprilTag-like vision: chosen, not measured (see the README): 1 mm per axis and 1.5 deg
+    # AprilTag-like vision: chosen, not measured: 1 mm per axis and 1.5 deg (a published
+    # stereo tag detector gives 0.4 / 0.9 mm sideways / along the view at 0.3 m, 0.7 / 3.3 mm
+    # at 1 m: Roboception rc_visard manual, Table 7.3.4; the paper gives no camera or distance)
     vision_pos_std_mm: 1.0
     vision_angle_std_deg: 1.5
     push_deg: [8, 20]
