@@ -261,7 +261,8 @@ main = bench_main(
     _options,
     lambda args: measure(args.recipe, args.rounds) | gmm_step_us(),
     _summary,
-    ok=lambda res: math.isfinite(res["ratio_vs_raw"]),
+    # the target is the loop's: insertctl's collaborative loop within 0.8 of the bare loop's speed
+    ok=lambda res: math.isfinite(res["ratio_vs_raw"]) and res["ratio_vs_raw"] >= 0.8,
     at_least_one=("rounds",),
 )
 
