@@ -17,12 +17,6 @@ kind:
     hold_steps: 24
     store_downsample: 4
 scene:
-  robot:
-    name: floating
-    label: null
-    params:
-      free_space_force_n: 200.0
-      move_speed_mm_s: 50.0
   hand:
     name: parallel_gripper
     label: null
@@ -61,6 +55,7 @@ scene:
     friction: 1.0
     construction: trimesh
     ring_boxes: 96
+  curve_segments: 64
   tactile:
     name: gelsight_mini
     label: null
@@ -82,6 +77,8 @@ physics:
   solver_iterations: 150
   contact_threshold_mm: null
   contact_erp: null
+  solver: sequential_impulse
+  global_cfm: null
   cone_friction: true
   max_speed_m_s: 2.0
 controller:
@@ -99,6 +96,9 @@ collect:
   - tactile_peg_m
   test_episodes_per_object: 0
   test_objects: []
+  test_object_episodes: null
+  from_recipe: null
+  from_variant: null
 train:
   models:
   - name: pose_vit
