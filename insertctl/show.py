@@ -6,8 +6,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from insertctl import parts
 from insertctl.atomic import write_atomic
+from insertctl.envs.impedance_insertion import ImpedanceInsertionEnv, scheme_policy
+from insertctl.envs.tactile_insertion import TactileInsertionEnv, method_policy
 from insertctl.episodes.glance_episode import run_episode
 from insertctl.episodes.kind import build_controllers
 from insertctl.recipe.loader import Loaded
@@ -66,6 +70,15 @@ def _pace_to_real_time(scene) -> None:
     scene.tick = paced
 
 
+def _controller(loaded: Loaded, controller_index: int, out: Path, variant: str | None):
+    """(the eval stage's controller component, the controller built) with the models of the
+    run folder, checked as the eval stage checks them: trained with the current settings."""
+    comp = loaded.recipe.controllers()[controller_index]
+    models = load_models(Context(loaded, out, 1, False, True, variant=variant), [comp])
+    ((_, controller),) = build_controllers([comp], models)
+    return comp, controller
+
+
 def show_episode(
     loaded: Loaded,
     object_name: str,
@@ -77,12 +90,7 @@ def show_episode(
     variant: str | None = None,
 ) -> dict:
     recipe = loaded.recipe
-    comp = recipe.controllers()[controller_index]
-
-    ctx = Context(loaded, out, 1, False, True, variant=variant)
-    # the same check as the eval stage: models trained with the current settings only
-    models = load_models(ctx, [comp])
-    ((_, controller),) = build_controllers([comp], models)
+    comp, controller = _controller(loaded, controller_index, out, variant)
     glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
     # the eval stage's own task: same id, same seeds, same episode
     (task,) = [
@@ -132,13 +140,7 @@ def show_collaborative(
     stage's seeds and the scheme's model: the search, then a line every half second (tilt off
     the hole's axis, depth, contact force, ω̂), and the outcome; `record`: a GIF of the arm and
     the peg, 20 frames per simulated second."""
-    import numpy as np
-
-    from insertctl.envs.impedance_insertion import ImpedanceInsertionEnv, scheme_policy
-
-    comp = loaded.recipe.controllers()[controller_index]
-    models = load_models(Context(loaded, out, 1, False, True, variant=variant), [comp])
-    ((_, scheme),) = build_controllers([comp], models)
+    comp, scheme = _controller(loaded, controller_index, out, variant)
     env = ImpedanceInsertionEnv(loaded, render_mode="rgb_array" if record else None)
     frames = []
     try:
@@ -180,13 +182,7 @@ def show_tactile(
     seeds and the method's model: the grasp and the estimate, a line every 0.25 s of the
     descent (depth, the contact force, the true in-hand pose), the outcome; `record`: a GIF of
     the gripper and the peg with both pads' images beside them."""
-    import numpy as np
-
-    from insertctl.envs.tactile_insertion import TactileInsertionEnv, method_policy
-
-    comp = loaded.recipe.controllers()[controller_index]
-    models = load_models(Context(loaded, out, 1, False, True, variant=variant), [comp])
-    ((_, method),) = build_controllers([comp], models)
+    comp, method = _controller(loaded, controller_index, out, variant)
     env = TactileInsertionEnv(loaded, render_mode="rgb_array" if record else None)
     frames = []
     try:

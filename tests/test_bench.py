@@ -9,6 +9,7 @@ import time
 import numpy as np
 
 from insertctl.bench import provenance, tilt
+from tests.conftest import ROOT
 
 
 def test_stamp_gives_the_command_the_code_and_the_machine_with_its_reference_speeds():
@@ -183,3 +184,17 @@ def test_the_capture_bench_inserts_from_the_hole_and_not_from_beside_it(tmp_path
     again = tmp_path / "again.png"
     capture.replot(out, again)  # the figure from the file alone
     assert again.stat().st_size > 5_000
+
+
+def test_the_capture_bench_plays_a_tactile_attempt(monkeypatch):
+    """The tactile kind's attempt: the worker's own trial, corrected by the true in-hand pose
+    off by the cell's offset; from no offset peg M goes into the 2 mm hole."""
+    from insertctl.bench import capture
+
+    monkeypatch.chdir(ROOT)
+    monkeypatch.setattr(capture, "OFFSETS_MM", (0.0,))
+    monkeypatch.setattr(capture, "TILTS_DEG", (0.0,))
+    job = capture.Job("tactile_insertion", capture.TACTILE_RECIPE, "vertical_2.0", "tactile_peg_m", 1)  # fmt: skip
+    res = capture._tactile(job)
+    assert res["clearance_mm"] == 2.0
+    assert [(c["inserted"], c["lost"]) for c in res["cells"]] == [(1, 0)]

@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from insertctl.bench.harness import bench_main
+from insertctl.controller.tactile import InsertionMethod
 
 OFFSETS_MM = (0.0, 0.25, 0.5, 1.0, 2.0, 3.0, 5.0)
 TILTS_DEG = (0.0, 1.0, 2.0, 5.0, 10.0)
@@ -147,13 +148,14 @@ def _collaborative(job: Job) -> dict:
     }
 
 
-class _Offset:
+class _Offset(InsertionMethod):
     """The true in-hand pose, off by a known (dx mm, 0, dθ deg): a tactile estimate that far
     wrong (`TactileInsertionWorker` reads it as it reads the pose oracle)."""
 
-    method, tactile, regrasp, reads_truth = "capture", False, False, True
+    reads_truth = True
 
     def __init__(self, dx_mm: float, dtheta_deg: float) -> None:
+        super().__init__("capture")
         self.error = np.array([dx_mm, 0.0, dtheta_deg])
 
     def from_truth(self, true, rng) -> np.ndarray:

@@ -42,6 +42,16 @@ class InsertionMethod:
     def estimate(self, images):
         return self.estimator.estimate(images)
 
+    def read(self, true, images, rng: np.random.Generator) -> np.ndarray:
+        """The method's estimate of the in-hand pose (dx, dz mm, dθ deg): from the truth
+        `true` for the oracle, from the pads' images for a tactile method (`images()` gives
+        them, (1, 2, h, w, 3) uint8: drawn only where read), centred for Vis."""
+        if self.reads_truth:
+            return self.from_truth(true, rng)
+        if self.tactile:
+            return self.estimate(images())[0]
+        return np.zeros(3)
+
 
 class PoseOracle(InsertionMethod):
     """Vis + Tac with the true in-hand pose (dx, dz mm, dθ deg) as its estimate, off by the

@@ -42,6 +42,7 @@ from insertctl.episodes.collaborative import (
 )
 from insertctl.episodes.task import EpisodeTask
 from insertctl.recipe.loader import Loaded
+from insertctl.scene.camera import rgb_frame
 from insertctl.scene.scene import InvalidEpisode
 
 
@@ -114,9 +115,7 @@ class ImpedanceInsertionEnv(gymnasium.Env):
         limit = float(self.p.max_angular_speed_rad_s)
         omega = np.clip(omega, -limit, limit)
         try:
-            self.orn, self.applied = control_step(
-                self.scene, self.orn, omega, self.ref_xy, self.p, self.rates
-            )
+            self.orn, _ = control_step(self.scene, self.orn, omega, self.ref_xy, self.p, self.rates)
             self.steps += 1
             ended = verdict(self.scene, self.p)
         except InvalidEpisode as exc:
@@ -148,7 +147,7 @@ class ImpedanceInsertionEnv(gymnasium.Env):
             "axis_error_rad": self.error,
             "tilt_deg": math.degrees(math.sqrt(float(self.error @ self.error))),
             "depth_mm": float(self.depth * 1e3),
-            "found": self.outcome not in ("not_found",) and bool(self.scene.found),
+            "found": bool(self.scene.found),
             "inserted": self.outcome == "inserted",
             "collapsed": self.outcome == "collapsed",
             "invalid": self.outcome == "invalid",
@@ -160,8 +159,6 @@ class ImpedanceInsertionEnv(gymnasium.Env):
     def render(self):
         if self.render_mode != "rgb_array" or self.scene is None:
             return None
-        from insertctl.scene.camera import rgb_frame
-
         tip = self.scene.tip()
         return rgb_frame(self.scene.client, [tip[0], tip[1], tip[2]], distance=0.35)
 

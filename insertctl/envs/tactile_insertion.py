@@ -35,6 +35,8 @@ from insertctl.episodes.tactile_insertion import TactileInsertionWorker
 from insertctl.episodes.tactile_pose import pose_params
 from insertctl.episodes.task import EpisodeTask
 from insertctl.recipe.loader import Loaded
+from insertctl.scene.camera import rgb_frame
+from insertctl.scene.insertion_rig import Descent
 from insertctl.scene.scene import InvalidEpisode
 
 
@@ -110,19 +112,17 @@ class TactileInsertionEnv(gymnasium.Env):
         rig = self.rig
         try:
             if self.descent is None:  # the carry over the hole, then the descent begins
-                from insertctl.scene.insertion_rig import Descent
-
                 self.record |= rig.carry(belief)
                 self.descent, self.belief = Descent(rig, self.noise), belief
             elif belief != self.belief:
-                self.descent.aim(*rig._hover(belief))
+                self.descent.aim(*rig.hover_for(belief))
                 self.belief = belief
             self.descent.advance(self.per_step, fraction)
         except InvalidEpisode as exc:
             self.outcome, self.reason = "invalid", str(exc)
             return self._observe(None), 0.0, False, True, self._info()
         d = self.descent
-        if getattr(d, "last_wrench", None) is not None:
+        if d.last_wrench is not None:
             self.wrench = np.asarray(d.last_wrench, dtype=np.float32)
         reward = (d.depth_m - self.depth) / (self.p.full_depth_mm * 1e-3)
         self.depth = d.depth_m
@@ -136,11 +136,11 @@ class TactileInsertionEnv(gymnasium.Env):
         if rng is None or self.outcome in ("pivot", "grasp", "invalid"):
             images = np.zeros(self.observation_space["tactile"].shape, dtype=np.uint8)
         else:
-            images = self.worker._images(self.rig, self.name, rng)[0]
+            images = self.worker.images(self.rig, self.name, rng)[0]
         return {"tactile": images, "wrench": self.wrench.copy()}
 
     def _info(self) -> dict:
-        true = self.worker._in_hand(self.rig)
+        true = self.worker.in_hand(self.rig)
         d = self.descent
         return {
             **self.record,
@@ -155,11 +155,9 @@ class TactileInsertionEnv(gymnasium.Env):
     def render(self):
         if self.render_mode != "rgb_array" or self.rig is None:
             return None
-        from insertctl.scene.camera import rgb_frame
-
         peg = self.rig.peg_state().centre
         scene = rgb_frame(self.rig.c, list(peg), distance=0.3)
-        pads = self.worker._images(self.rig, self.name, None)[0]  # both pads, noiseless
+        pads = self.worker.images(self.rig, self.name, None)[0]  # both pads, noiseless
         side = np.concatenate([np.kron(im, np.ones((2, 2, 1), np.uint8)) for im in pads], axis=0)
         canvas = np.zeros((scene.shape[0], side.shape[1], 3), np.uint8)
         canvas[: min(side.shape[0], scene.shape[0])] = side[: scene.shape[0]]
@@ -177,12 +175,7 @@ def method_policy(env: TactileInsertionEnv, method):
 
     def act(obs, info) -> np.ndarray:
         if env.descent is None:  # the episode's first step: read the pose once, there
-            if method.reads_truth:
-                est = method.from_truth(info["in_hand"], env.noise)
-            elif method.tactile:
-                est = method.estimate(obs["tactile"][None])[0]
-            else:
-                est = np.zeros(3)
+            est = method.read(info["in_hand"], lambda: obs["tactile"][None], env.noise)
             state["belief"] = np.asarray(est, dtype=np.float64)
         return np.append(state["belief"], 1.0)
 

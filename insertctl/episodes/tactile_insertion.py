@@ -93,7 +93,7 @@ class TactileInsertionWorker:
             return self._pose_worker().run(task)
         return self.trial(task)
 
-    def _images(self, rig, name: str, rng) -> np.ndarray:
+    def images(self, rig, name: str, rng) -> np.ndarray:
         """Both pads' stored images of the peg as it sits now: (1, 2, h, w, 3) uint8."""
         if self.imager is None:
             self.imager = PairImager(self.recipe, self.objects)
@@ -151,7 +151,7 @@ class TactileInsertionWorker:
             return out | {"inserted": False, "failure": "pivot"}
         peg = rig.peg_state()
         rig.grasp_at(peg.centre + vision[:3], peg.tilt + vision[3])
-        true = self._in_hand(rig)
+        true = self.in_hand(rig)
         out |= {"grasp_dx_mm": true[0], "grasp_dz_mm": true[1], "grasp_dtheta_deg": true[2],
                 "grasp_tilt_out_deg": rig.tilt_out_of_pads_deg()}  # fmt: skip
         if not self._held(rig):  # e.g. the first finger's touch tipped the standing peg over
@@ -171,7 +171,7 @@ class TactileInsertionWorker:
             if abs(math.degrees(peg.tilt)) > 30:
                 return out | {"inserted": False, "failure": "fell"}
             rig.grasp_at(peg.centre + regrasp_vision[:3], peg.tilt + regrasp_vision[3])
-        true = self._in_hand(rig)
+        true = self.in_hand(rig)
         if not self._held(rig):
             return out | {"inserted": False, "failure": "dropped"}
         estimate = self._read(rig, task, method, true, noise, rows, name, "insert")
@@ -179,7 +179,7 @@ class TactileInsertionWorker:
         if method.read_at == "hover" and (method.reads_truth or method.tactile):
 
             def reread():  # over the hole, just before the descent: read the pads again
-                est = self._read(rig, task, method, self._in_hand(rig), noise, rows, name, "hover")
+                est = self._read(rig, task, method, self.in_hand(rig), noise, rows, name, "hover")
                 again.update(zip(("hover_est_dx_mm", "hover_est_dz_mm", "hover_est_dtheta_deg"), map(float, est), strict=True))  # fmt: skip
                 return tuple(float(x) for x in est)
 
@@ -195,12 +195,7 @@ class TactileInsertionWorker:
         """The method's estimate of the in-hand pose as the peg sits now (the truth for the
         oracle, the pads' images through the model for a tactile method, centred for Vis),
         logged as one row of the trial's table."""
-        if method.reads_truth:  # the oracle: the true in-hand pose
-            estimate = method.from_truth(true, noise)
-        elif method.tactile:
-            estimate = method.estimate(self._images(rig, task.object_name, noise))[0]
-        else:
-            estimate = np.zeros(3)
+        estimate = method.read(true, lambda: self.images(rig, task.object_name, noise), noise)
         rows.append({"episode_id": task.episode_id, "pair": len(rows), "object_name": task.object_name, "controller": name,
                      "phase": phase, **dict(zip(TRIAL_COLUMNS[5:8], map(float, true), strict=True)),
                      **dict(zip(TRIAL_COLUMNS[8:], map(float, estimate), strict=True))})  # fmt: skip
@@ -216,7 +211,7 @@ class TactileInsertionWorker:
         )
 
     @staticmethod
-    def _in_hand(rig) -> tuple[float, float, float]:
+    def in_hand(rig) -> tuple[float, float, float]:
         """The peg's in-hand pose as pad 0 reports it (dx, dz mm, dθ deg about the closing
         axis, relative to the palm)."""
         v = rig.gripper.pad_views(rig.peg)[0]

@@ -209,7 +209,7 @@ class InsertionRig:
         palm_now, _ = self.target
         self.move(palm_now + [0, 0, 0.05], 0.0, p.move_speed_mm_s, settle_s=0.3)
 
-    def _hover(self, belief) -> tuple[np.ndarray, float]:
+    def hover_for(self, belief) -> tuple[np.ndarray, float]:
         """The pads' centre and tilt φ that put a peg sitting in the hand as `belief` (dx, dz
         mm, dθ deg) says upright and centred `hover_mm` above the hole."""
         dx, dz, dth = belief[0] * 1e-3, belief[1] * 1e-3, math.radians(belief[2])
@@ -242,7 +242,7 @@ class InsertionRig:
         sits in the hand as `belief` says; the true in-hand pose there (`hover_*`) and its
         tilt out of the pads' plane."""
         p = self.p
-        pads, phi = self._hover(belief)
+        pads, phi = self.hover_for(belief)
         self.move(self.palm_for(pads + [0, 0, 0.05], phi), phi, p.move_speed_mm_s, settle_s=0.2)
         self.move(self.palm_for(pads, phi), phi, p.approach_speed_mm_s, settle_s=0.3)
         self.hover_at = (pads, phi)
@@ -253,7 +253,7 @@ class InsertionRig:
 
     def correct(self, belief) -> None:
         """At the hover: the wrist moves to the hover of a new belief (a second read)."""
-        pads, phi = self.hover_at = self._hover(belief)
+        pads, phi = self.hover_at = self.hover_for(belief)
         self.move(self.palm_for(pads, phi), phi, self.p.approach_speed_mm_s, settle_s=0.3)
 
 
@@ -275,6 +275,7 @@ class Descent:
         self.speed = p.insert_speed_mm_s * 1e-3 * rig.dt
         self.acc, self.k, self.tare = np.zeros(6), 0, None
         self.force_samples: list[float] = []
+        self.last_wrench: np.ndarray | None = None  # the latest F/T sample, sensor frame
         self.i, self.progress = 0, 0.0  # physics steps played; full-speed steps gone down
         self.depth_m, self.inserted = 0.0, False
         self.start = rig.time_s
