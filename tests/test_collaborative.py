@@ -125,3 +125,67 @@ def test_the_learned_map_turns_a_tilted_peg_back_towards_the_hole_axis():
     side = np.array(side)
     omega_x = np.array([gmr(phi, None)[0] for phi in data[:, :6]])
     assert np.median(omega_x[side > 0]) < 0 < np.median(omega_x[side < 0])
+
+
+def test_a_sideways_jolt_on_the_surface_does_not_end_the_search_until_the_peg_has_sunk():
+    """engage_mm: the x-y transient means found only once the end face's lowest point is that
+    far below where it touched the surface; 0 is the paper's rule as written."""
+    from insertctl.controller.spiral import SpiralParams, SpiralSearch
+
+    def run(engage_mm: float, sunk_mm: float) -> str:
+        s = SpiralSearch(SpiralParams(engage_mm=engage_mm, baseline_s=0.1), [0, 0, 0.1], 400)
+        s.reference(0.0, [0, 0, 0], 0.1)  # free space
+        s.reference(0.1, [0, 0, 5], 0.095)  # contact: the surface at 95 mm
+        for t in np.arange(0.11, 0.2, 0.01):
+            s.reference(float(t), [0.2, 0, 5], 0.095)  # sliding: the baseline
+        s.reference(0.3, [3.0, 0, 5], 0.095 - sunk_mm * 1e-3)  # a jolt
+        return s.phase
+
+    assert run(0.0, 0.0) == "found"
+    assert run(0.5, 0.0) == "spiral"  # friction on the surface: search on
+    assert run(0.5, 0.6) == "found"
+
+
+def test_the_held_point_reference_keeps_that_point_of_the_peg_at_its_x_y():
+    """set_held_reference: the flange reference is the held point's, up the reference axis."""
+    import pybullet
+
+    from insertctl.scene.arm_scene import PegOnArm
+
+    class Arm:
+        def set_reference(self, pos, orn):
+            self.pos = pos
+
+    scene = PegOnArm.__new__(PegOnArm)  # the geometry alone: no simulation
+    scene.client, scene.arm, scene.length = pybullet, Arm(), 0.1
+
+    tilt = math.radians(20)  # the peg's axis (tip-wards) turned about x from straight down
+    orn = pybullet.getQuaternionFromEuler([math.pi + tilt, 0, 0])
+    axis = np.array(pybullet.getMatrixFromQuaternion(orn))[[2, 5, 8]]
+    for held in (0.0, 0.05, 0.1):
+        scene.set_held_reference([0.3, 0.2], held, 0.25, orn)
+        tip = scene.arm.pos + scene.length * axis  # the tip's reference under this flange's
+        point = tip - held * axis
+        np.testing.assert_allclose(point[:2], [0.3, 0.2], atol=1e-12)
+        assert tip[2] == pytest.approx(0.25)
+    assert scene.held_m(None) == scene.held_m(500) == 0.1
+
+
+def test_the_lowest_point_of_a_tilted_end_face_is_on_its_rim_below_the_tip():
+    import types
+
+    from insertctl.episodes import collaborative as C
+
+    tilt = math.radians(20)
+    axis = np.array([0.0, math.sin(tilt), -math.cos(tilt)])  # the tip swung towards +y
+    scene = types.SimpleNamespace(radius=0.008, tip=lambda: np.zeros(3))
+    orig = C.peg_axis
+    C.peg_axis = lambda s: axis
+    try:
+        low = C.lowest_point(scene)
+    finally:
+        C.peg_axis = orig
+    # in the end face's plane (⟂ the axis), 8 mm from the tip, 8·sin 20° mm below it
+    assert abs(low @ axis) < 1e-12 and np.linalg.norm(low) == pytest.approx(0.008)
+    # on the side the peg leans from: its top is at −y, the end face's low edge too
+    assert low[2] == pytest.approx(-0.008 * math.sin(tilt)) and low[1] < 0

@@ -34,7 +34,7 @@ def tiny_of(table: str, trials: int = 1) -> dict:
     data["eval"]["episodes_per_object"] = trials
     for m in data["train"]["models"]:
         # 2.5 s demonstrations seldom complete: the tiny GMMs take the failed ones too
-        m.setdefault("params", {}).update(k_max=2, completed_only=False)
+        m.setdefault("params", {}).update(k_max=2, completed_only=False, demonstrations=None)
     return data
 
 
@@ -299,6 +299,18 @@ def test_gmm_model_fits_the_chosen_pairs_demonstrations():
     assert (done["n_demonstrations"], done["n_attempts"], done["n_samples"]) == (2, 3, 200)
     every = fit_gmm(frame, GMMParams(k_max=2, objects=["steel_peg"], completed_only=False))
     assert (every["n_demonstrations"], every["n_samples"]) == (3, 300)
+    # the first n completed per object, a failed attempt replaced by the next: 0 and 2 of 0-2
+    frame["episode_success"] = frame["episode_id"].isin([0, 2, 3])
+    first = fit_gmm(frame, GMMParams(k_max=2, demonstrations=1, decimate=1))
+    assert (first["n_demonstrations"], first["n_attempts"]) == (2, 2)  # 0 (steel), 3 (wood)
+    assert "k_decimated" not in first
+    two = fit_gmm(frame, GMMParams(k_max=2, objects=["steel_peg"], demonstrations=2))
+    assert (two["n_demonstrations"], two["n_attempts"], two["n_samples"]) == (2, 3, 200)
+    # the BIC check on every 10th sample of each demonstration: 20 samples here
+    assert two["bic_decimated"]["every"] == 10 and len(two["bic_decimated"]["bic"]) == 2
+    assert two["k_decimated"] in (1, 2)
+    with pytest.raises(ValueError, match="2 of the 3 attempts on steel_peg completed, 3 asked"):
+        fit_gmm(frame, GMMParams(objects=["steel_peg"], demonstrations=3))
     frame["episode_success"] = False
     with pytest.raises(ValueError, match="0 completed demonstrations' samples of 3 attempts"):
         fit_gmm(frame, GMMParams(objects=["steel_peg"]))
@@ -336,3 +348,31 @@ def test_same_seed_same_samples_for_one_and_two_workers_and_after_a_resume(tmp_p
             for w in ("1", "2")
         )
         pdt.assert_frame_equal(a, b)
+
+
+def test_the_search_stops_only_with_part_of_the_end_face_in_the_hole():
+    """Ground truth at the find: with the recipe's engage_mm no start of the wooden pair's
+    demonstrations that a bare sideways jolt stopped (engage_mm 0) is found without the end
+    face's low edge in the hole."""
+    from insertctl.episodes.collaborative import CollaborativeWorker, prepare
+    from insertctl.episodes.task import EpisodeTask
+    from insertctl.recipe.loader import load_recipe, typed
+
+    loaded = load_recipe("recipes/collaborative/table_ii.yaml")
+    recipe = typed(loaded.recipe)
+    false = {}
+    for engage in (0.0, recipe.kind.params.spiral.engage_mm):
+        r = recipe.model_copy(deep=True)
+        r.kind.params.spiral.engage_mm = engage
+        worker = CollaborativeWorker(r, loaded.objects, [], {})
+        try:
+            false[engage] = []
+            for trial in (10, 12, 19, 20):  # stopped on the board at engage_mm 0
+                task = EpisodeTask("collect", trial, "wooden_peg", 1, trial, 0)
+                scene, orn, *_ = worker.start(task)
+                if prepare(scene, orn, worker.p, worker.rates) and not scene.found_in_hole:
+                    false[engage].append(trial)
+        finally:
+            worker.close()
+    assert false[0.0], "the check would not see a false find"
+    assert false[recipe.kind.params.spiral.engage_mm] == []

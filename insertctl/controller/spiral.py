@@ -32,6 +32,11 @@ class SpiralParams(BaseModel):
         gt=0,
         description="Also found: the tip has sunk this far below where it touched the surface (it slid into the hole without a sideways transient).",
     )
+    engage_mm: float = Field(
+        0.0,
+        ge=0,
+        description="A sideways transient means found only once the lowest point of the peg's end face (from the arm's kinematics and the peg's known shape) has sunk this far below where it touched the surface: a jolt of friction on the surface does not stop the search. 0: any transient (the paper's rule as written).",
+    )
     max_time_s: float = Field(30.0, gt=0, description="Give up after this long.")
     max_descent_mm: float = Field(
         30.0, gt=0, description="Give up the approach this far below its start (no contact)."
@@ -65,8 +70,9 @@ class SpiralSearch:
         self.found_at: tuple[float, float] | None = None  # (time, sideways force)
 
     def reference(self, t: float, force, tip_z: float | None = None) -> np.ndarray:
-        """The tip reference at time t, from the wrist force (and the tip's height, where
-        known: a tip that sank below the surface is in the hole)."""
+        """The tip reference at time t, from the wrist force (and the height of the lowest
+        point of the peg's end face, `tip_z`, where known: one that sank below the surface is
+        in the hole)."""
         p = self.p
         fz, f_xy = float(force[2]), math.hypot(force[0], force[1])
         if self.free_fz is None:
@@ -84,7 +90,9 @@ class SpiralSearch:
             if ts <= p.baseline_s:
                 self.lateral.append(f_xy)
                 self.baseline = float(np.mean(self.lateral))
-            elif f_xy > max(p.found_factor * self.baseline, self.baseline + p.found_margin_n):
+            elif f_xy > max(p.found_factor * self.baseline, self.baseline + p.found_margin_n) and (
+                tip_z is None or self.surface_z - tip_z >= p.engage_mm * 1e-3
+            ):
                 self.phase, self.found_at = "found", (t, f_xy)
             elif tip_z is not None and self.surface_z - tip_z > p.drop_mm * 1e-3:
                 self.phase, self.found_at = "found", (t, f_xy)

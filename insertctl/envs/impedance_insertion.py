@@ -36,6 +36,7 @@ from insertctl.episodes.collaborative import (
     CollaborativeWorker,
     axis_error,
     control_step,
+    held_xy,
     peg_axis,
     prepare,
     verdict,
@@ -101,7 +102,7 @@ class ImpedanceInsertionEnv(gymnasium.Env):
             found, self.outcome, self.reason = False, "invalid", str(exc)
         if not found and not self.outcome:
             self.outcome = "not_found"
-        self.ref_xy = self.scene.tip()[:2].copy()
+        self.ref_xy = held_xy(self.scene, self.p)
         self.depth = self.scene.depth()
         self.phi = self.scene.wrench()
         return self._observe(), self._info()

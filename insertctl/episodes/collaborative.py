@@ -93,17 +93,42 @@ def prepare(scene, orn, p: CollaborativeParams, rates: Rates) -> bool:
     search = SpiralSearch(p.spiral, start, scene.arm.params.stiffness_n_m)
     t, dt_control = 0.0, rates.control_dt
     while search.phase not in ("found", "timeout", "no_contact"):
-        scene.set_tip_reference(search.reference(t, scene.wrench(), scene.tip()[2]), orn)
+        scene.set_tip_reference(search.reference(t, scene.wrench(), lowest_point(scene)[2]), orn)
         scene.advance(rates.per_control)
         t += dt_control
     # a peg right over a wide hole drops in on the way down, with no transient to feel
     scene.found = search.phase == "found" or scene.depth() * 1e3 > p.start_height_mm
+    scene.found_in_hole = scene.found and end_face_in_hole(scene)
     return scene.found
 
 
-def _push_reference(scene, orn, ref_xy, k_trans: float, push_n: float) -> None:
-    """Keep the reference push/k below the tip, at the found x-y: a gentle constant push."""
-    scene.set_tip_reference([ref_xy[0], ref_xy[1], scene.tip()[2] - push_n / k_trans], orn)
+def lowest_point(scene) -> np.ndarray:
+    """The lowest point of the peg's end face (its rim's, when tilted), from its pose."""
+    axis = peg_axis(scene)
+    side = np.array([axis[2] * axis[0], axis[2] * axis[1], axis[2] * axis[2] - 1.0])
+    n = float(np.linalg.norm(side))  # side: straight down, less its part along the axis
+    return scene.tip() + (side * (scene.radius / n) if n > 1e-9 else 0.0)
+
+
+def end_face_in_hole(scene) -> bool:
+    """Ground truth of "found" (Fig. 4, right: some part of the peg has fallen into the hole):
+    the lowest point of the peg's end face is below the board's top and inside the hole's
+    circle."""
+    low = lowest_point(scene)
+    off = math.hypot(low[0] - scene.hole_xy[0], low[1] - scene.hole_xy[1])
+    return bool(low[2] < scene.top_z and off < scene.hole_radius)
+
+
+def held_xy(scene, p: CollaborativeParams) -> np.ndarray:
+    """The x-y the controller maintains after the search: where the held point (`held_mm`
+    up the peg's axis from its tip) is now."""
+    return (scene.tip() - scene.held_m(p.held_mm) * peg_axis(scene))[:2].copy()
+
+
+def _push_reference(scene, orn, ref_xy, k_trans: float, push_n: float, held_mm) -> None:
+    """The held point's reference at `ref_xy`, the reference orientation `orn`, and the tip's
+    reference push/k below the tip: a gentle constant push."""
+    scene.set_held_reference(ref_xy, scene.held_m(held_mm), scene.tip()[2] - push_n / k_trans, orn)
 
 
 class Teacher:
@@ -145,7 +170,7 @@ def demonstration(
     if not prepare(scene, orn, p, rates):
         return Outcome(False, False, p.trial_s, [])
     scene.arm.set_gains(p.demo_stiffness_n_m, p.demo_stiffness_nm_rad)
-    ref_xy = scene.tip()[:2].copy()
+    ref_xy = held_xy(scene, p)
     guide = Teacher(teacher, rates.control_dt, rng)
     rows: list[list[float]] = []
     no_force = np.zeros(3)
@@ -156,7 +181,7 @@ def demonstration(
                 scene.holder_torque = torque.tolist()
             else:
                 scene.arm.external = (no_force, torque)
-            _push_reference(scene, orn, ref_xy, p.demo_stiffness_n_m, p.push_force_n)
+            _push_reference(scene, orn, ref_xy, p.demo_stiffness_n_m, p.push_force_n, p.held_mm)
             scene.advance(rates.per_control)
             phi, omega = _sense(scene)
             t = (k + 1) * rates.control_dt
@@ -232,14 +257,15 @@ def _settle(scene, orn, xy, p: CollaborativeParams, rates: Rates) -> np.ndarray:
 
 def control_step(scene, orn, omega: np.ndarray, ref_xy, p: CollaborativeParams, rates: Rates):
     """One control period of V-C after the search: ω̂ bounded to `max_angular_speed_rad_s`,
-    the reference orientation turned by it, the gentle push at `ref_xy`, the physics steps.
+    the reference orientation turned by it, the gentle push with the held point at `ref_xy`
+    (`held_xy`), the physics steps.
     (the new reference orientation, ω̂ as applied)."""
     limit = p.max_angular_speed_rad_s
     speed = math.sqrt(float(omega @ omega))
     if speed > limit:
         omega = omega * (limit / speed)
     orn = rotate_by(orn, omega, rates.control_dt, scene.client)
-    _push_reference(scene, orn, ref_xy, scene.arm.params.stiffness_n_m, p.push_force_n)
+    _push_reference(scene, orn, ref_xy, scene.arm.params.stiffness_n_m, p.push_force_n, p.held_mm)
     scene.advance(rates.per_control)
     scene.check_speed()
     return orn, omega
@@ -255,9 +281,9 @@ def verdict(scene, p: CollaborativeParams) -> str:
 
 
 def descend(scene, scheme, orn, rng: np.random.Generator, p: CollaborativeParams, rates: Rates):
-    """V-C after the search: the gentle push at the x-y where the tip is, the reference
+    """V-C after the search: the gentle push with the held point kept at its x-y, the reference
     orientation turned by the scheme's ω̂, until fully in, collapsed or out of time."""
-    ref_xy = scene.tip()[:2].copy()
+    ref_xy = held_xy(scene, p)
     dt_control = rates.control_dt
     rows: list[list[float]] = []
     for k in range(int(round(p.trial_s / dt_control))):
@@ -370,6 +396,7 @@ class CollaborativeWorker:
             tilt = np.asarray(tilt_deg, dtype=float)
         scene.sensor_rng = np.random.default_rng(init_rng.integers(2**63))  # same for every scheme
         scene.place_hole(offset)
+        scene.found_in_hole = False
         return scene, perturbed_by(scene, *np.radians(tilt)), offset, tilt, run_rng
 
     def run(self, task) -> tuple[dict, list[dict]]:
@@ -395,6 +422,8 @@ class CollaborativeWorker:
             "hole_dx_mm": float(offset[0] * 1e3),
             "hole_dy_mm": float(offset[1] * 1e3),
             "found": out.found,
+            # the search said found but no part of the end face is in the hole
+            "false_find": bool(out.found and not scene.found_in_hole),
             "success": out.inserted and not reason,
             "collapsed": out.collapsed,
             "invalid": bool(reason),

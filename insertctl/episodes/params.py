@@ -47,6 +47,11 @@ class CollaborativeParams(BaseModel):
         "flange",
         description="Where the teacher's torque acts: on the flange above the wrist sensor, as the paper's teacher grasps the robot (Fig. 1: the sensor reads the contact only), or on the holder below it (the sensed wrench includes the teacher's torque, as when a hand grasps the tool).",
     )
+    held_mm: float | None = Field(
+        None,
+        ge=0,
+        description="After the search, the point whose x-y reference the controller maintains while the reference orientation turns about it (V-C; V-B likewise): this far up the peg's axis from its tip (0: the centre of its end face; the peg's length: the flange, the arm's own end-effector frame, where the tip swings as the peg turns); none: the flange. The paper does not say; the recipes' value is chosen by the oracle's success on both pairs (the collaborative page).",
+    )
     push_force_n: float = Field(3.0, gt=0, description="Gentle downward push after the search.")
     settle_s: float = Field(
         8.0, ge=0, le=60, description="Settling above the start, reference tilted."

@@ -128,9 +128,7 @@ def fit_gmm(samples, params) -> dict:
         raise ValueError(
             f"train.models: gmm: no demonstrations of {', '.join(missing)} were collected"
         )
-    attempts = int(rows["episode_id"].nunique())
-    if params.completed_only and "episode_success" in rows:
-        rows = rows[rows["episode_success"].astype(bool)]
+    rows, attempts = _demonstrations(rows, params)
     data = rows[PHI + OMEGA].to_numpy(dtype=float)
     if len(data) < 10:
         what = "completed demonstrations'" if params.completed_only else "demonstration"
@@ -138,6 +136,16 @@ def fit_gmm(samples, params) -> dict:
             f"train.models: gmm: {len(data)} {what} samples of {attempts} attempts; collect more (the hole found and the teacher completing the insertion)"
         )
     gmm, sweep = fit_gmm_bic(data, params.k_max, params.seed, params.n_init)
+    decimated = {}
+    if params.decimate > 1:
+        every = rows.groupby("episode_id", sort=False).cumcount() % params.decimate == 0
+        thin = rows[every.to_numpy()][PHI + OMEGA].to_numpy(dtype=float)
+        if len(thin) >= 10:
+            _, low = fit_gmm_bic(thin, params.k_max, params.seed, params.n_init)
+            decimated = {
+                "bic_decimated": {"every": params.decimate, "k": low.ks, "bic": low.bic},
+                "k_decimated": low.best_k,
+            }
     return {
         "k": sweep.best_k,
         "weights": gmm.weights_.tolist(),
@@ -146,10 +154,36 @@ def fit_gmm(samples, params) -> dict:
         "bic": {"k": sweep.ks, "bic": sweep.bic},
         "n_samples": len(data),
         "n_demonstrations": int(rows["episode_id"].nunique()),
-        "n_attempts": attempts,  # collected; the failed ones left out where completed_only
+        "n_attempts": attempts,  # up to the last one used; the failed ones left out
         "objects": sorted(set(rows["object_name"])),
+        **decimated,
         **omega_stats(data[:, 6:]),
     }
+
+
+def _demonstrations(rows, params):
+    """The demonstrations the GMM is fitted on, and how many attempts they took: per object
+    the completed ones (or all, `completed_only` false), the first `demonstrations` of them in
+    the collect's order where set, each failed attempt replaced by the next."""
+    completed = params.completed_only and "episode_success" in rows
+    if params.demonstrations is None:
+        attempts = int(rows["episode_id"].nunique())
+        return (rows[rows["episode_success"].astype(bool)] if completed else rows), attempts
+    keep, attempts = [], 0
+    for name, of in rows.groupby("object_name", sort=True):
+        episodes = (
+            of.groupby("episode_id", sort=True)["episode_success"].first() if completed else None
+        )
+        ids = sorted(of["episode_id"].unique())
+        good = [e for e in ids if episodes is None or bool(episodes[e])]
+        if len(good) < params.demonstrations:
+            raise ValueError(
+                f"train.models: gmm: params.demonstrations: {len(good)} of the {len(ids)} attempts on {name} completed, {params.demonstrations} asked; collect more attempts (collect.episodes_per_object)"
+            )
+        chosen = good[: params.demonstrations]
+        keep += chosen
+        attempts += sum(1 for e in ids if e <= chosen[-1])
+    return rows[rows["episode_id"].isin(keep)], attempts
 
 
 def omega_stats(omega: np.ndarray) -> dict:

@@ -47,6 +47,17 @@ class GMMParams(BaseModel):
         True,
         description="Fit on the demonstrations that completed the insertion only (the paper's 15 were completed collaborative insertions); false keeps the failed ones too.",
     )
+    demonstrations: int | None = Field(
+        None,
+        ge=1,
+        description="Per object, the first this many completed demonstrations in the collect's order (a failed attempt is replaced by the next one; collect more attempts than this); none: every completed one. With completed_only false, the first this many attempts.",
+    )
+    decimate: int = Field(
+        10,
+        ge=1,
+        le=100,
+        description="A second BIC sweep on every n-th sample of each demonstration (10: the 100 Hz samples at 10 Hz), whether the samples' correlation in time drives BIC to large K; its K is reported, the fit keeps every sample. 1: none.",
+    )
 
 
 class PoseViTParams(BaseModel):

@@ -40,6 +40,10 @@ def summary(episodes: pd.DataFrame, samples: pd.DataFrame, trial_s: float) -> pd
             "trials": n,
             "invalid": n - len(valid),
             "found_%": round(100.0 * g["found"].mean(), 1) if n else np.nan,
+            # older runs did not record the ground truth at the find
+            "false_find_%": (
+                round(100.0 * g["false_find"].mean(), 1) if n and "false_find" in g else np.nan
+            ),
             "collapsed_%": round(100.0 * g["collapsed"].mean(), 1) if n else np.nan,
             "successes": ok,
             "success_%": round(100.0 * ok / n, 1) if n else np.nan,
@@ -115,8 +119,14 @@ def _demonstrations(models: dict, p) -> str:
     """What each GMM was fitted on: its completed demonstrations of those collected, where the
     teacher held the robot, and what the wrench holds."""
     said = [
-        f"{label}: K = {m['k']} from {m['n_demonstrations']} demonstrations"
-        + (f" of {m['n_attempts']} collected" if "n_attempts" in m else "")
+        f"{label}: K = {m['k']}"
+        + (
+            f" (on every {m['bic_decimated']['every']}th sample, {m['k_decimated']})"
+            if "k_decimated" in m
+            else ""
+        )
+        + f" from {m['n_demonstrations']} demonstrations"
+        + (f" of {m['n_attempts']} attempts" if "n_attempts" in m else "")
         for label, m in models.items()
         if isinstance(m, dict) and "n_demonstrations" in m
     ]
@@ -140,7 +150,7 @@ def _legend(reference: str, trial_s: float, collapse: float, labels: list[str]) 
     lines = [
         "",
         f"success_%: fully inserted within {trial_s:g} s after the search, over all trials (an invalid one, the peg flung off at an exploding speed or full depth through the wall, is a failure); 95ci: Wilson interval; "
-        f"model_k: components of the scheme's GMM, chosen by BIC; found_%: the spiral search found the hole; collapsed_%: the trial ended with the peg turned over {collapse:g}° off the hole axis (fallen sideways out of the hole); time_s: completion time, failures counted as "
+        f"model_k: components of the scheme's GMM, chosen by BIC; found_%: the spiral search found the hole; false_find_%: it said found with no part of the peg's end face in the hole (ground truth); collapsed_%: the trial ended with the peg turned over {collapse:g}° off the hole axis (fallen sideways out of the hole); time_s: completion time, failures counted as "
         f"{trial_s:g} s; force_n, torque_nm: norms of the wrist wrench during insertion, mean (std) "
         "over the 100 Hz samples of the valid trials.",
     ]
@@ -203,14 +213,26 @@ def _wrench_states_figure(episodes, samples, collected, models, recipe, path) ->
 
 
 def _bic_figure(models: dict, path) -> None:
+    """BIC against K for every GMM: on all the 100 Hz samples (the fit's, left) and on every
+    n-th sample (right, where the model has that sweep), each with its chosen K."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(4.6, 3.2), dpi=120)
+    thin = any("bic_decimated" in m for m in models.values() if isinstance(m, dict))
+    fig, axes = plt.subplots(
+        1, 2 if thin else 1, figsize=(8.6 if thin else 4.6, 3.2), dpi=120, squeeze=False
+    )
     for name, m in models.items():
-        if "bic" not in m:
+        if not isinstance(m, dict) or "bic" not in m:
             continue
-        ax.plot(m["bic"]["k"], m["bic"]["bic"], marker="o", ms=3, label=f"{name} (K = {m['k']})")
-        ax.axvline(m["k"], color="0.6", lw=0.8, ls="--")
-    ax.set_xlabel("components K")
-    ax.set_ylabel("BIC")
-    ax.legend(fontsize=8)
+        sweeps = [(axes[0, 0], m["bic"], m["k"], "all samples")]
+        if thin and "bic_decimated" in m:
+            d = m["bic_decimated"]
+            sweeps.append((axes[0, 1], d, m["k_decimated"], f"every {d['every']}th sample"))
+        for ax, sweep, k, what in sweeps:
+            ax.plot(sweep["k"], sweep["bic"], marker="o", ms=3, label=f"{name} (K = {k})")
+            ax.axvline(k, color="0.6", lw=0.8, ls="--")
+            ax.set_title(what, fontsize=9)
+    for ax in axes[0]:
+        ax.set_xlabel("components K")
+        ax.set_ylabel("BIC")
+        ax.legend(fontsize=8)
     save(fig, path)

@@ -66,6 +66,8 @@ class PegOnArm:
         self.steps = 0
         self.holder_torque: list[float] | None = None  # on the peg, below the sensor (world)
         self.found = False  # the last search found the hole
+        self.found_in_hole = False  # ... and part of the peg's end face was in it then
+        self.radius = diameter_m / 2
         # the wrist sensor: the mean of the weld's per-step readings since the last sample,
         # then bias and noise (`insertctl.scene.ft_sensor`); None reads the last step alone
         self.sensor = None
@@ -104,7 +106,7 @@ class PegOnArm:
         self.client.restoreState(stateId=state_id)
         self.arm.reset()
         self.holder_torque = None
-        self.found = False
+        self.found = self.found_in_hole = False
         self._sum, self._count = [0.0] * 6, 0
         self.tare_offset = np.zeros(6)
         self.place_hole((0.0, 0.0))
@@ -127,6 +129,21 @@ class PegOnArm:
     def set_tip_reference(self, tip, orn) -> None:
         axis = np.array(self.client.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
         self.arm.set_reference(np.asarray(tip, dtype=float) - self.length * axis, orn)
+
+    def held_m(self, held_mm: float | None) -> float:
+        """How far up the peg's axis from its tip a held point `held_mm` lies (m): none, or
+        more than the peg's length, is the flange."""
+        return self.length if held_mm is None else min(held_mm * 1e-3, self.length)
+
+    def set_held_reference(self, xy, held_m: float, tip_z: float, orn) -> None:
+        """The reference of the point `held_m` up the peg's axis from its tip: at `xy`, with the
+        orientation `orn`, at the height that puts the tip's reference at `tip_z`."""
+        r = self.client.getMatrixFromQuaternion(orn)
+        ax, ay, az = r[2], r[5], r[8]  # the peg's axis, tip-wards
+        up = self.length - held_m  # from the held point up to the flange
+        self.arm.set_reference(
+            np.array([xy[0] - up * ax, xy[1] - up * ay, tip_z - self.length * az]), orn
+        )
 
     def tip(self) -> np.ndarray:
         pos, q = self.client.getBasePositionAndOrientation(self.peg)

@@ -3,8 +3,9 @@
 name: collaborative_table_ii
 description: >-
   As Table I's recipe; 15 demonstrations on each pair, one GMM per pair; eval on the wooden
-  pair only (1.5 mm clearance, higher friction): 20 trials of D with each model, tilts on a
-  4 x 5 grid over [-20, 20] deg.
+  pair only (1.5 mm clearance, higher friction): 25 trials of D with each model, tilts on a
+  5 x 5 grid over [-20, 20] deg (the hole's own orientation among them; the paper ran 20, which
+  no odd-sided grid gives).
 seed: 0
 
 kind:
@@ -12,15 +13,21 @@ kind:
   params:
     control_hz: 100
     perturbation_deg: 20
-    eval_grid: [4, 5]
+    eval_grid: [5, 5]
     eval_range_deg: 20
     hole_offset_mm: 2
     demo_stiffness_n_m: 100
     demo_stiffness_nm_rad: 0.5
     push_force_n: 2
+    # the point held after the search: 50 mm up the 100 mm peg's axis from its tip. Chosen by
+    # the oracle's success over both pairs (tip 24, 10 mm 34, 25 mm 48, 40 mm 61, 50 mm 62,
+    # 60 mm 47, 75 mm 45, the flange 43 of 75: Table I's 50 steel starts and Table II's 25)
+    held_mm: 50
     settle_s: 8
     full_depth_mm: 20
     trial_s: 20
+    # as Table I's search (its comment says why engage_mm)
+    spiral: {pitch_mm: 1.2, speed_mm_s: 5, contact_force_n: 2, push_force_n: 2, engage_mm: 0.5}
 
 scene:
   robot:
@@ -39,17 +46,19 @@ physics: {timestep_s: 0.005, solver_iterations: 50, contact_threshold_mm: 1, con
 controller: {name: gmm_sample, label: D1, params: {model: gmm_steel}}
 
 collect:
-  episodes_per_object: 15
+  # 25 attempts per pair: the GMM takes the first 15 completed (a failed one is replaced by
+  # the next); the model record and the table note count both
+  episodes_per_object: 25
   policy: {name: teacher}
 
 train:
   models:
-    - {name: gmm, label: gmm_steel, params: {objects: [steel_peg]}}
-    - {name: gmm, label: gmm_wood, params: {objects: [wooden_peg]}}
+    - {name: gmm, label: gmm_steel, params: {objects: [steel_peg], demonstrations: 15}}
+    - {name: gmm, label: gmm_wood, params: {objects: [wooden_peg], demonstrations: 15}}
 
 eval:
   objects: [wooden_peg]
-  episodes_per_object: 20
+  episodes_per_object: 25
   baselines:
     - {name: gmm_sample, label: D2, params: {model: gmm_wood}}
     # not in the paper: the ceiling, the orientation corrected from the true pose

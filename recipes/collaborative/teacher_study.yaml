@@ -1,0 +1,77 @@
+# Collaborative paper, not a paper table: which part of the demonstrations moves scheme D?
+# Where the teacher grasps (the flange above the wrist sensor, as in Fig. 1, or the holder
+# below it, so that the sensor reads the teacher's own torque) x which demonstrations the GMM
+# is fitted on (the completed ones only, as the paper's 15 were, or every attempt). Scheme D
+# and the oracle (the ceiling the contact allows) on the steel pair, Table I's settings.
+name: collaborative_teacher_study
+description: >-
+  Table I's scene and schemes, steel pair: 25 demonstration attempts per setting, a GMM on the
+  first 15 completed (or on every attempt), then scheme D and the axis oracle, 25 trials each
+  on the 5 x 5 grid of tilts over [-20, 20] deg. Variants: teacher grip (flange, holder) x
+  demonstrations (completed, all).
+seed: 0
+
+kind:
+  name: collaborative
+  params:
+    control_hz: 100
+    perturbation_deg: 20
+    eval_grid: [5, 5]
+    eval_range_deg: 20
+    hole_offset_mm: 2
+    demo_stiffness_n_m: 100
+    demo_stiffness_nm_rad: 0.5
+    push_force_n: 2
+    # the point held after the search: 50 mm up the 100 mm peg's axis from its tip. Chosen by
+    # the oracle's success over both pairs (tip 24, 10 mm 34, 25 mm 48, 40 mm 61, 50 mm 62,
+    # 60 mm 47, 75 mm 45, the flange 43 of 75: Table I's 50 steel starts and Table II's 25)
+    held_mm: 50
+    settle_s: 8
+    full_depth_mm: 20
+    trial_s: 20
+    # engage_mm: a sideways jolt ends the search only once the end face's low edge has sunk
+    # 0.5 mm: with any jolt (0), 3 of Table I's 50 starts and 3 of Table II's 25 stopped with
+    # no part of the peg in the hole (ground truth); at 0.5, none (tests/test_collaborative_kind.py)
+    spiral: {pitch_mm: 1.2, speed_mm_s: 5, contact_force_n: 2, push_force_n: 2, engage_mm: 0.5}
+
+scene:
+  robot:
+    name: kuka_iiwa
+    params: {stiffness_n_m: 400, stiffness_nm_rad: 2, damping_factor: 2}
+  ft_sensor: {rate_hz: 100, force_noise_n: 0.05, torque_noise_nm: 0.002}
+  objects: [steel_peg]
+  hole: {construction: box_ring, ring_boxes: 32, board_size_mm: 120, thickness_mm: 30}
+
+# as Table I's recipe (its comment says why)
+physics: {timestep_s: 0.005, solver_iterations: 50, contact_threshold_mm: 1, contact_erp: 0.5, cone_friction: false}
+
+controller: {name: gmm_sample, label: D, params: {model: gmm}}
+
+collect:
+  episodes_per_object: 25
+  policy:
+    name: teacher
+    params: {gain_nm_rad: 6, integral_nm_rad_s: 6, delay_s: 0.2, noise_nm: 0.02, limit_nm: 1}
+
+train:
+  models:
+    - {name: gmm, params: {k_max: 20, seed: 0, demonstrations: 15}}
+
+eval:
+  episodes_per_object: 25
+  baselines:
+    # not in the paper: the ceiling, the orientation corrected from the true pose
+    - {name: axis_oracle, label: oracle, params: {gain_per_s: 1.0}}
+
+report:
+  reference: none
+
+variants:
+  flange_completed: {}
+  flange_all:
+    train.models: [{name: gmm, params: {k_max: 20, seed: 0, completed_only: false, demonstrations: 15}}]
+  holder_completed:
+    kind.params.teacher_grip: holder
+  holder_all:
+    kind.params.teacher_grip: holder
+    train.models: [{name: gmm, params: {k_max: 20, seed: 0, completed_only: false, demonstrations: 15}}]
