@@ -127,25 +127,6 @@ def test_the_learned_map_turns_a_tilted_peg_back_towards_the_hole_axis():
     assert np.median(omega_x[side > 0]) < 0 < np.median(omega_x[side < 0])
 
 
-def test_a_sideways_jolt_on_the_surface_does_not_end_the_search_until_the_peg_has_sunk():
-    """engage_mm: the x-y transient means found only once the end face's lowest point is that
-    far below where it touched the surface; 0 is the paper's rule as written."""
-    from insertctl.controller.spiral import SpiralParams, SpiralSearch
-
-    def run(engage_mm: float, sunk_mm: float) -> str:
-        s = SpiralSearch(SpiralParams(engage_mm=engage_mm, baseline_s=0.1), [0, 0, 0.1], 400)
-        s.reference(0.0, [0, 0, 0], 0.1)  # free space
-        s.reference(0.1, [0, 0, 5], 0.095)  # contact: the surface at 95 mm
-        for t in np.arange(0.11, 0.2, 0.01):
-            s.reference(float(t), [0.2, 0, 5], 0.095)  # sliding: the baseline
-        s.reference(0.3, [3.0, 0, 5], 0.095 - sunk_mm * 1e-3)  # a jolt
-        return s.phase
-
-    assert run(0.0, 0.0) == "found"
-    assert run(0.5, 0.0) == "spiral"  # friction on the surface: search on
-    assert run(0.5, 0.6) == "found"
-
-
 def test_the_held_point_reference_keeps_that_point_of_the_peg_at_its_x_y():
     """set_held_reference: the flange reference is the held point's, up the reference axis."""
     import pybullet
@@ -178,7 +159,7 @@ def test_the_lowest_point_of_a_tilted_end_face_is_on_its_rim_below_the_tip():
 
     tilt = math.radians(20)
     axis = np.array([0.0, math.sin(tilt), -math.cos(tilt)])  # the tip swung towards +y
-    scene = types.SimpleNamespace(radius=0.008, tip=lambda: np.zeros(3))
+    scene = types.SimpleNamespace(radius=0.008, peg_margin=0.0, tip=lambda: np.zeros(3))
     orig = C.peg_axis
     C.peg_axis = lambda s: axis
     try:
@@ -189,3 +170,35 @@ def test_the_lowest_point_of_a_tilted_end_face_is_on_its_rim_below_the_tip():
     assert abs(low @ axis) < 1e-12 and np.linalg.norm(low) == pytest.approx(0.008)
     # on the side the peg leans from: its top is at −y, the end face's low edge too
     assert low[2] == pytest.approx(-0.008 * math.sin(tilt)) and low[1] < 0
+
+
+def test_found_means_part_of_the_end_face_is_below_the_top_inside_the_hole(monkeypatch):
+    """The ground truth of a find, on Bullet's cylinder (its edges rounded by its margin)."""
+    import types
+
+    from insertctl.episodes import collaborative as C
+
+    r, m, hole_r = 0.008, 0.001, 0.00802
+    tilt = math.radians(20)
+    tilted = np.array([0.0, math.sin(tilt), -math.cos(tilt)])  # its low edge towards −y
+    # the lowest point: the core's rim (radius r − m, m up the axis from the tip), m below it
+    drop = (r - m) * math.sin(tilt) + m * (1 - math.cos(tilt))  # tip height over it
+
+    def scene(axis, tip):
+        monkeypatch.setattr(C, "peg_axis", lambda s: np.asarray(axis))
+        return types.SimpleNamespace(
+            radius=r, peg_margin=m, tip=lambda: np.asarray(tip, dtype=float),
+            hole_xy=np.zeros(2), hole_radius=hole_r, top_z=0.0,
+        )  # fmt: skip
+
+    down = [0.0, 0.0, -1.0]
+    assert C.end_face_in_hole(scene(down, [0, 0, -0.001]))  # upright, 1 mm in
+    assert not C.end_face_in_hole(scene(down, [0.02, 0, -0.0001]))  # beside the hole, sunk
+    assert not C.end_face_in_hole(scene(down, [0, 0, 0.0005]))  # over it, not in
+    # tilted, the low edge 2 mm into the hole, 4 mm inside its wall: in
+    low_y = -(r - m) * math.cos(tilt) - m * math.sin(tilt)  # the lowest point's y from the tip
+    assert C.end_face_in_hole(scene(tilted, [0, -0.004 - low_y, drop - 0.002]))
+    # the same pose with the low edge 0.5 mm beyond the rim, resting on the top: not in
+    assert not C.end_face_in_hole(scene(tilted, [0, -hole_r - 0.0005 - low_y, drop + 1e-6]))
+    low = C.lowest_point(scene(tilted, [0, 0, 0]))
+    assert low[2] == pytest.approx(-drop) and low[1] == pytest.approx(low_y)

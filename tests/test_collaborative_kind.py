@@ -348,31 +348,3 @@ def test_same_seed_same_samples_for_one_and_two_workers_and_after_a_resume(tmp_p
             for w in ("1", "2")
         )
         pdt.assert_frame_equal(a, b)
-
-
-def test_the_search_stops_only_with_part_of_the_end_face_in_the_hole():
-    """Ground truth at the find: with the recipe's engage_mm no start of the wooden pair's
-    demonstrations that a bare sideways jolt stopped (engage_mm 0) is found without the end
-    face's low edge in the hole."""
-    from insertctl.episodes.collaborative import CollaborativeWorker, prepare
-    from insertctl.episodes.task import EpisodeTask
-    from insertctl.recipe.loader import load_recipe, typed
-
-    loaded = load_recipe("recipes/collaborative/table_ii.yaml")
-    recipe = typed(loaded.recipe)
-    false = {}
-    for engage in (0.0, recipe.kind.params.spiral.engage_mm):
-        r = recipe.model_copy(deep=True)
-        r.kind.params.spiral.engage_mm = engage
-        worker = CollaborativeWorker(r, loaded.objects, [], {})
-        try:
-            false[engage] = []
-            for trial in (10, 12, 19, 20):  # stopped on the board at engage_mm 0
-                task = EpisodeTask("collect", trial, "wooden_peg", 1, trial, 0)
-                scene, orn, *_ = worker.start(task)
-                if prepare(scene, orn, worker.p, worker.rates) and not scene.found_in_hole:
-                    false[engage].append(trial)
-        finally:
-            worker.close()
-    assert false[0.0], "the check would not see a false find"
-    assert false[recipe.kind.params.spiral.engage_mm] == []

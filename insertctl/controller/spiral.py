@@ -1,7 +1,8 @@
 """Preparation for insertion, collaborative paper Sec. V-A: move down until a transient on the
 wrist's z force (contact with the surface), then follow an expanding spiral while pushing
 gently until a transient in the x-y force (some part of the peg has dropped into the hole), or
-until the tip has sunk below the surface it touched (it slid in without a sideways jolt).
+until the end face's lowest point has sunk below the surface it touched (it slid in without a
+sideways jolt).
 
 The spiral is Archimedean, r = pitch·θ/2π, followed at a constant path speed: the arc length
 s(θ) ≈ pitch·θ²/4π, so θ(t) = √(4π·v·t / pitch). The x-y transient is a sideways force above
@@ -30,12 +31,7 @@ class SpiralParams(BaseModel):
     drop_mm: float = Field(
         1.0,
         gt=0,
-        description="Also found: the tip has sunk this far below where it touched the surface (it slid into the hole without a sideways transient).",
-    )
-    engage_mm: float = Field(
-        0.0,
-        ge=0,
-        description="A sideways transient means found only once the lowest point of the peg's end face (from the arm's kinematics and the peg's known shape) has sunk this far below where it touched the surface: a jolt of friction on the surface does not stop the search. 0: any transient (the paper's rule as written).",
+        description="Also found: the lowest point of the peg's end face (from the arm's kinematics and the peg's shape) has sunk this far below where it touched the surface (it slid into the hole without a sideways transient).",
     )
     max_time_s: float = Field(30.0, gt=0, description="Give up after this long.")
     max_descent_mm: float = Field(
@@ -90,9 +86,7 @@ class SpiralSearch:
             if ts <= p.baseline_s:
                 self.lateral.append(f_xy)
                 self.baseline = float(np.mean(self.lateral))
-            elif f_xy > max(p.found_factor * self.baseline, self.baseline + p.found_margin_n) and (
-                tip_z is None or self.surface_z - tip_z >= p.engage_mm * 1e-3
-            ):
+            elif f_xy > max(p.found_factor * self.baseline, self.baseline + p.found_margin_n):
                 self.phase, self.found_at = "found", (t, f_xy)
             elif tip_z is not None and self.surface_z - tip_z > p.drop_mm * 1e-3:
                 self.phase, self.found_at = "found", (t, f_xy)

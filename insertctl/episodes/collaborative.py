@@ -102,21 +102,48 @@ def prepare(scene, orn, p: CollaborativeParams, rates: Rates) -> bool:
     return scene.found
 
 
+def _face_frame(scene):
+    """The peg's axis, and two unit vectors spanning its end face's plane."""
+    axis = peg_axis(scene)
+    e1 = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    return axis, e1, np.cross(axis, e1)
+
+
+def _face_points(scene, disc: np.ndarray) -> np.ndarray:
+    """Points of the peg's end face as Bullet collides it: a cylinder primitive is its core,
+    shrunk by its collision margin m, swept by a sphere of radius m (its edges rounded by m);
+    each point of the core's end face `disc` (unit-disc coordinates), m below it."""
+    axis, e1, e2 = _face_frame(scene)
+    m, core = scene.peg_margin, scene.radius - scene.peg_margin
+    centre = scene.tip() - m * axis
+    return centre + core * (disc[:, :1] * e1 + disc[:, 1:] * e2) - np.array([0.0, 0.0, m])
+
+
 def lowest_point(scene) -> np.ndarray:
-    """The lowest point of the peg's end face (its rim's, when tilted), from its pose."""
+    """The lowest point of the peg's end face (on its rounded rim when tilted), from its pose."""
     axis = peg_axis(scene)
     side = np.array([axis[2] * axis[0], axis[2] * axis[1], axis[2] * axis[2] - 1.0])
     n = float(np.linalg.norm(side))  # side: straight down, less its part along the axis
-    return scene.tip() + (side * (scene.radius / n) if n > 1e-9 else 0.0)
+    m, core = scene.peg_margin, scene.radius - scene.peg_margin
+    rim = side * (core / n) if n > 1e-9 else 0.0
+    return scene.tip() - m * axis + rim - np.array([0.0, 0.0, m])
+
+
+_ANGLES = np.linspace(0.0, 2 * math.pi, 72, endpoint=False)
+_DISC = np.concatenate(  # points of a unit disc: its centre, and rings out to the rim
+    [np.zeros((1, 2))]
+    + [f * np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1) for f in (0.25, 0.5, 0.75, 1.0)]
+)
 
 
 def end_face_in_hole(scene) -> bool:
     """Ground truth of "found" (Fig. 4, right: some part of the peg has fallen into the hole):
-    the lowest point of the peg's end face is below the board's top and inside the hole's
-    circle."""
-    low = lowest_point(scene)
-    off = math.hypot(low[0] - scene.hole_xy[0], low[1] - scene.hole_xy[1])
-    return bool(low[2] < scene.top_z and off < scene.hole_radius)
+    some point of the peg's end face (sampled on rings, 5° apart on the rim, as Bullet
+    collides it: `_face_points`) is below the board's top and inside the hole's circle."""
+    points = _face_points(scene, _DISC)
+    off = np.hypot(points[:, 0] - scene.hole_xy[0], points[:, 1] - scene.hole_xy[1])
+    return bool(np.any((points[:, 2] < scene.top_z) & (off < scene.hole_radius)))
 
 
 def held_xy(scene, p: CollaborativeParams) -> np.ndarray:

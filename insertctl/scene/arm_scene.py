@@ -81,6 +81,9 @@ class PegOnArm:
         col = c.createCollisionShape(c.GEOM_CYLINDER, radius=diameter_m / 2, height=length_m)
         self.peg = c.createMultiBody(mass_kg, col, basePosition=centre, baseOrientation=self.down)
         c.changeDynamics(self.peg, -1, lateralFriction=friction, restitution=0.0)
+        # Bullet's cylinder: a core shrunk by this margin, swept by a sphere of it (edges
+        # rounded by it); `insertctl.episodes.collaborative.end_face_in_hole` reads it
+        self.peg_margin = float(c.getDynamicsInfo(self.peg, -1)[-1])
         self.weld = c.createConstraint(
             self.arm.body, FLANGE_LINK, self.peg, -1, c.JOINT_FIXED, [0, 0, 0],
             [0, 0, _COM_TO_FLANGE_M + length_m / 2], [0, 0, 0],

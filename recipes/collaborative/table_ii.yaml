@@ -27,7 +27,6 @@ kind:
     full_depth_mm: 20
     trial_s: 20
     # as Table I's search (its comment says why engage_mm)
-    spiral: {pitch_mm: 1.2, speed_mm_s: 5, contact_force_n: 2, push_force_n: 2, engage_mm: 0.5}
 
 scene:
   robot:

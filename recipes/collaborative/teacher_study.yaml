@@ -29,10 +29,7 @@ kind:
     settle_s: 8
     full_depth_mm: 20
     trial_s: 20
-    # engage_mm: a sideways jolt ends the search only once the end face's low edge has sunk
-    # 0.5 mm: with any jolt (0), 3 of Table I's 50 starts and 3 of Table II's 25 stopped with
-    # no part of the peg in the hole (ground truth); at 0.5, none (tests/test_collaborative_kind.py)
-    spiral: {pitch_mm: 1.2, speed_mm_s: 5, contact_force_n: 2, push_force_n: 2, engage_mm: 0.5}
+    spiral: {pitch_mm: 1.2, speed_mm_s: 5, contact_force_n: 2, push_force_n: 2}
 
 scene:
   robot:
