@@ -518,15 +518,8 @@ def show(
     names = [c.key for c in loaded.recipe.controllers()]
     if not parts.EPISODE_KINDS.get(loaded.recipe.kind.name).load().replayable:
         problems.append(
-            f"kind.name: show replays glance-loop, collaborative and tactile_insertion episodes; this recipe's episodes are {loaded.recipe.kind.name!r} (its eval trials are in data/eval/)"
+            f"kind.name: show replays the eval trials of the glance_loop, collaborative, tactile_pose and tactile_insertion kinds; this recipe's episodes are {loaded.recipe.kind.name!r} (its eval trials are in data/eval/)"
         )
-    if loaded.recipe.kind.name == "tactile_insertion" and not problems:
-        comp = loaded.recipe.controllers()[names.index(controller) if controller else 0]
-        params = comp.params
-        if comp.name == "regrasp" or getattr(params, "read_at", "grasp") != "grasp" or getattr(params, "noise_mm", 0) or getattr(params, "noise_deg", 0):  # fmt: skip
-            problems.append(
-                f"--controller: show replays the tactile methods that read the pose once after the grasp (vis, vis_tac, the noiseless pose_oracle); {comp.key!r} is not one"
-            )
     if gui and loaded.recipe.kind.name != "glance_loop":
         problems.append(
             "--gui: the pybullet window shows glance-loop episodes; use --record FILE.gif"
@@ -541,7 +534,7 @@ def show(
         )
     if problems:
         _fail(InvalidInput(problems))
-    from insertctl.show import show_collaborative, show_episode, show_tactile
+    from insertctl.show import show_collaborative, show_episode, show_tactile, show_tactile_pose
 
     with _reported("insertctl show"):
         ci = names.index(controller) if controller else 0
@@ -550,6 +543,8 @@ def show(
             show_collaborative(loaded, name, ci, trial, record, out, variant)
         elif loaded.recipe.kind.name == "tactile_insertion":
             show_tactile(loaded, name, ci, trial, record, out, variant)
+        elif loaded.recipe.kind.name == "tactile_pose":
+            show_tactile_pose(loaded, name, ci, trial, record, out, variant)
         else:
             show_episode(loaded, name, ci, trial, record, gui, out, variant)
 

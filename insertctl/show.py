@@ -11,7 +11,6 @@ import numpy as np
 from insertctl import parts
 from insertctl.atomic import write_atomic
 from insertctl.envs.impedance_insertion import ImpedanceInsertionEnv, scheme_policy
-from insertctl.envs.tactile_insertion import TactileInsertionEnv, method_policy
 from insertctl.episodes.glance_episode import run_episode
 from insertctl.episodes.kind import build_controllers
 from insertctl.recipe.loader import Loaded
@@ -92,12 +91,7 @@ def show_episode(
     recipe = loaded.recipe
     comp, controller = _controller(loaded, controller_index, out, variant)
     glance = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
-    # the eval stage's own task: same id, same seeds, same episode
-    (task,) = [
-        t
-        for t in stage_tasks(loaded, "eval")[0]
-        if (t.object_name, t.controller_index, t.trial) == (object_name, controller_index, trial)
-    ]
+    task = _eval_task(loaded, object_name, controller_index, trial)
     print(
         f"eval episode {task.episode_id}: {object_name}, trial {trial}, controller {comp.key}"
         + (f" ({controller.describe()})" if controller.describe() else "")
@@ -174,45 +168,148 @@ def show_collaborative(
     return info
 
 
+class _StepFrames:
+    """Wraps a pybullet client's `stepSimulation` so that every physics step, whoever takes it
+    (the pivot, the grasp, the carry, the descent), counts: `grab()` every `every` steps, and
+    `tick(t_s)` too (a progress line's chance)."""
+
+    def __init__(self, client, dt: float, grab, tick=None, fps: float = 20.0) -> None:
+        self.client, self.grab, self.tick, self.dt = client, grab, tick, dt
+        self.every = max(1, int(round(1.0 / (fps * dt))))
+        self.frames: list = []
+        self.steps = 0
+        self._step = client.stepSimulation
+        client.stepSimulation = self.step
+
+    def step(self, *args, **kwargs):
+        out = self._step(*args, **kwargs)
+        self.steps += 1
+        if self.steps % self.every == 0:
+            if self.grab is not None:
+                self.frames.append(self.grab())
+            if self.tick is not None:
+                self.tick(self.steps * self.dt)
+        return out
+
+    def close(self) -> None:
+        self.client.stepSimulation = self._step
+
+
+def _replay(worker, play, task, client, dt: float, grab, tick, fps: float):
+    """`play(task)` (the kind's own trial) with every physics step of `client` counted:
+    ((its record, its rows), the frames grabbed); the worker closed after."""
+    frames = _StepFrames(client, dt, grab, tick, fps)
+    try:
+        return play(task), frames.frames
+    finally:
+        frames.close()
+        worker.close()
+
+
+def _pads_beside(scene: np.ndarray, pads) -> np.ndarray:
+    """The scene's frame with both pads' images (twice their stored size) stacked beside it."""
+    side = np.concatenate([np.kron(im, np.ones((2, 2, 1), np.uint8)) for im in pads], axis=0)
+    canvas = np.zeros((scene.shape[0], side.shape[1], 3), np.uint8)
+    canvas[: min(side.shape[0], scene.shape[0])] = side[: scene.shape[0]]
+    return np.concatenate([scene, canvas], axis=1)
+
+
+def _eval_task(loaded: Loaded, object_name: str, controller_index: int, trial: int):
+    """The eval stage's own task: the same id and seeds, so the same episode."""
+    (task,) = [
+        t
+        for t in stage_tasks(loaded, "eval")[0]
+        if (t.object_name, t.controller_index, t.trial) == (object_name, controller_index, trial)
+    ]
+    return task
+
+
+def _pose(values) -> str:
+    return f"dx {values[0]:+.2f} mm, dz {values[1]:+.2f} mm, dθ {values[2]:+.2f}°"
+
+
 def show_tactile(
     loaded: Loaded, object_name: str, controller_index: int, trial: int, record: Path | None,
     out: Path, variant: str | None = None,
 ) -> dict:  # fmt: skip
-    """A tactile Table II trial replayed through `TactileInsertion-v0` with the eval stage's
-    seeds and the method's model: the grasp and the estimate, a line every 0.25 s of the
-    descent (depth, the contact force, the true in-hand pose), the outcome; `record`: a GIF of
-    the gripper and the peg with both pads' images beside them."""
+    """A tactile Table II trial replayed by the kind's own trial (every method: Vis, Vis + Tac,
+    the regrasp, the pose oracles, read after the grasp or over the hole) with the eval
+    stage's task and the method's model: the start, a line every 0.5 s of simulated time (the
+    peg's depth below the board's top and its tilt), each read of the in-hand pose (true, estimated), the outcome;
+    `record`: a GIF of the gripper and the peg with both pads' images beside them."""
+    from insertctl.episodes.tactile_insertion import TactileInsertionWorker
+    from insertctl.scene.camera import rgb_frame
+
     comp, method = _controller(loaded, controller_index, out, variant)
-    env = TactileInsertionEnv(loaded, render_mode="rgb_array" if record else None)
-    frames = []
-    try:
-        obs, info = env.reset(options={"object_name": object_name, "trial": trial})
-        dx, dz, dth = info["in_hand"]
-        print(f"eval trial {trial}: {object_name}, method {comp.key}; the peg sits in the hand "
-              f"at dx {dx:+.2f} mm, dz {dz:+.2f} mm, dθ {dth:+.2f}° "
-              f"{'(the grasp failed: ' + info['outcome'] + ')' if info['outcome'] else ''}")  # fmt: skip
-        act, done, k = method_policy(env, method), bool(info["outcome"]), 0
-        every = max(1, int(round(0.25 / (env.per_step * env.recipe.physics.timestep_s))))
-        while not done:
-            if record:
-                frames.append(env.render())
-            action = act(obs, info)
-            if k == 0:
-                print(f"estimate: dx {action[0]:+.2f} mm, dz {action[1]:+.2f} mm, dθ {action[2]:+.2f}°; carried over the hole")  # fmt: skip
-            obs, _, term, trunc, info = env.step(action)
-            done, k = term or trunc, k + 1
-            if k % every == 0 or done:
-                f = float(np.linalg.norm(obs["wrench"][:3]))
-                print(f"t {info['time_s']:5.2f} s  depth {info['depth_mm']:6.2f} mm  |F| {f:5.2f} N  "
-                      f"in hand ({', '.join(f'{x:+.2f}' for x in info['in_hand'])})")  # fmt: skip
-        if record:
-            frames.append(env.render())
-    finally:
-        env.close()
-    print(f"{object_name} with {comp.key}: {info['outcome'] or 'timeout'} after {info['time_s']:.2f} s of descent")  # fmt: skip
+    task = _eval_task(loaded, object_name, controller_index, trial)
+    worker = TactileInsertionWorker(loaded.recipe, loaded.objects, [], {})
+    worker.built = [(comp.key, method)] * (controller_index + 1)
+    rig = worker._rig(object_name)
+    print(f"eval trial {trial}: {object_name}, method {comp.key} "
+          f"({loaded.recipe.kind.params.setting}, clearance {loaded.recipe.scene.hole.clearance_for(loaded.objects[object_name]):g} mm)")  # fmt: skip
+
+    def grab():
+        scene = rgb_frame(rig.c, list(rig.peg_state().centre), distance=0.3)
+        return _pads_beside(scene, worker.images(rig, object_name, None)[0])
+
+    def tick(t_s: float) -> None:
+        if round(t_s / 0.5, 6) % 1 == 0:
+            e, s = rig.evaluate(), rig.peg_state()
+            print(f"t {t_s:6.2f} s  depth {e['depth_m'] * 1e3:+7.2f} mm  "
+                  f"tilt {np.degrees(s.tilt):+6.2f}°")  # fmt: skip
+
+    (record_, rows), frames = _replay(worker, worker.trial, task, rig.c, rig.dt, grab if record else None, tick, 20.0)  # fmt: skip
+    for row in rows:
+        true = [row[c] for c in ("true_dx_mm", "true_dz_mm", "true_dtheta_deg")]
+        est = [row[c] for c in ("est_dx_mm", "est_dz_mm", "est_dtheta_deg")]
+        print(f"read ({row['phase']}): the peg sits in the hand at {_pose(true)}; "
+              f"estimate: {_pose(est)}")  # fmt: skip
+    outcome = "inserted" if record_["success"] else (record_.get("failure") or "invalid")
+    if record_.get("invalid_reason"):
+        outcome += f" ({record_['invalid_reason']})"
+    print(f"{object_name} with {comp.key}: {outcome} after {record_.get('insert_time_s', 0.0):.2f} s of descent")  # fmt: skip
     if record:
         _write_gif(record, frames)
-    return info
+    return record_
+
+
+def show_tactile_pose(
+    loaded: Loaded, object_name: str, controller_index: int, trial: int, record: Path | None,
+    out: Path, variant: str | None = None,
+) -> dict:  # fmt: skip
+    """A tactile Table I eval trial replayed by the kind's own code: its displaced grasps, each
+    line the commanded displacement, the in-hand pose pad 0 reports, the estimator's estimate
+    and its error; `record`: a GIF of the gripper and the peg with both pads' images."""
+    from insertctl.episodes.tactile_pose import TactilePoseWorker
+    from insertctl.scene.camera import rgb_frame
+
+    comp, estimator = _controller(loaded, controller_index, out, variant)
+    task = _eval_task(loaded, object_name, controller_index, trial)
+    worker = TactilePoseWorker(loaded.recipe, loaded.objects, [], {})
+    worker.controllers = [(comp.key, estimator)] * (controller_index + 1)
+    print(f"eval trial {trial}: {object_name}, estimator {comp.key}: "
+          f"{worker.p.pairs_per_episode} displaced grasps")  # fmt: skip
+    rig, dt = worker.rig, loaded.recipe.physics.timestep_s
+
+    def grab():
+        peg = rig.c.getBasePositionAndOrientation(rig.pegs[object_name][0])[0]
+        scene = rgb_frame(rig.c, list(peg), distance=0.25)
+        views = rig.gripper.pad_views(rig.pegs[object_name][0])
+        return _pads_beside(scene, worker.imager.pair(object_name, views, None))
+
+    (record_, rows), frames = _replay(worker, worker.run, task, rig.c, dt, grab if record else None, None, 10.0)  # fmt: skip
+    for row in rows:
+        true = [row[c] for c in ("dx_mm", "dz_mm", "dtheta_deg")]
+        est = [row[c] for c in ("est_dx_mm", "est_dz_mm", "est_dtheta_deg")]
+        err = ", ".join(f"{abs(a - b):.2f}" for a, b in zip(est, true, strict=True))
+        cmd = [row[c] for c in ("cmd_dx_mm", "cmd_dz_mm", "cmd_dtheta_deg")]
+        print(f"grasp {row['pair']:2d}: commanded {_pose(cmd)}; in hand {_pose(true)}; "
+              f"estimate {_pose(est)}; error {err}")  # fmt: skip
+    mae = ", ".join(f"{record_[k]:.2f}" for k in ("mae_dx_mm", "mae_dz_mm", "mae_dtheta_deg"))
+    print(f"{object_name} with {comp.key}: mean absolute error (dx mm, dz mm, dθ deg) {mae}")
+    if record:
+        _write_gif(record, frames)
+    return record_
 
 
 def _write_gif(record: Path, frames: list) -> None:

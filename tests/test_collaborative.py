@@ -72,9 +72,14 @@ def test_the_simulated_teacher_guides_a_perturbed_peg_in(seed):
         )  # fmt: skip
     assert out.found and out.inserted
     data = np.array(out.rows)
-    assert data.shape[1] == 10 and len(data) > 50
+    assert data.shape[1] == 13 and len(data) > 50  # t, φ, ω and the axis error e
     assert np.all(np.diff(data[:, 0]) == pytest.approx(0.01, abs=1e-9))  # 100 Hz
     assert np.abs(data[:, 7:9]).max() > math.radians(1)  # the teacher turned the peg
+    # towards the hole's axis: ω along e while the peg is tilted
+    from insertctl.report.collaborative import aim_cos
+
+    frame = pd.DataFrame(data[:, 7:13], columns=["w_x_rad_s", "w_y_rad_s", "w_z_rad_s", "e_x_rad", "e_y_rad", "e_z_rad"])  # fmt: skip
+    assert aim_cos(frame) > 0.2  # (ω also holds the peg's wobble and its spin about z)
 
 
 def test_the_axis_oracle_turns_the_reference_towards_the_hole_axis():
@@ -114,7 +119,7 @@ def test_the_learned_map_turns_a_tilted_peg_back_towards_the_hole_axis():
                     CollaborativeParams(), Rates.of(DT, 100),
                 )  # fmt: skip
             assert out.inserted
-            tilted = np.array(out.rows)[: len(out.rows) // 2, 1:]  # while still tilted
+            tilted = np.array(out.rows)[: len(out.rows) // 2, 1:10]  # while still tilted
             rows.append(tilted)
             side += [sign] * len(tilted)
     data = np.concatenate(rows)

@@ -48,7 +48,7 @@ def test_a_tiny_recipe_of_each_table_runs_every_stage(tmp_path, table):
     demos = pd.read_parquet(root / "data" / "collect" / "samples.parquet")
     assert list(demos.columns[4:]) == [
         "t_s", "f_x_n", "f_y_n", "f_z_n", "t_x_nm", "t_y_nm", "t_z_nm",
-        "w_x_rad_s", "w_y_rad_s", "w_z_rad_s", "episode_success",
+        "w_x_rad_s", "w_y_rad_s", "w_z_rad_s", "e_x_rad", "e_y_rad", "e_z_rad", "episode_success",
     ]  # fmt: skip
     assert np.allclose(np.diff(demos[demos["episode_id"] == 0]["t_s"]), 0.01)  # 100 Hz
     episodes = pd.read_parquet(root / "data" / "eval" / "episodes.parquet")

@@ -144,3 +144,18 @@ def test_the_analytic_raster_agrees_with_pybullets_camera_behind_the_pad(face, u
         assert ((raster > level * indent) != seen).mean() < 0.02
         assert ((shifted > level * indent) != seen).mean() > 0.03  # 0.5 mm off is caught
     assert (camera > 0.75).mean() > 0.5  # the face was seen pressed
+
+
+def test_the_integer_downsample_is_the_rounded_block_mean():
+    """Block sums divided with numpy's rint (half to even), as the float mean rounds them."""
+    from insertctl.scene.tactile import downsample
+
+    rng = np.random.default_rng(0)
+    for k in (2, 3, 4):
+        for image in (
+            rng.integers(0, 256, size=(60 * k, 40 * k, 3), dtype=np.uint8),
+            np.tile(np.array([[0, 1], [1, 0]], np.uint8)[..., None] * 255, (30 * k, 20 * k, 3)),
+        ):
+            h, w, _ = image.shape
+            mean = image.reshape(h // k, k, w // k, k, 3).mean(axis=(1, 3), dtype=np.float32)
+            assert np.array_equal(downsample(image, k), np.rint(mean).astype(np.uint8))

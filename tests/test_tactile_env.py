@@ -63,7 +63,8 @@ def test_the_same_seed_is_the_same_episode_in_any_process():
 def test_table_iis_methods_through_the_environment_meet_the_eval_stages_trials(tmp_path):
     """Vis, Vis + Tac (the tiny table's own pose model) and the pose oracle, played through the
     environment on the eval stage's trials, end each one as the stage did: inserted or not,
-    as deep, after as long."""
+    as deep, after as long. `insertctl show` replays any method's trial, those that read the
+    pose again over the hole too."""
     from insertctl.episodes.kind import build_controllers
     from insertctl.recipe.loader import load_variant, typed
     from insertctl.rundir import read_models
@@ -71,7 +72,6 @@ def test_table_iis_methods_through_the_environment_meet_the_eval_stages_trials(t
 
     data = tiny_table_ii(variants=("vertical_2.0",), trials=2)
     data["scene"]["objects"] = data["collect"]["objects"] = [PEG]
-    data["eval"]["baselines"] = [b for b in data["eval"]["baselines"] if "params" not in b or "read_at" not in b["params"]]  # fmt: skip
     recipe = write_recipe(tmp_path / "t2.yaml", data)
     run_cli("run", str(recipe), "--out", str(tmp_path / "out"), "--quiet", "--workers", "1")
     root = tmp_path / "out" / data["name"] / "vertical_2.0"
@@ -83,6 +83,8 @@ def test_table_iis_methods_through_the_environment_meet_the_eval_stages_trials(t
     checked = 0
     try:
         for label, method in build_controllers(comps, models):
+            if method.read_at != "grasp":  # reads the pads again on the way: not a policy
+                continue
             act = method_policy(env, method)
             for _, row in episodes[episodes["controller"] == label].iterrows():
                 obs, info = env.reset(options={"object_name": PEG, "trial": int(row["trial"])})
@@ -98,28 +100,27 @@ def test_table_iis_methods_through_the_environment_meet_the_eval_stages_trials(t
                 checked += 1
     finally:
         env.close()
-    assert checked == len(episodes) == 3 * 2
-    # `insertctl show` replays a trial of the table through the environment, with a GIF
-    row = episodes[episodes["controller"] == "vis_tac"].iloc[1]
+    assert checked == 3 * 2 and set(episodes["controller"]) > {"vis", "vis_tac", "oracle"}
+    # `insertctl show` replays a trial of the table by the kind's own code, with a GIF
     gif = tmp_path / "trial.gif"
-    shown = run_cli("show", str(recipe), "--out", str(tmp_path / "out"), "--variant", "vertical_2.0",
-                    "--controller", "vis_tac", "--trial", "1", "--record", str(gif))  # fmt: skip
-    outcome = "inserted" if row["success"] else "timeout"
-    assert f"{PEG} with vis_tac: {outcome} after" in shown.output and "estimate: dx" in shown.output
+    for label, trial, record in (("vis_tac", 1, ["--record", str(gif)]), ("vis_tac_hover", 0, [])):
+        row = episodes[(episodes["controller"] == label) & (episodes["trial"] == trial)].iloc[0]
+        shown = run_cli("show", str(recipe), "--out", str(tmp_path / "out"), "--variant", "vertical_2.0",
+                        "--controller", label, "--trial", str(trial), *record)  # fmt: skip
+        outcome = "inserted" if row["success"] else row["failure"]
+        assert f"{PEG} with {label}: {outcome} after {row['insert_time_s']:.2f} s" in shown.output
+        assert f"estimate: dx {row['est_dx_mm']:+.2f} mm" in shown.output
+    assert "read (hover)" in shown.output  # the hover method reads the pads again
     assert gif.stat().st_size > 10_000
 
 
-def test_show_refuses_the_tactile_methods_the_environment_does_not_play():
+def test_show_names_a_variant_the_recipe_does_not_have():
     from typer.testing import CliRunner
 
     from insertctl.cli import app
     from tests.conftest import ROOT
 
     recipe = str(ROOT / "recipes" / "tactile" / "table_ii.yaml")
-    result = CliRunner().invoke(app, ["show", recipe, "--variant", "tilted_0.5", "--controller", "regrasp"])  # fmt: skip
-    assert (
-        result.exit_code == 2 and "--controller: show replays the tactile methods" in result.output
-    )
     result = CliRunner().invoke(app, ["show", recipe, "--variant", "tilted_9"])
     assert result.exit_code == 2 and "--variant: 'tilted_9' is not among" in result.output
 

@@ -67,6 +67,16 @@ def test_a_tiny_table_i_runs_every_stage(tmp_path):
     model = json.loads((root / "models" / "vit_contrastive.json").read_text())
     assert model["arch"]["head"] == "contrastive" and model["train_pairs"] == 12
     assert (root / "models" / "vit_contrastive.npz").exists()
+    # `insertctl show` replays an eval trial by the kind's own code: the same grasps, the
+    # same estimates, their errors, a GIF of the grasps with the pads' images
+    gif = tmp_path / "grasps.gif"
+    shown = run_cli("show", str(recipe), "--out", str(tmp_path / "out"), "--object", "tactile_peg_s",
+                    "--controller", "contrastive", "--record", str(gif))  # fmt: skip
+    row = estimates[(estimates["controller"] == "contrastive") & (estimates["object_name"] == "tactile_peg_s")].iloc[0]  # fmt: skip
+    assert f"in hand dx {row['dx_mm']:+.2f} mm" in shown.output
+    assert f"estimate dx {row['est_dx_mm']:+.2f} mm" in shown.output
+    assert "tactile_peg_s with contrastive: mean absolute error" in shown.output
+    assert gif.stat().st_size > 10_000
 
 
 def test_same_seed_same_pairs_for_one_worker_or_two(tmp_path):

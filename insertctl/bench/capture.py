@@ -30,14 +30,13 @@ indices, so the figures do not depend on the worker count. Writes capture.json a
 from __future__ import annotations
 
 import math
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from insertctl.bench.harness import bench_main
+from insertctl.bench.harness import bench_main, run_jobs
 from insertctl.controller.tactile import InsertionMethod
 
 OFFSETS_MM = (0.0, 0.25, 0.5, 1.0, 2.0, 3.0, 5.0)
@@ -249,11 +248,7 @@ def jobs(kinds: list[str], attempts: int) -> list[Job]:
 
 def measure(kinds: list[str], attempts: int, workers: int, figure: Path | None) -> dict[str, Any]:
     todo = jobs(kinds, attempts)
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            done = list(pool.map(_run, todo))
-    else:
-        done = [_run(j) for j in todo]
+    done = run_jobs(_run, todo, workers)
     out: dict[str, Any] = {
         "offsets_mm": list(OFFSETS_MM),
         "tilts_deg": list(TILTS_DEG),

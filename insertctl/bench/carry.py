@@ -23,13 +23,12 @@ inserts. Jobs (a peg, a setting and an iteration count) run in `--workers` proce
 from __future__ import annotations
 
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from insertctl.bench.harness import bench_main
+from insertctl.bench.harness import bench_main, run_jobs
 
 RECIPE = "recipes/tactile/table_ii.yaml"
 VARIANTS = ("vertical_0.5", "tilted_0.5")
@@ -89,11 +88,7 @@ def measure(iterations: list[int], read_at: list[str], trials: int, workers: int
 
     pegs = load_recipe(RECIPE).recipe.scene.objects
     todo = [Job(i, r, v, o, trials) for i in iterations for r in read_at for v in VARIANTS for o in pegs]  # fmt: skip
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            done = list(pool.map(_run, todo))
-    else:
-        done = [_run(j) for j in todo]
+    done = run_jobs(_run, todo, workers)
     out: dict[str, Any] = {"recipe": RECIPE, "trials_per_cell": trials, "workers": workers,
                            "iterations": {}}  # "<iterations> <read_at>" -> cells and totals  # fmt: skip
     for job, res in zip(todo, done, strict=True):

@@ -11,8 +11,11 @@ nothing); the end states must agree exactly.
 
 `tactile`: `insertctl/TactileInsertion-v0` on Table II's recipe (peg L, Vertical, 1 mm), its
 descent after the carry, with the true in-hand pose as the belief: `bare` advances the rig's
-`Descent` one control period at a time as the table's trial does (no images), `env` steps the
-environment, whose observation holds both pads' images, rendered at every step.
+`Descent` one control period at a time as the table's trial does (no images); `observed` does
+the same and makes both pads' images at every period, the observation a hand-written loop that
+reads the sensors as the environment does would make; `env` steps the environment. `ratio` is
+env/observed, what the interface costs; `sensor_share` the part of the observed loop's time
+that goes to the images (1 − observed/bare in rate), the sensor simulation's price.
 
     python -m insertctl.bench.envs [--rounds 3] [--steps 300]
 """
@@ -53,6 +56,16 @@ def measure_tactile(rounds: int) -> dict[str, Any]:
             n += 1
         return time.perf_counter() - t0, n, [*env.rig.peg_state().centre]
 
+    def observed():
+        start()
+        d, n, rng = env.descent, 0, np.random.default_rng(0)
+        t0 = time.perf_counter()
+        while not d.done:
+            d.advance(env.per_step, 1.0)
+            env.worker.images(env.rig, env.name, rng)
+            n += 1
+        return time.perf_counter() - t0, n, [*env.rig.peg_state().centre]
+
     def wrapped():
         act, n = start(), 0
         t0 = time.perf_counter()
@@ -65,11 +78,21 @@ def measure_tactile(rounds: int) -> dict[str, Any]:
 
     try:
         reference = bare()[2]
-        best = interleaved({"bare": bare, "env": wrapped}, rounds, reference)
+        sides = {"bare": bare, "observed": observed, "env": wrapped}
+        best = interleaved(sides, rounds, reference)
     finally:
         env.close()
-    return {"env_id": "insertctl/TactileInsertion-v0",
-            "control_s": env.per_step * env.recipe.physics.timestep_s} | _rates(best)  # fmt: skip
+    observed_rate = best["observed"].rate
+    return {
+        "env_id": "insertctl/TactileInsertion-v0",
+        "control_s": env.per_step * env.recipe.physics.timestep_s,
+        "bare_steps_per_s": round(best["bare"].rate, 1),
+        "observed_steps_per_s": round(observed_rate, 1),
+        "env_steps_per_s": round(best["env"].rate, 1),
+        "ratio": round(best["env"].rate / observed_rate, 3),
+        "sensor_share": round(1 - observed_rate / best["bare"].rate, 3),
+        "max_abs_diff_m": max(b.max_diff for b in best.values()),
+    }
 
 
 def _rates(best) -> dict:
@@ -148,14 +171,16 @@ main = bench_main(
     _options,
     lambda args: measure(args.rounds, args.steps),
     lambda res: [
-        f"{r['env_id']}: {r['env_steps_per_s']} steps/s against the bare loop's "
-        f"{r['bare_steps_per_s']} (ratio {r['ratio']}, end states differ by {r['max_abs_diff_m']} m)"
-        for r in (res, res["tactile"])
+        f"{res['env_id']}: {res['env_steps_per_s']} steps/s against the bare loop's "
+        f"{res['bare_steps_per_s']} (ratio {res['ratio']}, end states differ by {res['max_abs_diff_m']} m)",
+        f"{res['tactile']['env_id']}: {res['tactile']['env_steps_per_s']} steps/s against the "
+        f"observing loop's {res['tactile']['observed_steps_per_s']} (ratio {res['tactile']['ratio']}; "
+        f"the images take {100 * res['tactile']['sensor_share']:.0f} % of that loop, which runs "
+        f"{res['tactile']['bare_steps_per_s']} steps/s without them; end states differ by "
+        f"{res['tactile']['max_abs_diff_m']} m)",
     ],
-    # the tactile observation renders two images a step, which the bare loop does not: its
-    # ratio is measured and reported, not required
-    ok=lambda res: (
-        res["ratio"] >= 0.8 and res["max_abs_diff_m"] == 0 == res["tactile"]["max_abs_diff_m"]
+    ok=lambda res: all(
+        r["ratio"] >= 0.8 and r["max_abs_diff_m"] == 0 for r in (res, res["tactile"])
     ),
     at_least_one=("rounds", "steps"),
 )

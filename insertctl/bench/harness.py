@@ -117,3 +117,14 @@ def bench_main(
         return 0 if ok(res) else 1
 
     return main
+
+
+def run_jobs(run: Callable[[Any], Any], jobs: Sequence[Any], workers: int) -> list[Any]:
+    """`run(job)` for every job, in `workers` processes (in this one for 1), in the jobs'
+    order: each job seeds itself, so the results do not depend on the worker count."""
+    if workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(workers) as pool:
+            return list(pool.map(run, jobs))
+    return [run(j) for j in jobs]

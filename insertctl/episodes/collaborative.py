@@ -192,8 +192,9 @@ def demonstration(
     rates: Rates,
 ) -> Outcome:
     """V-B: prepare, then lower the stiffness and let the teacher guide the peg. Rows
-    (t_s, φ ×6, ω ×3) at the control rate, ω the peg's measured angular velocity; the
-    teacher's torque and the reference change at the control rate too."""
+    (t_s, φ ×6, ω ×3, e ×3) at the control rate, ω the peg's measured angular velocity, e the
+    rotation that would put the peg on the hole's axis (ground truth); the teacher's torque and
+    the reference change at the control rate too."""
     if not prepare(scene, orn, p, rates):
         return Outcome(False, False, p.trial_s, [])
     scene.arm.set_gains(p.demo_stiffness_n_m, p.demo_stiffness_nm_rad)
@@ -212,7 +213,8 @@ def demonstration(
             scene.advance(rates.per_control)
             phi, omega = _sense(scene)
             t = (k + 1) * rates.control_dt
-            rows.append([t, *phi, *omega])  # sensed after the control step
+            # sensed after the control step, with the axis error then (ground truth)
+            rows.append([t, *phi, *omega, *axis_error(peg_axis(scene))])
             scene.check_speed()
             if scene.evaluate()["success"]:
                 _check_aligned(scene, p)
@@ -238,7 +240,7 @@ class Outcome:
     found: bool  # the search found the hole
     inserted: bool
     time_s: float  # after the search, until fully in (the trial's time when not)
-    rows: list[list[float]]  # (t_s, φ ×6, ω ×3) at the control rate
+    rows: list[list[float]]  # (t_s, φ ×6, ω ×3, e ×3) at the control rate
     collapsed: bool = False  # ended early: the peg turned `collapse_deg` off the hole axis
 
     def norms(self) -> tuple[float, float]:
@@ -254,7 +256,7 @@ class Outcome:
 
 def insertion(scene, scheme, orn, rng: np.random.Generator, p: CollaborativeParams, rates: Rates):
     """V-C: prepare, then turn the reference orientation with the scheme's ω̂ at the control
-    rate until the peg is fully in or the trial's time is up. Rows (t_s, φ ×6, ω̂ ×3)."""
+    rate until the peg is fully in or the trial's time is up. Rows (t_s, φ ×6, ω̂ ×3, e ×3)."""
     if not prepare(scene, orn, p, rates):
         return Outcome(False, False, p.trial_s, [])
     return descend(scene, scheme, orn, rng, p, rates)
@@ -315,9 +317,10 @@ def descend(scene, scheme, orn, rng: np.random.Generator, p: CollaborativeParams
     rows: list[list[float]] = []
     for k in range(int(round(p.trial_s / dt_control))):
         phi = scene.wrench()
-        omega = scheme(phi, rng, axis_error(peg_axis(scene)) if scheme.reads_truth else None)
+        error = axis_error(peg_axis(scene))  # ground truth, logged; the oracle's input alone
+        omega = scheme(phi, rng, error if scheme.reads_truth else None)
         orn, omega = control_step(scene, orn, omega, ref_xy, p, rates)
-        rows.append([k * dt_control, *phi, *omega])
+        rows.append([k * dt_control, *phi, *omega, *error])
         ended = verdict(scene, p)
         if ended == "inserted":
             return Outcome(True, True, (k + 1) * dt_control, rows)
@@ -342,6 +345,11 @@ SAMPLE_COLUMNS = [
     "w_x_rad_s",  # collect: the peg's measured ω; eval: the scheme's ω̂
     "w_y_rad_s",
     "w_z_rad_s",
+    # the rotation vector that would put the peg's axis on the hole's when φ was read (ground
+    # truth, no scheme but the oracle reads it): how well ω̂ aims is cos(ω̂, e)
+    "e_x_rad",
+    "e_y_rad",
+    "e_z_rad",
     "episode_success",  # the episode's outcome (a demonstration completed, a trial inserted)
 ]
 

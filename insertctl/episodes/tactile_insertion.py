@@ -227,7 +227,6 @@ class TactileInsertionWorker:
 
 class TactileInsertion(TactilePose):
     name = "tactile_insertion"
-    replayable = True  # `insertctl show`, through TactileInsertion-v0
     unused = ("uncertainty", "episode", "glance")  # a floating wrist carries the gripper
     worker_class = TactileInsertionWorker
     report_target = "insertctl.report.tactile:insertion_report"

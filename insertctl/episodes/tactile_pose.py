@@ -135,6 +135,7 @@ class TactilePoseWorker:
 
 class TactilePose(EpisodeKind):
     name = "tactile_pose"
+    replayable = True  # `insertctl show`, through the kind's own trial
     # the gripper's palm is fixed: no robot carries it
     unused = ("uncertainty", "episode", "glance", "scene.robot")
     rows = "pairs"

@@ -7,6 +7,8 @@ and the BIC curve of every GMM."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 
@@ -35,6 +37,7 @@ def summary(episodes: pd.DataFrame, samples: pd.DataFrame, trial_s: float) -> pd
         w = samples[samples["episode_id"].isin(valid["episode_id"])]
         force = np.linalg.norm(w[["f_x_n", "f_y_n", "f_z_n"]].to_numpy(float), axis=1)
         torque = np.linalg.norm(w[["t_x_nm", "t_y_nm", "t_z_nm"]].to_numpy(float), axis=1)
+        aim = aim_cos(w)
         rows.append({
             "scheme": label,
             "trials": n,
@@ -50,10 +53,30 @@ def summary(episodes: pd.DataFrame, samples: pd.DataFrame, trial_s: float) -> pd
             "success_95ci_%": interval_text(ok, n),
             "time_s": round(float(time.mean()), 2) if n else np.nan,
             "time_std_s": round(float(time.std()), 2) if n else np.nan,
+            "aim_cos": round(aim, 2) if np.isfinite(aim) else "–",
             "force_n": _mean_std(force),
             "torque_nm": _mean_std(torque, 3),
         })  # fmt: skip
     return pd.DataFrame(rows)
+
+
+AXIS_ERROR = ["e_x_rad", "e_y_rad", "e_z_rad"]
+
+
+def aim_cos(samples: pd.DataFrame, omega=("w_x_rad_s", "w_y_rad_s", "w_z_rad_s")) -> float:
+    """How well the angular velocities aim: the mean of cos(ω, e) over the samples where the
+    peg is more than 1° off the hole's axis (e, the rotation that would put it on it) and ω is
+    not zero; 1 for an ω that always turns the peg straight towards the axis, 0 for one
+    unrelated to it. NaN where no sample qualifies (or older runs, which did not log e)."""
+    if not set(AXIS_ERROR) <= set(samples.columns):
+        return math.nan
+    w = samples[list(omega)].to_numpy(float)
+    e = samples[AXIS_ERROR].to_numpy(float)
+    nw, ne = np.linalg.norm(w, axis=1), np.linalg.norm(e, axis=1)
+    use = (ne > math.radians(1.0)) & (nw > 1e-9)
+    if not use.any():
+        return math.nan
+    return float(np.mean(np.sum(w[use] * e[use], axis=1) / (nw[use] * ne[use])))
 
 
 def _mean_std(values: np.ndarray, digits: int = 2) -> str:
@@ -99,13 +122,14 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     text += to_markdown(table) + _legend(
         reference, r.kind.params.trial_s, r.kind.params.collapse_deg, list(table["scheme"])
     )
-    text += _demonstrations(models, r.kind.params)
+    collected = read_table(ctx.rows_path("collect"), COLLECT_REMEDY)
+    text += _demonstrations(models, r.kind.params) + _aims(models, collected)
+    text += _preparation(r.kind.params)
     if len(verdicts):
         text += "\n## Claims\n\n" + to_markdown(verdicts)
     write_text(tables / f"{name}.md", text)
     figures = [ctx.run.figures / f for f in ("forces.png", "wrench_states.png", "bic.png")]
     if r.report.figures:
-        collected = read_table(ctx.rows_path("collect"), COLLECT_REMEDY)
         _forces_figure(episodes, samples, figures[0])
         _wrench_states_figure(episodes, samples, collected, models, r, figures[1])
         _bic_figure(models, figures[2])
@@ -146,11 +170,51 @@ def _demonstrations(models: dict, p) -> str:
     return f"models: {'; '.join(said)}; the teacher grasps {grip}; the wrench φ is {wrench}.\n"
 
 
+def _aims(models: dict, collected: pd.DataFrame) -> str:
+    """Where the teacher's ω and each GMM's regression aim on the completed demonstrations of
+    the GMM's objects (`aim_cos`): whether the map learned to turn the peg towards the axis on
+    the very states it was fitted on."""
+    from insertctl.model.gmm import PHI, ConditionalGMM
+
+    done = collected[collected["episode_success"].astype(bool)]
+    said = []
+    for label, m in models.items():
+        if not isinstance(m, dict) or "means" not in m:
+            continue
+        demos = done[done["object_name"].isin(m.get("objects", []))]
+        teacher = aim_cos(demos)
+        if not np.isfinite(teacher):
+            continue
+        cond = ConditionalGMM(m["weights"], m["means"], m["covariances"], in_dims=6)
+        phi = demos[PHI].to_numpy(float)
+        gmr = pd.DataFrame([cond.gmr(f) for f in phi], columns=["g_x", "g_y", "g_z"])
+        gmr[AXIS_ERROR] = demos[AXIS_ERROR].to_numpy(float)
+        said.append(
+            f"{label}: the teacher's ω {teacher:.2f}, the GMR of its wrench {aim_cos(gmr, ('g_x', 'g_y', 'g_z')):.2f}"
+        )
+    if not said:
+        return ""
+    return f"aim_cos on the completed demonstrations: {'; '.join(said)}.\n"
+
+
+def _preparation(p) -> str:
+    """What the arm holds after the search."""
+    held = (
+        "the flange"
+        if p.held_mm is None
+        else f"the point {p.held_mm:g} mm up the peg's axis from its tip"
+    )
+    return (
+        f"after the search: the controller keeps the x-y of {held} while the reference "
+        f"orientation turns (the paper does not say which point; chosen by the oracle's success).\n"
+    )
+
+
 def _legend(reference: str, trial_s: float, collapse: float, labels: list[str]) -> str:
     lines = [
         "",
         f"success_%: fully inserted within {trial_s:g} s after the search, over all trials (an invalid one, the peg flung off at an exploding speed or full depth through the wall, is a failure); 95ci: Wilson interval; "
-        f"model_k: components of the scheme's GMM, chosen by BIC; found_%: the spiral search found the hole; false_find_%: it said found with no part of the peg's end face in the hole (ground truth); collapsed_%: the trial ended with the peg turned over {collapse:g}° off the hole axis (fallen sideways out of the hole); time_s: completion time, failures counted as "
+        f"model_k: components of the scheme's GMM, chosen by BIC; found_%: the spiral search found the hole; false_find_%: it said found with no part of the peg's end face in the hole (ground truth); collapsed_%: the trial ended with the peg turned over {collapse:g}° off the hole axis (fallen sideways out of the hole); aim_cos: how well the scheme's ω̂ aims at the hole's axis, the mean cos(ω̂, e) over the samples with the peg over 1° off it (e: the rotation onto the axis, ground truth; 1 straight at it, 0 unrelated, – for ω̂ = 0); time_s: completion time, failures counted as "
         f"{trial_s:g} s; force_n, torque_nm: norms of the wrist wrench during insertion, mean (std) "
         "over the 100 Hz samples of the valid trials.",
     ]

@@ -186,12 +186,22 @@ def pad_images(sensor: GelSight, face: Face, views, rng: np.random.Generator | N
 
 
 def downsample(image: np.ndarray, k: int) -> np.ndarray:
-    """Mean over k × k pixel blocks (uint8 in, uint8 out)."""
+    """Mean over k × k pixel blocks, rounded half to even (uint8 in, uint8 out). In integers:
+    the block sums (exact, as in float32, which holds them exactly) by strided adds of rows,
+    then of columns, divided by k² with numpy's `rint` rounding."""
     if k == 1:
         return image
     h, w, ch = image.shape
-    blocks = image.reshape(h // k, k, w // k, k, ch).mean(axis=(1, 3), dtype=np.float32)
-    return np.rint(blocks).astype(np.uint8)
+    rows = image[0::k].astype(np.uint16)
+    for i in range(1, k):
+        rows += image[i::k]
+    sums = rows[:, 0::k].copy()
+    for j in range(1, k):
+        sums += rows[:, j::k]
+    q, r = np.divmod(sums, k * k)
+    twice = 2 * r  # against k²: over half rounds up, an exact half to the even neighbour
+    q += (twice > k * k) | ((twice == k * k) & (q % 2 == 1))
+    return q.astype(np.uint8)
 
 
 def decode_images(rows) -> np.ndarray:

@@ -26,7 +26,11 @@ kind:
     settle_s: 8
     full_depth_mm: 20
     trial_s: 20
-    # as Table I's search (its comment says why engage_mm)
+    # the wooden pair's 1.5 mm clearance lets a peg 20 mm in lean up to 4.4° (l sin θ + d cos θ
+    # = D: l 20, d 16.5, D 18 mm), and Bullet's rounded edges (its 1 mm collision margin) about
+    # 1° more: a peg in at 6° has gone through the wall, one at 5.2° has not (Table I keeps 5°,
+    # its steel pair leans 0.1°)
+    aligned_deg: 6
 
 scene:
   robot:

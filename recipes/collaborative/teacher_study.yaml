@@ -6,9 +6,9 @@
 name: collaborative_teacher_study
 description: >-
   Table I's scene and schemes, steel pair: 25 demonstration attempts per setting, a GMM on the
-  first 15 completed (or on every attempt), then scheme D and the axis oracle, 25 trials each
-  on the 5 x 5 grid of tilts over [-20, 20] deg. Variants: teacher grip (flange, holder) x
-  demonstrations (completed, all).
+  first 15 completed (completed) or on all 25 attempts, the failed ones too (all), then scheme D
+  and the axis oracle, 25 trials each on the 5 x 5 grid of tilts over [-20, 20] deg. Variants:
+  teacher grip (flange, holder) x demonstrations (completed, all).
 seed: 0
 
 kind:
@@ -66,9 +66,9 @@ report:
 variants:
   flange_completed: {}
   flange_all:
-    train.models: [{name: gmm, params: {k_max: 20, seed: 0, completed_only: false, demonstrations: 15}}]
+    train.models: [{name: gmm, params: {k_max: 20, seed: 0, completed_only: false}}]
   holder_completed:
     kind.params.teacher_grip: holder
   holder_all:
     kind.params.teacher_grip: holder
-    train.models: [{name: gmm, params: {k_max: 20, seed: 0, completed_only: false, demonstrations: 15}}]
+    train.models: [{name: gmm, params: {k_max: 20, seed: 0, completed_only: false}}]
