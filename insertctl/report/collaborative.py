@@ -53,7 +53,7 @@ def summary(episodes: pd.DataFrame, samples: pd.DataFrame, trial_s: float) -> pd
             "success_95ci_%": interval_text(ok, n),
             "time_s": round(float(time.mean()), 2) if n else np.nan,
             "time_std_s": round(float(time.std()), 2) if n else np.nan,
-            "aim_cos": round(aim, 2) if np.isfinite(aim) else "–",
+            "aim_cos": round(aim, 2) + 0.0 if np.isfinite(aim) else "–",  # + 0.0: no "-0"
             "force_n": _mean_std(force),
             "torque_nm": _mean_std(torque, 3),
         })  # fmt: skip
