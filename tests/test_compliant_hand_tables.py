@@ -95,8 +95,23 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
         "success",
         "glances",
         "classifier false positives / negatives",
+        "success, oracle",
+        "success, oracle_tcn",
     }
     assert "(paper 93 %)" in table[table["metric"] == "success"]["cylinder"].iloc[-1]
+    # the ceilings beside SL, per primitive, with their own intervals and no paper value
+    ceiling = table[table["metric"] == "success, oracle"]
+    assert len(ceiling) == 3 and ceiling["all"].str.fullmatch(r"\d+ % \[\d+, \d+\]").all()
+    assert (
+        "success, oracle …: not in the paper"
+        in (root / "tables" / "compliant_hand_table_ii.md").read_text()
+    )
+    from insertctl.report.fidelity import score_run
+
+    oracle = score_run(root).row()["oracle_ceiling"]
+    assert (
+        oracle.startswith("vertical_press oracle ") and "(best method vertical_press sl " in oracle
+    )
     # the error both ways: the planar norm's mean and, per axis, the mean absolute error
     per_axis = table[table["metric"] == "mean absolute error, x / y"]["all"]
     assert len(per_axis) == 3 and per_axis.str.fullmatch(r"\d+\.\d / \d+\.\d mm").all()

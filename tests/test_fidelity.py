@@ -108,6 +108,9 @@ def test_capture_regions_stand_beside_the_errors_the_methods_leave(tmp_path):
         table["error_at_the_attempt"]["cuboid"]
         == f"{float(row['loc_obj_cuboid_pos_mm']):.2f} mm (TCN, held out)"
     )
-    # Table I's 5 x 10 grid over ±20°: no start within 0° of the hole's axis
-    assert table["error_at_the_attempt"]["steel_peg"].startswith("0 of 50 grid starts within it")
+    # Table I's 5 x 5 grid over ±20°: one start, the hole's own orientation, within 0° of it
+    assert (
+        table["error_at_the_attempt"]["steel_peg"]
+        == "1 of 25 grid starts within it (tilts 0.0–28.3°)"
+    )
     assert table["capture_tilt_deg"]["steel_peg"] == "0"

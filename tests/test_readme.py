@@ -9,6 +9,7 @@ import re
 import subprocess
 
 import pytest
+import yaml
 
 from tests.conftest import ROOT
 
@@ -351,9 +352,32 @@ def test_the_docs_quote_the_carry_and_envs_benches():
         )
         assert row in DOCS, row
     envs = json.loads(committed("results/bench/envs.json"))
-    assert envs["ratio"] >= 0.8 and envs["max_abs_diff_m"] == 0
-    for e in (envs, envs["tactile"]):
+    tactile = envs["tactile"]
+    for e, loop in ((envs, envs["bare_steps_per_s"]), (tactile, tactile["observed_steps_per_s"])):
+        assert e["ratio"] >= 0.8 and e["max_abs_diff_m"] == 0
         assert (
-            f"| `{e['env_id']}` | {e['env_steps_per_s']:g} | {e['bare_steps_per_s']:g} | "
+            f"| `{e['env_id']}` | {e['env_steps_per_s']:g} | {loop:g} | "
             f"{e['ratio']:g} | {e['max_abs_diff_m']:g} m |"
         ) in DOCS
+    assert f"{100 * tactile['sensor_share']:.0f} % of its time" in DOCS
+
+
+def test_the_collaborative_page_quotes_the_preparation_bench():
+    bench = json.loads(committed("results/bench/preparation.json"))
+    for held, e in bench["held"].items():
+        name = (
+            "the flange"
+            if held == "flange"
+            else f"{held} mm" + (" (the tip)" if held == "0" else "")
+        )
+        cells = [
+            f"{e[what][pair]['inserted']}/{e[what][pair]['trials']}"
+            for what in ("oracle", "teacher")
+            for pair in ("steel_peg", "wooden_peg")
+        ]
+        assert f"| {name} | {' | '.join(cells)} |" in DOCS, name
+    best = max(bench["held"], key=lambda h: bench["held"][h]["oracle_inserted"])
+    # the recipes hold the point the bench found best
+    for table in ("table_i", "table_ii", "teacher_study"):
+        recipe = yaml.safe_load(committed(f"recipes/collaborative/{table}.yaml"))
+        assert str(recipe["kind"]["params"]["held_mm"]) == best

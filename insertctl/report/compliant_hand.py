@@ -348,8 +348,10 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
     rows, wide, clf_rows, collected, success = [], {}, [], {}, []
     for ctx in variants:
         prim = ctx.recipe.glance.name
-        t = pd.read_csv(ctx.run.tables / "compliant_hand_table_ii.csv")
-        t = t[t["controller"] == t["controller"].iloc[0]]  # the recipe's controller (SL)
+        every = pd.read_csv(ctx.run.tables / "compliant_hand_table_ii.csv")
+        first = every["controller"].iloc[0]
+        t = every[every["controller"] == first]  # the recipe's controller (SL)
+        others = [c for c in dict.fromkeys(every["controller"]) if c != first]
         success.append(t.assign(controller=prim))
         s = pd.read_csv(ctx.run.tables / "summary.csv").iloc[0]
         ref = paper_ii.get(prim, {})
@@ -385,6 +387,12 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
         rows.append(
             {"primitive": prim, "metric": "success", **{o: by_obj["success"][o] for o in objs}}
         )
+        for c in others:  # the ceilings the recipe adds (not in the paper)
+            of = every[every["controller"] == c].set_index("object")
+            rows.append({
+                "primitive": prim, "metric": f"success, {c}",
+                **{o: str(of["success"][o]).split(" (paper")[0] for o in objs if o in of.index},
+            })  # fmt: skip
         glances = {}
         for o in objs:
             g = by_obj["glances"][o]
@@ -466,7 +474,16 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
         "(the glances of an episode share its grasp), and the classifiers' accuracies by "
         "Wilson intervals.\n"
         f"paper: {REFERENCES['compliant_hand_table_ii'][0]} (real robot), for comparison only.\n"
-        "\n## Insertion classifier\n\n" + to_markdown(clf[CLASSIFIER_SHOWN]) + CLASSIFIER_NOTE
+        + (
+            "success, oracle …: not in the paper, ceilings (each primitive's own table says what "
+            "each is): each move by the object's true error, off by the aim's noise where the "
+            "row names a model's error, over the same starts as SL.\n"
+            if any(table["metric"].str.startswith("success, "))
+            else ""
+        )
+        + "\n## Insertion classifier\n\n"
+        + to_markdown(clf[CLASSIFIER_SHOWN])
+        + CLASSIFIER_NOTE
     )
     text += "\n## Claims\n\n" + to_markdown(verdicts)
     write_text(tables / "compliant_hand_table_ii.md", text)

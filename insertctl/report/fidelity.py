@@ -210,6 +210,8 @@ def _oracle(path: Path) -> str:
     if not rows:
         return "–"
     key = next(iter(rows[0]))
+    if "metric" in rows[0] and "all" in rows[0]:
+        return _oracle_metrics(rows, key)
     rate = "success_%" if "success_%" in rows[0] else None
     if rate is None:
         return _oracle_columns(rows)
@@ -223,6 +225,24 @@ def _oracle(path: Path) -> str:
         f"{r[key]} {float(r[rate]):.0f} % (best method {best[key]} {float(best[rate]):.0f} %)"
         for r in oracles
     )
+
+
+def _oracle_metrics(rows: list[dict], key: str) -> str:
+    """The same for a table with a row per (setting, metric) (compliant-hand Table II): per
+    setting, each `success, <oracle>` row's pooled rate beside its `success` row's (the
+    recipe's controller, SL)."""
+    rate = {}
+    for r in rows:
+        m = re.match(r"\s*([0-9.]+) %", r["all"] or "")
+        if m and r["metric"].startswith("success"):
+            rate[(r[key], r["metric"])] = float(m[1])
+    out = []
+    for (setting, metric), v in rate.items():
+        if metric.startswith("success, "):
+            sl = rate.get((setting, "success"))
+            best = f" (best method {setting} sl {sl:.0f} %)" if sl is not None else ""
+            out.append(f"{setting} {metric.split(', ', 1)[1]} {v:.0f} %{best}")
+    return "; ".join(out) or "–"
 
 
 def _oracle_columns(rows: list[dict]) -> str:

@@ -98,6 +98,12 @@ train:
 eval:
   episodes_per_object: 30
   objects: [cylinder, hex_prism, elliptical_cylinder, square_prism, cuboid]
+  baselines:
+    # not in the paper, ceilings, as in Table III: each move by the true error (ground truth
+    # ends the episode), and the same aim off by the primitive's own TCN's held-out mean error,
+    # judged by its classifier as SL is (the gap to SL is the policy's share)
+    - {name: oracle, label: oracle}
+    - {name: oracle, label: oracle_tcn, params: {noise_from: tcn, classifier: insertion_classifier}}
 
 report:
   reference: compliant_hand_table_ii

@@ -1,10 +1,11 @@
 name: collaborative_table_i
 description: "KUKA iiwa under Cartesian impedance (K = 400 N/m, 2 N\xB7m/rad; D =\
   \ 2\u221AK), steel peg in a steel hole (0.04 mm total clearance) on a ring of box\
-  \ primitives. Collect: 15 demonstrations, reference tilted ~ U[-20, 20] deg about\
-  \ x and y, spiral search, then a simulated teacher at 100 N/m and 0.5 N\xB7m/rad.\
-  \ Train: GMM over (wrench, omega), K = 1\u202620 by BIC. Eval: 50 trials per scheme,\
-  \ tilts on a 5 x 10 grid over [-20, 20] deg, 20 s each."
+  \ primitives. Collect: 15 completed demonstrations, reference tilted ~ U[-20, 20]\
+  \ deg about x and y, spiral search, then a simulated teacher at 100 N/m and 0.5\
+  \ N\xB7m/rad. Train: GMM over (wrench, omega), K = 1\u202620 by BIC. Eval: 50 trials\
+  \ per scheme, tilts on a 5 x 5 grid over [-20, 20] deg (each point twice, the hole's\
+  \ own orientation among them), 20 s each."
 seed: 0
 kind:
   name: collaborative
@@ -14,13 +15,14 @@ kind:
     perturbation_deg: 20.0
     eval_grid:
     - 5
-    - 10
+    - 5
     eval_range_deg: 20.0
     hole_offset_mm: 2.0
     demo_stiffness_n_m: 100.0
     demo_stiffness_nm_rad: 0.5
     tare_sensor: true
     teacher_grip: flange
+    held_mm: 50.0
     push_force_n: 2.0
     settle_s: 8.0
     start_height_mm: 5.0
@@ -90,7 +92,7 @@ controller:
   params:
     model: gmm
 collect:
-  episodes_per_object: 15
+  episodes_per_object: 25
   policy:
     name: teacher
     label: null
@@ -116,6 +118,8 @@ train:
       n_init: 1
       objects: []
       completed_only: true
+      demonstrations: 15
+      decimate: 10
   from_recipe: null
 eval:
   episodes_per_object: 50

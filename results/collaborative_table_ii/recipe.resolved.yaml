@@ -1,7 +1,8 @@
 name: collaborative_table_ii
 description: 'As Table I''s recipe; 15 demonstrations on each pair, one GMM per pair;
-  eval on the wooden pair only (1.5 mm clearance, higher friction): 20 trials of D
-  with each model, tilts on a 4 x 5 grid over [-20, 20] deg.'
+  eval on the wooden pair only (1.5 mm clearance, higher friction): 25 trials of D
+  with each model, tilts on a 5 x 5 grid over [-20, 20] deg (the hole''s own orientation
+  among them; the paper ran 20, which no odd-sided grid gives).'
 seed: 0
 kind:
   name: collaborative
@@ -10,7 +11,7 @@ kind:
     control_hz: 100.0
     perturbation_deg: 20.0
     eval_grid:
-    - 4
+    - 5
     - 5
     eval_range_deg: 20.0
     hole_offset_mm: 2.0
@@ -18,11 +19,12 @@ kind:
     demo_stiffness_nm_rad: 0.5
     tare_sensor: true
     teacher_grip: flange
+    held_mm: 50.0
     push_force_n: 2.0
     settle_s: 8.0
     start_height_mm: 5.0
     collapse_deg: 60.0
-    aligned_deg: 5.0
+    aligned_deg: 6.0
     full_depth_mm: 20.0
     trial_s: 20.0
     max_angular_speed_rad_s: 1.0
@@ -88,7 +90,7 @@ controller:
   params:
     model: gmm_steel
 collect:
-  episodes_per_object: 15
+  episodes_per_object: 25
   policy:
     name: teacher
     label: null
@@ -115,6 +117,8 @@ train:
       objects:
       - steel_peg
       completed_only: true
+      demonstrations: 15
+      decimate: 10
   - name: gmm
     label: gmm_wood
     params:
@@ -124,9 +128,11 @@ train:
       objects:
       - wooden_peg
       completed_only: true
+      demonstrations: 15
+      decimate: 10
   from_recipe: null
 eval:
-  episodes_per_object: 20
+  episodes_per_object: 25
   objects:
   - wooden_peg
   baselines:
