@@ -8,7 +8,9 @@ import subprocess
 import sys
 
 import pytest
+import yaml
 
+from insertctl import parts
 from tests.conftest import ROOT
 
 PAGES = sorted((ROOT / "docs").rglob("*.md"))
@@ -62,9 +64,12 @@ def test_every_committed_result_table_is_shown_in_the_docs():
     runs = [m.split("/")[1] for m in _tracked("results/*/manifest.json") if m.count("/") == 2]
     assert len(runs) >= 10  # the three papers' tables and the quickstart
     tables = []
-    for run in runs:  # a run's own table, named after it (the glance loop's generic one else)
+    for run in runs:  # a run's own table, named after it (its kind's generic one else)
         own = f"results/{run}/tables/{run}.md"
-        tables.append(own if (ROOT / own).is_file() else f"results/{run}/tables/insertion.md")
+        if not (ROOT / own).is_file():
+            kind = yaml.safe_load((ROOT / "results" / run / "recipe.resolved.yaml").read_text())["kind"]["name"]  # fmt: skip
+            own = f"results/{run}/tables/{parts.EPISODE_KINDS.get(kind).load().default_table}.md"
+        tables.append(own)
     missing = [t for t in tables if t not in included]
     assert not missing, missing
     assert "results/fidelity.md" in included
