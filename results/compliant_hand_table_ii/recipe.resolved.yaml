@@ -208,7 +208,21 @@ eval:
   - elliptical_cylinder
   - square_prism
   - cuboid
-  baselines: []
+  baselines:
+  - name: oracle
+    label: oracle
+    params:
+      classifier: null
+      noise_mm: 0.0
+      noise_deg: 0.0
+      noise_from: null
+  - name: oracle
+    label: oracle_tcn
+    params:
+      classifier: insertion_classifier
+      noise_mm: 0.0
+      noise_deg: 0.0
+      noise_from: tcn
 report:
   reference: compliant_hand_table_ii
   figures: true
