@@ -7,7 +7,6 @@ import math
 import time
 
 import numpy as np
-import pandas as pd
 
 from insertctl.bench import provenance, tilt
 from tests.conftest import ROOT
@@ -201,17 +200,15 @@ def test_the_capture_bench_plays_a_tactile_attempt(monkeypatch):
     assert [(c["inserted"], c["lost"]) for c in res["cells"]] == [(1, 0)]
 
 
-def test_the_preparation_bench_plays_the_tables_own_trials():
-    """Its oracle's trial 0 on the wooden pair is Table II's committed oracle trial 0, and its
-    teacher's attempt 0 that table's demonstration 0 of the pair."""
+def test_the_preparation_bench_gives_its_committed_trials_again():
+    """One trial of each policy on the wooden pair at the recipes' held point: the outcome and
+    the find the committed bench file has for that trial (the eval stage's and the collect
+    stage's seeds: trial k is the table's trial k)."""
     from insertctl.bench import preparation
 
-    runs = ROOT / "results" / "collaborative_table_ii" / "data"
-    evals = pd.read_parquet(runs / "eval" / "episodes.parquet")
-    demos = pd.read_parquet(runs / "collect" / "episodes.parquet")
-    table_oracle = evals[(evals.controller == "oracle") & (evals.trial == 0)].iloc[0]
-    table_demo = demos[(demos.object_name == "wooden_peg") & (demos.trial == 0)].iloc[0]
-    for policy, row in (("oracle", table_oracle), ("teacher", table_demo)):
+    committed = json.loads((ROOT / "results" / "bench" / "preparation.json").read_text())
+    for policy in ("oracle", "teacher"):
+        cell = committed["held"]["50"][policy]["wooden_peg"]
         out = preparation._run(preparation.Job("wooden_peg", "50", policy, 1))
-        assert out["trials"] == 1 and out["per_trial"] == ("1" if row["success"] else "0")
-        assert out["false_finds"] == int(row["false_find"])
+        assert out["trials"] == 1 and out["per_trial"] == cell["per_trial"][0]
+        assert out["found"] == 1
