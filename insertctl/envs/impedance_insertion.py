@@ -6,7 +6,7 @@ the reference orientation tilted by its grid point, or by `options["tilt_deg"]`)
 spiral search; then each step is one control period (`kind.params.control_hz`, 100 Hz): the
 action is the corrective angular velocity ω̂ of the reference orientation (rad/s, world frame,
 bounded by `max_angular_speed_rad_s` in each axis and in norm), the arm keeps its gentle push
-at the x-y where the search left the tip. The observation is the wrist's contact wrench φ
+and the x-y where the search left the held point (`held_mm`). The observation is the wrist's contact wrench φ
 (Fx, Fy, Fz in N, Tx, Ty, Tz in N·m, base frame, about the flange, as the sensor reads it), and
 with `observe_axis_error=True` the true rotation vector from the peg's axis to the hole's
 (rad; off by default: the paper's controller does not see it).
