@@ -243,7 +243,7 @@ def show_tactile(
     comp, method = _controller(loaded, controller_index, out, variant)
     task = _eval_task(loaded, object_name, controller_index, trial)
     worker = TactileInsertionWorker(loaded.recipe, loaded.objects, [], {})
-    worker.built = [(comp.key, method)] * (controller_index + 1)
+    worker.built = [(comp.key, method)] * (controller_index + 1)  # the task reads its own index
     rig = worker._rig(object_name)
     print(f"eval trial {trial}: {object_name}, method {comp.key} "
           f"({loaded.recipe.kind.params.setting}, clearance {loaded.recipe.scene.hole.clearance_for(loaded.objects[object_name]):g} mm)")  # fmt: skip
@@ -286,7 +286,7 @@ def show_tactile_pose(
     comp, estimator = _controller(loaded, controller_index, out, variant)
     task = _eval_task(loaded, object_name, controller_index, trial)
     worker = TactilePoseWorker(loaded.recipe, loaded.objects, [], {})
-    worker.controllers = [(comp.key, estimator)] * (controller_index + 1)
+    worker.controllers = [(comp.key, estimator)] * (controller_index + 1)  # (as above)
     print(f"eval trial {trial}: {object_name}, estimator {comp.key}: "
           f"{worker.p.pairs_per_episode} displaced grasps")  # fmt: skip
     rig, dt = worker.rig, loaded.recipe.physics.timestep_s
