@@ -200,6 +200,8 @@ def test_found_means_part_of_the_end_face_is_below_the_top_inside_the_hole(monke
     assert C.end_face_in_hole(scene(down, [0, 0, -0.001]))  # upright, 1 mm in
     assert not C.end_face_in_hole(scene(down, [0.02, 0, -0.0001]))  # beside the hole, sunk
     assert not C.end_face_in_hole(scene(down, [0, 0, 0.0005]))  # over it, not in
+    # resting flat across the rim, sunk 10 µm into the board as a contact does: not in
+    assert not C.end_face_in_hole(scene(down, [0.012, 0, -1e-5]))
     # tilted, the low edge 2 mm into the hole, 4 mm inside its wall: in
     low_y = -(r - m) * math.cos(tilt) - m * math.sin(tilt)  # the lowest point's y from the tip
     assert C.end_face_in_hole(scene(tilted, [0, -0.004 - low_y, drop - 0.002]))

@@ -137,13 +137,19 @@ _DISC = np.concatenate(  # points of a unit disc: its centre, and rings out to t
 )
 
 
+FOUND_DEPTH_M = 1e-4  # deeper than the contact's own sinking into the board (µm here)
+
+
 def end_face_in_hole(scene) -> bool:
     """Ground truth of "found" (Fig. 4, right: some part of the peg has fallen into the hole):
     some point of the peg's end face (sampled on rings, 5° apart on the rim, as Bullet
-    collides it: `_face_points`) is below the board's top and inside the hole's circle."""
+    collides it: `_face_points`) is inside the hole's circle and more than `FOUND_DEPTH_M`
+    below the board's top (a face resting on the board sinks micrometres into it, and over
+    the hole's edge its points are then below the top too)."""
     points = _face_points(scene, _DISC)
     off = np.hypot(points[:, 0] - scene.hole_xy[0], points[:, 1] - scene.hole_xy[1])
-    return bool(np.any((points[:, 2] < scene.top_z) & (off < scene.hole_radius)))
+    below = points[:, 2] < scene.top_z - FOUND_DEPTH_M
+    return bool(np.any(below & (off < scene.hole_radius)))
 
 
 def held_xy(scene, p: CollaborativeParams) -> np.ndarray:

@@ -155,6 +155,7 @@ def fit_gmm(samples, params) -> dict:
         "n_samples": len(data),
         "n_demonstrations": int(rows["episode_id"].nunique()),
         "n_attempts": attempts,  # up to the last one used; the failed ones left out
+        "episodes": sorted(int(e) for e in rows["episode_id"].unique()),  # those fitted on
         "objects": sorted(set(rows["object_name"])),
         **decimated,
         **omega_stats(data[:, 6:]),

@@ -122,8 +122,10 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     text += to_markdown(table) + _legend(
         reference, r.kind.params.trial_s, r.kind.params.collapse_deg, list(table["scheme"])
     )
-    collected = read_table(ctx.rows_path("collect"), COLLECT_REMEDY)
-    text += _demonstrations(models, r.kind.params) + _aims(models, collected)
+    collect_rows = ctx.rows_path("collect")
+    collected = read_table(collect_rows, COLLECT_REMEDY) if collect_rows.exists() else None
+    text += _demonstrations(models, r.kind.params)
+    text += _aims(models, collected) if collected is not None else ""
     text += _preparation(r.kind.params)
     if len(verdicts):
         text += "\n## Claims\n\n" + to_markdown(verdicts)
@@ -171,17 +173,20 @@ def _demonstrations(models: dict, p) -> str:
 
 
 def _aims(models: dict, collected: pd.DataFrame) -> str:
-    """Where the teacher's ω and each GMM's regression aim on the completed demonstrations of
-    the GMM's objects (`aim_cos`): whether the map learned to turn the peg towards the axis on
-    the very states it was fitted on."""
+    """Where the teacher's ω and each GMM's regression aim on the demonstrations it was fitted
+    on (`aim_cos`; a model that does not list them: the completed ones of its objects):
+    whether the map learned to turn the peg towards the axis on the very states it learned."""
     from insertctl.model.gmm import PHI, ConditionalGMM
 
-    done = collected[collected["episode_success"].astype(bool)]
     said = []
     for label, m in models.items():
         if not isinstance(m, dict) or "means" not in m:
             continue
-        demos = done[done["object_name"].isin(m.get("objects", []))]
+        if "episodes" in m:
+            demos = collected[collected["episode_id"].isin(m["episodes"])]
+        else:
+            done = collected[collected["episode_success"].astype(bool)]
+            demos = done[done["object_name"].isin(m.get("objects", []))]
         teacher = aim_cos(demos)
         if not np.isfinite(teacher):
             continue
@@ -194,7 +199,7 @@ def _aims(models: dict, collected: pd.DataFrame) -> str:
         )
     if not said:
         return ""
-    return f"aim_cos on the completed demonstrations: {'; '.join(said)}.\n"
+    return f"aim_cos on the demonstrations each GMM was fitted on: {'; '.join(said)}.\n"
 
 
 def _preparation(p) -> str:
