@@ -14,6 +14,7 @@ from insertctl.envs.impedance_insertion import ImpedanceInsertionEnv, scheme_pol
 from insertctl.episodes.glance_episode import run_episode
 from insertctl.episodes.kind import build_controllers
 from insertctl.recipe.loader import Loaded
+from insertctl.scene.camera import pads_beside, rgb_frame
 from insertctl.scene.scene import InsertionScene
 from insertctl.stages import Context, load_models, stage_tasks
 
@@ -40,8 +41,6 @@ class _Recorder:
 
     def grab(self):
         from PIL import Image
-
-        from insertctl.scene.camera import rgb_frame
 
         c = self.scene.client
         # colours tell the object (blue) from the hand (grey) and the board (wood)
@@ -206,14 +205,6 @@ def _replay(worker, play, task, client, dt: float, grab, tick, fps: float):
         worker.close()
 
 
-def _pads_beside(scene: np.ndarray, pads) -> np.ndarray:
-    """The scene's frame with both pads' images (twice their stored size) stacked beside it."""
-    side = np.concatenate([np.kron(im, np.ones((2, 2, 1), np.uint8)) for im in pads], axis=0)
-    canvas = np.zeros((scene.shape[0], side.shape[1], 3), np.uint8)
-    canvas[: min(side.shape[0], scene.shape[0])] = side[: scene.shape[0]]
-    return np.concatenate([scene, canvas], axis=1)
-
-
 def _eval_task(loaded: Loaded, object_name: str, controller_index: int, trial: int):
     """The eval stage's own task: the same id and seeds, so the same episode."""
     (task,) = [
@@ -238,7 +229,6 @@ def show_tactile(
     peg's depth below the board's top and its tilt), each read of the in-hand pose (true, estimated), the outcome;
     `record`: a GIF of the gripper and the peg with both pads' images beside them."""
     from insertctl.episodes.tactile_insertion import TactileInsertionWorker
-    from insertctl.scene.camera import rgb_frame
 
     comp, method = _controller(loaded, controller_index, out, variant)
     task = _eval_task(loaded, object_name, controller_index, trial)
@@ -250,7 +240,7 @@ def show_tactile(
 
     def grab():
         scene = rgb_frame(rig.c, list(rig.peg_state().centre), distance=0.3)
-        return _pads_beside(scene, worker.images(rig, object_name, None)[0])
+        return pads_beside(scene, worker.images(rig, object_name, None)[0])
 
     def tick(t_s: float) -> None:
         if round(t_s / 0.5, 6) % 1 == 0:
@@ -281,7 +271,6 @@ def show_tactile_pose(
     line the commanded displacement, the in-hand pose pad 0 reports, the estimator's estimate
     and its error; `record`: a GIF of the gripper and the peg with both pads' images."""
     from insertctl.episodes.tactile_pose import TactilePoseWorker
-    from insertctl.scene.camera import rgb_frame
 
     comp, estimator = _controller(loaded, controller_index, out, variant)
     task = _eval_task(loaded, object_name, controller_index, trial)
@@ -295,7 +284,7 @@ def show_tactile_pose(
         peg = rig.c.getBasePositionAndOrientation(rig.pegs[object_name][0])[0]
         scene = rgb_frame(rig.c, list(peg), distance=0.25)
         views = rig.gripper.pad_views(rig.pegs[object_name][0])
-        return _pads_beside(scene, worker.imager.pair(object_name, views, None))
+        return pads_beside(scene, worker.imager.pair(object_name, views, None))
 
     (record_, rows), frames = _replay(worker, worker.run, task, rig.c, dt, grab if record else None, None, 10.0)  # fmt: skip
     for row in rows:

@@ -35,7 +35,7 @@ from insertctl.episodes.tactile_insertion import TactileInsertionWorker
 from insertctl.episodes.tactile_pose import pose_params
 from insertctl.episodes.task import EpisodeTask
 from insertctl.recipe.loader import Loaded
-from insertctl.scene.camera import rgb_frame
+from insertctl.scene.camera import pads_beside, rgb_frame
 from insertctl.scene.insertion_rig import Descent
 from insertctl.scene.scene import InvalidEpisode
 
@@ -157,11 +157,7 @@ class TactileInsertionEnv(gymnasium.Env):
             return None
         peg = self.rig.peg_state().centre
         scene = rgb_frame(self.rig.c, list(peg), distance=0.3)
-        pads = self.worker.images(self.rig, self.name, None)[0]  # both pads, noiseless
-        side = np.concatenate([np.kron(im, np.ones((2, 2, 1), np.uint8)) for im in pads], axis=0)
-        canvas = np.zeros((scene.shape[0], side.shape[1], 3), np.uint8)
-        canvas[: min(side.shape[0], scene.shape[0])] = side[: scene.shape[0]]
-        return np.concatenate([scene, canvas], axis=1)
+        return pads_beside(scene, self.worker.images(self.rig, self.name, None)[0])  # noiseless
 
     def close(self) -> None:
         self.worker.close()

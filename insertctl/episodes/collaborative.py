@@ -437,7 +437,6 @@ class CollaborativeWorker:
             tilt = np.asarray(tilt_deg, dtype=float)
         scene.sensor_rng = np.random.default_rng(init_rng.integers(2**63))  # same for every scheme
         scene.place_hole(offset)
-        scene.found_in_hole = False
         return scene, perturbed_by(scene, *np.radians(tilt)), offset, tilt, run_rng
 
     def run(self, task) -> tuple[dict, list[dict]]:

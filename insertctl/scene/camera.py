@@ -21,3 +21,11 @@ def rgb_frame(
         width, height, view, proj, renderer=client.ER_TINY_RENDERER
     )
     return np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))[:, :, :3]
+
+
+def pads_beside(frame: np.ndarray, pads) -> np.ndarray:
+    """A scene frame with both pads' images (twice their stored size) stacked beside it."""
+    side = np.concatenate([np.kron(im, np.ones((2, 2, 1), np.uint8)) for im in pads], axis=0)
+    canvas = np.zeros((frame.shape[0], side.shape[1], 3), np.uint8)
+    canvas[: min(side.shape[0], frame.shape[0])] = side[: frame.shape[0]]
+    return np.concatenate([frame, canvas], axis=1)
