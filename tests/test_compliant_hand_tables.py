@@ -444,13 +444,19 @@ def test_the_hand_study_joins_one_row_per_setting_from_each_settings_tables(tmp_
 
     from insertctl.report.compliant_hand import hand_study_join
 
-    def setting(name, hand, primitive, pos, success, invalid, explore):
+    def setting(name, hand, primitive, pos, success, invalid, explore, oracles=False):
         tables = tmp_path / name / "tables"
         tables.mkdir(parents=True)
-        pd.DataFrame({
+        rows = {
             "controller": ["sl", "sl"], "object": ["cylinder", "all"],
             "success": ["x", success], "success_%": [0.0, 10.0], "invalid": [0, invalid],
-        }).to_csv(tables / "compliant_hand_hand_study.csv", index=False)  # fmt: skip
+        }  # fmt: skip
+        if oracles:  # the ceilings' rows come first: the SL row is found by its label
+            rows = {k: [*v] for k, v in rows.items()}
+            for label, cell in (("oracle", "100 % [98, 100]"), ("oracle_tcn", "40 % [32, 48]")):
+                for key, value in zip(rows, (label, "all", cell, 50.0, 0), strict=True):
+                    rows[key].insert(0, value)
+        pd.DataFrame(rows).to_csv(tables / "compliant_hand_hand_study.csv", index=False)
         summary = {"hand": hand, "primitive": primitive, "loc_pos_err_mm": pos,
                    "tilt_median_deg": 1.5, "tilt_p90_deg": 4.0}  # fmt: skip
         if explore is not None:
@@ -466,7 +472,7 @@ def test_the_hand_study_joins_one_row_per_setting_from_each_settings_tables(tmp_
     )
     variants = [
         setting("rigid_vertical_press", "rigid_holder", "vertical_press", 7.4, "9 % [6, 15]", 0, None),
-        setting("seated_finger_perturbations", "model_o", "finger_perturbations", 7.6, "12 % [8, 18]", 1, 3.0),
+        setting("seated_finger_perturbations", "model_o", "finger_perturbations", 7.6, "12 % [8, 18]", 1, 3.0, oracles=True),
     ]  # fmt: skip
     table = hand_study_join(parent, variants).set_index("setting")
     assert list(table.index) == ["rigid_vertical_press", "seated_finger_perturbations"]
@@ -475,5 +481,12 @@ def test_the_hand_study_joins_one_row_per_setting_from_each_settings_tables(tmp_
     assert (row["sl_success"], row["invalid"]) == ("12 % [8, 18]", 1)
     assert (row["explore_tilt_median_deg"], row["explore_tilt_p90_deg"]) == (3.0, 6.0)
     assert np.isnan(table.loc["rigid_vertical_press", "explore_tilt_median_deg"])
+    # the ceilings beside SL, where the setting ran them; none where it did not
+    assert (row["oracle_success"], row["oracle_tcn_success"]) == (
+        "100 % [98, 100]",
+        "40 % [32, 48]",
+    )
+    assert pd.isna(table.loc["rigid_vertical_press", "oracle_success"])
     md = (parent_tables / "compliant_hand_hand_study.md").read_text()
+    assert "oracle_success, oracle_tcn_success: not in the paper" in md
     assert "| seated_finger_perturbations | model_o | finger_perturbations |" in md

@@ -514,7 +514,11 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
     for ctx in variants:
         t = pd.read_csv(ctx.run.tables / "compliant_hand_hand_study.csv")
         s = pd.read_csv(ctx.run.tables / "summary.csv").iloc[0]
-        pooled = t[(t["object"] == "all")].iloc[0]
+        pooled_all = t[t["object"] == "all"].set_index("controller")
+        pooled = pooled_all.loc["sl"] if "sl" in pooled_all.index else pooled_all.iloc[0]
+        ceilings = {
+            f"{c}_success": pooled_all.loc[c, "success"] for c in pooled_all.index if is_ceiling(c)
+        }
         rows.append({
             "setting": ctx.variant,
             "hand": s["hand"],
@@ -529,6 +533,7 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
             "sl_success": pooled["success"],
             "sl_success_%": pooled["success_%"],
             "invalid": int(pooled["invalid"]),
+            **ceilings,
             "tilt_median_deg": s.get("tilt_median_deg", math.nan),
             "tilt_p90_deg": s.get("tilt_p90_deg", math.nan),
             "explore_tilt_median_deg": s.get("explore_tilt_median_deg", math.nan),
@@ -546,6 +551,12 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
         "(median and 90th percentile over the collected glances); explore_tilt: the largest "
         "further turn in the grasp during each glance's exploration (the same statistics).\n"
     )
+    if any(c.endswith("_success") and c != "sl_success" for c in table.columns):
+        text += (
+            "oracle_success, oracle_tcn_success: not in the paper, ceilings over the same starts "
+            "as SL: each move by the object's true error, and off by the setting's own TCN's "
+            "held-out mean error (each setting's table says the noise); ground truth ends both.\n"
+        )
     write_text(tables / "compliant_hand_hand_study.md", text)
     return table
 

@@ -9,7 +9,8 @@ description: >-
   Hand study: rigid holder against model_o (seated on the palm; fingertip grasp 15 mm below
   it; seated on soft pads), vertical press and finger perturbations; 180 collected glances and 60 held-out ones per
   object (about a sixth of Table II's collection, so that seven settings fit in one run), SL
-  over 30 episodes per object as in Table II; the same for every setting.
+  over 30 episodes per object as in Table II, beside the oracle from the true error and from
+  the setting's TCN's error; the same for every setting.
 seed: 4
 
 scene:
@@ -60,6 +61,13 @@ train:
 
 eval:
   episodes_per_object: 30
+  baselines:
+    # not in the paper, ceilings, as in Tables II and III: each move by the true error, and the
+    # same aim off by the setting's own TCN's held-out mean error; ground truth ends both, as
+    # it ends SL here (the gap to SL is the policy's share, the gap to the oracle the
+    # localisation's)
+    - {name: oracle, label: oracle}
+    - {name: oracle, label: oracle_tcn, params: {noise_from: tcn}}
 
 report:
   reference: compliant_hand_hand_study
