@@ -17,6 +17,8 @@ from typing import Annotated
 
 import typer
 
+from insertctl import KERNEL_MODES
+
 app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
@@ -556,6 +558,10 @@ def main() -> None:
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, terminate)
+    mode = os.environ.get("INSERTCTL_KERNELS", "native")
+    if mode not in KERNEL_MODES:
+        typer.echo(f"INSERTCTL_KERNELS: unknown mode {mode!r} (one of: {', '.join(KERNEL_MODES)})", err=True)  # fmt: skip
+        sys.exit(2)
     try:
         app(standalone_mode=True)
     except SystemExit as exc:

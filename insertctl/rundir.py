@@ -73,13 +73,24 @@ def versions() -> dict:
 
 
 def kernels() -> dict:
-    """The CPU kernels the numbers came from: numpy's OpenBLAS (the architecture it picked,
-    and OPENBLAS_CORETYPE where set) and, where torch is loaded, its CPU capability. Two runs
+    """The CPU kernels the numbers came from: the mode (INSERTCTL_KERNELS), numpy's OpenBLAS
+    (the architecture it picked, and OPENBLAS_CORETYPE where set) and its SIMD level, and,
+    where torch is loaded, its CPU capability and oneDNN's and MKL's switches where set. Two runs
     on different kernels can differ in their last bits, and through contact and training by
     more: `insertctl compare` says so beside its verdict."""
     import sys
 
-    out: dict = {"openblas_coretype": os.environ.get("OPENBLAS_CORETYPE")}
+    out: dict = {
+        "openblas_coretype": os.environ.get("OPENBLAS_CORETYPE"),
+        "mode": os.environ.get("INSERTCTL_KERNELS", "native"),
+    }
+    try:  # numpy's best SIMD level in use (its runtime dispatch; AVX-512 ones can be disabled)
+        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+        used = [t for t in __cpu_dispatch__ if __cpu_features__.get(t)]
+        out["numpy_simd"] = used[-1] if used else "baseline"
+    except Exception:  # noqa: BLE001 - a record, never a reason to fail a run
+        pass
     try:
         from threadpoolctl import threadpool_info
 
@@ -93,6 +104,10 @@ def kernels() -> dict:
             out["torch_cpu"] = torch.backends.cpu.get_cpu_capability()
         except Exception:  # noqa: BLE001 - a record, never a reason to fail a run
             out["torch_cpu"] = None
+        # oneDNN's and MKL's dispatch have no query: the switches they were started with
+        for name in ("ONEDNN_MAX_CPU_ISA", "MKL_CBWR"):
+            if name in os.environ:
+                out[name.lower()] = os.environ[name]
     return out
 
 

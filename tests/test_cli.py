@@ -133,3 +133,15 @@ def test_show_replays_the_eval_episode_of_the_table(tmp_path):
     assert json.loads((tmp_path / "quickstart" / "models" / "dfc_gain.json").read_text())[
         "kp_mm_per_n"
     ]
+
+
+def test_an_unknown_kernel_mode_is_an_error_naming_the_variable():
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "INSERTCTL_KERNELS": "fast"}
+    code = "from insertctl.cli import main; main()"
+    out = subprocess.run([sys.executable, "-c", code, "objects"], env=env, capture_output=True, text=True)  # fmt: skip
+    assert out.returncode == 2
+    assert out.stderr.strip() == "INSERTCTL_KERNELS: unknown mode 'fast' (one of: native, portable)"

@@ -157,6 +157,13 @@ def test_runs_on_other_cpu_kernels_are_named_beside_the_verdict(tmp_path):
     manifest["stages"]["collect"]["kernels"] = {"openblas": "Haswell", "openblas_coretype": "Haswell"}  # fmt: skip
     (b / "manifest.json").write_text(json.dumps(manifest))
     assert "note:" not in _compare(a, b).output
+    # a figure one manifest does not record (an older one) is unknown, not a difference
+    manifest["stages"]["collect"]["kernels"] |= {"mode": "native", "numpy_simd": "AVX512_ICL"}
+    (b / "manifest.json").write_text(json.dumps(manifest))
+    assert "note:" not in _compare(a, b).output
+    manifest["stages"]["collect"]["kernels"]["openblas"] = "Zen"
+    (b / "manifest.json").write_text(json.dumps(manifest))
+    assert "(openblas Haswell / Zen)" in _compare(a, b).output
 
 
 def test_insertctl_asks_openblas_for_one_set_of_kernels_on_every_avx2_machine():
@@ -178,3 +185,42 @@ def test_insertctl_asks_openblas_for_one_set_of_kernels_on_every_avx2_machine():
     out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
     kept, used = out.stdout.split()
     assert kept == "Prescott" and used != "Haswell", out.stderr  # OpenBLAS names it its way
+
+
+def test_portable_kernels_hold_every_library_to_avx2_and_keep_a_users_own_switch():
+    """INSERTCTL_KERNELS=portable: numpy's SIMD loops, torch's own kernels, oneDNN and MKL are
+    asked for what every AVX2 CPU runs (set before they load), as the manifest's record says;
+    a switch the user set is kept; native leaves numpy and torch their best."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    flags = open("/proc/cpuinfo").read().split()
+    if not ("avx2" in flags and "fma" in flags):
+        pytest.skip("the switches act on x86-64 CPUs with AVX2 and FMA")
+    from insertctl import PORTABLE
+
+    probe = (
+        "import json, insertctl, numpy, torch; from insertctl.rundir import kernels; "
+        "print(json.dumps(kernels()))"
+    )
+    base = {k: v for k, v in os.environ.items() if k not in PORTABLE and k != "INSERTCTL_KERNELS"}
+
+    def record(**env):
+        out = subprocess.run([sys.executable, "-c", probe], env={**base, **env},
+                             capture_output=True, text=True, check=True)  # fmt: skip
+        return json.loads(out.stdout)
+
+    portable = record(INSERTCTL_KERNELS="portable")
+    assert portable["mode"] == "portable"
+    assert portable["torch_cpu"] == "AVX2"
+    assert (portable["onednn_max_cpu_isa"], portable["mkl_cbwr"]) == ("AVX2", "COMPATIBLE")
+    assert "512" not in portable["numpy_simd"] and portable["numpy_simd"] != "X86_V4"
+    assert portable["openblas"] == "Haswell"
+    kept = record(INSERTCTL_KERNELS="portable", MKL_CBWR="AVX2")
+    assert kept["mkl_cbwr"] == "AVX2" and kept["torch_cpu"] == "AVX2"
+    native = record()
+    assert native["mode"] == "native" and "onednn_max_cpu_isa" not in native
+    if "avx512f" in flags:  # the CPU's best where it has more than AVX2
+        assert native["torch_cpu"].startswith("AVX512")

@@ -1,4 +1,4 @@
-"""python -m insertctl.bench [--only glance_loop|scale|collaborative|tactile|glances|hold|tilt|rl|capture|carry|envs|preparation]: every bench, in one run."""
+"""python -m insertctl.bench [--only glance_loop|scale|collaborative|tactile|glances|hold|tilt|rl|capture|carry|envs|preparation|kernels]: every bench, in one run."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from insertctl.bench import (
     glance_loop,
     glances,
     hold,
+    kernels,
     preparation,
     rl,
     scale,
@@ -33,6 +34,7 @@ BENCHES = {
     "carry": carry.main,
     "envs": envs.main,
     "preparation": preparation.main,
+    "kernels": kernels.main,
 }
 
 

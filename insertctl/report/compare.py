@@ -277,8 +277,9 @@ def kernel_differences(a: Path, b: Path) -> list[str]:
         ka, kb = sa[stage].get("kernels"), (sb.get(stage) or {}).get("kernels")
         if not (ka and kb):
             continue
-        # the kernels used, not how they were asked for (OPENBLAS_CORETYPE set or not)
-        keys = sorted((set(ka) | set(kb)) - {"openblas_coretype"})
+        # the kernels used, not how they were asked for (OPENBLAS_CORETYPE set or not); a
+        # figure only one side recorded (an older manifest) is unknown, not different
+        keys = sorted((set(ka) & set(kb)) - {"openblas_coretype"})
         diff = ", ".join(f"{k} {ka.get(k)} / {kb.get(k)}" for k in keys if ka.get(k) != kb.get(k))
         if diff:
             out.append(f"note: {stage} ran on other CPU kernels ({diff})")
