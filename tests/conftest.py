@@ -2,6 +2,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -112,3 +113,29 @@ def assert_sb3_trains_unchanged(algorithm: str, env, steps: int, **kwargs) -> No
         assert env.action_space.contains(action)
     finally:
         env.close()
+
+
+def synthetic_glances(n, k, rng, inserted=None, signal=None, split="train"):
+    """n glances of k bins of noise, 5 per episode, on the cylinder; `signal="linear"` adds
+    the targets into three axes, so that the error can be read from the bins."""
+    obs = rng.normal(size=(n, k, 6)).astype(np.float32)
+    err = rng.uniform(-15, 15, size=(n, 3))
+    if signal == "linear":
+        obs[:, :, 0] += err[:, :1] / 5
+        obs[:, :, 1] += err[:, 1:2] / 5
+        obs[:, :, 5] += err[:, 2:3] / 4
+    ins = np.zeros(n, bool) if inserted is None else inserted
+    return pd.DataFrame(
+        {
+            "episode_id": np.arange(n) // 5,
+            "object_name": ["cylinder"] * n,
+            "split": [split] * n,
+            "contact": ~ins,
+            "inserted": ins,
+            "err_x_mm": err[:, 0],
+            "err_y_mm": err[:, 1],
+            "err_yaw_deg": err[:, 2],
+            "obs": [o.ravel().tolist() for o in obs],
+            "obs_bins": k,
+        }
+    )

@@ -7,6 +7,7 @@ import math
 import time
 
 import numpy as np
+import pandas as pd
 
 from insertctl.bench import provenance, tilt
 from tests.conftest import ROOT
@@ -212,3 +213,33 @@ def test_the_preparation_bench_gives_its_committed_trials_again():
         out = preparation._run(preparation.Job("wooden_peg", "50", policy, 1))
         assert out["trials"] == 1 and out["per_trial"] == cell["per_trial"][0]
         assert out["found"] == 1
+
+
+def test_the_localisation_bench_reads_the_bins_of_the_fits_glances():
+    """Ridge and trees on the bins of the TCN's own training glances (its validation episodes
+    left out) and scored on its held-out ones: where the bins carry the error linearly, ridge
+    finds it and the trees come near, both far below the mean's error."""
+    from insertctl.bench.localisation import _baselines
+    from insertctl.model.params import TCNParams
+    from tests.conftest import synthetic_glances
+
+    rng = np.random.default_rng(0)
+    train = synthetic_glances(600, 8, rng, signal="linear")
+    test = synthetic_glances(200, 8, rng, signal="linear", split="test")
+    test["episode_id"] += 1000
+    glances = pd.concat([train, test], ignore_index=True)
+    params = TCNParams(max_glances_per_object=None, test_glances=None)
+    model = {"validation_episodes": list(range(20)), "objects": ["cylinder"]}
+    out = _baselines(params, glances, model, seed=0)
+    assert out["mean"]["n"] == out["ridge"]["n"] == out["gbm"]["n"] == 200
+    # uniform errors over ±15 mm: the mean's planar error is about 11 mm
+    assert 9 < out["mean"]["pos_err_mm"] < 13
+    # x and y each read from 8 bins of unit noise at 1/5 per mm: 5/sqrt(8) = 1.8 mm per axis,
+    # a planar norm of about 2.2 mm, the floor the glances allow
+    assert 1.8 < out["ridge"]["pos_err_mm"] < 3.0
+    assert out["ridge"]["pos_err_mm"] < out["gbm"]["pos_err_mm"] < 0.6 * out["mean"]["pos_err_mm"]
+    # the validation episodes' glances are not learnt from: noise targets there change nothing
+    noisy = glances.copy()
+    noisy.loc[noisy["episode_id"] < 20, "err_x_mm"] = 1e3
+    again = _baselines(params, noisy, model, seed=0)["ridge"]
+    assert {k: v for k, v in again.items() if k != "fit_s"} == {k: v for k, v in out["ridge"].items() if k != "fit_s"}  # fmt: skip

@@ -17,6 +17,7 @@ from insertctl.recipe.loader import resolve, typed
 from insertctl.recipe.schema import Recipe
 from insertctl.scene.scene import InsertionScene
 from insertctl.units import mm_to_m
+from tests.conftest import synthetic_glances
 
 
 def make_recipe(obj="cylinder", hand="model_o", glance="finger_perturbations", **hand_params):
@@ -309,35 +310,11 @@ def test_the_rigid_holder_keeps_its_object_where_the_grasp_put_it():
 
 
 # ---- TCN and SL ----------------------------------------------------------------------------
-def _glances(n, k, rng, inserted=None, signal=None):
-    obs = rng.normal(size=(n, k, 6)).astype(np.float32)
-    err = rng.uniform(-15, 15, size=(n, 3))
-    if signal == "linear":
-        obs[:, :, 0] += err[:, :1] / 5
-        obs[:, :, 1] += err[:, 1:2] / 5
-        obs[:, :, 5] += err[:, 2:3] / 4
-    ins = np.zeros(n, bool) if inserted is None else inserted
-    return pd.DataFrame(
-        {
-            "episode_id": np.arange(n) // 5,
-            "object_name": ["cylinder"] * n,
-            "split": ["train"] * n,
-            "contact": ~ins,
-            "inserted": ins,
-            "err_x_mm": err[:, 0],
-            "err_y_mm": err[:, 1],
-            "err_yaw_deg": err[:, 2],
-            "obs": [o.ravel().tolist() for o in obs],
-            "obs_bins": k,
-        }
-    )
-
-
 def test_the_tcn_overfits_a_tiny_batch():
     from insertctl.model.params import TCNParams
-    from insertctl.model.tcn import TCNEstimator, _observations, fit_tcn
+    from insertctl.model.tcn import TCNEstimator, fit_tcn, observations
 
-    rows = _glances(40, 8, np.random.default_rng(0))
+    rows = synthetic_glances(40, 8, np.random.default_rng(0))
     # each glance twice, in other episodes: the validation episodes hold copies of training
     # glances, so early stopping keeps the memorising network
     twin = rows.copy()
@@ -350,8 +327,7 @@ def test_the_tcn_overfits_a_tiny_batch():
     est = TCNEstimator.from_model(model)
     train = rows[~rows["episode_id"].isin(model["validation_episodes"])]
     err = (
-        est.predict(_observations(train))
-        - train[["err_x_mm", "err_y_mm", "err_yaw_deg"]].to_numpy()
+        est.predict(observations(train)) - train[["err_x_mm", "err_y_mm", "err_yaw_deg"]].to_numpy()
     )
     # the training glances (noise, no signal) are memorised: far below the targets' spread
     assert model["curve"][-1]["train_loss"] < 0.05 * model["curve"][0]["train_loss"]
@@ -368,7 +344,7 @@ def test_the_classifier_separates_two_synthetic_classes_and_the_sl_action_undoes
 
     rng = np.random.default_rng(1)
     inside = rng.uniform(size=200) < 0.5
-    rows = _glances(200, 8, rng, inserted=inside, signal="linear")
+    rows = synthetic_glances(200, 8, rng, inserted=inside, signal="linear")
     obs = np.stack([np.asarray(o).reshape(8, 6) for o in rows["obs"]])
     obs[inside, :, 2] += 3.0  # inside the hole: no push-down force rise
     rows["obs"] = [o.ravel().tolist() for o in obs]
@@ -396,7 +372,7 @@ def test_the_early_stops_min_delta_ends_a_separable_classifiers_fit_sooner():
 
     rng = np.random.default_rng(1)
     inside = rng.uniform(size=160) < 0.5
-    rows = _glances(160, 8, rng, inserted=inside, signal="linear")
+    rows = synthetic_glances(160, 8, rng, inserted=inside, signal="linear")
     obs = np.stack([np.asarray(o).reshape(8, 6) for o in rows["obs"]])
     obs[inside, :, 2] += 3.0
     rows["obs"] = [o.ravel().tolist() for o in obs]
@@ -432,7 +408,7 @@ def test_the_classifiers_training_glances_are_capped_half_inside_and_even_over_o
 
     rng = np.random.default_rng(2)
     inside = rng.uniform(size=300) < 0.3  # about 90 inside, 210 on the surface
-    rows = _glances(300, 8, rng, inserted=inside)
+    rows = synthetic_glances(300, 8, rng, inserted=inside)
     rows["object_name"] = np.where(np.arange(300) < 200, "cylinder", "cuboid")
     params = TCNParams(task="classifier", channels=8, epochs=2, patience=2, train_glances=60)
     picked = classifier_glances(rows, params, np.random.default_rng(0))
@@ -456,7 +432,7 @@ def test_a_tcn_trains_on_each_objects_first_episodes_where_capped():
     from insertctl.model.params import TCNParams
     from insertctl.model.tcn import fit_tcn
 
-    rows = _glances(200, 8, np.random.default_rng(3))  # 5 glances per episode, 40 episodes
+    rows = synthetic_glances(200, 8, np.random.default_rng(3))  # 5 glances per episode, 40 episodes
     rows["object_name"] = np.where(np.arange(200) < 120, "cylinder", "cuboid")  # 24 and 16
     rows.loc[rows["episode_id"] == 1, "contact"] = False  # none of episode 1's glances count
     params = TCNParams(channels=8, epochs=1, patience=1, max_episodes_per_object=3)
@@ -526,13 +502,13 @@ def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
     """The test glances come object by object; a cap of 30 on the novel objects' 60 must
     score both (15 each), not the first one's 30."""
     from insertctl.model.params import TCNParams
-    from insertctl.model.tcn import TCNEstimator, _observations, fit_tcn
+    from insertctl.model.tcn import TCNEstimator, fit_tcn, observations
     from insertctl.stats import mean_interval
 
     rng = np.random.default_rng(2)
     inside = rng.uniform(size=150) < 0.5
-    rows = _glances(150, 8, rng, inserted=inside)
-    test = _glances(90, 8, rng, inserted=rng.uniform(size=90) < 0.3)
+    rows = synthetic_glances(150, 8, rng, inserted=inside)
+    test = synthetic_glances(90, 8, rng, inserted=rng.uniform(size=90) < 0.3)
     test["split"] = "test"
     test["object_name"] = np.repeat(["cylinder", "gum_box", "wire_roll"], 30)
     test["episode_id"] += 1000
@@ -555,7 +531,7 @@ def test_a_capped_test_set_spreads_over_every_object_not_the_first_collected():
     assert loc["n"] == int((~cylinder["inserted"]).sum()) and set(loc["per_object"]) == {"cylinder"}
     # the mean error's interval is clustered by the episodes the glances came from
     scored = cylinder[~cylinder["inserted"]]
-    err = TCNEstimator.from_model(model).predict(_observations(scored))
+    err = TCNEstimator.from_model(model).predict(observations(scored))
     err = err - scored[["err_x_mm", "err_y_mm", "err_yaw_deg"]].to_numpy()
     pos = np.hypot(err[:, 0], err[:, 1])
     assert loc["episodes"] == scored["episode_id"].nunique() >= 2

@@ -80,7 +80,8 @@ def build_tcn(arch: dict):
     return TCN()
 
 
-def _observations(rows) -> np.ndarray:
+def observations(rows) -> np.ndarray:
+    """The encoded glances of the rows: (glances, K bins, 6 wrench axes)."""
     k = int(rows["obs_bins"].iloc[0])
     return np.stack([np.asarray(o, dtype=np.float32).reshape(k, -1) for o in rows["obs"]])
 
@@ -140,22 +141,35 @@ def classifier_glances(train_all, params: TCNParams, rng: np.random.Generator):
     return pd.concat([inside, outside]).sort_index()
 
 
-def fit_tcn(glances, params: TCNParams) -> dict:
+def split_glances(glances, params: TCNParams):
+    """(training, held-out) glances of a fit, before the classifier's balancing: the training
+    split's first episodes per object, capped per object for localisation; the held-out
+    split's glances the task reads, all of them (the test figures choose among them)."""
     import pandas as pd
 
-    torch, nn = _torch()
-    set_threads(torch, params.threads)
-    torch.manual_seed(params.seed)
-    rng = np.random.default_rng(params.seed)
     split = glances["split"] if "split" in glances else pd.Series("train", index=glances.index)
     train_all = _select(
         _first_episodes(glances[split == "train"], params.max_episodes_per_object), params
     )
-    test_all = _select(glances[split == "test"], params)
+    if params.task == "localisation":
+        train_all = _cap_per_object(train_all, params.max_glances_per_object)
+    return train_all, _select(glances[split == "test"], params)
+
+
+def localisation_test(test_all, params: TCNParams, objects: list[str]):
+    """The held-out glances a localisation fit is scored on: those of the objects it learnt
+    (novel objects test the classifier), at most `test_glances`, evenly over the objects."""
+    return _even_over_objects(test_all[test_all["object_name"].isin(objects)], params.test_glances)
+
+
+def fit_tcn(glances, params: TCNParams) -> dict:
+    torch, nn = _torch()
+    set_threads(torch, params.threads)
+    torch.manual_seed(params.seed)
+    rng = np.random.default_rng(params.seed)
+    train_all, test_all = split_glances(glances, params)
     if params.task == "classifier":
         train_all = classifier_glances(train_all, params, rng)
-    else:
-        train_all = _cap_per_object(train_all, params.max_glances_per_object)
     if len(train_all) < 4:
         raise ValueError(f"tcn {params.task}: fewer than 4 training glances collected")
     # validation: whole episodes, so that glances of one episode are not on both sides
@@ -168,7 +182,7 @@ def fit_tcn(glances, params: TCNParams) -> dict:
     if is_val.all() or not is_val.any():
         is_val = np.zeros(len(train_all), bool)
         is_val[rng.choice(len(train_all), max(1, len(train_all) // 7), replace=False)] = True
-    x_all = _observations(train_all)
+    x_all = observations(train_all)
     mean = x_all[~is_val].reshape(-1, x_all.shape[2]).mean(axis=0)
     std = x_all[~is_val].reshape(-1, x_all.shape[2]).std(axis=0) + 1e-6
     if params.task == "localisation":
@@ -230,19 +244,19 @@ def fit_tcn(glances, params: TCNParams) -> dict:
     est = TCNEstimator(net, mean, std, y_mid, y_half, arch)
     test = test_all
     if params.task == "localisation":
-        # the held-out episodes of the objects it learnt (novel objects test the classifier)
-        test = test[test["object_name"].isin(model["objects"])]
-        test = _even_over_objects(test, params.test_glances)
+        test = localisation_test(test, params, model["objects"])
     if len(test):
-        model["test"] = _test_figures(est, test, params, model["objects"])
+        model["test"] = held_out_figures(est, test, params, model["objects"])
     arrays = {k: v.numpy() for k, v in net.state_dict().items()}
     arrays |= {"x_mean": mean, "x_std": std, "y_mid": y_mid, "y_half": y_half}
     model["arrays"] = arrays
     return model
 
 
-def _test_figures(est, test, params: TCNParams, train_objects: list[str]) -> dict:
-    x = _observations(test)
+def held_out_figures(est, test, params: TCNParams, train_objects: list[str]) -> dict:
+    """The test figures of a fit on its held-out glances; `est` is any estimator with the
+    TCN's `predict` (localisation) or `probability` (classifier) on encoded glances."""
+    x = observations(test)
     if params.task == "localisation":
         e = est.predict(x) - test[list(TARGETS)].to_numpy()
         pos, orn = np.hypot(e[:, 0], e[:, 1]), np.abs(e[:, 2])

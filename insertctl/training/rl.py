@@ -34,7 +34,7 @@ from insertctl.envs.glance_insertion import GlanceInsertionEnv
 from insertctl.episodes.glance_episode import sample_error
 from insertctl.model.curriculum import Curriculum
 from insertctl.model.params import RLTrainParams, TD3ModelParams
-from insertctl.model.tcn import _observations, tcn_state
+from insertctl.model.tcn import observations, tcn_state
 from insertctl.model.td3 import TD3, Policy, weights
 from insertctl.runner.worker import exit_with_parent, pack_recipe, unpack_recipe
 from insertctl.scene.scene import InsertionScene
@@ -422,8 +422,8 @@ def _bootstrap(agent: TD3, sl: dict, glances, params, bounds, prior_record, step
     prior = dfc_prior(prior_record) if prior_record else None
     p_train = prior_actions(prior, train, step_m) if prior else None
     p_held = prior_actions(prior, held, step_m) if prior is not None and len(held) else None
-    x_train, scale = _observations(train), np.asarray(bounds[:2])
-    x_held = _observations(held) if len(held) else None
+    x_train, scale = observations(train), np.asarray(bounds[:2])
+    x_held = observations(held) if len(held) else None
     counts = train["object_name"].value_counts(sort=False)
     out: dict = {"bootstrap_objects": {str(k): int(v) for k, v in counts.items()}}
     head0 = {k: v.clone() for k, v in agent.actor.head.state_dict().items()}
