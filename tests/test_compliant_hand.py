@@ -17,7 +17,7 @@ from insertctl.recipe.loader import resolve, typed
 from insertctl.recipe.schema import Recipe
 from insertctl.scene.scene import InsertionScene
 from insertctl.units import mm_to_m
-from tests.conftest import synthetic_glances
+from tests.conftest import ROOT, synthetic_glances
 
 
 def make_recipe(obj="cylinder", hand="model_o", glance="finger_perturbations", **hand_params):
@@ -832,3 +832,34 @@ def test_a_grasp_that_never_held_its_object_is_lost_at_the_reset_with_its_reason
         _, info = env.reset(options={"object_name": "hex_prism", "error": tilted})
         assert info["outcome"] == "invalid" and "as the fingers closed" in info["reason"]
         assert info["n_glances"] == 0
+
+
+@pytest.mark.parametrize("settle_mm", [None, 0.01])
+def test_a_move_between_glances_changes_the_label_by_the_action_under_the_flanges_yaw(settle_mm):
+    """Table II's finger perturbations on the cylinder from (6 mm, -4 mm, 8°) off the hole,
+    the flange turned by the yaw error: after the first glance the wrist moves by (-4 mm,
+    +4 mm, -5°), in the hole's frame as SL's action -ẽ is. The next glance's label is the
+    first one plus the action, by hand (2, 0, 3°): the label and the action share their
+    frame, and the glance leaves the object where it was in the grasp (the label before a
+    glance stands for the object at the move after it). With the robot's settle the wrist
+    arrives before the label is read; without it the move ends with its ramp and the wrist
+    behind, 0.5 mm at 50 mm/s, so that the label misses the object by that much."""
+    from insertctl.episodes.glance_episode import GlanceEpisode
+    from insertctl.recipe.loader import load_variant
+
+    overrides = [] if settle_mm is None else [f"scene.robot.params.settle_mm={settle_mm}"]
+    recipe = typed(load_variant(ROOT / "recipes/compliant_hand/table_ii.yaml", "finger_perturbations", overrides).recipe)  # fmt: skip
+    with InsertionScene(recipe, resolve(recipe, ROOT)) as scene:
+        primitive = parts.GLANCES.get(recipe.glance.name).load()(recipe.glance.params)
+        episode = GlanceEpisode(scene, primitive, recipe)
+        error0 = np.array([mm_to_m(6.0), mm_to_m(-4.0), math.radians(8.0), 0.0, 0.0])
+        episode.begin("cylinder", error0, np.random.default_rng(0))
+        first = np.array(episode.before)
+        assert first == pytest.approx([6.0, -4.0, 8.0], abs=0.05)  # the grasp holds the draw
+        assert scene.flange()[1] == pytest.approx(math.radians(8.0), abs=1e-6)
+        episode.advance(np.array([mm_to_m(-4.0), mm_to_m(4.0), math.radians(-5.0)]))
+        off = np.array(episode.before) - np.array([2.0, 0.0, 3.0])
+        if settle_mm is None:
+            assert 0.3 < math.hypot(off[0], off[1]) < 0.7
+        else:
+            assert math.hypot(off[0], off[1]) < 0.05 and abs(off[2]) < 0.05

@@ -7,6 +7,8 @@ from typing import Protocol
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from insertctl.later import added_later
+
 
 class CartesianWrist(Protocol):
     """A robot whose wrist goes where it is told under a force limit (capability
@@ -28,6 +30,18 @@ class FloatingParams(BaseModel):
     )
     move_speed_mm_s: float = Field(
         50.0, gt=0, description="Cartesian speed of moves between glances."
+    )
+    settle_mm: float | None = added_later(
+        None,
+        gt=0,
+        description="A move between glances ends once the wrist is within this distance of "
+        "its goal (and within settle_deg of its yaw), the goal held meanwhile for at most "
+        "settle_max_s; null: it ends with its ramp, the wrist behind (0.5 mm at 50 mm/s, half "
+        "of a yaw turn made on the spot).",
+    )
+    settle_deg: float = added_later(0.01, gt=0, description="The yaw's share of settle_mm.")
+    settle_max_s: float = added_later(
+        1.0, gt=0, description="The longest a move waits to settle (then it goes on)."
     )
 
 

@@ -350,6 +350,22 @@ class InsertionScene:
             a = k / n
             self.command(start + a * (goal - start), yaw0 + a * (yaw - yaw0), free)
             self.tick()
+        self._settle(goal, yaw)
+
+    def _settle(self, goal: np.ndarray, yaw: float) -> None:
+        """Hold the move's goal until the wrist is there (robot `settle_mm`, `settle_deg`),
+        at most `settle_max_s`; nothing where `settle_mm` is null."""
+        p = self.robot.params
+        if getattr(p, "settle_mm", None) is None:
+            return
+        near_m, near_rad = mm_to_m(p.settle_mm), math.radians(p.settle_deg)
+        c = self.client
+        for _ in range(int(math.ceil(p.settle_max_s / self.sample_dt))):
+            orn = c.getBasePositionAndOrientation(self.palm)[1]
+            turn = abs((c.getEulerFromQuaternion(orn)[2] - yaw + math.pi) % (2 * math.pi) - math.pi)
+            if np.linalg.norm(goal - self.wrist()) <= near_m and turn <= near_rad:
+                return
+            self.tick()
 
     def hover_height(self) -> float:
         return self.hover_z + self.geom.height + self.hand.flange_to_grasp
