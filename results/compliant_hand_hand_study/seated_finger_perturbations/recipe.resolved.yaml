@@ -3,7 +3,8 @@ description: 'Hand study: rigid holder against model_o (seated on the palm; fing
   grasp 15 mm below it; seated on soft pads), vertical press and finger perturbations;
   180 collected glances and 60 held-out ones per object (about a sixth of Table II''s
   collection, so that seven settings fit in one run), SL over 30 episodes per object
-  as in Table II; the same for every setting.'
+  as in Table II, beside the oracle from the true error and from the setting''s TCN''s
+  error; the same for every setting.'
 seed: 4
 kind:
   name: glance_loop
@@ -91,7 +92,6 @@ scene:
     construction: trimesh
     ring_boxes: 96
   curve_segments: 32
-  tactile: null
 physics:
   timestep_s: 0.0033333333333333335
   solver_iterations: 120
@@ -174,7 +174,21 @@ train:
 eval:
   episodes_per_object: 30
   objects: null
-  baselines: []
+  baselines:
+  - name: oracle
+    label: oracle
+    params:
+      classifier: null
+      noise_mm: 0.0
+      noise_deg: 0.0
+      noise_from: null
+  - name: oracle
+    label: oracle_tcn
+    params:
+      classifier: null
+      noise_mm: 0.0
+      noise_deg: 0.0
+      noise_from: tcn
 report:
   reference: compliant_hand_hand_study
   figures: true
