@@ -381,3 +381,21 @@ def test_the_collaborative_page_quotes_the_preparation_bench():
     for table in ("table_i", "table_ii", "teacher_study"):
         recipe = yaml.safe_load(committed(f"recipes/collaborative/{table}.yaml"))
         assert str(recipe["kind"]["params"]["held_mm"]) == best
+
+
+def test_the_docs_quote_the_kernels_bench_and_list_every_bench():
+    bench = json.loads(committed("results/bench/kernels.json"))
+    for w in ("tcn", "vit", "critic", "numpy", "impedance"):
+        e = bench[w]
+        cells = f"| {e['native_s']:g} s | {e['portable_s']:g} s | {e['cost']:g} | {'yes' if e['same_bits'] else 'no'} |"  # fmt: skip
+        assert cells in DOCS, w
+    assert bench["kernels"]["portable"]["torch_cpu"] == "AVX2"
+    assert bench["kernels"]["native"]["mode"] == "native"
+    # the speed page lists every bench of `make bench` with its committed file's wall time
+    from insertctl.bench.__main__ import BENCHES
+
+    speed = (ROOT / "docs" / "speed.md").read_text()
+    for name in BENCHES:
+        wall = json.loads(committed(f"results/bench/{name}.json"))["bench_wall_s"]
+        row = next((x for x in speed.splitlines() if x.startswith(f"| `{name}` |")), "")
+        assert f"`{name}.json`" in row and row.endswith(f"| {wall:g} s |"), name
