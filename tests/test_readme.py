@@ -398,4 +398,5 @@ def test_the_docs_quote_the_kernels_bench_and_list_every_bench():
     for name in BENCHES:
         wall = json.loads(committed(f"results/bench/{name}.json"))["bench_wall_s"]
         row = next((x for x in speed.splitlines() if x.startswith(f"| `{name}` |")), "")
-        assert f"`{name}.json`" in row and row.endswith(f"| {wall:g} s |"), name
+        cell = row.rstrip(" |").rsplit("|", 1)[-1].strip()
+        assert f"`{name}.json`" in row and cell.endswith(" s") and float(cell[:-2]) == wall, name
