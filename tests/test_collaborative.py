@@ -164,13 +164,13 @@ def test_the_lowest_point_of_a_tilted_end_face_is_on_its_rim_below_the_tip():
 
     tilt = math.radians(20)
     axis = np.array([0.0, math.sin(tilt), -math.cos(tilt)])  # the tip swung towards +y
-    scene = types.SimpleNamespace(radius=0.008, peg_margin=0.0, tip=lambda: np.zeros(3))
-    orig = C.peg_axis
-    C.peg_axis = lambda s: axis
+    scene = types.SimpleNamespace(radius=0.008, peg_margin=0.0)
+    orig = C.tip_and_axis
+    C.tip_and_axis = lambda s: (np.zeros(3), axis)
     try:
         low = C.lowest_point(scene)
     finally:
-        C.peg_axis = orig
+        C.tip_and_axis = orig
     # in the end face's plane (⟂ the axis), 8 mm from the tip, 8·sin 20° mm below it
     assert abs(low @ axis) < 1e-12 and np.linalg.norm(low) == pytest.approx(0.008)
     # on the side the peg leans from: its top is at −y, the end face's low edge too
@@ -190,11 +190,11 @@ def test_found_means_part_of_the_end_face_is_below_the_top_inside_the_hole(monke
     drop = (r - m) * math.sin(tilt) + m * (1 - math.cos(tilt))  # tip height over it
 
     def scene(axis, tip):
-        monkeypatch.setattr(C, "peg_axis", lambda s: np.asarray(axis))
+        pose = (np.asarray(tip, dtype=float), np.asarray(axis, dtype=float))
+        monkeypatch.setattr(C, "tip_and_axis", lambda s: pose)
         return types.SimpleNamespace(
-            radius=r, peg_margin=m, tip=lambda: np.asarray(tip, dtype=float),
-            hole_xy=np.zeros(2), hole_radius=hole_r, top_z=0.0,
-        )  # fmt: skip
+            radius=r, peg_margin=m, hole_xy=np.zeros(2), hole_radius=hole_r, top_z=0.0
+        )
 
     down = [0.0, 0.0, -1.0]
     assert C.end_face_in_hole(scene(down, [0, 0, -0.001]))  # upright, 1 mm in

@@ -348,3 +348,20 @@ def test_same_seed_same_samples_for_one_and_two_workers_and_after_a_resume(tmp_p
             for w in ("1", "2")
         )
         pdt.assert_frame_equal(a, b)
+
+
+def test_the_attempts_behind_a_gmm_count_those_whose_search_failed():
+    """The note's "of N attempts" counts the collect stage's episodes up to each object's last
+    demonstration the GMM took, the attempts that left no samples (a failed search) too."""
+    import pandas as pd
+
+    from insertctl.report.collaborative import _attempts
+
+    collected = pd.DataFrame({
+        "episode_id": [0, 1, 2, 3, 4, 10, 11, 12, 13],
+        "object_name": ["steel_peg"] * 5 + ["wooden_peg"] * 4,
+    })  # fmt: skip
+    model = {"episodes": [0, 1, 3, 10, 12], "n_attempts": 5}  # 2 and 11 left no samples
+    assert _attempts(model, collected) == 4 + 3
+    assert _attempts({"episodes": [10, 12]}, collected) == 3  # a GMM of one pair
+    assert _attempts(model, None) == 5  # the model's own count where the records are gone

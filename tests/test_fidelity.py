@@ -84,6 +84,17 @@ def test_the_oracle_ceiling_is_read_from_rows_or_from_columns(tmp_path):
         "S,2/10,0/10,9/10,–,10/10\nM,3/10,0/10,8/10,–,10/10\n"
     )  # beside the paper's best method, not beside one added to the table
     assert _oracle(added) == "vertical oracle 100 % (best method vertical vis 25 %)"
+    # a row per setting and metric (compliant-hand Table II): the oracles beside the success
+    # of the run's own controller, named from its resolved recipe
+    run = tmp_path / "metrics"
+    (run / "tables").mkdir(parents=True)
+    (run / "recipe.resolved.yaml").write_text("controller: {name: sl, label: tcn_sl}\n")
+    metrics = run / "tables" / "t.csv"
+    metrics.write_text(
+        "primitive,metric,cube,all\npress,success,30 % [20; 40],25 % [20; 30]\n"
+        'press,"success, oracle",100 %,99 % [97; 100]\npress,mean error,5 mm,5 mm\n'
+    )
+    assert _oracle(metrics) == "press oracle 99 % (best method press tcn_sl 25 %)"
 
 
 def test_capture_regions_stand_beside_the_errors_the_methods_leave(tmp_path):

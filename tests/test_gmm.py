@@ -85,6 +85,9 @@ def test_conditioning_a_six_to_three_dimensional_mixture_matches_one_gaussian_at
     h /= h.sum()
     np.testing.assert_allclose(cond.responsibilities(phi), h, rtol=1e-9)
     np.testing.assert_allclose(cond.gmr(phi), h @ np.array(ms), rtol=1e-9)
+    # many states at once give each one's regression (far ones too: no overflow)
+    phis = np.vstack([phi, rng.normal(size=(5, 6)) * [1, 1, 1, 30, 30, 30]])
+    np.testing.assert_allclose(cond.gmr_many(phis), [cond.gmr(f) for f in phis], rtol=1e-9, atol=1e-12)  # fmt: skip
 
 
 def test_bic_picks_the_true_number_of_components():

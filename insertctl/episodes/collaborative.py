@@ -42,6 +42,13 @@ def peg_axis(scene) -> np.ndarray:
     return np.array(scene.client.getMatrixFromQuaternion(q))[[2, 5, 8]]
 
 
+def tip_and_axis(scene) -> tuple[np.ndarray, np.ndarray]:
+    """The peg's tip (as `scene.tip()`) and axis from one read of its pose."""
+    pos, q = scene.client.getBasePositionAndOrientation(scene.peg)
+    axis = np.array(scene.client.getMatrixFromQuaternion(q))[[2, 5, 8]]
+    return np.array(pos) + axis * (scene.length / 2), axis
+
+
 def axis_error(axis: np.ndarray) -> np.ndarray:
     """The rotation vector that turns the peg's axis onto the hole's."""
     a, b = axis, HOLE_AXIS  # np.cross's own products, without its generality's cost per step
@@ -102,32 +109,32 @@ def prepare(scene, orn, p: CollaborativeParams, rates: Rates) -> bool:
     return scene.found
 
 
-def _face_frame(scene):
-    """The peg's axis, and two unit vectors spanning its end face's plane."""
-    axis = peg_axis(scene)
+def _face_frame(axis: np.ndarray):
+    """Two unit vectors spanning the end face's plane of a peg of this axis."""
     e1 = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
     e1 /= np.linalg.norm(e1)
-    return axis, e1, np.cross(axis, e1)
+    return e1, np.cross(axis, e1)
 
 
 def _face_points(scene, disc: np.ndarray) -> np.ndarray:
     """Points of the peg's end face as Bullet collides it: a cylinder primitive is its core,
     shrunk by its collision margin m, swept by a sphere of radius m (its edges rounded by m);
     each point of the core's end face `disc` (unit-disc coordinates), m below it."""
-    axis, e1, e2 = _face_frame(scene)
+    tip, axis = tip_and_axis(scene)
+    e1, e2 = _face_frame(axis)
     m, core = scene.peg_margin, scene.radius - scene.peg_margin
-    centre = scene.tip() - m * axis
+    centre = tip - m * axis
     return centre + core * (disc[:, :1] * e1 + disc[:, 1:] * e2) - np.array([0.0, 0.0, m])
 
 
 def lowest_point(scene) -> np.ndarray:
     """The lowest point of the peg's end face (on its rounded rim when tilted), from its pose."""
-    axis = peg_axis(scene)
+    tip, axis = tip_and_axis(scene)
     side = np.array([axis[2] * axis[0], axis[2] * axis[1], axis[2] * axis[2] - 1.0])
     n = float(np.linalg.norm(side))  # side: straight down, less its part along the axis
     m, core = scene.peg_margin, scene.radius - scene.peg_margin
     rim = side * (core / n) if n > 1e-9 else 0.0
-    return scene.tip() - m * axis + rim - np.array([0.0, 0.0, m])
+    return tip - m * axis + rim - np.array([0.0, 0.0, m])
 
 
 _ANGLES = np.linspace(0.0, 2 * math.pi, 72, endpoint=False)
@@ -155,7 +162,8 @@ def end_face_in_hole(scene) -> bool:
 def held_xy(scene, p: CollaborativeParams) -> np.ndarray:
     """The x-y the controller maintains after the search: where the held point (`held_mm`
     up the peg's axis from its tip) is now."""
-    return (scene.tip() - scene.held_m(p.held_mm) * peg_axis(scene))[:2].copy()
+    tip, axis = tip_and_axis(scene)
+    return (tip - scene.held_m(p.held_mm) * axis)[:2].copy()
 
 
 def _push_reference(scene, orn, ref_xy, k_trans: float, push_n: float, held_mm) -> None:

@@ -101,6 +101,17 @@ class ConditionalGMM:
         """E{p(ω | φ)}: scheme E."""
         return self.responsibilities(phi) @ self.component_means(phi)
 
+    def gmr_many(self, phis: np.ndarray) -> np.ndarray:
+        """`gmr` for each row of `phis` (n, p) at once: (n, q)."""
+        phis = np.atleast_2d(np.asarray(phis, dtype=float))
+        n = len(phis)
+        z = (phis @ self._whiten.T - self._whitened_means).reshape(n, self.k, self.p)
+        log_h = self._log_norm - 0.5 * np.einsum("nki,nki->nk", z, z)
+        h = np.exp(log_h - log_h.max(axis=1, keepdims=True))
+        h /= h.sum(axis=1, keepdims=True)
+        means = (phis @ self._regress.T + self._offset).reshape(n, self.k, self.q)
+        return np.einsum("nk,nkq->nq", h, means)
+
     def sample(self, phi: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """ω ~ p(ω | φ), eq. (4): a component by h_k(φ), then its Gaussian. Scheme D."""
         h = self.responsibilities(phi)

@@ -124,7 +124,10 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     )
     collect_rows = ctx.rows_path("collect")
     collected = read_table(collect_rows, COLLECT_REMEDY) if collect_rows.exists() else None
-    text += _demonstrations(models, r.kind.params)
+    attempts = ctx.episodes_path("collect")
+    text += _demonstrations(
+        models, r.kind.params, pd.read_parquet(attempts) if attempts.exists() else None
+    )
     text += _aims(models, collected) if collected is not None else ""
     text += _preparation(r.kind.params)
     if len(verdicts):
@@ -141,21 +144,36 @@ def report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     return table
 
 
-def _demonstrations(models: dict, p) -> str:
-    """What each GMM was fitted on: its completed demonstrations of those collected, where the
-    teacher held the robot, and what the wrench holds."""
-    said = [
-        f"{label}: K = {m['k']}"
-        + (
-            f" (on every {m['bic_decimated']['every']}th sample, {m['k_decimated']})"
-            if "k_decimated" in m
-            else ""
+def _attempts(m: dict, collected: pd.DataFrame | None):
+    """The collect stage's attempts up to each object's last demonstration the GMM took, from
+    its episode records: those whose search failed left no samples for the fit to count."""
+    if collected is None or "episodes" not in m:
+        return m.get("n_attempts")
+    chosen = collected[collected["episode_id"].isin(m["episodes"])]
+    last = chosen.groupby("object_name")["episode_id"].max()
+    mine = collected[collected["object_name"].isin(last.index)]
+    return int((mine["episode_id"] <= mine["object_name"].map(last)).sum())
+
+
+def _demonstrations(models: dict, p, collected: pd.DataFrame | None = None) -> str:
+    """What each GMM was fitted on: its completed demonstrations of the attempts collected
+    (`collected`: the collect stage's episode records), where the teacher held the robot,
+    and what the wrench holds."""
+    said = []
+    for label, m in models.items():
+        if not (isinstance(m, dict) and "n_demonstrations" in m):
+            continue
+        attempts = _attempts(m, collected)
+        said.append(
+            f"{label}: K = {m['k']}"
+            + (
+                f" (on every {m['bic_decimated']['every']}th sample, {m['k_decimated']})"
+                if "k_decimated" in m
+                else ""
+            )
+            + f" from {m['n_demonstrations']} demonstrations"
+            + (f" of {attempts} attempts" if attempts is not None else "")
         )
-        + f" from {m['n_demonstrations']} demonstrations"
-        + (f" of {m['n_attempts']} attempts" if "n_attempts" in m else "")
-        for label, m in models.items()
-        if isinstance(m, dict) and "n_demonstrations" in m
-    ]
     if not said:
         return ""
     grip = (
@@ -192,7 +210,7 @@ def _aims(models: dict, collected: pd.DataFrame) -> str:
             continue
         cond = ConditionalGMM(m["weights"], m["means"], m["covariances"], in_dims=6)
         phi = demos[PHI].to_numpy(float)
-        gmr = pd.DataFrame([cond.gmr(f) for f in phi], columns=["g_x", "g_y", "g_z"])
+        gmr = pd.DataFrame(cond.gmr_many(phi), columns=["g_x", "g_y", "g_z"])
         gmr[AXIS_ERROR] = demos[AXIS_ERROR].to_numpy(float)
         said.append(
             f"{label}: the teacher's ω {teacher:.2f}, the GMR of its wrench {aim_cos(gmr, ('g_x', 'g_y', 'g_z')):.2f}"

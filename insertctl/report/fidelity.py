@@ -211,7 +211,7 @@ def _oracle(path: Path) -> str:
         return "–"
     key = next(iter(rows[0]))
     if "metric" in rows[0] and "all" in rows[0]:
-        return _oracle_metrics(rows, key)
+        return _oracle_metrics(rows, key, _controller(path.parents[1]))
     rate = "success_%" if "success_%" in rows[0] else None
     if rate is None:
         return _oracle_columns(rows)
@@ -227,10 +227,19 @@ def _oracle(path: Path) -> str:
     )
 
 
-def _oracle_metrics(rows: list[dict], key: str) -> str:
+def _controller(root: Path) -> str:
+    """The run's own controller (its label, else its name) from its resolved recipe."""
+    try:
+        c = yaml.safe_load((root / "recipe.resolved.yaml").read_text())["controller"]
+        return str(c.get("label") or c["name"])
+    except (OSError, KeyError, TypeError, yaml.YAMLError):
+        return "the recipe's controller"
+
+
+def _oracle_metrics(rows: list[dict], key: str, controller: str) -> str:
     """The same for a table with a row per (setting, metric) (compliant-hand Table II): per
     setting, each `success, <oracle>` row's pooled rate beside its `success` row's (the
-    recipe's controller, SL)."""
+    recipe's `controller`)."""
     rate = {}
     for r in rows:
         m = re.match(r"\s*([0-9.]+) %", r["all"] or "")
@@ -240,7 +249,7 @@ def _oracle_metrics(rows: list[dict], key: str) -> str:
     for (setting, metric), v in rate.items():
         if metric.startswith("success, "):
             sl = rate.get((setting, "success"))
-            best = f" (best method {setting} sl {sl:.0f} %)" if sl is not None else ""
+            best = f" (best method {setting} {controller} {sl:.0f} %)" if sl is not None else ""
             out.append(f"{setting} {metric.split(', ', 1)[1]} {v:.0f} %{best}")
     return "; ".join(out) or "–"
 
