@@ -224,7 +224,7 @@ def test_the_localisation_bench_reads_the_bins_of_the_fits_glances():
     from tests.conftest import synthetic_glances
 
     rng = np.random.default_rng(0)
-    train = synthetic_glances(600, 8, rng, signal="linear")
+    train = synthetic_glances(400, 8, rng, signal="linear")
     test = synthetic_glances(200, 8, rng, signal="linear", split="test")
     test["episode_id"] += 1000
     glances = pd.concat([train, test], ignore_index=True)
@@ -241,5 +241,5 @@ def test_the_localisation_bench_reads_the_bins_of_the_fits_glances():
     # the validation episodes' glances are not learnt from: noise targets there change nothing
     noisy = glances.copy()
     noisy.loc[noisy["episode_id"] < 20, "err_x_mm"] = 1e3
-    again = _baselines(params, noisy, model, seed=0)["ridge"]
+    again = _baselines(params, noisy, model, seed=0, which=("ridge",))["ridge"]
     assert {k: v for k, v in again.items() if k != "fit_s"} == {k: v for k, v in out["ridge"].items() if k != "fit_s"}  # fmt: skip

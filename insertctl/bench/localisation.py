@@ -82,7 +82,7 @@ class _Flat:
         return out[0] if len(out) == 1 and out[0].ndim == 2 else np.column_stack(out)
 
 
-def _baselines(params, glances, model: dict, seed: int) -> dict:
+def _baselines(params, glances, model: dict, seed: int, which=("ridge", "gbm")) -> dict:
     from sklearn.ensemble import HistGradientBoostingRegressor
     from sklearn.linear_model import RidgeCV
 
@@ -108,10 +108,14 @@ def _baselines(params, glances, model: dict, seed: int) -> dict:
             return np.tile(y.mean(axis=0), (len(xs), 1))
 
     out["mean"] = _figures(held_out_figures(Mean(), test, params, model["objects"]))
+    if "ridge" not in which:
+        return out
     t0 = time.perf_counter()
     ridge = RidgeCV(alphas=np.logspace(-2, 4, 13)).fit(f, y)
     out["ridge"] = _figures(held_out_figures(_Flat([ridge], mean, std), test, params, model["objects"]))  # fmt: skip
     out["ridge"] |= {"alpha": float(ridge.alpha_), "fit_s": round(time.perf_counter() - t0, 2)}
+    if "gbm" not in which:
+        return out
     t0 = time.perf_counter()
     trees = [
         HistGradientBoostingRegressor(max_iter=500, early_stopping=True, random_state=seed).fit(
