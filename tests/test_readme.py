@@ -390,6 +390,7 @@ def test_the_docs_quote_the_kernels_bench_and_list_every_bench():
         cells = f"| {e['native_s']:g} s | {e['portable_s']:g} s | {e['cost']:g} | {'yes' if e['same_bits'] else 'no'} |"  # fmt: skip
         assert cells in DOCS, w
     assert bench["kernels"]["portable"]["torch_cpu"] == "AVX2"
+    assert bench["kernels"]["portable"]["mkl_cbwr"] == "COMPATIBLE"
     assert bench["kernels"]["native"]["mode"] == "native"
     # the speed page lists every bench of `make bench` with its committed file's wall time
     from insertctl.bench.__main__ import BENCHES
@@ -400,3 +401,16 @@ def test_the_docs_quote_the_kernels_bench_and_list_every_bench():
         row = next((x for x in speed.splitlines() if x.startswith(f"| `{name}` |")), "")
         cell = row.rstrip(" |").rsplit("|", 1)[-1].strip()
         assert f"`{name}.json`" in row and cell.endswith(" s") and float(cell[:-2]) == wall, name
+
+
+def test_the_committed_commands_name_no_path_of_the_machine_that_ran_them():
+    """Every stage's and bench's recorded command is one a user can run from the repository:
+    relative paths only (a run made elsewhere and copied in records where it was made)."""
+    import re
+
+    files = tracked("results/**/manifest.json") + tracked("results/manifest.json") + tracked("results/bench/*.json")  # fmt: skip
+    assert len(files) > 20
+    for rel in files:
+        commands = re.findall(r'"command": "([^"]*)"', committed(rel))
+        for command in commands:
+            assert not re.search(r"(^|\s)(/|~)", command), f"{rel}: {command}"
