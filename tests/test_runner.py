@@ -377,10 +377,10 @@ def test_fits_in_processes_come_back_in_order_and_a_failing_one_stops_the_stage(
     from insertctl.errors import DamagedFile, RunFailure
     from insertctl.model.params import TCNParams
     from insertctl.runner.fits import fit_all
-    from tests.test_compliant_hand import _glances
+    from tests.conftest import synthetic_glances
 
     data = tmp_path / "glances.parquet"
-    _glances(60, 8, np.random.default_rng(0), signal="linear").to_parquet(data)
+    synthetic_glances(60, 8, np.random.default_rng(0), signal="linear").to_parquet(data)
     jobs = [(f"tcn_{s}", "tcn", TCNParams(channels=8, epochs=2, seed=s)) for s in (0, 1, 2)]
     apart, together = fit_all(jobs, data, 1), fit_all(jobs, data, 2)
     for a, b in zip(apart, together, strict=True):
