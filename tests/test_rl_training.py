@@ -93,9 +93,11 @@ def test_resrl_adds_the_dfc_prior_on_position_only():
     stub_env = SimpleNamespace(step_m=0.015, objects=["cuboid"])
     prior = lambda glance: np.array([0.003, -0.0015, 0.2])  # noqa: E731  (dx, dy m; yaw ignored)
     t = Rollout(stub_env, None, seed=0, prior=prior)
-    a = t._action(None, np.array([0.1, 0.2, 0.3], np.float32))
+    info = {"pushdown_force_n": np.zeros(2), "flange_yaw_rad": 0.0}  # a glance's
+    a = t._action(info, np.array([0.1, 0.2, 0.3], np.float32))
     np.testing.assert_allclose(a, [0.1 + 0.2, 0.2 - 0.1, 0.3], atol=1e-6)
-    assert np.all(t._action(None, np.array([0.95, -0.95, 1.0], np.float32)) <= 1.0)
+    assert np.all(t._action(info, np.array([0.95, -0.95, 1.0], np.float32)) <= 1.0)
+    np.testing.assert_array_equal(t._prior({"outcome": "success"}), 0.0)  # no glance: none
     with pytest.raises(ValueError, match="resrl needs the DFC prior"):
         RLTrainer(stub_env, SimpleNamespace(), params, seed=0)
 
@@ -155,6 +157,34 @@ def test_the_residual_bootstrap_does_not_count_the_prior_twice(residual):
     rl = _sl_and_agent()[2]
     bootstrap_actor(rl, sl, train, bounds, steps=400)
     np.testing.assert_allclose(executed_actions(rl, held, None), sl_actions(sl, rl, held, bounds), atol=0.15)  # fmt: skip
+
+
+@pytest.mark.parametrize("sees_prior", [True, False])
+def test_a_residual_that_sees_its_prior_starts_at_sl_whatever_the_prior_reads(sees_prior):
+    """DFC's pi_f reads the glance's push-down force, which SL's estimate e~ does not carry.
+    A head fed e~ and a_{t-1} alone cannot fit SL less such a prior, so the bootstrapped
+    ResRL starts off SL's action; one also fed pi_f's action (`prior_inputs`) starts at SL
+    within the fit's error."""
+    from insertctl.training.rl import executed_actions, sl_actions
+
+    sl = _sl_and_agent()[0]
+    arch = dict(ARCH, prior_inputs=3) if sees_prior else ARCH
+    agent = TD3(TD3Params(), arch, (20, 6), seed=1)
+    bounds = (15.0, 15.0, 12.0)
+    rng = np.random.default_rng(2)
+    train, held = (rng.normal(size=(n, 20, 6)).astype(np.float32) for n in (256, 64))
+
+    def prior(glances):  # on position, from a force channel's mean: none of it in e~
+        out = np.zeros((len(glances), 3))
+        out[:, :2] = 0.5 * np.tanh(3.0 * glances[:, :, 3:5].mean(axis=1))
+        return out
+
+    bootstrap_actor(agent, sl, train, bounds, steps=600, prior=prior(train))
+    gap = np.abs(executed_actions(agent, held, prior(held)) - sl_actions(sl, agent, held, bounds))
+    if sees_prior:
+        assert gap[:, :2].mean() < 0.05
+    else:
+        assert gap[:, :2].mean() > 0.1  # the fault the prior's input removes
 
 
 def test_the_bootstrap_glances_hold_every_training_object_in_equal_share():

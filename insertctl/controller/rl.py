@@ -1,6 +1,7 @@
 """The trained RL policies of the compliant-hand paper at evaluation (Sec. III-G, III-H):
 `rl`, a_t = pi_phi(o_t, a_{t-1}); `resrl`, eq. (4), a_t = pi_f(f_t) + pi_phi(o_t, a_{t-1}) on
-position and pi_phi alone on orientation. Which one is the trained `td3` model's method; the
+position and pi_phi alone on orientation (pi_phi also fed pi_f's action where the model was
+trained so, `residual_sees_prior`). Which one is the trained `td3` model's method; the
 policy acts without exploration noise. a_{t-1} is the executed action, reset at each
 episode's start (`begin`)."""
 
@@ -49,13 +50,17 @@ class RLController(Controller):
         import torch
 
         obs = (np.asarray(glance.encoded, np.float32) - self.mean) / self.std
-        with torch.no_grad():
-            a = self.actor(torch.from_numpy(obs)[None], torch.from_numpy(self.prev)[None])
-        a = a[0].numpy().astype(np.float64)
-        if self.kp is not None:  # eq. (4): pi_f on position
+        prior = np.zeros(3)
+        if self.kp is not None:  # eq. (4): pi_f on position, in the actor's scale
             dxy = direct_force_control(glance.pushdown_force_xy, self.kp, glance.flange_yaw)
-            prior = clip_planar(np.array([dxy[0], dxy[1], 0.0]), self.prior_step)
-            a[:2] += prior[:2] / self.bounds[:2]
+            prior[:2] = clip_planar(np.array([dxy[0], dxy[1], 0.0]), self.prior_step)[:2]
+            prior[:2] /= self.bounds[:2]
+        seen = torch.from_numpy(prior.astype(np.float32))[None]  # (an actor that sees it)
+        with torch.no_grad():
+            a = self.actor(torch.from_numpy(obs)[None], torch.from_numpy(self.prev)[None], seen)
+        a = a[0].numpy().astype(np.float64)
+        if self.kp is not None:
+            a[:2] += prior[:2]
         a = np.clip(a, -1.0, 1.0)
         self.prev = a.astype(np.float32)
         return a * self.bounds

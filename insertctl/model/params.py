@@ -241,6 +241,10 @@ class TD3ModelParams(RLTrainParams):
         "sl_minus_prior",
         description="resrl with a bootstrap: the residual's head fitted so that pi_f + pi_phi starts at SL's action (sl_minus_prior), or pi_phi started at zero so that the prior acts alone; the model's record gives both choices' executed-action error on held-out glances.",
     )
+    residual_sees_prior: bool = added_later(
+        False,
+        description="resrl: the residual's head is also fed pi_f's action on the glance, and the critics score the executed action clip(pi_f + pi_phi) rather than pi_phi's own (false: pi_phi sees the glance and a_{t-1} only, and the critics its own action, which the prior then shifts by what they cannot see).",
+    )
     channels: int = Field(32, ge=4, le=1024, description="A fresh actor's TCN channels.")
     blocks: int = Field(3, ge=1, le=8, description="A fresh actor's TCN blocks.")
     seed: int = Field(0, ge=0, description="The agent's seed (added to the recipe's).")

@@ -55,26 +55,34 @@ def _mlp(nn, sizes: list[int], out_act=None):
 
 
 def build_actor(tcn_arch: dict, hidden: tuple[int, ...], action_dim: int = 3):
-    """pi_phi: TCN(o_t) -> e~_t (3, tanh); [e~_t, a_{t-1}] -> FC ... -> tanh -> a_t."""
+    """pi_phi: TCN(o_t) -> e~_t (3, tanh); [e~_t, a_{t-1}] -> FC ... -> tanh -> a_t. With
+    `tcn_arch["prior_inputs"]` (a residual that sees its prior) the head also takes pi_f's
+    action on the glance, [e~_t, a_{t-1}, a_f]; an actor without them ignores `prior`."""
 
     torch, nn = _torch()
+    prior_inputs = int(tcn_arch.get("prior_inputs", 0))
     # no dropout: TD3's targets, and a checkpoint's next actions, need a deterministic actor
-    arch = dict(tcn_arch, outputs=3, task="localisation", dropout=0.0)
+    arch = {k: v for k, v in tcn_arch.items() if k != "prior_inputs"}
+    arch |= {"outputs": 3, "task": "localisation", "dropout": 0.0}
 
     class Actor(nn.Module):
         def __init__(self) -> None:
             super().__init__()
+            self.prior_inputs = prior_inputs
             self.tcn = build_tcn(arch)
-            self.head = _mlp(nn, [3 + action_dim, *hidden, action_dim], nn.Tanh())
+            self.head = _mlp(nn, [3 + action_dim + prior_inputs, *hidden, action_dim], nn.Tanh())
 
         def embed(self, obs):
             return self.tcn(obs)
 
-        def from_embedding(self, emb, prev_action):
-            return self.head(torch.cat([emb, prev_action], dim=1))
+        def from_embedding(self, emb, prev_action, prior=None):
+            parts = [emb, prev_action]
+            if self.prior_inputs:
+                parts.append(torch.zeros_like(prev_action) if prior is None else prior)
+            return self.head(torch.cat(parts, dim=1))
 
-        def forward(self, obs, prev_action):
-            return self.from_embedding(self.tcn(obs), prev_action)
+        def forward(self, obs, prev_action, prior=None):
+            return self.from_embedding(self.tcn(obs), prev_action, prior)
 
     return Actor()
 
@@ -84,12 +92,14 @@ def build_critic(hidden: tuple[int, ...], error_dim: int = 3, action_dim: int = 
     return _mlp(nn, [error_dim + action_dim, *hidden, 1])
 
 
-def act(actor, obs_mean, obs_std, obs, prev_action, noise: float, rng) -> np.ndarray:
-    """pi_phi(o_t, a_{t-1}) for one glance, plus N(0, noise^2) from `rng`, clipped to [-1, 1]."""
+def act(actor, obs_mean, obs_std, obs, prev_action, noise: float, rng, prior=None) -> np.ndarray:
+    """pi_phi(o_t, a_{t-1}[, a_f]) for one glance, plus N(0, noise^2) from `rng`, clipped to
+    [-1, 1]; `prior`, pi_f's action (3,), where the actor sees it."""
     torch, _ = _torch()
     x = torch.from_numpy((np.asarray(obs, np.float32) - obs_mean) / obs_std)[None]
+    p = None if prior is None else torch.as_tensor(prior, dtype=torch.float32)[None]
     with torch.no_grad():
-        a = actor(x, torch.as_tensor(prev_action, dtype=torch.float32)[None])[0].numpy()
+        a = actor(x, torch.as_tensor(prev_action, dtype=torch.float32)[None], p)[0].numpy()
     if noise > 0:
         a = a + rng.normal(0.0, noise, size=a.shape)
     return np.clip(a, -1.0, 1.0).astype(np.float32)
@@ -122,9 +132,9 @@ class Policy:
         self.actor.load_state_dict(state)
         self.obs_mean, self.obs_std = weights["obs_mean"], weights["obs_std"]
 
-    def act(self, obs, prev_action, rng, explore: bool = True) -> np.ndarray:
+    def act(self, obs, prev_action, rng, explore: bool = True, prior=None) -> np.ndarray:
         noise = self.noise if explore else 0.0
-        return act(self.actor, self.obs_mean, self.obs_std, obs, prev_action, noise, rng)
+        return act(self.actor, self.obs_mean, self.obs_std, obs, prev_action, noise, rng, prior)
 
 
 def weights(agent: TD3) -> dict:
@@ -152,6 +162,9 @@ class TD3:
             self.critics = torch.nn.ModuleList(
                 [build_critic(params.critic_hidden) for _ in range(2)]
             )
+        # a residual that sees its prior: the head takes pi_f's action, the critics score the
+        # executed action clip(pi_f + pi_phi) (without it, the residual's own)
+        self.sees_prior = bool(self.actor.prior_inputs)
         self.actor_target = copy.deepcopy(self.actor)
         self.critic_targets = copy.deepcopy(self.critics)
         for net in (self.actor_target, self.critic_targets):
@@ -173,6 +186,8 @@ class TD3:
                 "emb": (3,),  # e~_t and e~_{t+1} of the trunk (when it stays fixed)
                 "next_emb": (3,),
                 "next_prev_action": (3,),
+                "prior": (3,),  # pi_f's action on o_t and on o_{t+1} (zero without a prior)
+                "next_prior": (3,),
                 "error": (3,),
                 "next_error": (3,),
                 "done": (),
@@ -200,40 +215,51 @@ class TD3:
         return torch.from_numpy(np.asarray(err, np.float32) / self.error_scale)
 
     # ---- acting --------------------------------------------------------------------------
-    def act(self, obs: np.ndarray, prev_action: np.ndarray, explore: bool, rng=None) -> np.ndarray:
-        """a_t in [-1, 1]^3 for one glance (K, 6) and a_{t-1}; Gaussian noise while exploring
-        (from `rng`, default the agent's own)."""
+    def act(
+        self, obs: np.ndarray, prev_action: np.ndarray, explore: bool, rng=None, prior=None
+    ) -> np.ndarray:
+        """a_t in [-1, 1]^3 for one glance (K, 6) and a_{t-1} (and pi_f's action where the
+        actor sees it); Gaussian noise while exploring (from `rng`, default the agent's own)."""
         noise = self.p.exploration_noise if explore else 0.0
         return act(self.actor, self.obs_mean, self.obs_std, obs, prev_action, noise,
-                   self.rng if rng is None else rng)  # fmt: skip
+                   self.rng if rng is None else rng, prior)  # fmt: skip
 
     def store(self, **transition) -> None:
+        """One transition (obs, prev_action, action, reward, next_obs, next_prev_action,
+        error, next_error, done; prior and next_prior, pi_f's actions, where there is one)."""
         torch, _ = _torch()
         with torch.no_grad():
             pair = self._obs(np.stack([transition["obs"], transition["next_obs"]]))
             emb = self.actor.embed(pair).numpy()
+        zero = np.zeros(3, np.float32)
+        transition = {"prior": zero, "next_prior": zero} | transition
         self.buffer.add(**transition, emb=emb[0], next_emb=emb[1])
 
-    def _actor(self, net, obs, emb, prev):
-        """pi(o, a_{t-1}), from the stored embedding where the trunk stays fixed."""
+    def _actor(self, net, obs, emb, prev, prior=None):
+        """pi(o, a_{t-1}[, a_f]), from the stored embedding where the trunk stays fixed."""
         if self.p.train_trunk:
-            return net(obs, prev)
-        return net.from_embedding(emb, prev)
+            return net(obs, prev, prior)
+        return net.from_embedding(emb, prev, prior)
 
     # ---- learning ------------------------------------------------------------------------
-    def td_target(self, reward, next_obs, next_prev_action, next_error, done, next_emb=None):
+    def td_target(
+        self, reward, next_obs, next_prev_action, next_error, done, next_emb=None, next_prior=None
+    ):
         """y = r + gamma (1 - done) min_i Q'_i(e', clip(pi'(o', a_t) + clipped noise)), a_t the
-        action executed at t (the actor's a_{t-1} input at t + 1)."""
+        action executed at t (the actor's a_{t-1} input at t + 1); a residual that sees its
+        prior adds pi_f's action on o' (and is fed it): Q' scores what would be executed."""
         torch, _ = _torch()
         with torch.no_grad():
             shape = next_prev_action.shape
             noise = torch.randn(shape, generator=self.gen) * self.p.policy_noise
             noise = noise.clamp(-self.p.noise_clip, self.p.noise_clip)
             if next_emb is None or self.p.train_trunk:
-                target = self.actor_target(next_obs, next_prev_action)
+                target = self.actor_target(next_obs, next_prev_action, next_prior)
             else:
-                target = self.actor_target.from_embedding(next_emb, next_prev_action)
+                target = self.actor_target.from_embedding(next_emb, next_prev_action, next_prior)
             next_action = (target + noise).clamp(-1.0, 1.0)
+            if self.sees_prior:
+                next_action = (next_action + next_prior).clamp(-1.0, 1.0)
             x = torch.cat([next_error, next_action], dim=1)
             q_next = torch.min(self.critic_targets[0](x), self.critic_targets[1](x))[:, 0]
             return reward + self.p.gamma * (1.0 - done) * q_next
@@ -252,8 +278,11 @@ class TD3:
         r, done = torch.from_numpy(items["reward"]), torch.from_numpy(items["done"])
         w = torch.from_numpy(weights)
         emb, next_emb = torch.from_numpy(items["emb"]), torch.from_numpy(items["next_emb"])
-        y = self.td_target(r, next_obs, next_prev, next_err, done, next_emb)
-        x = torch.cat([err, a], dim=1)
+        prior, next_prior = torch.from_numpy(items["prior"]), torch.from_numpy(items["next_prior"])
+        y = self.td_target(r, next_obs, next_prev, next_err, done, next_emb, next_prior)
+        # the critics score the action the actor chose, or, for a residual that sees its
+        # prior, the one executed (a_t, stored as the next step's a_{t-1})
+        x = torch.cat([err, next_prev if self.sees_prior else a], dim=1)
         q1, q2 = self.critics[0](x)[:, 0], self.critics[1](x)[:, 0]
         critic_loss = (w * (q1 - y) ** 2).mean() + (w * (q2 - y) ** 2).mean()
         self.critic_opt.zero_grad()
@@ -264,7 +293,9 @@ class TD3:
         out = {"critic_loss": float(critic_loss.detach()), "q": float(q1.detach().mean())}
         if self.critic_updates % self.p.policy_delay == 0:
             if not self.frozen:
-                action = self._actor(self.actor, obs, emb, prev_a)
+                action = self._actor(self.actor, obs, emb, prev_a, prior)
+                if self.sees_prior:
+                    action = (action + prior).clamp(-1.0, 1.0)
                 actor_loss = -self.critics[0](torch.cat([err, action], 1)).mean()
                 self.actor_opt.zero_grad()
                 actor_loss.backward()

@@ -62,14 +62,24 @@ class Rollout:
     def __init__(self, env, policy: Policy | None, seed: int, prior: Callable | None) -> None:
         self.env, self.policy, self.seed, self.prior = env, policy, int(seed), prior
 
-    def _action(self, info: dict | None, a_rl: np.ndarray) -> np.ndarray:
+    def _prior(self, info: dict | None) -> np.ndarray:
+        """pi_f's action on the glance the environment's `info` reports, in the actor's
+        [-1, 1] scale on position (0 on yaw, eq. 4); zero without a prior, or where `info`
+        holds no glance (an episode's last)."""
+        out = np.zeros(3)
+        if self.prior is not None and info is not None and "pushdown_force_n" in info:
+            dx, dy = self.prior(info)[:2]
+            out[0], out[1] = dx / self.env.step_m, dy / self.env.step_m
+        return out
+
+    def _action(self, info: dict | None, a_rl: np.ndarray, prior=None) -> np.ndarray:
         """The executed action in [-1, 1]^3: pi_phi's, plus pi_f's on position (eq. 4), from
-        the glance the environment's `info` reports."""
+        the glance the environment's `info` reports (or `prior`, `_prior(info)`)."""
         a = a_rl.astype(np.float64)
         if self.prior is not None:
-            dx, dy = self.prior(info)[:2]
-            a[0] += dx / self.env.step_m
-            a[1] += dy / self.env.step_m
+            p = self._prior(info) if prior is None else prior
+            a[0] += p[0]
+            a[1] += p[1]
         return np.clip(a, -1.0, 1.0)
 
     def play(self, i: int, pairs: list | None, explore: bool = True) -> tuple[dict, list[dict]]:
@@ -90,22 +100,25 @@ class Rollout:
         ret, transitions = 0.0, []
         done = bool(info["outcome"])  # a first glance that exploded ends the episode at once
         k = env.recipe.glance.params.n_bins
+        prior = self._prior(info)
         while not done:
             obs = obs_flat[: k * 6].reshape(k, 6)  # the glance, without the previous action
-            a_rl = policy.act(obs, prev, noise_rng, explore=explore)
-            a = self._action(info, a_rl)
+            a_rl = policy.act(obs, prev, noise_rng, explore=explore, prior=prior)
+            a = self._action(info, a_rl, prior)
             obs_flat, reward, terminated, truncated, next_info = env.step(a)
             done = terminated or truncated
             ret += reward
+            next_prior = self._prior(next_info)
             transitions.append(
                 dict(
                     obs=obs, prev_action=prev, action=a_rl, reward=reward,
                     next_obs=obs_flat[: k * 6].reshape(k, 6),
                     next_prev_action=a, error=info["error"], next_error=next_info["error"],
-                    done=float(terminated),
+                    done=float(terminated), prior=prior.astype(np.float32),
+                    next_prior=next_prior.astype(np.float32),
                 )
             )  # fmt: skip
-            prev, info = a.astype(np.float32), next_info
+            prev, info, prior = a.astype(np.float32), next_info, next_prior
         row = {
             "episode": i,
             "object_name": obj,
@@ -330,7 +343,8 @@ def executed_actions(agent: TD3, glances: np.ndarray, prior: np.ndarray | None) 
 
     with torch.no_grad():
         emb = agent.actor.tcn(agent._obs(glances))
-        a = agent.actor.head(torch.cat([emb, torch.zeros((len(emb), 3))], dim=1)).numpy()
+        p = None if prior is None else torch.as_tensor(prior, dtype=torch.float32)
+        a = agent.actor.from_embedding(emb, torch.zeros((len(emb), 3)), p).numpy()
     a = a.astype(np.float64)
     if prior is not None:
         a = a + prior
@@ -364,8 +378,9 @@ def bootstrap_actor(
     With a prior (eq. 4's pi_f on each glance, (B, 3) in the actor's scale) the head is the
     residual's: fitted to SL's action less the prior (`residual="sl_minus_prior"`, so that
     pi_f + pi_phi starts at SL and the prior is not counted twice), or to zero (`"zero"`: the
-    prior acts alone at first). Returns the head's final mean squared error. step_bounds:
-    (mm, mm, deg) of a = +-1."""
+    prior acts alone at first). A head that sees its prior is fed it (so SL less the prior is
+    a function of its inputs); one that does not can only fit the part of it that e~ tells.
+    Returns the head's final mean squared error. step_bounds: (mm, mm, deg) of a = +-1."""
     import torch
 
     arrays = sl_model["arrays"]
@@ -382,12 +397,13 @@ def bootstrap_actor(
             else target - torch.as_tensor(prior, dtype=target.dtype)
         )
         target = residual_target.clamp(-1.0, 1.0)
+    seen = None if prior is None else torch.as_tensor(prior, dtype=torch.float32)
     gen = torch.Generator().manual_seed(int(seed))
     opt = torch.optim.Adam(agent.actor.head.parameters(), lr=1e-3)
     loss = torch.tensor(float("nan"))
     for _ in range(steps):
         prev = torch.rand((len(emb), 3), generator=gen) * 2 - 1
-        out = agent.actor.head(torch.cat([emb, prev], dim=1))
+        out = agent.actor.from_embedding(emb, prev, seen)
         loss = ((out - target) ** 2).mean()
         opt.zero_grad()
         loss.backward()
@@ -475,6 +491,8 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
         else {"inputs": 6, "channels": params.channels, "blocks": params.blocks,
               "kernel_size": 3, "dropout": 0.0}
     )  # fmt: skip
+    if params.method == "resrl" and params.residual_sees_prior:
+        arch["prior_inputs"] = 3  # the head is fed pi_f's action (build_actor)
     k = recipe.glance.params.n_bins
     agent = TD3(params.td3, arch, (k, 6), seed=recipe.seed + params.seed)
     objects = training_objects(recipe)
