@@ -319,7 +319,9 @@ MODELS.add(
 # The paper tables a recipe's `report.reference` names: the report that writes the table
 # (ctx, episodes, models) -> main table; meta `values`: the paper's numbers; `main_table`: the
 # main table's name where it is not the reference's; `join`: how the variants' tables join
-# (default: one under another); `policy`: a compliant-hand policy table (Sec. IV-C).
+# (default: one under another); `policy`: a compliant-hand policy table (Sec. IV-C);
+# `claims`: (reference, table) -> the claims' verdicts on a table of the reference's layout,
+# for the means over train.replicates.
 PAPER_TABLES = Registry("paper table")
 _REFS = "insertctl.report.references"
 for _name, _title, _values in (
@@ -335,6 +337,7 @@ for _name, _title, _values in (
         values=f"{_REFS}:{_values}",
         main_table="insertion",
         policy=True,
+        claims="insertctl.report.compliant_hand:policy_claims",
     )
 PAPER_TABLES.add(
     "compliant_hand_table_ii",

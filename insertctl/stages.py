@@ -588,8 +588,10 @@ def train(ctx: Context) -> None:
     if any(e.meta.get("session") for e in entries):
         ctx.start()  # a model that plays episodes keeps checkpoints in the run folder
     alone = [i for i, e in enumerate(entries) if not e.meta.get("session")]
+    offset = ctx.recipe.train.seed  # a replicate's (train.replicates)
+    params = [_seeded(comp.params, offset) for comp in models]
     try:  # all are fitted before any is written
-        jobs = [(models[i].key, models[i].name, models[i].params) for i in alone]
+        jobs = [(models[i].key, models[i].name, params[i]) for i in alone]
         fits = fit_all(jobs, data, ctx.workers)
         fitted_alone = dict(zip(alone, fits, strict=True))
         for i, (comp, entry) in enumerate(zip(models, entries, strict=True)):
@@ -598,7 +600,7 @@ def train(ctx: Context) -> None:
             else:  # it plays episodes with the models listed before it
                 fitted = {k: v | {"arrays": arrays[k]} for k, v in summary.items()}
                 session = TrainSession(ctx, comp.key, fitted)
-                model = entry.load()(read_table(data, COLLECT_REMEDY), comp.params, session)
+                model = entry.load()(read_table(data, COLLECT_REMEDY), params[i], session)
             summary[comp.key] = model | {"fingerprint": _hash(settings), "parts": settings}
             arrays[comp.key] = summary[comp.key].pop("arrays", None)
     except ValueError as exc:
@@ -607,6 +609,13 @@ def train(ctx: Context) -> None:
     for name, model in summary.items():
         write_model(ctx.run.models, name, model, arrays[name])
     ctx.run.record_stage("train", started, models=summary, fingerprint=_hash(settings))
+
+
+def _seeded(params, offset: int):
+    """A model's params with train.seed added to its own seed (where it has one)."""
+    if not offset or "seed" not in getattr(type(params), "model_fields", {}):
+        return params
+    return params.model_copy(update={"seed": params.seed + offset})
 
 
 class TrainSession:

@@ -56,3 +56,44 @@ def test_a_bad_variant_is_named_and_nothing_is_written(tmp_path):
     recipe = _variants_recipe(tmp_path, {"tables": {"episode.max_glances": 2}})
     result = CliRunner().invoke(app, ["run", str(recipe), "--out", str(tmp_path / "out")])
     assert result.exit_code == 2 and "variants.tables: not a usable folder name" in result.output
+
+
+def test_replicates_train_again_on_the_same_data_and_pool_into_one_table(tmp_path):
+    """train.replicates: variants seed_0, seed_1 that set train.seed (added to each model's
+    own seed), share the collection and the evaluation's starts, and pool into one table:
+    the mean rate, the spread across replicates, the Wilson interval of all episodes; the
+    claims on the means."""
+    tcn = {"name": "tcn", "params": {"task": "localisation", "channels": 4, "blocks": 1, "epochs": 1}}  # fmt: skip
+    train = {"models": [{"name": "dfc_gain"}, tcn], "replicates": 2}
+    recipe = write_recipe(tmp_path / "r.yaml", TINY | {"name": "tinyr", "train": train})
+    run_cli("run", str(recipe), "--out", str(tmp_path / "out"), "--quiet", "--workers", "1")
+    root = tmp_path / "out" / "tinyr"
+    stages = {v: json.loads((root / v / "manifest.json").read_text())["stages"] for v in ("seed_0", "seed_1")}  # fmt: skip
+    assert stages["seed_1"]["collect"]["reused_from"] == "seed_0"  # the same data
+    assert "reused_from" not in stages["seed_1"]["train"]  # trained again
+    sha = {v: json.loads((root / v / "models" / "tcn.json").read_text())["arrays_sha256"] for v in stages}  # fmt: skip
+    assert sha["seed_0"] != sha["seed_1"]
+    starts = [pd.read_parquet(root / v / "data" / "eval" / "episodes.parquet") for v in stages]
+    cols = [c for c in starts[0].columns if c.startswith("init_")] or ["object_name"]
+    pd.testing.assert_frame_equal(starts[0][cols], starts[1][cols])
+    pooled = pd.read_csv(root / "tables" / "compliant_hand_table_iii.csv")
+    each = [pd.read_csv(root / v / "tables" / "compliant_hand_table_iii.csv") for v in stages]
+    assert (pooled["trials"] == each[0]["trials"] + each[1]["trials"]).all()
+    rates = pd.concat([100 * e["successes"] / e["trials"] for e in each], axis=1)
+    assert pooled["success_%"].tolist() == rates.mean(axis=1).tolist()
+    assert pooled["success_sd_%"].round(9).tolist() == rates.std(axis=1).round(9).tolist()
+    assert (pooled["success_lo_%"] <= pooled["success_%"] + 1e-9).all()
+    assert "success" in pooled and "replicates" in pooled and (pooled["replicates"] == 2).all()
+    md = (root / "tables" / "compliant_hand_table_iii.md").read_text()
+    assert "Over 2 replicates (seed_0, seed_1" in md and "Claims, on the means" in md
+    assert (root / "tables" / "claims.csv").exists()
+
+
+def test_replicates_with_variants_or_models_from_elsewhere_are_refused(tmp_path):
+    train = {"models": [{"name": "dfc_gain"}], "replicates": 2}
+    recipe = write_recipe(tmp_path / "r.yaml", TINY | {"train": train, "variants": {"a": {"seed": 1}}})  # fmt: skip
+    result = CliRunner().invoke(app, ["validate", str(recipe)])
+    assert result.exit_code == 2 and "train.replicates: a recipe with variants" in result.output
+    recipe = write_recipe(tmp_path / "s.yaml", TINY | {"train": {"from_recipe": "r.yaml", "replicates": 2}})  # fmt: skip
+    result = CliRunner().invoke(app, ["validate", str(recipe)])
+    assert result.exit_code == 2 and "replicate them there" in result.output

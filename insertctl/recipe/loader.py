@@ -597,6 +597,8 @@ def load_recipe(
             raise InvalidInput(lines + _raw_name_problems(data, path.parent, lines)) from None
     if _variant:
         recipe.variants = {}  # a variant is one setting
+    elif recipe.train.replicates > 1:
+        recipe.variants = recipe.replicate_variants()
     chain = _chain or (path.resolve(),)
     upstream = _upstream(recipe, path, chain)
     collect_from = recipe.collect if recipe.collect.from_recipe is not None else None

@@ -278,10 +278,26 @@ class TrainConfig(Strict):
         description="A recipe (path relative to this one's folder) whose collect and train stages give this recipe's models, for tables that evaluate models trained elsewhere: its run folder under the same --out is used where it finished with its current settings, and its stages run first otherwise. This recipe then has no collect or train settings of its own.",
     )
 
+    seed: int = added_later(
+        0,
+        ge=0,
+        description="Added to the seed of every model that has one (its params.seed): the same models trained again from other draws (initialisation, split, batch order, exploration), on the same data; what train.replicates sets per replicate.",
+    )
+    replicates: int = added_later(
+        1,
+        ge=1,
+        le=100,
+        description="Train and evaluate the models this many times, with train.seed 0, 1, ...: variants named seed_0, seed_1, ... that share the collected data and the evaluation's starts; the report gives each row's mean over the replicates, their spread and the interval pooled over all their episodes, and checks the claims on the means (a recipe with variants has none).",
+    )
+
     @model_validator(mode="after")
     def _models_or_recipe(self) -> TrainConfig:
         if self.from_recipe is not None and self.models:
             raise ValueError("give train.models or train.from_recipe, not both")
+        if self.from_recipe is not None and self.replicates > 1:
+            raise ValueError(
+                "train.replicates: the models come from train.from_recipe; replicate them there"
+            )
         return self
 
 
@@ -339,6 +355,23 @@ class Recipe(Strict):
         default_factory=dict,
         description="Named settings of one table, each a set of overrides written like --set (dotted.key: value). Each variant runs every stage under <out>/<name>/<variant>/, reusing an earlier variant's collected data and models where the settings they depend on are the same; report joins them.",
     )
+
+    @model_validator(mode="after")
+    def _replicates_or_variants(self) -> Recipe:
+        if self.train.replicates > 1 and self.variants not in ({}, self.replicate_variants()):
+            raise ValueError(
+                "train.replicates: a recipe with variants has no replicates (give one or the other)"
+            )
+        return self
+
+    def replicate_variants(self) -> dict[str, dict[str, Any]]:
+        """train.replicates as variants: seed_<k> sets train.seed k (and is one replicate)."""
+        n = self.train.replicates
+        return (
+            {f"seed_{k}": {"train.seed": k, "train.replicates": 1} for k in range(n)}
+            if n > 1
+            else {}
+        )
 
     @model_validator(mode="after")
     def _sensor_slower_than_physics(self) -> Recipe:

@@ -189,10 +189,7 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
             )
         text += ".\n"
     if reference in POLICY_TABLES:
-        pooled = _with_pooled_paper(
-            table[table["object"] == "all"].set_index("controller"), table, paper
-        )
-        verdicts = _check(reference, pooled)
+        verdicts = policy_claims(reference, table)
         write_text(tables / "claims.csv", verdicts.to_csv(index=False))
         text += "\n## Claims\n\n" + to_markdown(verdicts)
     write_text(tables / f"{name}.md", text)
@@ -288,6 +285,14 @@ def _with_pooled_paper(pooled: pd.DataFrame, table: pd.DataFrame, paper: dict) -
             for c in out.index
         ]
     return out
+
+
+def policy_claims(reference: str, table: pd.DataFrame) -> pd.DataFrame:
+    """Tables III-V's claims on a table of success per controller and object (its pooled
+    "all" rows against the paper's figures over the same objects)."""
+    paper = REFERENCES[reference][1]
+    pooled = table[table["object"] == "all"].set_index("controller")
+    return _check(reference, _with_pooled_paper(pooled, table, paper))
 
 
 def _check(reference: str, frame: pd.DataFrame) -> pd.DataFrame:

@@ -7,6 +7,8 @@ name and the join where no paper table is named. Stages call these three and not
 
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 
 from insertctl import parts
@@ -14,6 +16,7 @@ from insertctl.atomic import write_text
 from insertctl.episodes.kind import kind_of
 from insertctl.registry import Entry, load_target
 from insertctl.report.tables import to_markdown
+from insertctl.stats import wilson
 
 
 def paper_table(recipe) -> Entry | None:
@@ -45,9 +48,94 @@ def join(parent, variants: list) -> pd.DataFrame:
     target = (entry.meta.get("join") if entry is not None else None) or kind_of(
         parent.recipe
     ).join_target
+    if parent.recipe.train.replicates > 1:
+        return pool_replicates(parent, variants)
     if target:
         return load_target(target)(parent, variants)
     return stack_variants(parent, variants)
+
+
+_BOUNDS = ("_lo", "_hi", "_lo_%", "_hi_%")
+
+
+def pooled_replicates(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    """One table from the same table of several replicates (the same rows in the same order):
+    the columns every replicate has alike (labels, the paper's figures) as they are; each
+    other number's mean over the replicates; for a success rate (`successes` of `trials`)
+    the mean rate over the replicates, their standard deviation, least and greatest, and the
+    Wilson interval of all their episodes pooled. Other columns that differ between
+    replicates (text, one replicate's interval bounds) are left out."""
+    first = frames[0]
+    for f in frames[1:]:
+        if list(f.columns) != list(first.columns) or len(f) != len(first):
+            raise ValueError("the replicates' tables differ in their columns or rows")
+    out = {}
+    for col in first.columns:
+        same = all(f[col].equals(first[col]) for f in frames[1:])
+        numeric = all(pd.api.types.is_numeric_dtype(f[col]) for f in frames)
+        if same and not (numeric and col in ("successes", "trials", "success_%")):
+            out[col] = first[col]
+        elif numeric and not col.endswith(_BOUNDS):
+            out[col] = pd.concat([f[col] for f in frames], axis=1).mean(axis=1)
+    table = pd.DataFrame(out)
+    if {"successes", "trials"} <= set(first.columns):
+        rates = pd.concat(
+            [100.0 * f["successes"] / f["trials"].where(f["trials"] > 0) for f in frames], axis=1
+        )
+        successes = sum(f["successes"] for f in frames).astype(int)
+        trials = sum(f["trials"] for f in frames).astype(int)
+        bounds = [wilson(int(k), int(n)) if n else (math.nan, math.nan)
+                  for k, n in zip(successes, trials, strict=True)]  # fmt: skip
+        table["successes"], table["trials"] = successes, trials
+        table["success_%"] = rates.mean(axis=1)
+        table["success_sd_%"] = rates.std(axis=1, ddof=1)
+        table["success_min_%"], table["success_max_%"] = rates.min(axis=1), rates.max(axis=1)
+        table["success_lo_%"] = [100.0 * lo for lo, _ in bounds]
+        table["success_hi_%"] = [100.0 * hi for _, hi in bounds]
+        table["success"] = [
+            f"{m:.0f} % ± {sd:.0f} [{lo:.0f}, {hi:.0f}]" if n else "–"
+            for m, sd, lo, hi, n in zip(table["success_%"], table["success_sd_%"],
+                                        table["success_lo_%"], table["success_hi_%"], trials,
+                                        strict=True)
+        ]  # fmt: skip
+        spread = ["success_sd_%", "success_min_%", "success_max_%"]
+        cols = [c for c in table.columns if c not in spread]
+        at = cols.index("success_%") + 1
+        table = table[cols[:at] + spread + cols[at:]]
+    table.insert(0, "replicates", len(frames))
+    return table
+
+
+def pool_replicates(parent, variants: list) -> pd.DataFrame:
+    """The report of a recipe with train.replicates: the replicates' tables of the
+    reference's layout pooled (`pooled_replicates`), and the paper's claims checked on the
+    means where the paper table says how."""
+    entry = paper_table(parent.recipe)
+    name = entry.name if entry is not None else table_name(parent.recipe)
+    frames = [pd.read_csv(ctx.run.tables / f"{name}.csv") for ctx in variants]
+    table = pooled_replicates(frames)
+    tables = parent.run.tables
+    write_text(tables / f"{name}.csv", table.to_csv(index=False))
+    r = parent.recipe
+    n = len(variants)
+    text = f"# {r.name}\n\n" + (f"{r.description.strip()}\n\n" if r.description else "")
+    text += to_markdown(table.drop(columns=["replicates"]).round(2))
+    text += (
+        f"\nOver {n} replicates ({', '.join(c.variant for c in variants)}: the models trained "
+        "again with train.seed 0 ... "
+        f"{n - 1} on the same data, evaluated from the same starts); each replicate's own "
+        "tables are in its folder. success: the mean rate over the replicates ± their standard "
+        "deviation, [the Wilson 95 % interval of all their episodes pooled]; success_min, "
+        "success_max: the least and greatest replicate; other numbers: means over the "
+        "replicates.\n"
+    )
+    claims = entry.meta.get("claims") if entry is not None else None
+    if claims:
+        verdicts = load_target(claims)(entry.name, table)
+        write_text(tables / "claims.csv", verdicts.to_csv(index=False))
+        text += "\n## Claims, on the means over the replicates\n\n" + to_markdown(verdicts)
+    write_text(tables / f"{name}.md", text)
+    return table
 
 
 def stack_variants(parent, variants: list) -> pd.DataFrame:

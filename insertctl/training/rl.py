@@ -521,7 +521,7 @@ def fit_td3(glances, params: TD3ModelParams, session) -> dict:
     pool = None
     try:
         if sl and not checkpoint.exists():
-            record |= _bootstrap(agent, sl, glances, params, bounds, record.get("prior"), env.step_m, recipe.seed)  # fmt: skip
+            record |= _bootstrap(agent, sl, glances, params, bounds, record.get("prior"), env.step_m, seed)  # fmt: skip
         if workers > 1:
             setup = rollout_setup(recipe, session.objects, agent, arch, record.get("prior"), seed)
             pool = RolloutPool(setup, workers)
