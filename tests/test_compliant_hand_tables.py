@@ -464,12 +464,23 @@ def test_the_hand_study_joins_one_row_per_setting_from_each_settings_tables(tmp_
         pd.DataFrame([summary]).to_csv(tables / "summary.csv", index=False)
         return SimpleNamespace(variant=name, run=SimpleNamespace(tables=tables))
 
-    parent_tables = tmp_path / "parent"
-    parent_tables.mkdir()
+    out = tmp_path / "out"
+    parent_tables = out / "compliant_hand_hand_study" / "tables"
+    parent_tables.mkdir(parents=True)
     parent = SimpleNamespace(
-        run=SimpleNamespace(tables=parent_tables),
+        run=SimpleNamespace(tables=parent_tables, root=parent_tables.parent),
         recipe=SimpleNamespace(name="compliant_hand_hand_study", description="d"),
     )
+    # the capture bench's radii beside them, per object (None: not even from the centre)
+    (out / "bench").mkdir()
+    bench = {f"{v}:{o}": {"recipe": "compliant_hand/hand_study", "variant": v, "object": o,
+                          "capture_radius_mm": r}
+             for v, o, r in (("seated_finger_perturbations", "cylinder", 1.0),
+                             ("seated_finger_perturbations", "hex_prism", None),
+                             ("seated_finger_perturbations", "cuboid", 0.5))}  # fmt: skip
+    bench["table_iii:cylinder"] = {"recipe": "compliant_hand/table_iii", "variant": None, "capture_radius_mm": 5.0}  # fmt: skip
+    doc = {"code": {"commit": "abcdef0123"}, "kinds": {"glance_loop": bench}}
+    (out / "bench" / "capture.json").write_text(json.dumps(doc))
     variants = [
         setting("rigid_vertical_press", "rigid_holder", "vertical_press", 7.4, "9 % [6, 15]", 0, None),
         setting("seated_finger_perturbations", "model_o", "finger_perturbations", 7.6, "12 % [8, 18]", 1, 3.0, oracles=True),
@@ -487,6 +498,9 @@ def test_the_hand_study_joins_one_row_per_setting_from_each_settings_tables(tmp_
         "40 % [32, 48]",
     )
     assert pd.isna(table.loc["rigid_vertical_press", "oracle_success"])
+    assert (row["capture_min_mm"], row["capture_max_mm"]) == (0.0, 1.0)
+    assert pd.isna(table.loc["rigid_vertical_press", "capture_min_mm"])  # not measured
     md = (parent_tables / "compliant_hand_hand_study.md").read_text()
+    assert "capture bench's radius (`python -m insertctl.bench.capture`, at abcdef0" in md
     assert "oracle_success, oracle_tcn_success: not in the paper" in md
     assert "| seated_finger_perturbations | model_o | finger_perturbations |" in md

@@ -10,6 +10,7 @@ folder; `join` lays the variants out as the paper does.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -511,11 +512,29 @@ def REFERENCES_CLF() -> dict:  # noqa: N802
     return COMPLIANT_HAND_CLASSIFIER
 
 
+def capture_radii(out: Path, recipe: str) -> tuple[dict[str, list], str | None]:
+    """The capture bench's radii (mm) per variant of `recipe` (its path under recipes/,
+    without .yaml), one per object (None: under half went in from the hole's centre), from
+    `<out>/bench/capture.json` where that is there; and the commit the bench ran at."""
+    import json
+
+    path = out / "bench" / "capture.json"
+    if not path.is_file():
+        return {}, None
+    bench = json.loads(path.read_text())
+    radii: dict[str, list] = {}
+    for entry in bench.get("kinds", {}).get("glance_loop", {}).values():
+        if entry.get("recipe") == recipe:
+            radii.setdefault(entry.get("variant"), []).append(entry.get("capture_radius_mm"))
+    return radii, (bench.get("code") or {}).get("commit")
+
+
 def hand_study_join(parent, variants: list) -> pd.DataFrame:
     """One row per setting (hand × primitive): localisation error, SL success pooled over the
     objects with its interval, and the in-grasp tilt under the push-down and during the
     exploration."""
     rows = []
+    radii, bench_commit = capture_radii(parent.run.root.parent, "compliant_hand/hand_study")
     for ctx in variants:
         t = pd.read_csv(ctx.run.tables / "compliant_hand_hand_study.csv")
         s = pd.read_csv(ctx.run.tables / "summary.csv").iloc[0]
@@ -535,6 +554,7 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
             "orn_err_deg": s.get("loc_orn_err_deg", math.nan),
             "orn_err_lo_deg": s.get("loc_orn_err_lo_deg", math.nan),
             "orn_err_hi_deg": s.get("loc_orn_err_hi_deg", math.nan),
+            **_capture_columns(radii.get(ctx.variant)),
             "sl_success": pooled["success"],
             "sl_success_%": pooled["success_%"],
             "invalid": int(pooled["invalid"]),
@@ -556,6 +576,15 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
         "(median and 90th percentile over the collected glances); explore_tilt: the largest "
         "further turn in the grasp during each glance's exploration (the same statistics).\n"
     )
+    if "capture_min_mm" in table.columns:
+        text += (
+            "capture_min / capture_max: the capture bench's radius (`python -m "
+            "insertctl.bench.capture`, at "
+            f"{(bench_commit or 'an unrecorded commit')[:7]}), the least and greatest over the "
+            "objects: the largest offset from the hole's centre (yaw exact) from which at least "
+            "half the attempts still went in, every smaller one too (0: not even from the "
+            "centre); what a localisation error may be and SL still insert.\n"
+        )
     if any(c.endswith("_success") and c != "sl_success" for c in table.columns):
         text += (
             "oracle_success, oracle_tcn_success: not in the paper, ceilings over the same starts "
@@ -564,6 +593,15 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
         )
     write_text(tables / "compliant_hand_hand_study.md", text)
     return table
+
+
+def _capture_columns(radii: list | None) -> dict:
+    """capture_min_mm / capture_max_mm over a setting's objects (a radius of None, under half
+    captured from the centre, counts 0); none where the bench has not measured the setting."""
+    if not radii:
+        return {}
+    values = [0.0 if r is None else float(r) for r in radii]
+    return {"capture_min_mm": min(values), "capture_max_mm": max(values)}
 
 
 # ---- figures -------------------------------------------------------------------------------
