@@ -473,12 +473,12 @@ def test_the_hand_study_joins_one_row_per_setting_from_each_settings_tables(tmp_
     )
     # the capture bench's radii beside them, per object (None: not even from the centre)
     (out / "bench").mkdir()
-    bench = {f"{v}:{o}": {"recipe": "compliant_hand/hand_study", "variant": v, "object": o,
+    bench = {f"{v}:{o}": {"recipe": "recipes/compliant_hand/hand_study.yaml", "variant": v, "object": o,
                           "capture_radius_mm": r}
              for v, o, r in (("seated_finger_perturbations", "cylinder", 1.0),
                              ("seated_finger_perturbations", "hex_prism", None),
                              ("seated_finger_perturbations", "cuboid", 0.5))}  # fmt: skip
-    bench["table_iii:cylinder"] = {"recipe": "compliant_hand/table_iii", "variant": None, "capture_radius_mm": 5.0}  # fmt: skip
+    bench["table_iii:cylinder"] = {"recipe": "recipes/compliant_hand/table_iii.yaml", "variant": None, "capture_radius_mm": 5.0}  # fmt: skip
     doc = {"code": {"commit": "abcdef0123"}, "kinds": {"glance_loop": bench}}
     (out / "bench" / "capture.json").write_text(json.dumps(doc))
     variants = [

@@ -513,8 +513,8 @@ def REFERENCES_CLF() -> dict:  # noqa: N802
 
 
 def capture_radii(out: Path, recipe: str) -> tuple[dict[str, list], str | None]:
-    """The capture bench's radii (mm) per variant of `recipe` (its path under recipes/,
-    without .yaml), one per object (None: under half went in from the hole's centre), from
+    """The capture bench's radii (mm) per variant of `recipe` (its path as the bench records
+    it, recipes/....yaml), one per object (None: under half went in from the hole's centre), from
     `<out>/bench/capture.json` where that is there; and the commit the bench ran at."""
     import json
 
@@ -534,7 +534,7 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
     objects with its interval, and the in-grasp tilt under the push-down and during the
     exploration."""
     rows = []
-    radii, bench_commit = capture_radii(parent.run.root.parent, "compliant_hand/hand_study")
+    radii, bench_commit = capture_radii(parent.run.root.parent, "recipes/compliant_hand/hand_study.yaml")
     for ctx in variants:
         t = pd.read_csv(ctx.run.tables / "compliant_hand_hand_study.csv")
         s = pd.read_csv(ctx.run.tables / "summary.csv").iloc[0]
