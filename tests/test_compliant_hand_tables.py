@@ -80,6 +80,13 @@ def tiny(name: str, tmp_path: Path, objects=("cylinder", "cuboid"), collect=None
 
 def test_table_ii_runs_and_joins_primitives(tmp_path):
     out = tmp_path / "out"
+    (out / "bench").mkdir(parents=True)  # the capture bench's radii on Table III's hand
+    bench = {f"t:{o}": {"recipe": "recipes/compliant_hand/table_iii.yaml", "variant": None,
+                        "object": o, "capture_radius_mm": r}
+             for o, r in (("cylinder", 1.0), ("cuboid", None))}  # fmt: skip
+    (out / "bench" / "capture.json").write_text(
+        json.dumps({"code": {"commit": "0123abc"}, "kinds": {"glance_loop": bench}})
+    )
     run_cli("run", str(tiny("table_ii", tmp_path)), "--out", str(out), "--workers", "2", "--quiet")
     root = out / "compliant_hand_table_ii"
     table = pd.read_csv(root / "tables" / "compliant_hand_table_ii.csv")
@@ -87,6 +94,7 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
         "vertical_press",
         "arm_tilts",
         "finger_perturbations",
+        "any",  # the capture radius: the hand's, whatever the primitive
     ]
     assert set(table["metric"]) == {
         "mean error, position",
@@ -97,7 +105,13 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
         "classifier false positives / negatives",
         "success, oracle",
         "success, oracle_tcn",
+        "capture radius (capture bench)",
     }
+    capture = table[table["metric"] == "capture radius (capture bench)"].iloc[0]
+    assert (capture["cylinder"], capture["cuboid"]) == ("1 mm", "0 mm")
+    assert "capture bench's (`python -m insertctl.bench.capture`, at 0123abc)" in (
+        root / "tables" / "compliant_hand_table_ii.md"
+    ).read_text()
     assert "(paper 93 %)" in table[table["metric"] == "success"]["cylinder"].iloc[-1]
     # the ceilings beside SL, per primitive, with their own intervals and no paper value
     ceiling = table[table["metric"] == "success, oracle"]

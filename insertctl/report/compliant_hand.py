@@ -445,6 +445,14 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
                 "always_surface": "–" if surface != surface else f"{surface:.0f} %",
             })  # fmt: skip
         collected[prim] = _collected(ctx)
+    # how far off a glance may land and still go in: the capture bench on this hand (Table
+    # III's recipe, whose scene and collection are these), beside the localisation errors
+    radii, bench_commit = capture_radii(parent.run.root.parent, "recipes/compliant_hand/table_iii.yaml")  # fmt: skip
+    if radii.get(None):
+        rows.append({
+            "primitive": "any", "metric": "capture radius (capture bench)",
+            **{o: "0 mm" if r is None else f"{r:g} mm" for o, r in radii[None].items()},
+        })  # fmt: skip
     table = pd.DataFrame(rows).fillna("")
     clf = pd.DataFrame(clf_rows)
     frame = pd.DataFrame.from_dict(wide, orient="index")
@@ -487,6 +495,15 @@ def table_ii_join(parent, variants: list) -> pd.DataFrame:
             if any(table["metric"].str.startswith("success, "))
             else ""
         )
+        + (
+            "capture radius: the capture bench's (`python -m insertctl.bench.capture`, at "
+            f"{(bench_commit or 'an unrecorded commit')[:7]}) on this hand, scene and physics "
+            "(table_iii.yaml's, whose collection this is): the largest offset from the hole's "
+            "centre (yaw exact) from which at least half the attempts still went in, every "
+            "smaller one too; what a localisation error may be and SL still insert.\n"
+            if radii.get(None)
+            else ""
+        )
         + "\n## Insertion classifier\n\n"
         + to_markdown(clf[CLASSIFIER_SHOWN])
         + CLASSIFIER_NOTE
@@ -512,9 +529,10 @@ def REFERENCES_CLF() -> dict:  # noqa: N802
     return COMPLIANT_HAND_CLASSIFIER
 
 
-def capture_radii(out: Path, recipe: str) -> tuple[dict[str, list], str | None]:
+def capture_radii(out: Path, recipe: str) -> tuple[dict, str | None]:
     """The capture bench's radii (mm) per variant of `recipe` (its path as the bench records
-    it, recipes/....yaml), one per object (None: under half went in from the hole's centre), from
+    it, recipes/....yaml; None: a recipe without variants), by object (None: under half went
+    in from the hole's centre), from
     `<out>/bench/capture.json` where that is there; and the commit the bench ran at."""
     import json
 
@@ -522,10 +540,11 @@ def capture_radii(out: Path, recipe: str) -> tuple[dict[str, list], str | None]:
     if not path.is_file():
         return {}, None
     bench = json.loads(path.read_text())
-    radii: dict[str, list] = {}
+    radii: dict[str | None, dict] = {}
     for entry in bench.get("kinds", {}).get("glance_loop", {}).values():
         if entry.get("recipe") == recipe:
-            radii.setdefault(entry.get("variant"), []).append(entry.get("capture_radius_mm"))
+            by_object = radii.setdefault(entry.get("variant"), {})
+            by_object[entry.get("object")] = entry.get("capture_radius_mm")
     return radii, (bench.get("code") or {}).get("commit")
 
 
@@ -534,7 +553,9 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
     objects with its interval, and the in-grasp tilt under the push-down and during the
     exploration."""
     rows = []
-    radii, bench_commit = capture_radii(parent.run.root.parent, "recipes/compliant_hand/hand_study.yaml")
+    radii, bench_commit = capture_radii(
+        parent.run.root.parent, "recipes/compliant_hand/hand_study.yaml"
+    )
     for ctx in variants:
         t = pd.read_csv(ctx.run.tables / "compliant_hand_hand_study.csv")
         s = pd.read_csv(ctx.run.tables / "summary.csv").iloc[0]
@@ -554,7 +575,7 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
             "orn_err_deg": s.get("loc_orn_err_deg", math.nan),
             "orn_err_lo_deg": s.get("loc_orn_err_lo_deg", math.nan),
             "orn_err_hi_deg": s.get("loc_orn_err_hi_deg", math.nan),
-            **_capture_columns(radii.get(ctx.variant)),
+            **_capture_columns(list(radii.get(ctx.variant, {}).values())),
             "sl_success": pooled["success"],
             "sl_success_%": pooled["success_%"],
             "invalid": int(pooled["invalid"]),
