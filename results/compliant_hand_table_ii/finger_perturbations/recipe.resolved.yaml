@@ -203,6 +203,8 @@ train:
       seed: 0
       threads: 0
   from_recipe: null
+  seed: 0
+  replicates: 1
 eval:
   episodes_per_object: 30
   objects:
