@@ -17,6 +17,7 @@ PORTABLE = {
     "ONEDNN_MAX_CPU_ISA": "AVX2",  # torch's convolutions (oneDNN)
     "MKL_CBWR": "COMPATIBLE",  # torch's matrix products (MKL's one branch for every vendor)
 }
+TORCH_SWITCHES = ("ATEN_CPU_CAPABILITY", "ONEDNN_MAX_CPU_ISA", "MKL_CBWR")  # read as torch loads
 KERNEL_MODES = ("native", "portable")
 
 
@@ -47,7 +48,7 @@ def _pin_kernels() -> None:
         return
     portable = _os.environ.get("INSERTCTL_KERNELS", "native") == "portable"
     for name, value in PORTABLE.items() if portable else [("OPENBLAS_CORETYPE", "Haswell")]:
-        loaded = "torch" in sys.modules if name in ("ATEN_CPU_CAPABILITY", "ONEDNN_MAX_CPU_ISA", "MKL_CBWR") else "numpy" in sys.modules  # fmt: skip
+        loaded = ("torch" if name in TORCH_SWITCHES else "numpy") in sys.modules
         if not loaded:
             _os.environ.setdefault(name, value)
 

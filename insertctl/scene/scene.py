@@ -236,10 +236,11 @@ class InsertionScene:
         yaw = self.client.getEulerFromQuaternion(self.target_orn)[2]
         return np.array(self.target_pos), yaw
 
-    def wrist(self) -> np.ndarray:
-        """Where the flange is (the palm's pose carrying it), not where it is commanded."""
+    def wrist(self, palm: tuple | None = None) -> np.ndarray:
+        """Where the flange is (the palm's pose carrying it, read now or given as `palm`),
+        not where it is commanded."""
         c = self.client
-        pos, orn = c.getBasePositionAndOrientation(self.palm)
+        pos, orn = palm if palm is not None else c.getBasePositionAndOrientation(self.palm)
         return np.array(c.multiplyTransforms(pos, orn, self.hand.flange_in_palm, [0, 0, 0, 1])[0])
 
     def object_pose(self) -> tuple[tuple, tuple]:
@@ -361,9 +362,9 @@ class InsertionScene:
         near_m, near_rad = mm_to_m(p.settle_mm), math.radians(p.settle_deg)
         c = self.client
         for _ in range(int(math.ceil(p.settle_max_s / self.sample_dt))):
-            orn = c.getBasePositionAndOrientation(self.palm)[1]
-            turn = abs((c.getEulerFromQuaternion(orn)[2] - yaw + math.pi) % (2 * math.pi) - math.pi)
-            if np.linalg.norm(goal - self.wrist()) <= near_m and turn <= near_rad:
+            palm = c.getBasePositionAndOrientation(self.palm)  # one read for both tests
+            turn = abs((c.getEulerFromQuaternion(palm[1])[2] - yaw + math.pi) % (2 * math.pi) - math.pi)  # fmt: skip
+            if np.linalg.norm(goal - self.wrist(palm)) <= near_m and turn <= near_rad:
                 return
             self.tick()
 
