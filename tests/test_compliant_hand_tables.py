@@ -109,9 +109,10 @@ def test_table_ii_runs_and_joins_primitives(tmp_path):
     }
     capture = table[table["metric"] == "capture radius (capture bench)"].iloc[0]
     assert (capture["cylinder"], capture["cuboid"]) == ("1 mm", "0 mm")
-    assert "capture bench's (`python -m insertctl.bench.capture`, at 0123abc)" in (
-        root / "tables" / "compliant_hand_table_ii.md"
-    ).read_text()
+    assert (
+        "capture bench's (`python -m insertctl.bench.capture`, at 0123abc)"
+        in (root / "tables" / "compliant_hand_table_ii.md").read_text()
+    )
     assert "(paper 93 %)" in table[table["metric"] == "success"]["cylinder"].iloc[-1]
     # the ceilings beside SL, per primitive, with their own intervals and no paper value
     ceiling = table[table["metric"] == "success, oracle"]

@@ -245,3 +245,31 @@ def test_an_episode_whose_first_glance_exploded_ends_at_once():
     agent = TD3(params.td3, ARCH, (20, 6), seed=0)
     row = RLTrainer(Exploded(), agent, params, seed=0).train_round()[0]
     assert row["outcome"] == "invalid" and not row["success"] and len(agent.buffer) == 0
+
+
+def test_a_residual_that_sees_its_prior_learns_on_the_executed_action():
+    """With prior_inputs the critics score clip(a + prior) (the executed action, stored as
+    the next step's a_{t-1}), the actor's loss goes through it, and the actor takes pi_f's
+    action as an input; a replay state saved before the prior fields loads with them zero."""
+    rng = np.random.default_rng(0)
+    p = TD3Params(batch_size=8, warmup_transitions=8, policy_delay=1)
+    agent = TD3(p, dict(ARCH, prior_inputs=3), (20, 6), seed=1)
+    assert agent.sees_prior and agent.actor.head[0].in_features == 9
+    for _ in range(16):
+        obs, prior = rng.normal(size=(20, 6)).astype(np.float32), np.zeros(3, np.float32)
+        prior[:2] = rng.uniform(-0.5, 0.5, 2)
+        a = agent.act(obs, np.zeros(3), explore=True, prior=prior)
+        agent.store(obs=obs, prev_action=np.zeros(3, np.float32), action=a, reward=-1.0,
+                    next_obs=obs, next_prev_action=np.clip(a + prior, -1, 1).astype(np.float32),
+                    error=np.ones(3, np.float32), next_error=np.ones(3, np.float32), done=0.0,
+                    prior=prior, next_prior=prior)  # fmt: skip
+    head0 = agent.actor.head[0].weight.detach().clone()
+    out = agent.update()
+    assert out is not None and "actor_loss" in out
+    # the prior's input weights learn: the head is fed it
+    assert not torch.equal(agent.actor.head[0].weight[:, 6:], head0[:, 6:])
+    state = agent.buffer.state_dict()
+    for k in ("prior", "next_prior"):
+        del state["data"][k]
+    agent.buffer.load_state_dict(state)
+    assert not agent.buffer.data["prior"].any()

@@ -97,3 +97,45 @@ def test_replicates_with_variants_or_models_from_elsewhere_are_refused(tmp_path)
     recipe = write_recipe(tmp_path / "s.yaml", TINY | {"train": {"from_recipe": "r.yaml", "replicates": 2}})  # fmt: skip
     result = CliRunner().invoke(app, ["validate", str(recipe)])
     assert result.exit_code == 2 and "replicate them there" in result.output
+
+
+def test_a_replicates_seed_counts_from_the_recipes_whatever_the_command_line_sets(tmp_path):
+    """--set train.seed=5 moves every replicate (5, 6), never makes them one; a replicate is
+    one training whatever --set train.replicates says; a replicated run's resolved recipe
+    loads again."""
+    from insertctl.recipe.loader import load_variants, resolved_yaml
+
+    train = {"models": [{"name": "dfc_gain"}], "replicates": 2}
+    recipe = write_recipe(tmp_path / "r.yaml", TINY | {"train": train})
+    got = load_variants(recipe, ["train.seed=5"])
+    assert [(n, v.recipe.train.seed, v.recipe.train.replicates) for n, v in got] == [
+        ("seed_0", 5, 1),
+        ("seed_1", 6, 1),
+    ]
+    got = load_variants(recipe, ["train.replicates=3"])
+    assert [(n, v.recipe.train.seed, v.recipe.train.replicates) for n, v in got] == [
+        ("seed_0", 0, 1), ("seed_1", 1, 1), ("seed_2", 2, 1),
+    ]  # fmt: skip
+    base = load_variants(recipe)[0][1]
+    from insertctl.recipe.loader import load_recipe
+
+    parent = load_recipe(recipe)
+    again = tmp_path / "resolved.yaml"
+    again.write_text(resolved_yaml(parent.recipe, tmp_path, tmp_path, None))
+    assert list(load_recipe(again).recipe.variants) == ["seed_0", "seed_1"]
+    assert base.recipe.variants == {}
+
+
+def test_pooled_replicates_refuse_tables_of_other_rows():
+    import pytest
+
+    from insertctl.report.paper import pooled_replicates
+
+    a = pd.DataFrame({"controller": ["sl", "rl"], "successes": [1, 2], "trials": [10, 10]})
+    b = a.assign(controller=["rl", "sl"])
+    with pytest.raises(ValueError, match="differ in their rows"):
+        pooled_replicates([a, b])
+    one = pooled_replicates([a, a.assign(successes=[3, 2], trials=[10, 0])])
+    assert one["trials"].tolist() == [20, 10]
+    assert one["success_%"].tolist() == [20.0, 20.0]  # a replicate without trials has no rate
+    assert one["success"].tolist()[1] == "–"  # one rate: no spread

@@ -163,7 +163,8 @@ class PrioritizedReplay:
         n = int(state["count"])
         for k, v in self.data.items():
             v[:] = 0
-            v[:n] = state["data"][k]
+            if k in state["data"]:  # a field added since the state was saved stays 0
+                v[:n] = state["data"][k]
         self.tree = SumTree(self.capacity)
         if n:
             self.tree.update(np.arange(n), state["priorities"])

@@ -551,8 +551,11 @@ def _variants(path, overrides, base, only: str | None = None, chain: tuple[Path,
             continue
         sets = [f"{k}={yaml.safe_dump(v, default_flow_style=True).strip().removesuffix('...').strip()}"
                 for k, v in base.recipe.variants[name].items()]  # fmt: skip
+        # a variant's settings come before the command line's; a replicate's after them (its
+        # seed is the replicate's whatever --set gave the recipe's, which it is counted from)
+        order = [*overrides, *sets] if base.recipe.train.replicates > 1 else [*sets, *overrides]
         try:
-            out.append((name, load_recipe(path, [*sets, *overrides], _variant=True, _chain=chain)))
+            out.append((name, load_recipe(path, order, _variant=True, _chain=chain)))
         except InvalidInput as exc:
             problems += [f"variants.{name}: {p}" for p in exc.problems]
     if problems:

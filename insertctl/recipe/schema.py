@@ -287,7 +287,7 @@ class TrainConfig(Strict):
         1,
         ge=1,
         le=100,
-        description="Train and evaluate the models this many times, with train.seed 0, 1, ...: variants named seed_0, seed_1, ... that share the collected data and the evaluation's starts; the report gives each row's mean over the replicates, their spread and the interval pooled over all their episodes, and checks the claims on the means (a recipe with variants has none).",
+        description="Train and evaluate the models this many times, with train.seed s, s + 1, ... (s: the recipe's train.seed): variants named seed_0, seed_1, ... that share the collected data and the evaluation's starts; the report gives each row's mean over the replicates, their spread and the interval pooled over all their episodes, and checks the claims on the means (a recipe with variants has none).",
     )
 
     @model_validator(mode="after")
@@ -365,10 +365,11 @@ class Recipe(Strict):
         return self
 
     def replicate_variants(self) -> dict[str, dict[str, Any]]:
-        """train.replicates as variants: seed_<k> sets train.seed k (and is one replicate)."""
-        n = self.train.replicates
+        """train.replicates as variants: seed_<k> sets train.seed to the recipe's + k (and is
+        one replicate)."""
+        n, seed = self.train.replicates, self.train.seed
         return (
-            {f"seed_{k}": {"train.seed": k, "train.replicates": 1} for k in range(n)}
+            {f"seed_{k}": {"train.seed": seed + k, "train.replicates": 1} for k in range(n)}
             if n > 1
             else {}
         )

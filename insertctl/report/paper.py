@@ -66,9 +66,17 @@ def pooled_replicates(frames: list[pd.DataFrame]) -> pd.DataFrame:
     Wilson interval of all their episodes pooled. Other columns that differ between
     replicates (text, one replicate's interval bounds) are left out."""
     first = frames[0]
+    # the rows' labels: the leading columns that are not numbers (controller, object, ...)
+    labels = []
+    for col in first.columns:
+        if pd.api.types.is_numeric_dtype(first[col]):
+            break
+        labels.append(col)
     for f in frames[1:]:
         if list(f.columns) != list(first.columns) or len(f) != len(first):
             raise ValueError("the replicates' tables differ in their columns or rows")
+        if not all(f[c].equals(first[c]) for c in labels):
+            raise ValueError(f"the replicates' tables differ in their rows ({', '.join(labels)})")
     out = {}
     for col in first.columns:
         same = all(f[col].equals(first[col]) for f in frames[1:])
@@ -93,7 +101,7 @@ def pooled_replicates(frames: list[pd.DataFrame]) -> pd.DataFrame:
         table["success_lo_%"] = [100.0 * lo for lo, _ in bounds]
         table["success_hi_%"] = [100.0 * hi for _, hi in bounds]
         table["success"] = [
-            f"{m:.0f} % ± {sd:.0f} [{lo:.0f}, {hi:.0f}]" if n else "–"
+            f"{m:.0f} % ± {sd:.0f} [{lo:.0f}, {hi:.0f}]" if n and sd == sd else "–"
             for m, sd, lo, hi, n in zip(table["success_%"], table["success_sd_%"],
                                         table["success_lo_%"], table["success_hi_%"], trials,
                                         strict=True)
@@ -112,22 +120,31 @@ def pool_replicates(parent, variants: list) -> pd.DataFrame:
     means where the paper table says how."""
     entry = paper_table(parent.recipe)
     name = entry.name if entry is not None else table_name(parent.recipe)
-    frames = [pd.read_csv(ctx.run.tables / f"{name}.csv") for ctx in variants]
-    table = pooled_replicates(frames)
     tables = parent.run.tables
-    write_text(tables / f"{name}.csv", table.to_csv(index=False))
     r = parent.recipe
     n = len(variants)
-    text = f"# {r.name}\n\n" + (f"{r.description.strip()}\n\n" if r.description else "")
-    text += to_markdown(table.drop(columns=["replicates"]).round(2))
+    seeds = [c.recipe.train.seed for c in variants]
+    head = f"# {r.name}\n\n" + (f"{r.description.strip()}\n\n" if r.description else "")
+    main = table_name(parent.recipe)
+    if main != name:  # the main table too (its own columns pooled the same way)
+        frames = [pd.read_csv(ctx.run.tables / f"{main}.csv") for ctx in variants]
+        pooled = pooled_replicates(frames)
+        write_text(tables / f"{main}.csv", pooled.to_csv(index=False))
+        text = head + to_markdown(pooled.drop(columns=["replicates"]).round(2))
+        write_text(tables / f"{main}.md", text + f"\nMeans over {n} replicates; `{name}.md` has their spread and the pooled intervals.\n")  # fmt: skip
+    frames = [pd.read_csv(ctx.run.tables / f"{name}.csv") for ctx in variants]
+    table = pooled_replicates(frames)
+    write_text(tables / f"{name}.csv", table.to_csv(index=False))
+    text = head + to_markdown(table.drop(columns=["replicates"]).round(2))
     text += (
         f"\nOver {n} replicates ({', '.join(c.variant for c in variants)}: the models trained "
-        "again with train.seed 0 ... "
-        f"{n - 1} on the same data, evaluated from the same starts); each replicate's own "
+        f"again with train.seed {', '.join(map(str, seeds))} "
+        "on the same data, evaluated from the same starts); each replicate's own "
         "tables are in its folder. success: the mean rate over the replicates ± their standard "
         "deviation, [the Wilson 95 % interval of all their episodes pooled]; success_min, "
         "success_max: the least and greatest replicate; other numbers: means over the "
-        "replicates.\n"
+        "replicates that have them. The pooled interval counts every episode as its own; the "
+        "replicates share their starts, so the spread is the measure of the seed's share.\n"
     )
     claims = entry.meta.get("claims") if entry is not None else None
     if claims:

@@ -64,8 +64,7 @@ class Rollout:
 
     def _prior(self, info: dict | None) -> np.ndarray:
         """pi_f's action on the glance the environment's `info` reports, in the actor's
-        [-1, 1] scale on position (0 on yaw, eq. 4); zero without a prior, or where `info`
-        holds no glance (an episode's last)."""
+        [-1, 1] scale on position (0 on yaw, eq. 4); zero without a prior or a glance."""
         out = np.zeros(3)
         if self.prior is not None and info is not None and "pushdown_force_n" in info:
             dx, dy = self.prior(info)[:2]
@@ -168,13 +167,15 @@ class RLTrainer:
             "log": list(self.log),
             "seed": self.seed,
             "method": self.p.method,
+            "sees_prior": self.agent.sees_prior,
         }
 
     def _load(self, path: Path) -> None:
         import torch
 
         state = torch.load(path, weights_only=False)
-        if (state["seed"], state["method"]) != (self.seed, self.p.method):
+        mine = (self.seed, self.p.method, self.agent.sees_prior)
+        if (state["seed"], state["method"], state.get("sees_prior", False)) != mine:
             raise ValueError(
                 f"{path}: a checkpoint of another run (seed {state['seed']}, {state['method']}); "
                 "remove it to start afresh"
