@@ -59,6 +59,13 @@ def test_a_tiny_table_i_runs_every_stage(tmp_path):
     assert list(table["peg"]) == ["S"] * 3 + ["M"] * 3 + ["L"] * 3
     assert list(table["coordinate"][:3]) == ["dx", "dz", "dθ"]
     assert table.loc[(table["peg"] == "S") & (table["coordinate"] == "dθ"), "paper_contrastive"].item() == 12.0  # fmt: skip
+    # the mean beside the median, and on dθ the share of estimates off by more than 40°
+    spread = pd.read_csv(root / "tables" / "errors.csv").set_index(["peg", "coordinate"])
+    m = estimates[(estimates["controller"] == "regression") & (estimates["object_name"] == "tactile_peg_m")]  # fmt: skip
+    err = (m["est_dtheta_deg"] - m["dtheta_deg"]).abs()
+    assert spread.loc[("M", "dθ"), "regression_median"] == round(err.median(), 3)
+    assert spread.loc[("M", "dθ"), "regression_over_40deg_%"] == round(100 * (err > 40).mean(), 2)
+    assert pd.isna(spread.loc[("M", "dx"), "regression_over_40deg_%"])
     claims = pd.read_csv(root / "tables" / "claims.csv")
     assert len(claims) == 9 and set(claims["reproduced"]) <= {"yes", "no"}
     assert set(claims["apart_95"]) <= {"yes", "no", "against"}

@@ -37,17 +37,40 @@ def size_of(spec) -> str:
     return role[-1] if len(role) == 2 and role[0] == "peg" else spec.name
 
 
+LARGE_TURN_DEG = 40.0  # a dθ error past this is a confusion of the cross's arms, not a small miss
+
+
 def errors_table(estimates: pd.DataFrame, sizes: dict) -> pd.DataFrame:
     """One row per (estimator, peg, coordinate): MAE, its 95 % interval (normal, n pairs),
-    and the pairs."""
+    the median absolute error, the pairs, and for dθ the share of estimates off by more
+    than LARGE_TURN_DEG (NaN for the other coordinates)."""
     rows = []
     for (label, obj), g in estimates.groupby(["controller", "object_name"], sort=False):
         for coord, col, unit in COORDS:
             err = np.abs(g[f"est_{col}"].to_numpy() - g[col].to_numpy())
             mae, lo, hi = mean_interval(err)
+            large = 100.0 * float(np.mean(err > LARGE_TURN_DEG)) if unit == "deg" and len(err) else math.nan  # fmt: skip
             rows.append({"estimator": label, "peg": sizes[obj], "coordinate": coord,
-                         "unit": unit, "pairs": len(err), "mae": mae, "lo": lo, "hi": hi})  # fmt: skip
+                         "unit": unit, "pairs": len(err), "mae": mae, "lo": lo, "hi": hi,
+                         "median": float(np.median(err)) if len(err) else math.nan,
+                         "large_turn_%": large})  # fmt: skip
     return pd.DataFrame(rows)
+
+
+def spread_table(errors: pd.DataFrame) -> pd.DataFrame:
+    """Rows peg × coordinate, per estimator the mean and the median absolute error, and on
+    dθ the share of estimates off by more than LARGE_TURN_DEG: whether a few confusions
+    carry the mean."""
+    out = []
+    for (peg, coord), g in errors.groupby(["peg", "coordinate"], sort=False):
+        row = {"peg": peg, "coordinate": coord, "unit": g["unit"].iloc[0]}
+        for _, e in g.iterrows():
+            row[f"{e['estimator']}_mean"] = round(e["mae"], 3)
+            row[f"{e['estimator']}_median"] = round(e["median"], 3)
+            if e["unit"] == "deg":
+                row[f"{e['estimator']}_over_{LARGE_TURN_DEG:g}deg_%"] = round(e["large_turn_%"], 2)
+        out.append(row)
+    return pd.DataFrame(out)
 
 
 def table_i(errors: pd.DataFrame, reference: str) -> pd.DataFrame:
@@ -99,6 +122,16 @@ def pose_report(ctx, episodes: pd.DataFrame, models: dict) -> pd.DataFrame:
     write_text(tables / "claims.csv", verdicts.to_csv(index=False))
     text = header(ctx, REFERENCES[reference][0] if reference != "none" else "in-hand pose")
     text += to_markdown(table) + _legend(ctx, models)
+    spread = spread_table(errors)
+    write_text(tables / "errors.csv", spread.to_csv(index=False))
+    text += (
+        "\n## Mean and median\n\n"
+        + to_markdown(spread.fillna(""))
+        + f"\nmean, median: of the absolute error over each peg's eval pairs; over_{LARGE_TURN_DEG:g}deg: "
+        f"the share of dθ estimates off by more than {LARGE_TURN_DEG:g}° (the peg's cross is "
+        "4-fold symmetric: a turn of 90° looks alike to the pads, so such estimates are "
+        "confusions of its arms, and a few of them carry the mean).\n"
+    )
     if len(verdicts):
         text += "\n## Claims\n\n" + to_markdown(verdicts)
     write_text(tables / f"{name}.md", text)
