@@ -354,6 +354,15 @@ PAPER_TABLES.add(
     kinds=GLANCE_LOOP,
     values=f"{_REFS}:COMPLIANT_HAND_TABLE_II",
     join="insertctl.report.compliant_hand:hand_study_join",
+    title="does compliance help?",
+)
+PAPER_TABLES.add(
+    "compliant_hand_settings",
+    "insertctl.report.compliant_hand:report",
+    summary="compliant-hand paper, Table II's SL per setting (a study's variants, one row each)",
+    kinds=GLANCE_LOOP,
+    values=f"{_REFS}:COMPLIANT_HAND_TABLE_II",
+    join="insertctl.report.compliant_hand:hand_study_join",
 )
 for _name, _title, _values in (
     ("collaborative_table_i", "Table I", "COLLABORATIVE_TABLE_I"),

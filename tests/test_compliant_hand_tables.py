@@ -484,8 +484,10 @@ def test_the_hand_study_joins_one_row_per_setting_from_each_settings_tables(tmp_
     parent_tables.mkdir(parents=True)
     parent = SimpleNamespace(
         run=SimpleNamespace(tables=parent_tables, root=parent_tables.parent),
-        recipe=SimpleNamespace(name="compliant_hand_hand_study", description="d"),
-    )
+        recipe=SimpleNamespace(name="compliant_hand_hand_study", description="d",
+                               report=SimpleNamespace(reference="compliant_hand_hand_study")),
+        loaded=SimpleNamespace(path=ROOT / "recipes" / "compliant_hand" / "hand_study.yaml"),
+    )  # fmt: skip
     # the capture bench's radii beside them, per object (None: not even from the centre)
     (out / "bench").mkdir()
     bench = {f"{v}:{o}": {"recipe": "recipes/compliant_hand/hand_study.yaml", "variant": v, "object": o,

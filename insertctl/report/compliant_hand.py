@@ -122,7 +122,7 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
     models = models or {}
     reference = ctx.recipe.report.reference
     paper = REFERENCES[reference if reference in POLICY_TABLES else POLICY_TABLES[0]][1]
-    if reference == "compliant_hand_table_ii" or reference == "compliant_hand_hand_study":
+    if reference in ("compliant_hand_table_ii", "compliant_hand_hand_study", "compliant_hand_settings"):
         prim = COMPLIANT_PAPER_II().get(ctx.recipe.glance.name, {}).get("objects", {})
         paper = {o: {"sl": v} for o, v in prim.items()}
     times = COMPLIANT_HAND_TABLE_IV_TIME_S if reference == "compliant_hand_table_iv" else None
@@ -552,12 +552,17 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
     """One row per setting (hand × primitive): localisation error, SL success pooled over the
     objects with its interval, and the in-grasp tilt under the push-down and during the
     exploration."""
+    from insertctl.report.paper import paper_table
+
+    name = parent.recipe.report.reference  # each setting's table, and the joined one
+    title = paper_table(parent.recipe).meta.get("title", "one row per setting")
     rows = []
+    recipe = Path(parent.loaded.path)  # as the capture bench names it: recipes/<folder>/<file>
     radii, bench_commit = capture_radii(
-        parent.run.root.parent, "recipes/compliant_hand/hand_study.yaml"
+        parent.run.root.parent, f"recipes/{recipe.parent.name}/{recipe.name}"
     )
     for ctx in variants:
-        t = pd.read_csv(ctx.run.tables / "compliant_hand_hand_study.csv")
+        t = pd.read_csv(ctx.run.tables / f"{name}.csv")
         s = pd.read_csv(ctx.run.tables / "summary.csv").iloc[0]
         pooled_all = t[t["object"] == "all"].set_index("controller")
         pooled = pooled_all.loc["sl"] if "sl" in pooled_all.index else pooled_all.iloc[0]
@@ -587,8 +592,8 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
         })  # fmt: skip
     table = pd.DataFrame(rows)
     tables = parent.run.tables
-    write_text(tables / "compliant_hand_hand_study.csv", table.to_csv(index=False))
-    text = _header(parent, "does compliance help?") + to_markdown(table.round(2))
+    write_text(tables / f"{name}.csv", table.to_csv(index=False))
+    text = _header(parent, title) + to_markdown(table.round(2))
     text += (
         "\npos_err / orn_err: the TCN's localisation error on held-out glances (lo, hi: the "
         "mean's 95 % interval, clustered by episode); sl_success: SL "
@@ -612,7 +617,7 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
             "as SL: each move by the object's true error, and off by the setting's own TCN's "
             "held-out mean error (each setting's table says the noise); ground truth ends both.\n"
         )
-    write_text(tables / "compliant_hand_hand_study.md", text)
+    write_text(tables / f"{name}.md", text)
     return table
 
 
