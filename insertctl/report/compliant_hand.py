@@ -122,7 +122,11 @@ def report(ctx, episodes: pd.DataFrame, models=None) -> pd.DataFrame:
     models = models or {}
     reference = ctx.recipe.report.reference
     paper = REFERENCES[reference if reference in POLICY_TABLES else POLICY_TABLES[0]][1]
-    if reference in ("compliant_hand_table_ii", "compliant_hand_hand_study", "compliant_hand_settings"):
+    if reference in (
+        "compliant_hand_table_ii",
+        "compliant_hand_hand_study",
+        "compliant_hand_settings",
+    ):
         prim = COMPLIANT_PAPER_II().get(ctx.recipe.glance.name, {}).get("objects", {})
         paper = {o: {"sl": v} for o, v in prim.items()}
     times = COMPLIANT_HAND_TABLE_IV_TIME_S if reference == "compliant_hand_table_iv" else None
