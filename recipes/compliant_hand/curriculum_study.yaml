@@ -4,7 +4,7 @@
 # over the last 10 training episodes at 0.3, 0.45 and 0.6; everything else as Table III. The
 # training curves (the level reached, the episodes per level, the success over the last
 # episodes on the whole task) choose Table III's default, never the paper's table. The rule,
-# set before the runs: of the thresholds whose agent reaches the last level (all five pairs),
+# set before the runs finished: of the thresholds whose agent reaches the last level (all five pairs),
 # the one with the highest training success over its last 30 episodes (all on the whole task);
 # within 10 points of each other, the highest threshold (it advances on the most evidence).
 # The evaluation (30 episodes per training object, ground truth ends them) is shown beside it.

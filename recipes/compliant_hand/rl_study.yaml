@@ -5,7 +5,7 @@
 # physics, glance, collection and bootstrap; ResRL's residual fed pi_f's action
 # (residual_sees_prior). Ground truth ends every evaluation episode, so that the table
 # measures the policies, not the insertion classifier; 30 episodes per training object. The
-# rule, set before the runs: the trainable trunk becomes Table III's default where its pooled
+# rule, set before the runs finished: the trainable trunk becomes Table III's default where its pooled
 # success, averaged over RL and ResRL, beats the frozen trunk's by more than 5 points (within
 # that, the frozen trunk, whose training costs a fraction).
 name: compliant_hand_rl_study
