@@ -209,3 +209,33 @@ def test_found_means_part_of_the_end_face_is_below_the_top_inside_the_hole(monke
     assert not C.end_face_in_hole(scene(tilted, [0, -hole_r - 0.0005 - low_y, drop + 1e-6]))
     low = C.lowest_point(scene(tilted, [0, 0, 0]))
     assert low[2] == pytest.approx(-drop) and low[1] == pytest.approx(low_y)
+
+
+def test_a_transient_confirms_the_hole_only_where_the_end_face_then_sinks():
+    """confirm_mm: a sideways transient holds the spiral where it was felt; the end face's
+    lowest point sinking confirm_mm below the surface finds the hole, else the spiral goes on
+    from where it paused, deaf to transients for confirm_s; null: the transient finds it."""
+    from insertctl.controller.spiral import SpiralParams, SpiralSearch
+
+    def run(params, sink_at: float | None):
+        s = SpiralSearch(params, [0.0, 0.0, 0.1], 400.0)
+        dt, t, paused = 0.01, 0.0, []
+        while s.phase not in ("found", "timeout") and t < 10:
+            touching = t > 0.05
+            fz = -3.0 if touching else 0.0
+            fxy = 3.0 if 1.0 < t < 1.2 or 3.0 < t < 3.2 else 0.2  # two rims
+            z = s.surface_z - (0.0005 if sink_at is not None and t > sink_at else 0.0)
+            ref = s.reference(t, [fxy, 0.0, fz], z if touching else 0.05)
+            if s.phase == "confirm":
+                paused.append(ref[:2].copy())
+            t += dt
+        return s, t, paused
+
+    s, t, _ = run(SpiralParams(max_time_s=9.0), None)
+    assert s.phase == "found" and t == pytest.approx(1.02, abs=0.02)  # the first rim
+    confirm = SpiralParams(max_time_s=9.0, confirm_mm=0.3, confirm_s=0.5)
+    s, t, paused = run(confirm, sink_at=3.3)
+    assert s.phase == "found" and s.rejected == 1 and 3.3 < t < 3.6  # the second rim sank
+    assert np.allclose(paused[0], paused[len(paused) // 3])  # held where it was felt
+    s, _, _ = run(confirm, sink_at=None)
+    assert s.phase == "timeout" and s.rejected == 2  # neither rim sank

@@ -18,6 +18,7 @@ The recipes' `held_mm` is chosen from it: the held point whose oracle inserts mo
 pairs. Jobs (a pair, a held point and a policy) run in `--workers` processes.
 
     python -m insertctl.bench.preparation [--held 0 25 50 flange] [--trials N] [--attempts 50]
+        [--set kind.params.spiral.confirm_mm=0.3]
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ class Job:
     held: str  # mm up the axis, or "flange"
     policy: str  # "oracle" or "teacher"
     n: int  # 0: the recipe's eval trials
+    sets: tuple[str, ...] = ()  # recipe overrides (--set), after the held point
 
 
 def _run(job: Job) -> dict:
@@ -47,7 +49,7 @@ def _run(job: Job) -> dict:
     from insertctl.runner.worker import Worker, WorkerSpec
 
     held = "null" if job.held == "flange" else job.held
-    loaded = load_recipe(PAIRS[job.obj], [f"kind.params.held_mm={held}"])
+    loaded = load_recipe(PAIRS[job.obj], [f"kind.params.held_mm={held}", *job.sets])
     r = loaded.recipe
     if job.policy == "oracle":
         stage, spec = "eval", next(b for b in r.eval.baselines if b.name == "axis_oracle")
@@ -78,12 +80,14 @@ def _run(job: Job) -> dict:
     }
 
 
-def measure(held: list[str], trials: int, attempts: int, workers: int) -> dict[str, Any]:
-    todo = [Job(o, h, "oracle", trials) for h in held for o in PAIRS]
-    todo += [Job(o, h, "teacher", attempts) for h in held for o in PAIRS]
+def measure(
+    held: list[str], trials: int, attempts: int, workers: int, sets: tuple[str, ...] = ()
+) -> dict[str, Any]:
+    todo = [Job(o, h, "oracle", trials, sets) for h in held for o in PAIRS]
+    todo += [Job(o, h, "teacher", attempts, sets) for h in held for o in PAIRS]
     done = run_jobs(_run, todo, workers)
-    out: dict[str, Any] = {"recipes": PAIRS, "trials": trials, "attempts": attempts,
-                           "workers": workers, "held": {}}  # fmt: skip
+    out: dict[str, Any] = {"recipes": PAIRS, "sets": list(sets), "trials": trials,
+                           "attempts": attempts, "workers": workers, "held": {}}  # fmt: skip
     for job, res in zip(todo, done, strict=True):
         entry = out["held"].setdefault(job.held, {"oracle": {}, "teacher": {}})
         entry[job.policy][job.obj] = res
@@ -100,6 +104,8 @@ def _options(ap) -> None:
                     help="oracle trials per pair (0: the table's eval trials)")  # fmt: skip
     ap.add_argument("--attempts", type=int, default=50, help="teacher attempts per pair")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                    help="a recipe override for both pairs (as insertctl's --set), repeatable")  # fmt: skip
 
 
 def _summary(res: dict) -> list[str]:
@@ -124,7 +130,10 @@ main = bench_main(
     "insertctl.bench.preparation",
     __doc__,
     _options,
-    lambda args: (_check(args), measure(args.held, args.trials, args.attempts, args.workers))[1],
+    lambda args: (
+        _check(args),
+        measure(args.held, args.trials, args.attempts, args.workers, tuple(args.sets)),
+    )[1],
     _summary,
     at_least_one=("attempts", "workers"),
 )

@@ -17,6 +17,8 @@ import math
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from insertctl.later import added_later
+
 
 class SpiralParams(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -32,6 +34,14 @@ class SpiralParams(BaseModel):
         1.0,
         gt=0,
         description="Also found: the lowest point of the peg's end face (from the arm's kinematics and the peg's shape) has sunk this far below where it touched the surface (it slid into the hole without a sideways transient).",
+    )
+    confirm_mm: float | None = added_later(
+        None,
+        gt=0,
+        description="A sideways transient finds the hole only once the end face's lowest point has then sunk this far below the surface it touched, within confirm_s, the spiral held where it felt it; otherwise the spiral goes on (a rim caught or crossed, not a hole), deaf to transients for confirm_s of its path. null: the transient alone finds it (the paper's rule).",
+    )
+    confirm_s: float = added_later(
+        0.5, gt=0, description="How long a transient is held for its confirmation (confirm_mm)."
     )
     max_time_s: float = Field(30.0, gt=0, description="Give up after this long.")
     max_descent_mm: float = Field(
@@ -49,7 +59,7 @@ def spiral_offset(t: float, pitch_m: float, speed_m_s: float) -> tuple[float, fl
 class SpiralSearch:
     """A state machine fed with the time and the wrist force; gives the tip reference.
 
-    phases: approach → spiral → found (or timeout)."""
+    phases: approach → spiral (→ confirm → spiral …) → found (or timeout)."""
 
     def __init__(self, params: SpiralParams, start_tip, stiffness_n_m: float) -> None:
         self.p = params
@@ -64,6 +74,9 @@ class SpiralSearch:
         self.baseline = 0.0
         self.offset = (0.0, 0.0)  # the spiral's x-y offset from the start, held once found
         self.found_at: tuple[float, float] | None = None  # (time, sideways force)
+        self.t_confirm = 0.0  # when the transient being confirmed was felt
+        self.deaf_until = 0.0  # spiral time before which transients are not heeded
+        self.rejected = 0  # transients that did not confirm
 
     def reference(self, t: float, force, tip_z: float | None = None) -> np.ndarray:
         """The tip reference at time t, from the wrist force (and the height of the lowest
@@ -86,10 +99,25 @@ class SpiralSearch:
             if ts <= p.baseline_s:
                 self.lateral.append(f_xy)
                 self.baseline = float(np.mean(self.lateral))
-            elif f_xy > max(p.found_factor * self.baseline, self.baseline + p.found_margin_n):
-                self.phase, self.found_at = "found", (t, f_xy)
+            elif ts > self.deaf_until and f_xy > max(
+                p.found_factor * self.baseline, self.baseline + p.found_margin_n
+            ):
+                if p.confirm_mm is None or tip_z is None:
+                    self.phase, self.found_at = "found", (t, f_xy)
+                else:
+                    self.phase, self.t_confirm, self.found_at = "confirm", t, (t, f_xy)
             elif tip_z is not None and self.surface_z - tip_z > p.drop_mm * 1e-3:
                 self.phase, self.found_at = "found", (t, f_xy)
+            elif t > p.max_time_s:
+                self.phase = "timeout"
+        elif self.phase == "confirm":  # the spiral held where the transient was felt
+            if tip_z is not None and self.surface_z - tip_z > p.confirm_mm * 1e-3:
+                self.phase = "found"
+            elif t - self.t_confirm > p.confirm_s:  # not a hole: on along the spiral
+                self.t_phase += t - self.t_confirm  # from where it paused
+                self.deaf_until = t - self.t_phase + p.confirm_s
+                self.phase, self.found_at = "spiral", None
+                self.rejected += 1
             elif t > p.max_time_s:
                 self.phase = "timeout"
         if self.phase == "spiral":
