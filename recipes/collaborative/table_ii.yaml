@@ -31,8 +31,8 @@ kind:
     # 0.15 mm (within 0.5 s; else the spiral goes on). Without it the search stopped on a rim in
     # 6 of Table I's 50 starts, 3 of Table II's 25 and 12 of the 100 demonstration attempts;
     # with 0.15 mm in none, and the oracle inserts 67 of 75 (65 without, 60 with 0.3 mm):
-    # python -m insertctl.bench.preparation --held 50 --set kind.params.spiral.confirm_mm=0.15
-    # (results/bench/preparation_confirm.json)
+    # results/bench/preparation.json (with it), preparation_unconfirmed.json (without) and
+    # preparation_confirm_0.3.json (python -m insertctl.bench.preparation, their commands)
     spiral: {confirm_mm: 0.15}
     # the wooden pair's 1.5 mm clearance lets a peg 20 mm in lean up to 4.4° (l sin θ + d cos θ
     # = D: l 20, d 16.5, D 18 mm), and Bullet's rounded edges (its 1 mm collision margin) about

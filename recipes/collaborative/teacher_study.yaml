@@ -34,8 +34,8 @@ kind:
     # 0.15 mm (within 0.5 s; else the spiral goes on). Without it the search stopped on a rim in
     # 6 of Table I's 50 starts, 3 of Table II's 25 and 12 of the 100 demonstration attempts;
     # with 0.15 mm in none, and the oracle inserts 67 of 75 (65 without, 60 with 0.3 mm):
-    # python -m insertctl.bench.preparation --held 50 --set kind.params.spiral.confirm_mm=0.15
-    # (results/bench/preparation_confirm.json)
+    # results/bench/preparation.json (with it), preparation_unconfirmed.json (without) and
+    # preparation_confirm_0.3.json (python -m insertctl.bench.preparation, their commands)
     spiral: {pitch_mm: 1.2, speed_mm_s: 5, contact_force_n: 2, push_force_n: 2, confirm_mm: 0.15}
 
 scene:
