@@ -1,0 +1,448 @@
+name: compliant_hand_curriculum_study
+description: ResRL + CL with the curriculum advancing at a success of 0.3, 0.45 and
+  0.6 over the last 10 training episodes (Table III's agent, 320 episodes each); finger
+  perturbations, the Model-O-like hand; ground truth ends the episodes.
+seed: 3
+kind:
+  name: glance_loop
+  label: null
+  params: {}
+scene:
+  robot:
+    name: floating
+    label: null
+    params:
+      free_space_force_n: 200.0
+      move_speed_mm_s: 50.0
+      settle_mm: null
+      settle_deg: 0.01
+      settle_max_s: 1.0
+  hand:
+    name: model_o
+    label: null
+    params:
+      mass_g: 300.0
+      palm_size_mm: 90.0
+      palm_height_mm: 20.0
+      base_radius_mm: 30.0
+      spacing_mm: 20.0
+      spread_deg: 20.0
+      proximal_mm: 32.0
+      distal_mm: 26.0
+      finger_width_mm: 14.0
+      finger_thickness_mm: 8.0
+      link_mass_g: 140.0
+      spring_nm_rad:
+      - 0.12
+      - 0.4
+      rest_deg:
+      - 0.0
+      - -30.0
+      pulley_mm:
+      - 8.0
+      - 6.0
+      joint_limits_deg:
+      - -30.0
+      - 110.0
+      actuator: servo
+      tendon_force_n: 50.0
+      tendon_stiffness_n_m: 40000.0
+      max_tension_n: 150.0
+      servo_speed_mm_s: 60.0
+      thumb_tension_ratio: 2.0
+      friction: 2.0
+      pad_spin_mm: 0.0
+      pad_roll_mm: 0.0
+      joint_damping_nms_rad: 0.002
+      pad_shear_n_m: 0.0
+      pad_travel_mm: 3.0
+      pad_mass_g: 30.0
+      pad_damping_ns_m: 2.0
+      pad_thickness_mm: 2.0
+      gap_mm: 0.0
+      tip_clearance_mm: 10.0
+      drop_mm: 25.0
+      close_s: 0.5
+      settle_s: 1.0
+  ft_sensor:
+    rate_hz: 100.0
+    force_noise_n: 0.05
+    torque_noise_nm: 0.002
+    force_bias_n:
+    - 0.0
+    - 0.0
+    - 0.0
+    torque_bias_nm:
+    - 0.0
+    - 0.0
+    - 0.0
+  objects:
+  - cylinder
+  - hex_prism
+  - elliptical_cylinder
+  - square_prism
+  - cuboid
+  - gum_box
+  - wire_roll
+  - hollow_box
+  - star_prism
+  - flower_prism
+  objects_dir: null
+  hole:
+    clearance_mm: null
+    board_size_mm: 120.0
+    thickness_mm: 30.0
+    depth_mm: 25.0
+    friction: 1.0
+    construction: trimesh
+    ring_boxes: 96
+  curve_segments: 32
+physics:
+  timestep_s: 0.0033333333333333335
+  solver_iterations: 120
+  contact_threshold_mm: 2.0
+  contact_erp: null
+  solver: dantzig
+  global_cfm: 1.0e-08
+  cone_friction: true
+  max_speed_m_s: 2.0
+uncertainty:
+  x_range_mm: 15.0
+  y_range_mm: 15.0
+  yaw_deg: 12.0
+  roll_pitch_deg: 0.0
+episode:
+  max_glances: 15
+  max_drift_mm: 25.0
+  max_drift_deg: 25.0
+  hover_height_mm: 5.0
+  insertion_depth_mm: 5.0
+  insertion_reward: 50.0
+glance:
+  name: finger_perturbations
+  label: null
+  params:
+    descent_speed_mm_s: 20.0
+    pushdown_force_n: 8.0
+    pushdown_hold_s: 0.3
+    press_depth_mm: 15.0
+    max_descent_mm: 10.0
+    n_bins: 20
+    tension_gain: 0.5
+    finger_period_s: 0.6
+controller:
+  name: rl
+  label: cl_0.3
+  params:
+    classifier: null
+    model: cl_0.3
+collect:
+  from_recipe: ../../recipes/compliant_hand/table_ii.yaml
+  from_variant: finger_perturbations
+train:
+  models:
+  - name: dfc_gain
+    label: null
+    params:
+      min_kp_mm_per_n: 0.05
+  - name: tcn
+    label: bootstrap_tcn
+    params:
+      task: localisation
+      channels: 128
+      blocks: 3
+      kernel_size: 3
+      dropout: 0.1
+      epochs: 200
+      patience: 20
+      min_delta: 1.0e-09
+      batch_size: 64
+      lr: 0.001
+      validation_fraction: 0.15
+      max_glances_per_object: 70
+      max_episodes_per_object: null
+      train_glances: null
+      test_glances: 600
+      seed: 0
+      threads: 0
+  - name: td3
+    label: cl_0.3
+    params:
+      method: resrl
+      episodes: 320
+      frozen_episodes: 30
+      checkpoint_every: 10
+      rollout_batch: 4
+      td3:
+        gamma: 0.95
+        tau: 0.005
+        actor_lr: 0.0001
+        critic_lr: 0.001
+        batch_size: 64
+        policy_delay: 2
+        policy_noise: 0.2
+        noise_clip: 0.5
+        exploration_noise: 0.1
+        updates_per_step: 4
+        warmup_transitions: 64
+        buffer_size: 20000
+        per_alpha: 0.6
+        per_beta0: 0.4
+        per_beta_steps: 5000
+        train_trunk: false
+        actor_hidden:
+        - 256
+        - 256
+        critic_hidden:
+        - 128
+        - 128
+        - 64
+        error_scale:
+        - 25.0
+        - 25.0
+        - 25.0
+      curriculum:
+        levels:
+        - pairs:
+          - - cylinder
+            - square_prism
+          why: 'round peg, square hole: no yaw to fix, room in the corners'
+        - pairs:
+          - - cylinder
+            - cylinder
+          why: 'round peg in its own hole: position only'
+        - pairs:
+          - - hex_prism
+            - hex_prism
+          why: '6-fold symmetric: yaw within 30 deg'
+        - pairs:
+          - - square_prism
+            - square_prism
+          why: '4-fold symmetric: yaw within 45 deg'
+        - pairs:
+          - - elliptical_cylinder
+            - elliptical_cylinder
+          why: 2-fold symmetric
+        - pairs:
+          - - cuboid
+            - cuboid
+          why: '2-fold symmetric and long: the least yaw tolerance'
+        - pairs:
+          - - cylinder
+            - cylinder
+          - - hex_prism
+            - hex_prism
+          - - elliptical_cylinder
+            - elliptical_cylinder
+          - - square_prism
+            - square_prism
+          - - cuboid
+            - cuboid
+          why: all five training pairs, as evaluated
+        threshold: 0.3
+        window: 10
+      bootstrap: bootstrap_tcn
+      bootstrap_glances: 350
+      prior: dfc_gain
+      prior_max_step_mm: 10.0
+      residual_bootstrap: sl_minus_prior
+      residual_sees_prior: true
+      channels: 32
+      blocks: 3
+      seed: 0
+  - name: td3
+    label: cl_0.45
+    params:
+      method: resrl
+      episodes: 320
+      frozen_episodes: 30
+      checkpoint_every: 10
+      rollout_batch: 4
+      td3:
+        gamma: 0.95
+        tau: 0.005
+        actor_lr: 0.0001
+        critic_lr: 0.001
+        batch_size: 64
+        policy_delay: 2
+        policy_noise: 0.2
+        noise_clip: 0.5
+        exploration_noise: 0.1
+        updates_per_step: 4
+        warmup_transitions: 64
+        buffer_size: 20000
+        per_alpha: 0.6
+        per_beta0: 0.4
+        per_beta_steps: 5000
+        train_trunk: false
+        actor_hidden:
+        - 256
+        - 256
+        critic_hidden:
+        - 128
+        - 128
+        - 64
+        error_scale:
+        - 25.0
+        - 25.0
+        - 25.0
+      curriculum:
+        levels:
+        - pairs:
+          - - cylinder
+            - square_prism
+          why: 'round peg, square hole: no yaw to fix, room in the corners'
+        - pairs:
+          - - cylinder
+            - cylinder
+          why: 'round peg in its own hole: position only'
+        - pairs:
+          - - hex_prism
+            - hex_prism
+          why: '6-fold symmetric: yaw within 30 deg'
+        - pairs:
+          - - square_prism
+            - square_prism
+          why: '4-fold symmetric: yaw within 45 deg'
+        - pairs:
+          - - elliptical_cylinder
+            - elliptical_cylinder
+          why: 2-fold symmetric
+        - pairs:
+          - - cuboid
+            - cuboid
+          why: '2-fold symmetric and long: the least yaw tolerance'
+        - pairs:
+          - - cylinder
+            - cylinder
+          - - hex_prism
+            - hex_prism
+          - - elliptical_cylinder
+            - elliptical_cylinder
+          - - square_prism
+            - square_prism
+          - - cuboid
+            - cuboid
+          why: all five training pairs, as evaluated
+        threshold: 0.45
+        window: 10
+      bootstrap: bootstrap_tcn
+      bootstrap_glances: 350
+      prior: dfc_gain
+      prior_max_step_mm: 10.0
+      residual_bootstrap: sl_minus_prior
+      residual_sees_prior: true
+      channels: 32
+      blocks: 3
+      seed: 0
+  - name: td3
+    label: cl_0.6
+    params:
+      method: resrl
+      episodes: 320
+      frozen_episodes: 30
+      checkpoint_every: 10
+      rollout_batch: 4
+      td3:
+        gamma: 0.95
+        tau: 0.005
+        actor_lr: 0.0001
+        critic_lr: 0.001
+        batch_size: 64
+        policy_delay: 2
+        policy_noise: 0.2
+        noise_clip: 0.5
+        exploration_noise: 0.1
+        updates_per_step: 4
+        warmup_transitions: 64
+        buffer_size: 20000
+        per_alpha: 0.6
+        per_beta0: 0.4
+        per_beta_steps: 5000
+        train_trunk: false
+        actor_hidden:
+        - 256
+        - 256
+        critic_hidden:
+        - 128
+        - 128
+        - 64
+        error_scale:
+        - 25.0
+        - 25.0
+        - 25.0
+      curriculum:
+        levels:
+        - pairs:
+          - - cylinder
+            - square_prism
+          why: 'round peg, square hole: no yaw to fix, room in the corners'
+        - pairs:
+          - - cylinder
+            - cylinder
+          why: 'round peg in its own hole: position only'
+        - pairs:
+          - - hex_prism
+            - hex_prism
+          why: '6-fold symmetric: yaw within 30 deg'
+        - pairs:
+          - - square_prism
+            - square_prism
+          why: '4-fold symmetric: yaw within 45 deg'
+        - pairs:
+          - - elliptical_cylinder
+            - elliptical_cylinder
+          why: 2-fold symmetric
+        - pairs:
+          - - cuboid
+            - cuboid
+          why: '2-fold symmetric and long: the least yaw tolerance'
+        - pairs:
+          - - cylinder
+            - cylinder
+          - - hex_prism
+            - hex_prism
+          - - elliptical_cylinder
+            - elliptical_cylinder
+          - - square_prism
+            - square_prism
+          - - cuboid
+            - cuboid
+          why: all five training pairs, as evaluated
+        threshold: 0.6
+        window: 10
+      bootstrap: bootstrap_tcn
+      bootstrap_glances: 350
+      prior: dfc_gain
+      prior_max_step_mm: 10.0
+      residual_bootstrap: sl_minus_prior
+      residual_sees_prior: true
+      channels: 32
+      blocks: 3
+      seed: 0
+  from_recipe: null
+  seed: 0
+  replicates: 1
+eval:
+  episodes_per_object: 30
+  objects:
+  - cylinder
+  - hex_prism
+  - elliptical_cylinder
+  - square_prism
+  - cuboid
+  baselines:
+  - name: rl
+    label: cl_0.45
+    params:
+      classifier: null
+      model: cl_0.45
+  - name: rl
+    label: cl_0.6
+    params:
+      classifier: null
+      model: cl_0.6
+report:
+  reference: compliant_hand_table_iii
+  figures: true
+variants: {}
