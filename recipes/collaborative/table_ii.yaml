@@ -20,9 +20,9 @@ kind:
     demo_stiffness_nm_rad: 0.5
     push_force_n: 2
     # the point held after the search: 50 mm up the 100 mm peg's axis from its tip. Chosen by
-    # the oracle's success over both pairs (Table I's 50 steel starts and Table II's 25): the
-    # tip 24, 25 mm 47, 40 mm 62, 50 mm 65, 60 mm 48, the flange 46 of 75
-    # (python -m insertctl.bench.preparation, results/bench/preparation.json)
+    # the oracle's success over both pairs (Table I's 50 steel starts and Table II's 25), with
+    # the confirmed find below: the tip 26, 25 mm 49, 40 mm 62, 50 mm 67, 60 mm 49, the flange
+    # 50 of 75 (python -m insertctl.bench.preparation, results/bench/preparation.json)
     held_mm: 50
     settle_s: 8
     full_depth_mm: 20
