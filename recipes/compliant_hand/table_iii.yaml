@@ -118,12 +118,18 @@ train:
       label: bootstrap_tcn
       params: {task: localisation, channels: 128, blocks: 3, max_glances_per_object: 70, test_glances: 600}
     - {name: td3, label: rl_policy, params: {method: rl, episodes: 320}}
-    - {name: td3, label: resrl_policy, params: {method: resrl, episodes: 320}}
+    # ResRL's residual pi_phi is also fed pi_f's action, and its critics score the executed
+    # pi_f + pi_phi (residual_sees_prior): pi_f reads the push-down force, which the frozen
+    # trunk's 3-unit estimate does not carry, so a residual fed e~ alone could not start at SL
+    # (its first action was 4.11 mm off SL's on held-out glances; 0.42 mm fed the prior, RL's
+    # 0.38), and critics of pi_phi's own action scored a move they did not know
+    - {name: td3, label: resrl_policy, params: {method: resrl, episodes: 320, residual_sees_prior: true}}
     - name: td3
       label: resrl_cl_policy
       params:
         method: resrl
         episodes: 320
+        residual_sees_prior: true
         # seven levels, easy to hard (III-I, Fig. 4): a round peg is indifferent to yaw and a
         # square hole gives it room in the corners; then each object in its own hole in the
         # order of its rotational symmetry (round, 6-fold, 4-fold, 2-fold; the long cuboid
