@@ -14,6 +14,9 @@ scene:
     params:
       free_space_force_n: 200.0
       move_speed_mm_s: 50.0
+      settle_mm: null
+      settle_deg: 0.01
+      settle_max_s: 1.0
   hand:
     name: model_o
     label: null
@@ -246,6 +249,7 @@ train:
       prior: dfc_gain
       prior_max_step_mm: 10.0
       residual_bootstrap: sl_minus_prior
+      residual_sees_prior: false
       channels: 32
       blocks: 3
       seed: 0
@@ -291,6 +295,7 @@ train:
       prior: dfc_gain
       prior_max_step_mm: 10.0
       residual_bootstrap: sl_minus_prior
+      residual_sees_prior: true
       channels: 32
       blocks: 3
       seed: 0
@@ -375,6 +380,7 @@ train:
       prior: dfc_gain
       prior_max_step_mm: 10.0
       residual_bootstrap: sl_minus_prior
+      residual_sees_prior: true
       channels: 32
       blocks: 3
       seed: 0
