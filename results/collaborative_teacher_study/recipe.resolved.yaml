@@ -39,6 +39,8 @@ kind:
       found_factor: 2.0
       found_margin_n: 1.0
       drop_mm: 1.0
+      confirm_mm: 0.15
+      confirm_s: 0.5
       max_time_s: 30.0
       max_descent_mm: 30.0
 scene:
@@ -119,6 +121,8 @@ train:
       demonstrations: 15
       decimate: 10
   from_recipe: null
+  seed: 0
+  replicates: 1
 eval:
   episodes_per_object: 25
   objects: null
