@@ -15,6 +15,9 @@ scene:
     params:
       free_space_force_n: 200.0
       move_speed_mm_s: 50.0
+      settle_mm: null
+      settle_deg: 0.01
+      settle_max_s: 1.0
   hand:
     name: model_o
     label: null
