@@ -67,11 +67,12 @@ def test_cells_outside_their_intervals_or_without_one_disagree(tmp_path):
         r for r in csv.DictReader(io.StringIO((RUN / TABLE).read_text())) if r["scheme"] == "B"
     )["model_k"]
     _edit(b, TABLE, "B", model_k=str(int(k) + 1))
+    d = next(r for r in csv.DictReader(io.StringIO((RUN / TABLE).read_text())) if r["scheme"] == "D")  # fmt: skip
     result = _compare(RUN, b)
     assert result.exit_code == 1, result.output
     out = result.output
-    assert "D: success_%: 0.0 against 50.0 (95 % intervals [0, 7] and [36, 64] apart)" in out
-    assert "D: successes: 0 against 25 (95 % intervals" in out
+    assert f"D: success_%: {d['success_%']} against 50.0 (95 % intervals {d['success_95ci_%']} and [36, 64] apart)" in out  # fmt: skip
+    assert f"D: successes: {d['successes']} against 25 (95 % intervals" in out
     assert f"B: model_k: {k} against {int(k) + 1} (no interval: must be the same)" in out
     assert "1 of 2 tables agree; 1 do not" in out
 

@@ -122,10 +122,11 @@ def test_the_papers_schemes_through_the_environment_meet_the_eval_stages_trials(
         env.close()
     assert checked == len(episodes) == 6 * 2
     # `insertctl show` replays a trial of the table through the environment, with a GIF
-    row = episodes[episodes["controller"] == "oracle"].iloc[1]
+    row = episodes[(episodes["controller"] == "oracle") & episodes["found"]].iloc[0]
     gif = tmp_path / "trial.gif"
     shown = run_cli("show", str(recipe), "--out", str(tmp_path / "out"), "--controller", "oracle",
-                    "--trial", "1", "--object", row["object_name"], "--record", str(gif))  # fmt: skip
+                    "--trial", str(int(row["trial"])), "--object", row["object_name"],
+                    "--record", str(gif))  # fmt: skip
     outcome = "inserted" if row["success"] else ("collapsed" if row["collapsed"] else "timeout")
     assert f"{row['object_name']} with oracle: {outcome} after" in shown.output
     assert "search: found the hole" in shown.output and "depth" in shown.output
