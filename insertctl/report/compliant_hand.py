@@ -9,6 +9,7 @@ folder; `join` lays the variants out as the paper does.
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from insertctl.atomic import write_text
 from insertctl.controller.oracle import sigma_of
 from insertctl.report.claims import check, is_ceiling
 from insertctl.report.insertion import report as insertion_report
+from insertctl.report.paper import paper_table
 from insertctl.report.plotting import plt, save
 from insertctl.report.references import (
     COMPLIANT_HAND_CLASSIFIER,
@@ -538,8 +540,6 @@ def capture_radii(out: Path, recipe: str) -> tuple[dict, str | None]:
     it, recipes/....yaml; None: a recipe without variants), by object (None: under half went
     in from the hole's centre), from
     `<out>/bench/capture.json` where that is there; and the commit the bench ran at."""
-    import json
-
     path = out / "bench" / "capture.json"
     if not path.is_file():
         return {}, None
@@ -556,8 +556,6 @@ def hand_study_join(parent, variants: list) -> pd.DataFrame:
     """One row per setting (hand × primitive): localisation error, SL success pooled over the
     objects with its interval, and the in-grasp tilt under the push-down and during the
     exploration."""
-    from insertctl.report.paper import paper_table
-
     name = parent.recipe.report.reference  # each setting's table, and the joined one
     title = paper_table(parent.recipe).meta.get("title", "one row per setting")
     rows = []
